@@ -4,51 +4,61 @@ The public API, following the data flow parameters -> plant -> weights ->
 generalized plant -> synthesis -> simulation and analysis. Deployment
 (discretization, runtime controller, C export, hardware stand-in) lives in
 ``sea_impedance.deploy``; figures and the HTML report in ``sea_impedance.report``.
+
+The names are imported from their modules on first use (PEP 562), so that
+``import sea_impedance`` and the command line's ``--help`` do not load
+python-control, cvxpy, scipy and matplotlib until something needs them.
 """
 
-from .analysis import (
-    PassivityReport,
-    closed_loop_poles,
-    impedance_response,
-    passivity,
-    sensitivity_response,
-)
-from .design import design_impedance_controller
-from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
-from .errors import (
-    AssumptionError,
-    DimensionError,
-    DiscretizationError,
-    InfeasibleSpecificationError,
-    InvalidParameterError,
-    SeaImpedanceError,
-    SolverError,
-    VerificationError,
-    WeightError,
-)
-from .generalized import GeneralizedPlant, build_impedance_plant, desired_torque_filter
-from .paper import PAPER_CASES, PaperCase, paper_case
-from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
-from .plant import G1, G2, sea_state_space
-from .simulation import (
-    Chirp,
-    Multisine,
-    RecordedMotion,
-    SimulationResult,
-    Sinusoid,
-    closed_loop_physical,
-    simulate,
-)
-from .synthesis import (
-    SynthesisResult,
-    closed_loop,
-    h2_norm,
-    h2_synthesis,
-    hinf_norm,
-    hinf_synthesis,
-    mixed_synthesis,
-)
-from .weights import Weights, lowpass, makeweight, performance_weight
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .analysis import (
+        PassivityReport,
+        closed_loop_poles,
+        impedance_response,
+        passivity,
+        sensitivity_response,
+    )
+    from .design import design_impedance_controller
+    from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
+    from .errors import (
+        AssumptionError,
+        DimensionError,
+        DiscretizationError,
+        InfeasibleSpecificationError,
+        InvalidParameterError,
+        SeaImpedanceError,
+        SolverError,
+        VerificationError,
+        WeightError,
+    )
+    from .generalized import GeneralizedPlant, build_impedance_plant, desired_torque_filter
+    from .paper import PAPER_CASES, PaperCase, paper_case
+    from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
+    from .plant import G1, G2, sea_state_space
+    from .simulation import (
+        Chirp,
+        Multisine,
+        RecordedMotion,
+        SimulationResult,
+        Sinusoid,
+        closed_loop_physical,
+        simulate,
+    )
+    from .synthesis import (
+        SynthesisResult,
+        closed_loop,
+        h2_norm,
+        h2_synthesis,
+        hinf_norm,
+        hinf_synthesis,
+        mixed_synthesis,
+    )
+    from .weights import Weights, lowpass, makeweight, performance_weight
 
 __version__ = "0.1.0"
 
@@ -102,3 +112,38 @@ __all__ = [
     "VerificationError",
     "DiscretizationError",
 ]
+
+# The module of each public name, for the lazy import below.
+_NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
+    ".analysis": ("PassivityReport", "closed_loop_poles", "impedance_response", "passivity",
+                  "sensitivity_response"),
+    ".design": ("design_impedance_controller",),
+    ".diagnostics": ("FloorReport", "feedthrough_floor", "roll_off_error_weight"),
+    ".errors": ("AssumptionError", "DimensionError", "DiscretizationError",
+                "InfeasibleSpecificationError", "InvalidParameterError", "SeaImpedanceError",
+                "SolverError", "VerificationError", "WeightError"),
+    ".generalized": ("GeneralizedPlant", "build_impedance_plant", "desired_torque_filter"),
+    ".paper": ("PAPER_CASES", "PaperCase", "paper_case"),
+    ".parameters": ("PAPER_PLATFORM", "ImpedanceTarget", "SEAParameters"),
+    ".plant": ("G1", "G2", "sea_state_space"),
+    ".simulation": ("Chirp", "Multisine", "RecordedMotion", "SimulationResult", "Sinusoid",
+                    "closed_loop_physical", "simulate"),
+    ".synthesis": ("SynthesisResult", "closed_loop", "h2_norm", "h2_synthesis", "hinf_norm",
+                   "hinf_synthesis", "mixed_synthesis"),
+    ".weights": ("Weights", "lowpass", "makeweight", "performance_weight"),
+}
+_MODULE_OF = {name: module for module, names in _NAMES_BY_MODULE.items() for name in names}
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name from its module on first access (PEP 562)."""
+    module = _MODULE_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value  # later accesses skip __getattr__
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -11,11 +11,13 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .errors import InvalidParameterError, SeaImpedanceError
-from .parameters import ImpedanceTarget, SEAParameters
-from .weights import Weights, lowpass, performance_weight
+
+if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
+    from .parameters import ImpedanceTarget, SEAParameters
+    from .weights import Weights
 
 __all__ = ["main", "build_parser", "DesignSpec", "design_spec_from_args", "add_design_options"]
 
@@ -95,6 +97,9 @@ def add_design_options(parser: argparse.ArgumentParser, *, default_kd: float = 0
 
 def design_spec_from_args(args: argparse.Namespace, *, default_kd: float = 0.6) -> DesignSpec:
     """Turn parsed design options into validated values (raises SeaImpedanceError)."""
+    from .parameters import ImpedanceTarget, SEAParameters
+    from .weights import Weights, lowpass, performance_weight
+
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     if args.kd is not None and args.kd_fraction is not None:
         raise InvalidParameterError("give either --kd or --kd-fraction, not both.")

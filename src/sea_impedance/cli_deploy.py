@@ -20,13 +20,13 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .cli import DesignSpec
 from .errors import DiscretizationError, InvalidParameterError
-from .paper import PAPER_CASES
-from .parameters import SEAParameters
-from .synthesis import SynthesisResult
+
+if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
+    from .synthesis import SynthesisResult
 
 __all__ = ["add_deploy_commands", "design_from_args", "DeployDesign"]
 
@@ -94,6 +94,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
     from .deploy.experiment import plot_experiments, run_experiments
+    from .paper import PAPER_CASES
+    from .parameters import SEAParameters
 
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     extra = []
