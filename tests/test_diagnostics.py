@@ -36,6 +36,18 @@ def test_general_case_floor_is_inertia_feedthrough(params):
     assert "roll_off_error_weight" in report.explain()
 
 
+def test_explain_writes_the_terms_as_a_plain_sum(params):
+    # The spring term is -K_s with W_phi = 1: a minus sign, not "+ (-0.0484)".
+    stiffness = feedthrough_floor(params, si.ImpedanceTarget.stiffness(0.6, params)).explain()
+    assert "(P_d W_phi)(inf) + (G2 W_phi)(inf) = 0.02904 - 0.0484 Nm/rad from the hand motion" \
+        in stiffness
+    # With the low-pass W_phi the spring term is zero and left out, not "+ (0)".
+    general = feedthrough_floor(params, si.paper_case("general").target(params)).explain()
+    assert "(G2 W_phi)(inf) = 17.25 Nm/rad from the hand motion" in general
+    for text in (stiffness, general):
+        assert "(0)" not in text and "+ (-" not in text
+
+
 def test_general_case_infeasible_with_paper_weights_names_floor(params):
     target = si.paper_case("general").target(params)
     with pytest.raises(si.InfeasibleSpecificationError, match=r"gamma_e=1 cannot be met.*17\.25") as info:

@@ -36,7 +36,7 @@ class FloorReport:
     floor : float
         Lowest ||T_{w, W_e e}||_inf any controller can reach (feedthrough bound).
     from_hand_motion : float
-        |z_e / phi_L| at infinite frequency: W_e(inf) |P_d W_phi (inf) + G2(inf)|.
+        |z_e / phi_L| at infinite frequency: W_e(inf) |(P_d W_phi)(inf) + (G2 W_phi)(inf)|.
     from_noise : float
         |z_e / n| at infinite frequency: W_e(inf) |G2(inf) W_n(inf)|.
     desired_torque_feedthrough : float
@@ -61,9 +61,10 @@ class FloorReport:
         """A paragraph for the user."""
         text = (
             f"H-infinity floor {self.floor:.4g}: at infinite frequency the weighted error is "
-            f"W_e(inf) = {self.error_weight_at_infinity:.4g} times (P_d W_phi)(inf) + G2(inf) = "
-            f"{self.desired_torque_feedthrough:.4g} + ({self.spring_feedthrough:.4g}) Nm/rad from "
-            f"the hand motion, and {self.from_noise:.4g} from the noise channel. The actuator "
+            f"W_e(inf) = {self.error_weight_at_infinity:.4g} times (P_d W_phi)(inf) + "
+            f"(G2 W_phi)(inf) = "
+            f"{_signed_sum([self.desired_torque_feedthrough, self.spring_feedthrough])} Nm/rad "
+            f"from the hand motion, and {self.from_noise:.4g} from the noise channel. The actuator "
             "cannot act at infinite frequency (G1 is strictly proper), so no controller can do "
             "better."
         )
@@ -75,6 +76,17 @@ class FloorReport:
                 "roll_off_error_weight) removes the floor."
             )
         return text
+
+
+def _signed_sum(terms: list[float]) -> str:
+    """``"a - b"`` rather than ``"a + (-b)"``, zero terms left out (``"0"`` if all are zero)."""
+    nonzero = [t for t in terms if t != 0.0]
+    if not nonzero:
+        return "0"
+    text = f"{nonzero[0]:.4g}"
+    for t in nonzero[1:]:
+        text += f" {'-' if t < 0 else '+'} {abs(t):.4g}"
+    return text
 
 
 def _dc(sys: control.StateSpace) -> float:
