@@ -88,6 +88,30 @@ def test_wrong_type_names_the_field(bad, match):
         SEAParameters(**{**paper_mapping(), "K_s": bad})
 
 
+@pytest.mark.parametrize("bad, match", [
+    # Each message names the field, its unit and the value, and gives the fix for that case.
+    (math.nan, r"SEAParameters\.K_s \(spring stiffness, Nm/rad\) must be finite, got nan; give a "
+               r"finite number\.$"),
+    (0.0, r"SEAParameters\.K_s \(spring stiffness, Nm/rad\) must be positive, got 0.0; give the "
+          r"spring stiffness of your actuator, in Nm/rad\.$"),
+    ("stiff", r"SEAParameters\.K_s \(spring stiffness, Nm/rad\) must be a real number, got the "
+              r"string 'stiff', which is not a number; give a number such as 0.5"),
+    ("nan", r"got the string 'nan'; give a finite number"),
+    (True, r"got the boolean True; give a number, not True or False"),
+    ([0.05], r"got \[0.05\] of type list; give a single real number"),
+])
+def test_parameter_message_fits_the_case(bad, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        SEAParameters(**{**paper_mapping(), "K_s": bad})
+
+
+def test_dimensionless_field_says_so():
+    with pytest.raises(InvalidParameterError, match=r"SEAParameters\.K_g \(gear ratio, dimensionless\) "
+                                                    r"must be positive, got -14.0; give the gear ratio "
+                                                    r"of your actuator, e.g. 14 for 14:1"):
+        SEAParameters(**{**paper_mapping(), "K_g": -14.0})
+
+
 def test_message_quotes_the_unit():
     with pytest.raises(InvalidParameterError, match=r"K_s \(spring stiffness, Nm/rad\)"):
         SEAParameters(**{**paper_mapping(), "K_s": -1.0})
@@ -222,9 +246,36 @@ def test_target_validation_names_the_field(name, bad, match):
         ImpedanceTarget(**values)
 
 
+@pytest.mark.parametrize("name, what, unit", [("K_d", "stiffness", "Nm/rad"),
+                                             ("B_d", "damping", r"Nm/\(rad/s\)"),
+                                             ("M_d", "inertia", "kg m\\^2")])
+def test_target_messages_fit_the_case(name, what, unit):
+    label = rf"ImpedanceTarget\.{name} \(virtual {what}, {unit}\)"
+    # Only a negative value gets the passivity advice ...
+    with pytest.raises(InvalidParameterError,
+                       match=rf"{label} must be zero or positive, got -1.0; give {name} >= 0 .*"
+                             rf"since a negative virtual {what} is not passive\.$"):
+        ImpedanceTarget(**{"K_d": 1.0, name: -1.0})
+    # ... NaN, infinity and strings get the fix for their own case.
+    for bad, match in ((math.nan, "must be finite, got nan; give a finite number."),
+                       (math.inf, "must be finite, got inf; give a finite number."),
+                       ("0.1", "got the string '0.1'; write it without quotes."),
+                       (None, "must be a real number, got None; give a number.")):
+        with pytest.raises(InvalidParameterError) as info:
+            ImpedanceTarget(**{"K_d": 1.0, name: bad})
+        message = str(info.value)
+        assert message.endswith(match), message
+        assert "passive" not in message, message
+
+
 def test_target_negative_fraction(paper_params):
-    with pytest.raises(InvalidParameterError, match="stiffness fraction of K_s must be zero or"):
+    with pytest.raises(InvalidParameterError, match="stiffness fraction of K_s must be zero or "
+                                                    "positive, got -0.3; give a fraction >= 0.*not "
+                                                    "passive"):
         ImpedanceTarget.stiffness(-0.3, paper_params)
+    with pytest.raises(InvalidParameterError, match=r"stiffness fraction of K_s must be finite, got "
+                                                    r"nan; give a finite number\.$"):
+        ImpedanceTarget.stiffness(math.nan, paper_params)
 
 
 def test_missing_field_is_named():

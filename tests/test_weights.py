@@ -80,6 +80,24 @@ def test_performance_weight_validation(name, value):
         performance_weight(args["epsilon"], args["M"], args["omega_0"])
 
 
+@pytest.mark.parametrize("name, value, match", [
+    # Each case gets its own fix: the paper's value for a zero or negative one, "finite" for NaN.
+    ("epsilon", 0.0, r"epsilon \(W_e low-frequency error ratio, dimensionless\) must be positive, "
+                     r"got 0.0; give a small positive ratio, e.g. 0.005 as in the paper"),
+    ("M", -1.0, r"M \(W_e peak sensitivity, dimensionless\) must be positive, got -1.0; give the "
+                r"allowed peak, e.g. 1.0 as in the paper \(\|W_e\(inf\)\| = 1/M\)"),
+    ("omega_0", 0.0, r"omega_0 \(W_e bandwidth, rad/s\) must be positive, got 0.0; give the "
+                     "bandwidth in rad/s, e.g. 60 as in the paper"),
+    ("omega_0", math.nan, r"omega_0 \(W_e bandwidth, rad/s\) must be finite, got nan; give a finite "
+                          r"number\.$"),
+    ("epsilon", "x", r"got the string 'x', which is not a number; give a number such as 0.5"),
+])
+def test_performance_weight_messages_fit_the_case(name, value, match):
+    args = {"epsilon": 0.005, "M": 1.0, "omega_0": 60.0, name: value}
+    with pytest.raises(InvalidParameterError, match=match):
+        performance_weight(args["epsilon"], args["M"], args["omega_0"])
+
+
 # ---------------------------------------------------------------- lowpass, makeweight
 
 
@@ -96,8 +114,12 @@ def test_lowpass_bad_order(order):
 
 
 def test_lowpass_bad_cutoff():
-    with pytest.raises(InvalidParameterError, match=r"low-pass cutoff \(rad/s\) must be positive"):
+    with pytest.raises(InvalidParameterError, match=r"low-pass cutoff \(rad/s\) must be positive, "
+                                                    r"got -1.0; give the cutoff in rad/s, e.g. 500"):
         lowpass(-1.0)
+    with pytest.raises(InvalidParameterError, match=r"low-pass cutoff \(rad/s\) must be finite, "
+                                                    r"got inf; give a finite number\.$"):
+        lowpass(math.inf)
 
 
 @pytest.mark.parametrize("order", [1, 2, 3, 4])
@@ -120,6 +142,12 @@ def test_makeweight_meets_its_specification(order, low, cross, high):
     ((10.0, (1.0, 10.0), 0.1), "must lie strictly between"),
     ((10.0, 1.0, 0.1), r"crossover must be a pair \(frequency_rad_s, gain\)"),
     ((10.0, (-1.0, 1.0), 0.1), "makeweight crossover frequency"),
+    ((0.0, (1.0, 1.0), 0.1), r"makeweight dc_gain \(\|W\(0\)\|\) must be positive, got 0.0; give "
+                             r"an absolute gain greater than zero \(not in dB\)"),
+    ((10.0, (1.0, -3.0), 0.1), r"makeweight crossover gain must be positive, got -3.0; give an "
+                               "absolute gain"),
+    ((10.0, (1.0, 1.0), math.nan), r"makeweight hf_gain \(\|W\(inf\)\|\) must be finite, got nan; "
+                                   "give a finite number"),
 ])
 def test_makeweight_validation(args, match):
     with pytest.raises(InvalidParameterError, match=match):
@@ -142,14 +170,22 @@ def test_makeweight_order():
     (control.tf([1.0, 60.0], [1.0, 0.0]), r"weight W_e is not stable: pole at -?0 rad/s.*"
                                           r"s \+ 1e-3 instead of s"),
     (control.ss([[1.0]], [[1.0]], [[1.0]], [[0.0]]), "weight W_e is not stable"),
-    (0.0, "weight W_e is zero"),
-    (math.nan, "weight W_e must be finite"),
-    (math.inf, "weight W_e must be finite"),
-    (True, "weight W_e must be a number or an LTI system"),
-    ("1", "must be a number, control.TransferFunction or control.StateSpace, got str"),
+    (0.0, r"weight W_e \(on the impedance error e, 1/Nm\) is zero; .* Give a positive gain"),
+    (math.nan, r"weight W_e \(on the impedance error e, 1/Nm\) must be finite, got nan; give a "
+               "finite number"),
+    (math.inf, r"weight W_e \(.*\) must be finite, got inf; give a finite number"),
+    (True, r"weight W_e \(.*\) must be a number or an LTI system, got True; give a gain such as "
+           "0.1, not True or False"),
+    ("1", "must be a number, control.TransferFunction or control.StateSpace, got the string '1'; "
+          "write it without quotes"),
+    ("one", "got the string 'one'; give a gain such as 0.1, or an LTI system"),
+    (None, "got None; give a gain such as 0.1, or an LTI system"),
+    (1j, r"got the complex number 1j; give a real gain"),
+    ([1.0], r"got \[1.0\] of type list; give a single gain such as 0.1, or a SISO LTI system"),
     (control.tf([[[1.0], [1.0]]], [[[1.0, 1.0], [1.0, 2.0]]]), "weight W_e must be SISO, got 1x2"),
     (control.tf([1.0], [1.0, 0.5], dt=0.01), "weight W_e must be continuous-time"),
-    (control.tf([math.nan], [1.0, 1.0]), "weight W_e has non-finite coefficients"),
+    (control.tf([math.nan], [1.0, 1.0]), r"weight W_e has non-finite coefficients \(numerator "
+                                         r"\[nan\], denominator \[1.0, 1.0\]\); give finite ones"),
     (control.ss([[-1.0]], [[1.0]], [[0.0]], [[0.0]]), "weight W_e is identically zero"),
 ])
 def test_weight_validation(value, match):
@@ -175,13 +211,14 @@ def test_weights_replace():
     assert_allclose(freq(w.replace(W_u=0.5).W_u), 0.5, rtol=0, atol=0)
     with pytest.raises(WeightError, match=r"unknown weight\(s\) \['W_x'\]"):
         w.replace(W_x=1.0)
-    with pytest.raises(WeightError, match="weight W_d is zero"):
+    with pytest.raises(WeightError, match=r"weight W_d \(scale of the disturbance d, rad/s\) is zero"):
         w.replace(W_d=0.0)
 
 
 @pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
 def test_non_finite_weight_gain_is_refused(value):
-    with pytest.raises(InvalidParameterError, match="weight W_n must be finite"):
+    with pytest.raises(InvalidParameterError, match=r"weight W_n \(scale of the sensor noise n, rad\) "
+                                                    "must be finite.*; give a finite number"):
         Weights(W_e=1.0, W_u=1.0, W_d=1.0, W_n=value)
 
 

@@ -76,12 +76,16 @@ class SEAParameters:
                 f"({', '.join(f.name for f in dataclasses.fields(self))}) or start from "
                 "SEAParameters.paper().replace(...).")
         for f in dataclasses.fields(self):
+            doc, unit = f.metadata["doc"], f.metadata["unit"]
+            fix = {"b_f": f"give the {doc} of your actuator, in {unit} (0 if negligible)",
+                   "K_g": f"give the {doc} of your actuator, e.g. 14 for 14:1"
+                   }.get(f.name, f"give the {doc} of your actuator, in {unit}")
             value = finite_float(
-                f"SEAParameters.{f.name} ({f.metadata['doc']}, {f.metadata['unit']})",
+                f"SEAParameters.{f.name} ({doc}, {'dimensionless' if unit == '1' else unit})",
                 getattr(self, f.name),
                 positive=f.name != "b_f",
                 nonnegative=f.name == "b_f",
-                hint="Use a physical value measured on your actuator.",
+                range_hint=fix,
             )
             object.__setattr__(self, f.name, value)
 
@@ -160,17 +164,23 @@ class ImpedanceTarget:
     M_d: float = 0.0
 
     def __post_init__(self) -> None:
-        for name, unit in (("K_d", "Nm/rad"), ("B_d", "Nm/(rad/s)"), ("M_d", "kg m^2")):
+        for name, what, unit in (("K_d", "stiffness", "Nm/rad"), ("B_d", "damping", "Nm/(rad/s)"),
+                                 ("M_d", "inertia", "kg m^2")):
             value = finite_float(
-                f"ImpedanceTarget.{name} ({unit})", getattr(self, name), nonnegative=True,
-                hint="A negative virtual stiffness, damping or inertia is not passive.",
+                f"ImpedanceTarget.{name} (virtual {what}, {unit})", getattr(self, name),
+                nonnegative=True,
+                range_hint=f"give {name} >= 0 (0 for no {what} term), since a negative virtual "
+                           f"{what} is not passive",
             )
             object.__setattr__(self, name, value)
 
     @classmethod
     def stiffness(cls, fraction: float, params: SEAParameters) -> ImpedanceTarget:
         """Pure stiffness ``fraction * params.K_s``, as in the paper's stiffness cases."""
-        fraction = finite_float("stiffness fraction of K_s", fraction, nonnegative=True)
+        fraction = finite_float(
+            "stiffness fraction of K_s", fraction, nonnegative=True,
+            range_hint="give a fraction >= 0, e.g. 0.6, since K_d = fraction * K_s and a "
+                       "negative virtual stiffness is not passive")
         if not isinstance(params, SEAParameters):
             raise InvalidParameterError(
                 f"params must be SEAParameters, got {type(params).__name__}.")

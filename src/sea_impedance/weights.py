@@ -8,6 +8,7 @@ the spec-based factory follows the idea of MATLAB's ``makeweight``.
 
 from __future__ import annotations
 
+import reprlib
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,22 +22,56 @@ from .parameters import ImpedanceTarget, SEAParameters
 __all__ = ["Weights", "performance_weight", "lowpass", "makeweight", "as_weight"]
 
 
+# What each weight of the paper's Fig. 4 acts on, with its unit (for messages).
+_WEIGHT_ROLES = {
+    "W_e": "on the impedance error e, 1/Nm",
+    "W_u": "on the velocity command omega_d, 1/(rad/s)",
+    "W_d": "scale of the disturbance d, rad/s",
+    "W_n": "scale of the sensor noise n, rad",
+    "W_phi": "shaping of the hand motion phi_L, dimensionless",
+}
+
+
+def _not_a_weight(label: str, value: Any) -> WeightError:
+    """The error for a value that is neither a real gain nor an LTI system."""
+    kinds = "a number, control.TransferFunction or control.StateSpace"
+    if isinstance(value, str | bytes):
+        try:
+            float(value)
+        except ValueError:
+            fix = "give a gain such as 0.1, or an LTI system"
+        else:
+            fix = "write it without quotes"
+        return WeightError(f"{label} must be {kinds}, got the string {value!r}; {fix}.")
+    if value is None:
+        return WeightError(f"{label} must be {kinds}, got None; give a gain such as 0.1, or an "
+                           "LTI system.")
+    if isinstance(value, complex | np.complexfloating):
+        return WeightError(f"{label} must be {kinds}, got the complex number {value!r}; give a "
+                           "real gain.")
+    return WeightError(f"{label} must be {kinds}, got {reprlib.repr(value)} of type "
+                       f"{type(value).__name__}; give a single gain such as 0.1, or a SISO LTI "
+                       "system.")
+
+
 def as_weight(name: str, value: Any) -> control.StateSpace:
     """Convert a number, TransferFunction or StateSpace into a validated SISO weight.
 
     The weight must be proper, stable (all poles in the open left half plane),
     finite and non-zero.
     """
+    label = f"weight {name} ({_WEIGHT_ROLES[name]})" if name in _WEIGHT_ROLES else f"weight {name}"
     if isinstance(value, bool):
-        raise WeightError(f"weight {name} must be a number or an LTI system, got {value!r}.")
+        raise WeightError(f"{label} must be a number or an LTI system, got {value!r}; give a gain "
+                          "such as 0.1, not True or False.")
     if isinstance(value, int | float | np.integer | np.floating):
         try:
-            gain = finite_float(f"weight {name}", value)
+            gain = finite_float(label, value)
         except InvalidParameterError as exc:
             raise WeightError(str(exc)) from None
         if gain == 0.0:
-            raise WeightError(f"weight {name} is zero; a zero weight removes its signal. "
-                              "Give a positive gain.")
+            raise WeightError(f"{label} is zero; a zero weight removes its signal from the "
+                              "problem. Give a positive gain.")
         return control.ss([], [], [], [[gain]])
     if isinstance(value, control.TransferFunction):
         if value.ninputs != 1 or value.noutputs != 1:
@@ -44,7 +79,8 @@ def as_weight(name: str, value: Any) -> control.StateSpace:
         num = np.trim_zeros(np.atleast_1d(np.asarray(value.num[0][0], dtype=float)), "f")
         den = np.trim_zeros(np.atleast_1d(np.asarray(value.den[0][0], dtype=float)), "f")
         if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))):
-            raise WeightError(f"weight {name} has non-finite coefficients.")
+            raise WeightError(f"weight {name} has non-finite coefficients (numerator "
+                              f"{num.tolist()}, denominator {den.tolist()}); give finite ones.")
         if num.size > den.size:
             raise WeightError(
                 f"weight {name} is improper (numerator degree {num.size - 1} > denominator "
@@ -52,17 +88,15 @@ def as_weight(name: str, value: Any) -> control.StateSpace:
             )
         value = control.tf2ss(value)
     if not isinstance(value, control.StateSpace):
-        raise WeightError(
-            f"weight {name} must be a number, control.TransferFunction or control.StateSpace, "
-            f"got {type(value).__name__}."
-        )
+        raise _not_a_weight(label, value)
     if value.ninputs != 1 or value.noutputs != 1:
         raise WeightError(f"weight {name} must be SISO, got {value.noutputs}x{value.ninputs}.")
     if not value.isctime():
         raise WeightError(f"weight {name} must be continuous-time (dt=0), got dt={value.dt}.")
     mats = [np.asarray(m, dtype=float) for m in (value.A, value.B, value.C, value.D)]
     if not all(np.all(np.isfinite(m)) for m in mats):
-        raise WeightError(f"weight {name} has non-finite entries.")
+        raise WeightError(f"weight {name} has non-finite entries in its A, B, C or D matrix; give "
+                          "finite ones.")
     # The realization is kept as given (a rank-revealing reduction on unscaled
     # matrices can silently drop a slow pole); every one of its poles must be stable.
     sys = control.ss(*mats)
@@ -92,15 +126,21 @@ def performance_weight(epsilon: float, M: float, omega_0: float) -> control.Stat
     omega_0 : float
         Desired bandwidth, rad/s, > 0.
     """
-    eps = finite_float("epsilon (W_e low-frequency error ratio)", epsilon, positive=True)
-    peak = finite_float("M (W_e peak sensitivity)", M, positive=True)
-    w0 = finite_float("omega_0 (W_e bandwidth, rad/s)", omega_0, positive=True)
+    eps = finite_float("epsilon (W_e low-frequency error ratio, dimensionless)", epsilon,
+                       positive=True, range_hint="give a small positive ratio, e.g. 0.005 as "
+                                                 "in the paper (|W_e(0)| = 1/epsilon)")
+    peak = finite_float("M (W_e peak sensitivity, dimensionless)", M, positive=True,
+                        range_hint="give the allowed peak, e.g. 1.0 as in the paper "
+                                   "(|W_e(inf)| = 1/M)")
+    w0 = finite_float("omega_0 (W_e bandwidth, rad/s)", omega_0, positive=True,
+                      range_hint="give the bandwidth in rad/s, e.g. 60 as in the paper")
     return control.ss(control.tf([1.0 / peak, w0], [1.0, w0 * eps]))
 
 
 def lowpass(cutoff: float, order: int = 2) -> control.StateSpace:
     """(cutoff / (s + cutoff))^order, e.g. the paper's W_phi = (500/(s+500))^2."""
-    wc = finite_float("low-pass cutoff (rad/s)", cutoff, positive=True)
+    wc = finite_float("low-pass cutoff (rad/s)", cutoff, positive=True,
+                      range_hint="give the cutoff in rad/s, e.g. 500 as for the paper's W_phi")
     if isinstance(order, bool) or not isinstance(order, int | np.integer) or not 0 <= order <= 8:
         raise WeightError(f"low-pass order must be an integer from 0 to 8, got {order!r}.")
     if order == 0:
@@ -128,14 +168,16 @@ def makeweight(dc_gain: float, crossover: tuple[float, float], hf_gain: float,
     order : int
         Order of the weight (1 to 4); higher orders give a steeper transition.
     """
-    g0 = finite_float("makeweight dc_gain", dc_gain, positive=True)
-    ginf = finite_float("makeweight hf_gain", hf_gain, positive=True)
+    absolute = "give an absolute gain greater than zero (not in dB)"
+    g0 = finite_float("makeweight dc_gain (|W(0)|)", dc_gain, positive=True, range_hint=absolute)
+    ginf = finite_float("makeweight hf_gain (|W(inf)|)", hf_gain, positive=True,
+                        range_hint=absolute)
     try:
         freq, gain = crossover
     except (TypeError, ValueError):
         raise WeightError(f"crossover must be a pair (frequency_rad_s, gain), got {crossover!r}.") from None
     wc = finite_float("makeweight crossover frequency (rad/s)", freq, positive=True)
-    gc = finite_float("makeweight crossover gain", gain, positive=True)
+    gc = finite_float("makeweight crossover gain", gain, positive=True, range_hint=absolute)
     if not (min(g0, ginf) < gc < max(g0, ginf)):
         raise WeightError(
             f"makeweight crossover gain {gc} must lie strictly between dc_gain {g0} and "
