@@ -115,4 +115,12 @@ class SynthesisResult:
             f"  controller order {self.controller.nstates}, fastest pole "
             f"{np.max(np.abs(self.controller_poles)) if self.controller_poles.size else 0:.4g} rad/s",
         ]
+        if self.solver_info.status != "optimal":
+            lines[1:1] = [
+                f"  note: status {self.solver_info.status} means the solver stopped short of its "
+                "accuracy target,",
+                "  so the certified bounds are approximate. The controller was nevertheless "
+                "verified independently",
+                "  of the solver: the verified norms below are the ones to trust.",
+            ]
         return "\n".join(lines)
