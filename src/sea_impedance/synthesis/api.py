@@ -29,7 +29,6 @@ from typing import Any
 import control
 import cvxpy as cp
 import numpy as np
-import scipy.linalg as la
 
 from .._validation import finite_float
 from ..errors import (
@@ -40,11 +39,10 @@ from ..errors import (
     VerificationError,
 )
 from ..generalized import GeneralizedPlant
-from .assumptions import check_stabilizable_detectable, h2_feedthrough_parametrization, hinf_floor
-from .closedloop import closed_loop
-from .lmi import LMIData, LMISolution, balancing_transform, recover_controller, solve_lmi
-from .norms import h2_norm, is_stable, peak_frequency
-from .result import SolverInfo, StageInfo, SynthesisResult
+from .assumptions import check_stabilizable_detectable
+from .pipeline import LMIProblem, lmi_design, verified_result
+from .regularize import minimal_plant, regularized_plant, singular_structure
+from .result import SynthesisResult
 
 __all__ = ["hinf_synthesis", "h2_synthesis", "mixed_synthesis"]
 
@@ -102,500 +100,250 @@ def _bound(name: str, value: Any) -> float | None:
     return bound
 
 
-@dataclass
-class _Scaling:
-    """x = T x_s, u = Su u_s, y_s = Sy y, z_inf,s = c1 z_inf, z_2,s = c2 z_2."""
-
-    T: np.ndarray
-    Su: np.ndarray
-    Sy: np.ndarray
-    c1: float
-    c2: float
-
-
-def _scaled_data(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarray,
-                 sc: _Scaling) -> LMIData:
-    b = gp.blocks()
-    Ti = np.linalg.inv(sc.T)
-    Su, Sy = sc.Su, sc.Sy
-    # vec(Dk_s) with Dk = Su Dk_s Sy  ->  vec(Dk_s) = (Sy^-T kron Su^-1) vec(Dk)
-    Kmap = np.kron(np.linalg.inv(Sy).T, np.linalg.inv(Su))
-    return LMIData(
-        A=Ti @ b.A @ sc.T, B1=Ti @ b.B1, B2=Ti @ b.B2 @ Su,
-        C1=sc.c1 * b.C1 @ sc.T, D11=sc.c1 * b.D11, D12=sc.c1 * b.D12 @ Su,
-        C2=sc.c2 * b.C2 @ sc.T, D21=sc.c2 * b.D21, D22=sc.c2 * b.D22 @ Su,
-        Cy=Sy @ b.Cy @ sc.T, Dyw=Sy @ b.Dyw,
-        dk_offset=Kmap @ dk_offset, dk_basis=Kmap @ dk_basis,
-    )
-
-
-def _initial_scaling(gp: GeneralizedPlant, c1: float, c2: float) -> _Scaling:
-    b = gp.blocks()
-    n = b.A.shape[0]
-
-    def inv_norms(M: np.ndarray, axis: int) -> np.ndarray:
-        norms = np.linalg.norm(M, axis=axis) if M.size else np.zeros(M.shape[1 - axis])
-        norms = np.where(norms > 0, norms, 1.0)
-        return 1.0 / norms
-
-    Su = np.diag(inv_norms(np.vstack([b.B2, b.D12, b.D22]), axis=0))
-    Sy = np.diag(inv_norms(np.hstack([b.Cy, b.Dyw]), axis=1))
-    if n:
-        _, (scale, _perm) = la.matrix_balance(b.A, permute=False, separate=True)
-        T = np.diag(scale)
-    else:
-        T = np.eye(0)
-    return _Scaling(T=T, Su=Su, Sy=Sy, c1=c1, c2=c2)
-
-
-def _unscale_controller(Ak, Bk, Ck, Dk, sc: _Scaling, Dyu: np.ndarray) -> control.StateSpace:
-    Bk, Ck, Dk = Bk @ sc.Sy, sc.Su @ Ck, sc.Su @ Dk @ sc.Sy
-    if np.any(Dyu):
-        # Undo the removal of D_yu: K = (I + K0 D_yu)^-1 K0 in state space.
-        nu = Dk.shape[0]
-        F = np.linalg.inv(np.eye(Dyu.shape[0]) + Dyu @ Dk)   # (I + Dyu Dk0)^-1
-        G = np.linalg.inv(np.eye(nu) + Dk @ Dyu)             # (I + Dk0 Dyu)^-1
-        Ak = Ak - Bk @ Dyu @ G @ Ck
-        Bk = Bk @ F
-        Ck = G @ Ck
-        Dk = G @ Dk
-    if Ak.size:
-        # Balance the realization for numerical hygiene (does not change K(s)).
-        _, (scale, _perm) = la.matrix_balance(Ak, permute=False, separate=True)
-        Ak = Ak * (1.0 / scale)[:, None] * scale[None, :]
-        Bk = Bk / scale[:, None]
-        Ck = Ck * scale[None, :]
-    return control.ss(Ak, Bk, Ck, Dk)
-
-
-def _feedthrough_floor(b, dk_offset, dk_basis, n_u, n_y) -> float:
-    if b.D11.size == 0:
-        return 0.0
-    full = dk_basis.shape[1] == n_u * n_y and not np.any(dk_offset)
-    if full:
-        return hinf_floor(b.D11, b.D12, b.Dyw)
-    if dk_basis.shape[1] == 0 or not np.any(b.D12) or not np.any(b.Dyw):
-        Dk = dk_offset.reshape((n_u, n_y), order="F")
-        return float(np.linalg.norm(b.D11 + b.D12 @ Dk @ b.Dyw, 2))
-    theta = cp.Variable(dk_basis.shape[1])
-    Dk = dk_offset.reshape((n_u, n_y), order="F") + sum(
-        theta[i] * dk_basis[:, i].reshape((n_u, n_y), order="F") for i in range(dk_basis.shape[1]))
-    prob = cp.Problem(cp.Minimize(cp.sigma_max(b.D11 + b.D12 @ Dk @ b.Dyw)))
-    prob.solve(solver="CLARABEL")
-    return float(prob.value)
-
-
-class _Run:
-    """State of one synthesis: the plant, its scaling and the solves made."""
-
-    def __init__(self, gp: GeneralizedPlant, hinf: bool, h2: bool, solver: str):
-        self.gp, self.hinf, self.h2, self.solver = gp, hinf, h2, solver
-        self.blk = gp.blocks()
-        self.stages: list[StageInfo] = []
-        if h2:
-            self.dk_offset, self.dk_basis = h2_feedthrough_parametrization(
-                self.blk.D21, self.blk.D22, self.blk.Dyw, gp.n_u, gp.n_y)
-        else:
-            self.dk_offset, self.dk_basis = np.zeros(gp.n_u * gp.n_y), np.eye(gp.n_u * gp.n_y)
-        self.floor = _feedthrough_floor(self.blk, self.dk_offset, self.dk_basis, gp.n_u, gp.n_y)
-
-    def solve(self, sc: _Scaling, purpose: str, *, gamma: float | None, nu: float | None,
-              objective: str, bound: float | None = 1e6) -> tuple[LMIData, LMISolution]:
-        data = _scaled_data(self.gp, self.dk_offset, self.dk_basis, sc)
-        # Bounds in scaled units: gamma_s = c1 gamma, nu_s = c2^2 nu.
-        g_s = None if gamma is None else sc.c1 * gamma
-        n_s = None if nu is None else sc.c2**2 * nu
-        sol = solve_lmi(data, hinf=self.hinf, h2=self.h2, gamma=g_s, nu=n_s,
-                        objective=objective, bound=bound, solver=self.solver)
-        self.stages.append(StageInfo(purpose, sol.status, sol.iterations, sol.setup_time,
-                                     sol.solve_time))
-        return data, sol
-
-    def unscaled_bounds(self, sol: LMISolution, sc: _Scaling) -> tuple[float | None, float | None]:
-        g = None if sol.gamma is None or not self.hinf else sol.gamma / sc.c1
-        v = None if sol.nu is None or not self.h2 else sol.nu / sc.c2**2
-        return g, v
-
-
-def _ok(sol: LMISolution) -> bool:
-    return sol.status in ("optimal", "optimal_inaccurate")
+# Relative sizes of the regularization tried when the plant as given fails or is singular.
+_REGULARIZATION = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
+_DESIGN_ERRORS = (SolverError, VerificationError)
 
 
 @dataclass(frozen=True)
-class _LQGStart:
-    """LQG-balanced coordinates and the norms an LQG controller reaches (scaled units)."""
+class _Ask:
+    """One synthesis request: the method, the bounds fixed, the solver options."""
 
-    T: np.ndarray
-    hinf: float
-    h2: float
+    method: str
+    gamma_inf: float | None
+    gamma_2: float | None
+    solver: str
+    tolerance: float
+    t_start: float
+
+    def optimizes(self, gp: GeneralizedPlant) -> bool:
+        """True unless every channel of the plant has a fixed bound (a feasibility problem)."""
+        return (gp.n_zinf > 0 and self.gamma_inf is None) or (gp.n_z2 > 0 and self.gamma_2 is None)
+
+    def value(self, res: SynthesisResult) -> float:
+        """The verified value of what is optimized."""
+        return res.hinf_norm if self.gamma_inf is None and res.method != "h2" else res.h2_norm
+
+    def with_bounds(self, gamma_inf: float | None, gamma_2: float | None) -> _Ask:
+        return _Ask(self.method, gamma_inf, gamma_2, self.solver, self.tolerance, self.t_start)
 
 
-def _lqg_start(data: LMIData) -> _LQGStart | None:
-    """State transform to LQG-balanced coordinates, and an estimate of the norms.
+def _design(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult:
+    """The best verified controller over the plant as given and its regularizations.
 
-    The control and filter Riccati solutions of the H2 problem with every
-    performance output approximate the two Lyapunov blocks Y and X of the
-    LMI, so balancing them gives the LMI well-scaled variables from the start.
-    The LQG controller they define is stabilizing; its closed-loop norms are
-    upper bounds of the optima and serve to normalize the performance
-    channels when no bound is given. Small regularization keeps singular
-    problems (no penalty on u) solvable. Returns None when a Riccati equation
-    cannot be solved.
+    The plant is first reduced to its minimal part (modes no input excites or
+    no output sees make the LMI solution unbounded and change no closed-loop
+    transfer). When the LMI solve of that plant fails numerically, is not
+    accurate, or the plant is singular (rank-deficient ``D_yw`` or ``D_zu``),
+    the regularized plants of ``regularize.py`` are solved with decreasing
+    ``eps`` and the best controller verified on the user's plant is kept.
+
+    Raises InfeasibleSpecificationError when the plant as given is reported
+    infeasible, else the last SolverError or VerificationError.
     """
-    n = data.A.shape[0]
-    if n == 0:
-        return None
-    C = np.vstack([data.C1, data.C2])
-    D = np.vstack([data.D12, data.D22])
-    R = D.T @ D
-    R = R + (1e-6 * np.trace(R) + 1e-12) * np.eye(R.shape[0])
-    S = data.Dyw @ data.Dyw.T
-    S = S + (1e-6 * np.trace(S) + 1e-12) * np.eye(S.shape[0])
+    reduced = minimal_plant(gp)
+    notes: tuple[str, ...] = ()
+    if reduced.nstates < gp.nstates:
+        notes = (f"designed on the plant's minimal part ({reduced.nstates} of {gp.nstates} "
+                 "states: the others are neither excited nor seen), verified on the whole plant",)
+    singular = singular_structure(reduced)
+    optimizing = ask.optimizes(gp)
+    best: SynthesisResult | None = None
+    failures: list[str] = []
+
+    def attempt(design: GeneralizedPlant, label: str, extra: tuple[str, ...]) -> SynthesisResult:
+        return lmi_design(design, gp, method=ask.method, gamma_inf=ask.gamma_inf,
+                          gamma_2=ask.gamma_2, solver=ask.solver, tolerance=ask.tolerance,
+                          t_start=ask.t_start, notes=notes + extra)
+
     try:
-        Q = C.T @ C
-        W = data.B1 @ data.B1.T
-        Pc = la.solve_continuous_are(data.A, data.B2, Q + 1e-12 * max(np.trace(Q), 1e-300)
-                                     * np.eye(n), R, s=C.T @ D)
-        Pf = la.solve_continuous_are(data.A.T, data.Cy.T, W + 1e-12 * max(np.trace(W), 1e-300)
-                                     * np.eye(n), S, s=data.B1 @ data.Dyw.T)
-    except (np.linalg.LinAlgError, ValueError):
-        return None
-    if not (np.all(np.isfinite(Pc)) and np.all(np.isfinite(Pf))):
-        return None
-    Pc, Pf = 0.5 * (Pc + Pc.T), 0.5 * (Pf + Pf.T)
-    if min(np.linalg.eigvalsh(Pc).min(), np.linalg.eigvalsh(Pf).min()) <= 0:
-        return None
-    F = np.linalg.solve(R, data.B2.T @ Pc + D.T @ C)             # u = -F x_hat
-    L = (Pf @ data.Cy.T + data.B1 @ data.Dyw.T) @ np.linalg.inv(S)  # observer gain
-    Acl = np.block([[data.A, -data.B2 @ F], [L @ data.Cy, data.A - data.B2 @ F - L @ data.Cy]])
-    Bcl = np.vstack([data.B1, L @ data.Dyw])
-    hinf_est = h2_est = np.inf
-    if np.max(np.linalg.eigvals(Acl).real) < 0:
-        if data.C1.size:
-            C1cl = np.hstack([data.C1, -data.D12 @ F])
-            hinf_est = peak_frequency(control.ss(Acl, Bcl, C1cl, data.D11))[0]
-        if data.C2.size:
-            C2cl = np.hstack([data.C2, -data.D22 @ F])
-            h2_est = h2_norm(control.ss(Acl, Bcl, C2cl, data.D21))
-    return _LQGStart(T=balancing_transform(Pf, Pc), hinf=float(hinf_est), h2=float(h2_est))
+        best = attempt(reduced, "as given", ())
+        # An optimum is taken as found when the solves that refined it all succeeded; a
+        # refinement that broke down leaves it unconfirmed (the solver can report "optimal"
+        # far from the optimum in poor coordinates), and the regularized solves may do better.
+        confirmed = all(s.status in ("optimal", "optimal_inaccurate")
+                        for s in best.solver_info.stages)
+        if not optimizing or (not singular and confirmed
+                              and best.solver_info.status == "optimal"):
+            return best
+    except _DESIGN_ERRORS as exc:
+        failures.append(f"as given: {exc}")
+    for states in ((False, True) if singular else (True,)):
+        previous: SynthesisResult | None = None
+        for eps in _REGULARIZATION:
+            label = f"regularized, eps={eps:g}" + (", every state" if states else "")
+            note = (f"solved {label} ({'; '.join(singular) or 'unbounded LMI solution'}); the "
+                    "certified bounds hold for the plant as given",)
+            try:
+                res = attempt(regularized_plant(reduced, eps, states=states), label, note)
+            except InfeasibleSpecificationError as exc:
+                failures.append(f"{label}: {exc}")
+                continue   # the regularization itself may cost more than a tight bound allows
+            except _DESIGN_ERRORS as exc:
+                failures.append(f"{label}: {exc}")
+                if previous is not None:
+                    break
+                continue
+            if not optimizing:
+                return res
+            if best is None or ask.value(res) < ask.value(best) * (1 - ask.tolerance):
+                best = res   # a larger eps is kept unless a smaller one is noticeably better
+            if previous is not None and ask.value(res) > ask.value(previous) * (1 - ask.tolerance):
+                break   # converged: a smaller eps no longer helps
+            previous = res
+        if best is not None:
+            return best
+    raise SolverError(
+        f"the LMI solver {ask.solver} found no controller that passes the independent check, "
+        "for the plant as given nor regularized (" + " | ".join(failures) + ").")
 
 
-def _lqg_scaling(gp: GeneralizedPlant, run: _Run, base: _Scaling
-                 ) -> tuple[_Scaling | None, _LQGStart | None]:
-    """LQG-balanced coordinates with channel scalings that do not depend on the realization.
+def _channel(gp: GeneralizedPlant, keep: str) -> GeneralizedPlant:
+    """The plant with only the H-infinity (keep="hinf") or H2 (keep="h2") channel."""
+    z1, z2 = gp.n_zinf, gp.n_zinf + gp.n_z2
+    rows = list(range(z1)) if keep == "hinf" else list(range(z1, z2))
+    rows += list(range(z2, z2 + gp.n_y))
+    sys = gp.sys[rows, :]
+    if keep == "hinf":
+        return GeneralizedPlant(sys, gp.n_w, gp.n_u, gp.n_zinf, 0, gp.n_y, gp.metadata)
+    return GeneralizedPlant(sys, gp.n_w, gp.n_u, 0, gp.n_z2, gp.n_y, gp.metadata)
 
-    The control and measurement scalings are taken from the column and row
-    norms of B2, Cy in LQG-balanced coordinates (which are unique up to an
-    orthogonal change), then the balancing is redone with them, so that two
-    realizations of the same plant lead to the same scaled problem.
+
+def _try(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult | Exception:
+    try:
+        return _design(gp, ask)
+    except (InfeasibleSpecificationError, *_DESIGN_ERRORS) as exc:
+        return exc
+
+
+def _reverify(gp: GeneralizedPlant, res: SynthesisResult, ask: _Ask,
+              note: str) -> SynthesisResult:
+    """A controller designed on a relaxed problem, checked on ``gp`` against the bounds asked."""
+    return verified_result(gp, res.controller, method=ask.method, gamma_inf=ask.gamma_inf,
+                           gamma_2=ask.gamma_2, cert_hinf=res.certified_hinf,
+                           cert_h2=res.certified_h2,
+                           floor=res.hinf_floor, solver=ask.solver,
+                           status=res.solver_info.status, stages=list(res.solver_info.stages),
+                           t_start=ask.t_start, notes=res.notes + (note,))
+
+
+def _relaxed(gp: GeneralizedPlant, ask: _Ask, first: Exception) -> SynthesisResult:
+    """When the bounds asked were not met: solve the relaxed problems and decide honestly.
+
+    Each relaxed problem (one bound dropped, or with one bound alone the other
+    channel dropped) is solved by the whole pipeline and its controller
+    verified. A verified controller that meets every bound asked is returned
+    (the common-Lyapunov LMI of the mixed problem is conservative, so this
+    happens); otherwise the error names the lowest values that verified
+    controllers reached, beside the LMI certificates.
     """
-    b = gp.blocks()
-    unit = _Scaling(T=base.T, Su=np.eye(b.B2.shape[1]), Sy=np.eye(b.Cy.shape[0]), c1=base.c1,
-                    c2=base.c2)
-    first = _lqg_start(_scaled_data(gp, run.dk_offset, run.dk_basis, unit))
-    if first is None:
-        return None, None
-    sc1 = _Scaling(T=unit.T @ first.T, Su=unit.Su, Sy=unit.Sy, c1=unit.c1, c2=unit.c2)
-    d1 = _scaled_data(gp, run.dk_offset, run.dk_basis, sc1)
+    g_inf, g_2 = ask.gamma_inf, ask.gamma_2
+    found: dict[str, tuple[float, str]] = {}   # quantity -> (verified value, sentence)
 
-    def inv_norms(M: np.ndarray, axis: int) -> np.ndarray:
-        norms = np.linalg.norm(M, axis=axis) if M.size else np.zeros(M.shape[1 - axis])
-        return 1.0 / np.where(norms > 0, norms, 1.0)
+    def relax(quantity: str, plant: GeneralizedPlant, relaxed_ask: _Ask,
+              what: str) -> SynthesisResult | None:
+        out = _try(plant, relaxed_ask)
+        if isinstance(out, Exception):
+            return None
+        if plant is gp:
+            # The same mixed problem with one bound dropped: its controller answers the
+            # request if it meets both bounds. (A design with a channel dropped does not:
+            # it only tells what is achievable.)
+            try:
+                res = _reverify(gp, out, ask, f"the LMIs could not certify the bounds asked; "
+                                              f"the controller designed {what} meets them "
+                                              "(verified)")
+            except VerificationError:
+                pass
+            else:
+                raise _Met(res)
+        full = _reverify(gp, out, ask.with_bounds(None, None), "")
+        value, other = ((full.hinf_norm, full.h2_norm) if quantity == "gamma_inf"
+                        else (full.h2_norm, full.hinf_norm))
+        cert = out.certified_hinf if quantity == "gamma_inf" else out.certified_h2
+        other_name = "H2" if quantity == "gamma_inf" else "H-infinity"
+        other_text = f"{other:.6g}" if np.isfinite(other) else "infinite (a feedthrough)"
+        cert_text = "" if cert is None else f"; the LMI certifies {cert:.6g}"
+        name = "H-infinity" if quantity == "gamma_inf" else "H2"
+        found.setdefault(quantity, (value, f"{what} the lowest {name} norm found is {value:.6g}, "
+                                           f"reached by a verified controller ({other_name} norm "
+                                           f"{other_text}{cert_text})"))
+        return full
 
-    Su = np.diag(inv_norms(np.vstack([d1.B2, d1.D12, d1.D22]), axis=0))
-    Sy = np.diag(inv_norms(np.hstack([d1.Cy, d1.Dyw]), axis=1))
-    sc2 = _Scaling(T=sc1.T, Su=Su, Sy=Sy, c1=unit.c1, c2=unit.c2)
-    second = _lqg_start(_scaled_data(gp, run.dk_offset, run.dk_basis, sc2))
-    if second is None:
-        return sc1, first
-    return _Scaling(T=sc2.T @ second.T, Su=Su, Sy=Sy, c1=unit.c1, c2=unit.c2), second
+    try:
+        if g_inf is not None and g_2 is not None:
+            at_inf = relax("gamma_2", gp, ask.with_bounds(g_inf, None), f"with gamma_inf={g_inf:.6g}")
+            at_2 = relax("gamma_inf", gp, ask.with_bounds(None, g_2), f"with gamma_2={g_2:.6g}")
+            if at_inf is None:
+                relax("gamma_inf", _channel(gp, "hinf"), ask.with_bounds(None, None),
+                      "with the H2 channel free")
+            if at_2 is None:
+                relax("gamma_2", _channel(gp, "h2"), ask.with_bounds(None, None),
+                      "with the H-infinity channel free")
+            # gamma_inf is binding if it cannot be met even with gamma_2 free.
+            quantity = "gamma_2" if at_inf is not None else "gamma_inf"
+        elif g_inf is not None:
+            relax("gamma_inf", _channel(gp, "hinf") if gp.n_z2 else gp, ask.with_bounds(None, None),
+                  "with the H2 channel free")
+            quantity = "gamma_inf"
+        else:
+            relax("gamma_2", _channel(gp, "h2") if gp.n_zinf else gp, ask.with_bounds(None, None),
+                  "with the H-infinity channel free")
+            quantity = "gamma_2"
+    except _Met as met:
+        return met.result
+    asked_text = " and ".join(f"{name}={value:.6g}" for name, value in
+                              (("gamma_inf", g_inf), ("gamma_2", g_2)) if value is not None)
+    evidence = ("the LMIs are infeasible at these bounds"
+                if isinstance(first, InfeasibleSpecificationError)
+                else f"the LMI solves failed numerically ({type(first).__name__})")
+    sentences = [found[q][1] for q in (quantity, "gamma_inf", "gamma_2") if q in found]
+    sentences = list(dict.fromkeys(sentences))
+    detail = "; ".join(sentences) if sentences else "no relaxed problem was solved either"
+    both = g_inf is not None and g_2 is not None
+    message = (f"no controller was found that meets {asked_text} ({evidence}). "
+               f"{detail[0].upper() + detail[1:]}. Raise {quantity}"
+               + (" or the other bound." if both else "."))
+    best = found[quantity][0] if quantity in found else None
+    if isinstance(first, InfeasibleSpecificationError) or best is not None:
+        raise InfeasibleSpecificationError(message, quantity=quantity, best_achievable=best)
+    raise SolverError(message)
 
 
-def _rebalanced(sc: _Scaling, sol: LMISolution, c1: float, c2: float) -> _Scaling:
-    return _Scaling(T=sc.T @ balancing_transform(sol.X, sol.Y), Su=sc.Su, Sy=sc.Sy, c1=c1, c2=c2)
+class _Met(Exception):
+    """Internal: a relaxed problem's controller met every bound asked."""
 
-
-@dataclass
-class _Candidate:
-    """An LMI solution from which a controller may be recovered."""
-
-    data: LMIData
-    sol: LMISolution
-    sc: _Scaling
-    cert_hinf: float | None
-    cert_h2: float | None
-    purpose: str
+    def __init__(self, result: SynthesisResult):
+        super().__init__("met")
+        self.result = result
 
 
 def _synthesize(gp: GeneralizedPlant, *, method: str, gamma_inf: float | None,
                 gamma_2: float | None, solver: str, tolerance: float) -> SynthesisResult:
-    t_start = time.perf_counter()
-    hinf, h2 = gp.n_zinf > 0, gp.n_z2 > 0
+    ask = _Ask(method, gamma_inf, gamma_2, solver, tolerance, time.perf_counter())
     if gp.nstates == 0:
         raise DimensionError(
             "the plant has no states: its closed loop is static, so there is nothing for a "
             "dynamic synthesis to do; choose the static gain D_k directly.")
     check_stabilizable_detectable(gp.blocks())
-    run = _Run(gp, hinf, h2, solver)
-    if hinf and gamma_inf is not None and gamma_inf <= run.floor * (1.0 + 1e-9):
+    floor = LMIProblem(gp, solver).floor if gp.n_zinf else 0.0
+    if gp.n_zinf and gamma_inf is not None and gamma_inf <= floor * (1.0 + 1e-9):
         raise InfeasibleSpecificationError(
             f"gamma_inf={gamma_inf:.6g} cannot be met: the direct feedthrough of the z_inf channel "
-            f"alone gives an H-infinity norm of {run.floor:.6g} for every admissible controller. "
-            f"Ask for gamma_inf > {run.floor:.6g}, or reduce the high-frequency gain of the error "
+            f"alone gives an H-infinity norm of {floor:.6g} for every admissible controller. "
+            f"Ask for gamma_inf > {floor:.6g}, or reduce the high-frequency gain of the error "
             "weight (e.g. a W_e that rolls off above the interaction band).",
-            quantity="gamma_inf", best_achievable=run.floor)
-    nu_given = None if gamma_2 is None else gamma_2**2
-    # What is optimized: the bound not given (feasibility and centering when both are).
-    if hinf and gamma_inf is None:
-        objective = "gamma"
-    elif h2 and gamma_2 is None:
-        objective = "nu"
-    else:
-        objective = "center"
-
-    # Normalize each performance channel by its bound, or by the norm an LQG
-    # controller reaches when no bound is given, so that the LMI works near 1.
-    c1 = 1.0 / gamma_inf if gamma_inf else 1.0
-    c2 = 1.0 / gamma_2 if gamma_2 else 1.0
-    base = _initial_scaling(gp, c1, c2)
-    lqg_scaling, lqg = _lqg_scaling(gp, run, base)
-    if lqg is not None:
-        if hinf and gamma_inf is None and np.isfinite(lqg.hinf) and lqg.hinf > 0:
-            c1 = c1 / max(lqg.hinf, run.floor * c1)
-        if h2 and gamma_2 is None and np.isfinite(lqg.h2) and lqg.h2 > 0:
-            c2 = c2 / lqg.h2
-    elif hinf and gamma_inf is None and run.floor > 0:
-        c1 = 1.0 / run.floor
-    base = _Scaling(T=base.T, Su=base.Su, Sy=base.Sy, c1=c1, c2=c2)
-    starts = []
-    if lqg_scaling is not None:
-        starts.append(("LQG-balanced", _Scaling(T=lqg_scaling.T, Su=lqg_scaling.Su,
-                                                Sy=lqg_scaling.Sy, c1=c1, c2=c2)))
-    starts.append(("diagonally balanced", base))
-
-    # Stage 1: optimize (or test feasibility) from each starting coordinate system
-    # until the solver returns a solution or a clear infeasibility.
-    # An optimization is started from every coordinate system and the best start
-    # kept: in poor coordinates the solver can stop far from the optimum while
-    # reporting success. A feasibility problem stops at the first clear answer.
-    sol = None
-    sc = base
-    data = None
-    first_ok: list[tuple[LMIData, LMISolution, _Scaling]] = []
-    for label, sc_try in starts:
-        d_try, s_try = run.solve(sc_try, f"optimize ({label})" if objective != "center"
-                                 else f"feasibility ({label})", gamma=gamma_inf, nu=nu_given,
-                                 objective=objective)
-        if sol is None or not _ok(sol):
-            data, sol, sc = d_try, s_try, sc_try
-        if _ok(s_try):
-            first_ok.append((d_try, s_try, sc_try))
-            if objective == "center":
-                break
-        elif s_try.status in ("infeasible", "infeasible_inaccurate"):
-            break
-    assert sol is not None and data is not None
-    if not _ok(sol):
-        # Relax the given bound to find what is achievable, then retry once in the
-        # coordinates balanced for that solution: an infeasibility must survive both,
-        # and a numerical failure near the edge of feasibility often does not.
-        first_status = sol.status
-        quantity, best_value, sol_b = _best_achievable(run, sc, objective, gamma_inf, nu_given)
-        if sol_b is not None:
-            sc = _rebalanced(sc, sol_b, c1, c2)
-            data, sol = run.solve(sc, "retry (balanced)", gamma=gamma_inf, nu=nu_given,
-                                  objective=objective)
-        if not _ok(sol):
-            infeasible = ("infeasible", "infeasible_inaccurate")
-            # Infeasible when a solve says so; a numerical failure on both tries is not
-            # taken as proof (near a singular optimum the relaxed bound found by the
-            # solver can sit well above the true infimum).
-            if sol.status in infeasible or first_status in infeasible:
-                _raise_infeasible(quantity, best_value, gamma_inf, gamma_2, run.floor)
-            near = (f" The best {quantity} found with the other bound relaxed is "
-                    f"{best_value:.6g}; a bound closer to it is numerically delicate."
-                    if best_value is not None else "")
+            quantity="gamma_inf", best_achievable=floor)
+    try:
+        return _design(gp, ask)
+    except InfeasibleSpecificationError as exc:
+        first: Exception = exc
+    except _DESIGN_ERRORS as exc:
+        if not (gamma_inf is not None or gamma_2 is not None):
             raise SolverError(
-                f"the LMI solver {solver} failed in every coordinate system tried (last status "
-                f"{sol.status!r}); the problem is badly conditioned.{near} Check that the "
-                "weights are stable, proper and of reasonable gain, and that D_yw has full row "
-                "rank (every measurement carries some noise)."
-            )
-
-    def certified(solution: LMISolution, scaling: _Scaling) -> tuple[float | None, float | None]:
-        g, v = run.unscaled_bounds(solution, scaling)
-        return (g if hinf else None), (float(np.sqrt(v)) if (h2 and v is not None) else None)
-
-    def ranked(c: _Candidate) -> tuple[bool, float]:
-        """Accurate solutions first (an inaccurate one's objective is unreliable), then value."""
-        return (c.sol.status != "optimal", value(c))
-
-    def value(c: _Candidate) -> float:
-        """The optimized bound of a candidate (0 for feasibility problems)."""
-        if objective == "gamma":
-            return c.cert_hinf if c.cert_hinf is not None else np.inf
-        if objective == "nu":
-            return c.cert_h2 if c.cert_h2 is not None else np.inf
-        return 0.0
-
-    optimized: list[_Candidate] = [_Candidate(d, so, scs, *certified(so, scs), "optimize")
-                                   for d, so, scs in first_ok] or \
-        [_Candidate(data, sol, sc, *certified(sol, sc), "optimize")]
-    # Stage 2: re-solve in coordinates where the two Lyapunov blocks of the best
-    # solution so far are balanced, with the channels normalized by the bounds
-    # found; repeat while that improves the optimum noticeably.
-    for round_ in range(6 if objective != "center" else 1):
-        best = min(optimized, key=ranked)
-        g_ref = gamma_inf or best.cert_hinf
-        v_ref = gamma_2 or best.cert_h2
-        c1 = 1.0 / g_ref if hinf and g_ref else best.sc.c1
-        c2 = 1.0 / v_ref if h2 and v_ref else best.sc.c2
-        sc_bal = _rebalanced(best.sc, best.sol, c1, c2)
-        if objective == "center":
-            break
-        d2, sol2 = run.solve(sc_bal, f"optimize (Lyapunov-balanced {round_ + 1})",
-                             gamma=gamma_inf, nu=nu_given, objective=objective)
-        if not _ok(sol2):
-            break
-        cand = _Candidate(d2, sol2, sc_bal, *certified(sol2, sc_bal), "optimize (balanced)")
-        optimized.append(cand)
-        if value(cand) > value(best) * (1.0 - 0.5 * tolerance):
-            break  # no noticeable improvement: the optimum is found
-    best = min(optimized, key=ranked)
-    # Stage 3: back off the optimized bound by the tolerance and center the solution
-    # so that the controller can be recovered accurately; in the coordinates
-    # balanced for the best solution, else in that solution's own coordinates.
-    g_fix, nu_fix = gamma_inf, nu_given
-    if objective == "gamma":
-        assert best.cert_hinf is not None
-        g_fix = best.cert_hinf * (1.0 + tolerance)
-    elif objective == "nu":
-        assert best.cert_h2 is not None
-        nu_fix = (best.cert_h2 * (1.0 + tolerance)) ** 2
-    centered: list[_Candidate] = []
-    g_ref = g_fix if hinf else None
-    v_ref = float(np.sqrt(nu_fix)) if (h2 and nu_fix is not None) else None
-    cc1 = 1.0 / g_ref if g_ref else best.sc.c1
-    cc2 = 1.0 / v_ref if v_ref else best.sc.c2
-    for label, sc_c in (("center", _rebalanced(best.sc, best.sol, cc1, cc2)),
-                        ("center (unbalanced)", best.sc)):
-        sigma = np.sqrt(np.clip(np.linalg.eigvals(best.sol.X @ best.sol.Y).real, 0.0, None))
-        d3, sol3 = run.solve(sc_c, label, gamma=g_fix, nu=nu_fix, objective="center",
-                             bound=2.0 * max(float(np.mean(sigma)), 1.0)
-                             if label == "center" else
-                             2.0 * max(float(np.trace(best.sol.X) + np.trace(best.sol.Y))
-                                       / (2 * best.sol.X.shape[0]), 1.0))
-        if _ok(sol3):
-            centered.append(_Candidate(d3, sol3, sc_c, g_fix if hinf else None,
-                                       v_ref, label))
-            break
-    # Recover and verify: centered first, then the optimized solutions, best bound first.
-    failures = []
-    for cand in centered + sorted(optimized, key=ranked):
-        try:
-            Ak, Bk, Ck, Dk = recover_controller(cand.data, cand.sol)
-            K = _unscale_controller(Ak, Bk, Ck, Dk, cand.sc, run.blk.Dyu)
-            K = control.ss(K.A, K.B, K.C, K.D, inputs=gp.measurement_names(),
-                           outputs=gp.control_names(), name="K")
-            return _verified_result(gp, K, method=method, gamma_inf=gamma_inf, gamma_2=gamma_2,
-                                    cert_hinf=cand.cert_hinf, cert_h2=cand.cert_h2,
-                                    floor=run.floor, solver=solver, stages=run.stages,
-                                    t_start=t_start, used=cand)
-        except (VerificationError, SolverError, np.linalg.LinAlgError) as exc:
-            failures.append(f"{cand.purpose}: {exc}")
-    raise VerificationError(
-        "no controller recovered from the LMI solutions passed the independent check ("
-        + " | ".join(failures) + f"). Solver {solver}; try another solver or relax the bounds."
-    )
-
-
-def _best_achievable(run: _Run, sc: _Scaling, objective: str, gamma_inf: float | None,
-                     nu_given: float | None) -> tuple[str, float | None, LMISolution | None]:
-    """The best value of the bound that made the problem infeasible, and its solution."""
-    if objective == "nu" or (objective == "center" and run.hinf and gamma_inf is not None
-                             and nu_given is None):
-        # gamma_inf too small: the lowest H-infinity bound with the H2 channel free.
-        hinf_only = _Run.__new__(_Run)
-        hinf_only.__dict__.update(run.__dict__, h2=False)
-        _d, s = hinf_only.solve(sc, "best achievable", gamma=None, nu=None, objective="gamma")
-        run.stages.extend(hinf_only.stages[len(run.stages):])
-        return "gamma_inf", (s.gamma / sc.c1 if _ok(s) and s.gamma else None), (s if _ok(s) else None)
-    if objective == "gamma":
-        # gamma_2 too small: the lowest H2 bound with the H-infinity channel free.
-        h2_only = _Run.__new__(_Run)
-        h2_only.__dict__.update(run.__dict__, hinf=False)
-        _d, s = h2_only.solve(sc, "best achievable", gamma=None, nu=None, objective="nu")
-        run.stages.extend(h2_only.stages[len(run.stages):])
-        best = float(np.sqrt(s.nu / sc.c2**2)) if _ok(s) and s.nu else None
-        return "gamma_2", best, (s if _ok(s) else None)
-    # Both bounds given: the lowest H2 bound at this gamma_inf, if gamma_inf is feasible.
-    _d, s = run.solve(sc, "best achievable", gamma=gamma_inf, nu=None, objective="nu")
-    if _ok(s) and s.nu:
-        return "gamma_2", float(np.sqrt(s.nu / sc.c2**2)), s
-    quantity, best, s2 = _best_achievable(run, sc, "nu", gamma_inf, None)
-    return quantity, best, s2
-
-
-def _raise_infeasible(quantity: str, best: float | None, gamma_inf: float | None,
-                      gamma_2: float | None, floor: float) -> None:
-    asked = gamma_inf if quantity == "gamma_inf" else gamma_2
-    if best is not None and asked is not None and best <= asked:
-        # The relaxed problem reached the bound but the constrained one did not:
-        # numerically on the edge.
-        best_text = f"; the best value found, {best:.6g}, lies on the edge of feasibility"
-    elif best is not None:
-        best_text = f"; the lowest {quantity} reachable is about {best:.6g}"
-    else:
-        best_text = ""
-    other = ""
-    if quantity == "gamma_2" and gamma_inf is not None:
-        other = f" at gamma_inf={gamma_inf:.6g} (common Lyapunov matrix)"
-    if quantity == "gamma_inf" and floor > 0:
-        other = f" (the feedthrough floor is {floor:.6g})"
-    asked_text = f"{quantity}={asked:.6g}" if asked is not None else f"a finite {quantity}"
-    raise InfeasibleSpecificationError(
-        f"no controller meets {asked_text}{other}{best_text}. Raise {quantity}"
-        + (" or the other bound." if gamma_inf is not None and gamma_2 is not None else "."),
-        quantity=quantity, best_achievable=best)
-
-
-def _verified_result(gp: GeneralizedPlant, K: control.StateSpace, *, method: str,
-                     gamma_inf, gamma_2, cert_hinf, cert_h2, floor, solver, stages,
-                     t_start, used: _Candidate) -> SynthesisResult:
-    cl = closed_loop(gp, K)
-    stable = is_stable(cl)
-    n1 = gp.n_zinf
-    z_inf = cl[:n1, :] if n1 else cl
-    z_2 = cl[n1:, :] if gp.n_z2 else cl
-    hinf_val, w_peak = peak_frequency(z_inf) if stable else (np.inf, float("nan"))
-    h2_val = h2_norm(z_2) if stable else np.inf
-    problems = []
-    if not stable:
-        worst = np.max(np.linalg.eigvals(np.asarray(cl.A)).real)
-        problems.append(f"the closed loop is unstable (spectral abscissa {worst:.3g})")
-    rel = 1e-6
-    if gp.n_zinf and cert_hinf is not None and hinf_val > cert_hinf * (1 + rel):
-        problems.append(f"H-infinity norm {hinf_val:.6g} exceeds the bound {cert_hinf:.6g}")
-    if gp.n_z2 and cert_h2 is not None and h2_val > cert_h2 * (1 + rel):
-        problems.append(f"H2 norm {h2_val:.6g} exceeds the bound {cert_h2:.6g}")
-    if gamma_inf is not None and hinf_val > gamma_inf * (1 + rel):
-        problems.append(f"H-infinity norm {hinf_val:.6g} exceeds gamma_inf={gamma_inf:.6g}")
-    if gamma_2 is not None and h2_val > gamma_2 * (1 + rel):
-        problems.append(f"H2 norm {h2_val:.6g} exceeds gamma_2={gamma_2:.6g}")
-    if problems:
-        raise VerificationError(
-            "the controller recovered from the LMI solution failed the independent check: "
-            + "; ".join(problems) + f". Solver {solver}; try another solver or relax the bounds."
-        )
-    info = SolverInfo(name=solver, status=used.sol.status,
-                      iterations=sum(max(s.iterations, 0) for s in stages),
-                      time=time.perf_counter() - t_start, stages=tuple(stages))
-    return SynthesisResult(controller=K, closed_loop=cl, method=method, gamma_inf=gamma_inf,
-                           gamma_2=gamma_2, certified_hinf=cert_hinf, certified_h2=cert_h2,
-                           hinf_norm=float(hinf_val), h2_norm=float(h2_val), stable=stable,
-                           hinf_floor=float(floor), solver_info=info, peak_frequency=w_peak,
-                           notes=(f"controller recovered from the {used.purpose!r} LMI solution",))
-
+                f"{exc} Check that the weights are stable, proper and of reasonable gain.") from exc
+        first = exc
+    return _relaxed(gp, ask, first)
 
 def _options(solver: str, tolerance: float) -> tuple[str, float]:
     if not isinstance(solver, str) or solver.upper() not in _SOLVERS:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import control
 import numpy as np
@@ -91,6 +92,9 @@ class SynthesisResult:
     solver_info: SolverInfo
     peak_frequency: float = float("nan")
     notes: tuple[str, ...] = field(default=())
+    metrics: Any = None
+    """The design's quality in physical units (:class:`sea_impedance.metrics.DesignMetrics`),
+    set by :func:`sea_impedance.design_impedance_controller`; None for a generic synthesis."""
 
     @property
     def controller_poles(self) -> np.ndarray:
@@ -123,4 +127,8 @@ class SynthesisResult:
                 "verified independently",
                 "  of the solver: the verified norms below are the ones to trust.",
             ]
+        lines += [f"  note: {note}" for note in self.notes
+                  if not note.startswith("controller recovered from")]
+        if self.metrics is not None:
+            lines.append(self.metrics.summary())
         return "\n".join(lines)

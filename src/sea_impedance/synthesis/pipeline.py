@@ -1,0 +1,359 @@
+"""One LMI design of one generalized plant, in stages: start, refine, center, recover.
+
+``lmi_design`` solves the LMIs of Scherer, Gahinet and Chilali (1997) for one
+plant, recovers a controller from every candidate solution and returns the
+first that passes the independent check on the *verification* plant (the
+user's plant, which may differ from the plant designed on by a reduction to
+its minimal part or by a regularization; see ``regularize.py``). It raises
+
+- ``InfeasibleSpecificationError`` (without a best value) when a solve
+  reports the bounds infeasible,
+- ``SolverError`` when every starting coordinate system fails numerically,
+- ``VerificationError`` when no recovered controller passes the check.
+
+The caller (``api.py``) decides what to try next and what to tell the user.
+
+References
+----------
+C. Scherer, P. Gahinet, M. Chilali, "Multiobjective output-feedback control via
+LMI optimization", IEEE TAC 42(7), 1997, Section IV.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import control
+import cvxpy as cp
+import numpy as np
+
+from ..errors import InfeasibleSpecificationError, SolverError, VerificationError
+from ..generalized import GeneralizedPlant, PlantBlocks
+from .assumptions import h2_feedthrough_parametrization, hinf_floor
+from .closedloop import closed_loop
+from .lmi import LMIData, LMISolution, recover_controller, solve_lmi
+from .norms import h2_norm, is_stable, peak_frequency
+from .result import SolverInfo, StageInfo, SynthesisResult
+from .scaling import Scaling, initial_scaling, lqg_scaling, rebalanced, scaled_data, unscale_controller
+
+__all__ = ["LMIProblem", "lmi_design", "verified_result", "feedthrough_floor"]
+
+_INFEASIBLE = ("infeasible", "infeasible_inaccurate")
+
+
+def feedthrough_floor(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
+                      solver: str = "CLARABEL") -> float:
+    """Lowest ||D11 + D12 D_k D_yw|| over the admissible controller feedthroughs D_k."""
+    n_u, n_y = b.B2.shape[1], b.Cy.shape[0]
+    if b.D11.size == 0:
+        return 0.0
+    if dk_basis.shape[1] == n_u * n_y and not np.any(dk_offset):
+        return hinf_floor(b.D11, b.D12, b.Dyw)
+    Dk0 = dk_offset.reshape((n_u, n_y), order="F")
+    if dk_basis.shape[1] == 0 or not np.any(b.D12) or not np.any(b.Dyw):
+        return float(np.linalg.norm(b.D11 + b.D12 @ Dk0 @ b.Dyw, 2))
+    theta = cp.Variable(dk_basis.shape[1])
+    Dk = Dk0 + sum(theta[i] * dk_basis[:, i].reshape((n_u, n_y), order="F")
+                   for i in range(dk_basis.shape[1]))
+    prob = cp.Problem(cp.Minimize(cp.sigma_max(b.D11 + b.D12 @ Dk @ b.Dyw)))
+    prob.solve(solver=solver)
+    if prob.status not in ("optimal", "optimal_inaccurate") or prob.value is None:
+        # The closed form with D_k = 0 (or its offset) is an upper bound; report that.
+        return float(np.linalg.norm(b.D11 + b.D12 @ Dk0 @ b.Dyw, 2))
+    return float(prob.value)
+
+
+class LMIProblem:
+    """One plant's LMI problem: its blocks, admissible feedthroughs and the solves made."""
+
+    def __init__(self, gp: GeneralizedPlant, solver: str):
+        self.gp, self.solver = gp, solver
+        self.hinf, self.h2 = gp.n_zinf > 0, gp.n_z2 > 0
+        self.blk = gp.blocks()
+        self.stages: list[StageInfo] = []
+        if self.h2:
+            self.dk_offset, self.dk_basis = h2_feedthrough_parametrization(
+                self.blk.D21, self.blk.D22, self.blk.Dyw, gp.n_u, gp.n_y)
+        else:
+            self.dk_offset = np.zeros(gp.n_u * gp.n_y)
+            self.dk_basis = np.eye(gp.n_u * gp.n_y)
+        self.floor = feedthrough_floor(self.blk, self.dk_offset, self.dk_basis, solver)
+
+    def solve(self, sc: Scaling, purpose: str, *, gamma: float | None, nu: float | None,
+              objective: str, bound: float | None = 1e6) -> tuple[LMIData, LMISolution]:
+        data = scaled_data(self.gp, self.dk_offset, self.dk_basis, sc)
+        # Bounds in scaled units: gamma_s = c1 gamma, nu_s = c2^2 nu.
+        g_s = None if gamma is None else sc.c1 * gamma
+        n_s = None if nu is None else sc.c2**2 * nu
+        sol = solve_lmi(data, hinf=self.hinf, h2=self.h2, gamma=g_s, nu=n_s,
+                        objective=objective, bound=bound, solver=self.solver)
+        self.stages.append(StageInfo(purpose, sol.status, sol.iterations, sol.setup_time,
+                                     sol.solve_time))
+        return data, sol
+
+    def certified(self, sol: LMISolution, sc: Scaling) -> tuple[float | None, float | None]:
+        """The bounds a solution certifies, in the plant's units (H2 as a norm, not squared)."""
+        g = sol.gamma / sc.c1 if (self.hinf and sol.gamma is not None) else None
+        v = float(np.sqrt(sol.nu)) / sc.c2 if (self.h2 and sol.nu is not None) else None
+        return g, v
+
+
+def _ok(sol: LMISolution) -> bool:
+    return sol.status in ("optimal", "optimal_inaccurate")
+
+
+@dataclass
+class _Candidate:
+    """An LMI solution from which a controller may be recovered."""
+
+    data: LMIData
+    sol: LMISolution
+    sc: Scaling
+    cert_hinf: float | None
+    cert_h2: float | None
+    purpose: str
+
+
+@dataclass(frozen=True)
+class _Goal:
+    """What is asked: the fixed bounds (H2 squared as nu) and what is optimized."""
+
+    gamma_inf: float | None
+    nu: float | None
+    objective: str     # "gamma", "nu" or "center" (feasibility, both bounds fixed)
+
+    def value(self, c: _Candidate) -> float:
+        """The optimized bound of a candidate (0 for feasibility problems)."""
+        if self.objective == "gamma":
+            return c.cert_hinf if c.cert_hinf is not None else np.inf
+        if self.objective == "nu":
+            return c.cert_h2 if c.cert_h2 is not None else np.inf
+        return 0.0
+
+    def ranked(self, c: _Candidate) -> tuple[bool, float]:
+        """Accurate solutions first (an inaccurate one's objective is unreliable), then value."""
+        return (c.sol.status != "optimal", self.value(c))
+
+
+def _starts(lp: LMIProblem, gamma_inf: float | None, gamma_2: float | None
+            ) -> list[tuple[str, Scaling]]:
+    """Starting coordinate systems, each channel normalized by its bound or an LQG estimate."""
+    c1 = 1.0 / gamma_inf if gamma_inf else 1.0
+    c2 = 1.0 / gamma_2 if gamma_2 else 1.0
+    base = initial_scaling(lp.gp, c1, c2)
+    lqg_sc, lqg = lqg_scaling(lp.gp, lp.dk_offset, lp.dk_basis, base)
+    if lqg is not None:
+        if lp.hinf and gamma_inf is None and np.isfinite(lqg.hinf) and lqg.hinf > 0:
+            c1 = c1 / max(lqg.hinf, lp.floor * c1)
+        if lp.h2 and gamma_2 is None and np.isfinite(lqg.h2) and lqg.h2 > 0:
+            c2 = c2 / lqg.h2
+    elif lp.hinf and gamma_inf is None and lp.floor > 0:
+        c1 = 1.0 / lp.floor
+    starts = []
+    if lqg_sc is not None:
+        starts.append(("LQG-balanced", Scaling(T=lqg_sc.T, Su=lqg_sc.Su, Sy=lqg_sc.Sy,
+                                               c1=c1, c2=c2)))
+    starts.append(("diagonally balanced", Scaling(T=base.T, Su=base.Su, Sy=base.Sy, c1=c1, c2=c2)))
+    return starts
+
+
+def _stage_start(lp: LMIProblem, goal: _Goal, gamma_2: float | None) -> list[_Candidate]:
+    """Stage 1: solve from every starting coordinate system.
+
+    An optimization is started from every coordinate system (in poor
+    coordinates the solver can stop far from the optimum while reporting
+    success); a feasibility problem stops at the first clear answer.
+    """
+    found: list[_Candidate] = []
+    statuses = []
+    starts = _starts(lp, goal.gamma_inf, gamma_2)
+    for label, sc in starts:
+        purpose = f"optimize ({label})" if goal.objective != "center" else f"feasibility ({label})"
+        data, sol = lp.solve(sc, purpose, gamma=goal.gamma_inf, nu=goal.nu,
+                             objective=goal.objective)
+        statuses.append(sol.status)
+        if _ok(sol):
+            found.append(_Candidate(data, sol, sc, *lp.certified(sol, sc), "optimize"))
+            if goal.objective == "center":
+                break
+        elif sol.status in _INFEASIBLE:
+            break
+    if not found:
+        # An infeasibility or failure must survive a retry in coordinates balanced for the
+        # problem with the fixed bound(s) relaxed: near the edge of feasibility a badly
+        # scaled solve reports "infeasible" where a well-scaled one does not.
+        retry = _retry_relaxed(lp, goal, starts)
+        if retry is not None:
+            found.append(retry)
+        elif statuses[-1] in _INFEASIBLE:
+            raise InfeasibleSpecificationError(
+                f"the LMIs are infeasible at these bounds (solver {lp.solver}, statuses "
+                f"{statuses}).", quantity="", best_achievable=None)
+        else:
+            raise SolverError(
+                f"the LMI solver {lp.solver} failed in every coordinate system tried (statuses "
+                f"{statuses}).")
+    return found
+
+
+def _retry_relaxed(lp: LMIProblem, goal: _Goal, starts: list[tuple[str, Scaling]]
+                   ) -> _Candidate | None:
+    """Solve with the fixed bounds freed, then the problem asked in that solution's coordinates."""
+    relaxed_objective = "gamma" if lp.hinf else "nu"
+    for label, sc in starts:
+        _d, sol = lp.solve(sc, f"relaxed ({label})", gamma=None, nu=None,
+                           objective=relaxed_objective)
+        if not _ok(sol):
+            continue
+        sc_bal = rebalanced(sc, sol, sc.c1, sc.c2)
+        data, sol2 = lp.solve(sc_bal, "retry (balanced for the relaxed solution)",
+                              gamma=goal.gamma_inf, nu=goal.nu, objective=goal.objective)
+        if _ok(sol2):
+            return _Candidate(data, sol2, sc_bal, *lp.certified(sol2, sc_bal), "optimize (retry)")
+        return None
+    return None
+
+
+def _stage_refine(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
+                  found: list[_Candidate], tolerance: float) -> list[_Candidate]:
+    """Stage 2: re-solve in coordinates where the best solution's Lyapunov blocks are balanced.
+
+    The channels are normalized by the bounds found; repeated while the
+    optimum improves noticeably (at most six rounds).
+    """
+    if goal.objective == "center":
+        return found
+    for round_ in range(6):
+        best = min(found, key=goal.ranked)
+        g_ref = goal.gamma_inf or best.cert_hinf
+        v_ref = gamma_2 or best.cert_h2
+        c1 = 1.0 / g_ref if lp.hinf and g_ref else best.sc.c1
+        c2 = 1.0 / v_ref if lp.h2 and v_ref else best.sc.c2
+        sc = rebalanced(best.sc, best.sol, c1, c2)
+        data, sol = lp.solve(sc, f"optimize (Lyapunov-balanced {round_ + 1})",
+                             gamma=goal.gamma_inf, nu=goal.nu, objective=goal.objective)
+        if not _ok(sol):
+            break
+        cand = _Candidate(data, sol, sc, *lp.certified(sol, sc), "optimize (balanced)")
+        found.append(cand)
+        if goal.value(cand) > goal.value(best) * (1.0 - 0.5 * tolerance):
+            break
+    return found
+
+
+def _stage_center(lp: LMIProblem, goal: _Goal, best: _Candidate, tolerance: float
+                  ) -> list[_Candidate]:
+    """Stage 3: back off the optimized bound and maximize the distance from singularity.
+
+    Solved in the coordinates balanced for the best solution, else in that
+    solution's own coordinates, so that the controller is recovered accurately.
+    """
+    g_fix, nu_fix = goal.gamma_inf, goal.nu
+    if goal.objective == "gamma":
+        assert best.cert_hinf is not None
+        g_fix = best.cert_hinf * (1.0 + tolerance)
+    elif goal.objective == "nu":
+        assert best.cert_h2 is not None
+        nu_fix = (best.cert_h2 * (1.0 + tolerance)) ** 2
+    g_ref = g_fix if lp.hinf else None
+    v_ref = float(np.sqrt(nu_fix)) if (lp.h2 and nu_fix is not None) else None
+    c1 = 1.0 / g_ref if g_ref else best.sc.c1
+    c2 = 1.0 / v_ref if v_ref else best.sc.c2
+    X, Y = best.sol.X, best.sol.Y
+    sigma = np.sqrt(np.clip(np.linalg.eigvals(X @ Y).real, 0.0, None))
+    tries = (("center", rebalanced(best.sc, best.sol, c1, c2),
+              2.0 * max(float(np.mean(sigma)), 1.0)),
+             ("center (unbalanced)", best.sc,
+              2.0 * max(float(np.trace(X) + np.trace(Y)) / (2 * X.shape[0]), 1.0)))
+    for label, sc, bound in tries:
+        data, sol = lp.solve(sc, label, gamma=g_fix, nu=nu_fix, objective="center", bound=bound)
+        if _ok(sol):
+            return [_Candidate(data, sol, sc, g_ref, v_ref, label)]
+    return []
+
+
+def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: str,
+               gamma_inf: float | None, gamma_2: float | None, solver: str, tolerance: float,
+               t_start: float, notes: tuple[str, ...] = ()) -> SynthesisResult:
+    """Solve the LMIs of ``design`` and return a controller verified on ``verify``.
+
+    ``design`` and ``verify`` share the ports ``y -> u``; the bounds certified
+    on ``design`` must bound the norms of ``verify`` (a reduction keeps them
+    equal; a regularization only adds inputs and outputs, so it bounds them).
+    """
+    lp = LMIProblem(design, solver)
+    if lp.hinf and gamma_inf is None:
+        objective = "gamma"
+    elif lp.h2 and gamma_2 is None:
+        objective = "nu"
+    else:
+        objective = "center"
+    goal = _Goal(gamma_inf=gamma_inf, nu=None if gamma_2 is None else gamma_2**2,
+                 objective=objective)
+    found = _stage_start(lp, goal, gamma_2)
+    found = _stage_refine(lp, goal, gamma_2, found, tolerance)
+    centered = _stage_center(lp, goal, min(found, key=goal.ranked), tolerance)
+    failures = []
+    for cand in centered + sorted(found, key=goal.ranked):
+        try:
+            Ak, Bk, Ck, Dk = recover_controller(cand.data, cand.sol)
+            K = unscale_controller(Ak, Bk, Ck, Dk, cand.sc, lp.blk.Dyu)
+            K = control.ss(K.A, K.B, K.C, K.D, inputs=verify.measurement_names(),
+                           outputs=verify.control_names(), name="K")
+            return verified_result(verify, K, method=method, gamma_inf=gamma_inf,
+                                   gamma_2=gamma_2, cert_hinf=cand.cert_hinf,
+                                   cert_h2=cand.cert_h2, floor=lp.floor, solver=solver,
+                                   status=cand.sol.status, stages=lp.stages, t_start=t_start,
+                                   notes=notes + (f"controller recovered from the "
+                                                  f"{cand.purpose!r} LMI solution",))
+        except (VerificationError, SolverError, np.linalg.LinAlgError) as exc:
+            failures.append(f"{cand.purpose}: {exc}")
+    raise VerificationError(
+        "no controller recovered from the LMI solutions passed the independent check ("
+        + " | ".join(failures) + ").")
+
+
+def verified_result(gp: GeneralizedPlant, K: control.StateSpace, *, method: str,
+                    gamma_inf: float | None, gamma_2: float | None, cert_hinf: float | None,
+                    cert_h2: float | None, floor: float, solver: str, status: str,
+                    stages: list[StageInfo], t_start: float,
+                    notes: tuple[str, ...] = ()) -> SynthesisResult:
+    """Check ``K`` on ``gp`` independently of the optimizer; raise VerificationError if it fails.
+
+    Stability from the closed-loop eigenvalues, the H-infinity norm by grid,
+    golden-section polish and Hamiltonian iteration, the H2 norm by Gramian;
+    each compared with the certified bounds and with the bounds asked for.
+    """
+    cl = closed_loop(gp, K)
+    stable = is_stable(cl)
+    n1 = gp.n_zinf
+    z_inf = cl[:n1, :] if n1 else cl
+    z_2 = cl[n1:, :] if gp.n_z2 else cl
+    hinf_val, w_peak = peak_frequency(z_inf) if stable else (np.inf, float("nan"))
+    h2_val = h2_norm(z_2) if stable else np.inf
+    problems = []
+    if not stable:
+        worst = np.max(np.linalg.eigvals(np.asarray(cl.A)).real)
+        problems.append(f"the closed loop is unstable (spectral abscissa {worst:.3g})")
+    rel = 1e-6
+    if gp.n_zinf and cert_hinf is not None and hinf_val > cert_hinf * (1 + rel):
+        problems.append(f"H-infinity norm {hinf_val:.6g} exceeds the bound {cert_hinf:.6g}")
+    if gp.n_z2 and cert_h2 is not None and h2_val > cert_h2 * (1 + rel):
+        problems.append(f"H2 norm {h2_val:.6g} exceeds the bound {cert_h2:.6g}")
+    if gamma_inf is not None and hinf_val > gamma_inf * (1 + rel):
+        problems.append(f"H-infinity norm {hinf_val:.6g} exceeds gamma_inf={gamma_inf:.6g}")
+    if gamma_2 is not None and h2_val > gamma_2 * (1 + rel):
+        problems.append(f"H2 norm {h2_val:.6g} exceeds gamma_2={gamma_2:.6g}")
+    if problems:
+        raise VerificationError(
+            "the controller recovered from the LMI solution failed the independent check: "
+            + "; ".join(problems) + f" (solver {solver}).")
+    info = SolverInfo(name=solver, status=status,
+                      iterations=sum(max(s.iterations, 0) for s in stages),
+                      time=time.perf_counter() - t_start, stages=tuple(stages))
+    return SynthesisResult(controller=K, closed_loop=cl, method=method, gamma_inf=gamma_inf,
+                           gamma_2=gamma_2, certified_hinf=cert_hinf, certified_h2=cert_h2,
+                           hinf_norm=float(hinf_val), h2_norm=float(h2_val), stable=stable,
+                           hinf_floor=float(floor), solver_info=info, peak_frequency=w_peak,
+                           notes=notes)

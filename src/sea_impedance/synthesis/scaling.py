@@ -1,0 +1,184 @@
+"""Coordinates the LMIs are solved in: channel scalings, state balancing, LQG start.
+
+The synthesis never asks users to scale their plant. The control and
+measurement channels are scaled to unit norm, the performance channels are
+normalized by their bounds, and the states are balanced: diagonally at first,
+then in LQG-balanced coordinates (the control and filter Riccati solutions
+approximate the two Lyapunov blocks of the LMI), and after a solve in
+coordinates where the solution's own Lyapunov blocks are equal and diagonal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import scipy.linalg as la
+
+from ..generalized import GeneralizedPlant
+from .lmi import LMIData, LMISolution, balancing_transform
+from .norms import h2_norm, peak_frequency
+
+__all__ = ["Scaling", "scaled_data", "initial_scaling", "unscale_controller", "LQGStart",
+           "lqg_start", "lqg_scaling", "rebalanced"]
+
+
+@dataclass
+class Scaling:
+    """x = T x_s, u = Su u_s, y_s = Sy y, z_inf,s = c1 z_inf, z_2,s = c2 z_2."""
+
+    T: np.ndarray
+    Su: np.ndarray
+    Sy: np.ndarray
+    c1: float
+    c2: float
+
+
+def scaled_data(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarray,
+                 sc: Scaling) -> LMIData:
+    b = gp.blocks()
+    Ti = np.linalg.inv(sc.T)
+    Su, Sy = sc.Su, sc.Sy
+    # vec(Dk_s) with Dk = Su Dk_s Sy  ->  vec(Dk_s) = (Sy^-T kron Su^-1) vec(Dk)
+    Kmap = np.kron(np.linalg.inv(Sy).T, np.linalg.inv(Su))
+    return LMIData(
+        A=Ti @ b.A @ sc.T, B1=Ti @ b.B1, B2=Ti @ b.B2 @ Su,
+        C1=sc.c1 * b.C1 @ sc.T, D11=sc.c1 * b.D11, D12=sc.c1 * b.D12 @ Su,
+        C2=sc.c2 * b.C2 @ sc.T, D21=sc.c2 * b.D21, D22=sc.c2 * b.D22 @ Su,
+        Cy=Sy @ b.Cy @ sc.T, Dyw=Sy @ b.Dyw,
+        dk_offset=Kmap @ dk_offset, dk_basis=Kmap @ dk_basis,
+    )
+
+
+def initial_scaling(gp: GeneralizedPlant, c1: float, c2: float) -> Scaling:
+    b = gp.blocks()
+    n = b.A.shape[0]
+
+    def inv_norms(M: np.ndarray, axis: int) -> np.ndarray:
+        norms = np.linalg.norm(M, axis=axis) if M.size else np.zeros(M.shape[1 - axis])
+        norms = np.where(norms > 0, norms, 1.0)
+        return 1.0 / norms
+
+    Su = np.diag(inv_norms(np.vstack([b.B2, b.D12, b.D22]), axis=0))
+    Sy = np.diag(inv_norms(np.hstack([b.Cy, b.Dyw]), axis=1))
+    if n:
+        _, (scale, _perm) = la.matrix_balance(b.A, permute=False, separate=True)
+        T = np.diag(scale)
+    else:
+        T = np.eye(0)
+    return Scaling(T=T, Su=Su, Sy=Sy, c1=c1, c2=c2)
+
+
+def unscale_controller(Ak, Bk, Ck, Dk, sc: Scaling, Dyu: np.ndarray) -> control.StateSpace:
+    Bk, Ck, Dk = Bk @ sc.Sy, sc.Su @ Ck, sc.Su @ Dk @ sc.Sy
+    if np.any(Dyu):
+        # Undo the removal of D_yu: K = (I + K0 D_yu)^-1 K0 in state space.
+        nu = Dk.shape[0]
+        F = np.linalg.inv(np.eye(Dyu.shape[0]) + Dyu @ Dk)   # (I + Dyu Dk0)^-1
+        G = np.linalg.inv(np.eye(nu) + Dk @ Dyu)             # (I + Dk0 Dyu)^-1
+        Ak = Ak - Bk @ Dyu @ G @ Ck
+        Bk = Bk @ F
+        Ck = G @ Ck
+        Dk = G @ Dk
+    if Ak.size:
+        # Balance the realization for numerical hygiene (does not change K(s)).
+        _, (scale, _perm) = la.matrix_balance(Ak, permute=False, separate=True)
+        Ak = Ak * (1.0 / scale)[:, None] * scale[None, :]
+        Bk = Bk / scale[:, None]
+        Ck = Ck * scale[None, :]
+    return control.ss(Ak, Bk, Ck, Dk)
+
+
+@dataclass(frozen=True)
+class LQGStart:
+    """LQG-balanced coordinates and the norms an LQG controller reaches (scaled units)."""
+
+    T: np.ndarray
+    hinf: float
+    h2: float
+
+
+def lqg_start(data: LMIData) -> LQGStart | None:
+    """State transform to LQG-balanced coordinates, and an estimate of the norms.
+
+    The control and filter Riccati solutions of the H2 problem with every
+    performance output approximate the two Lyapunov blocks Y and X of the
+    LMI, so balancing them gives the LMI well-scaled variables from the start.
+    The LQG controller they define is stabilizing; its closed-loop norms are
+    upper bounds of the optima and serve to normalize the performance
+    channels when no bound is given. Small regularization keeps singular
+    problems (no penalty on u) solvable. Returns None when a Riccati equation
+    cannot be solved.
+    """
+    n = data.A.shape[0]
+    if n == 0:
+        return None
+    C = np.vstack([data.C1, data.C2])
+    D = np.vstack([data.D12, data.D22])
+    R = D.T @ D
+    R = R + (1e-6 * np.trace(R) + 1e-12) * np.eye(R.shape[0])
+    S = data.Dyw @ data.Dyw.T
+    S = S + (1e-6 * np.trace(S) + 1e-12) * np.eye(S.shape[0])
+    try:
+        Q = C.T @ C
+        W = data.B1 @ data.B1.T
+        Pc = la.solve_continuous_are(data.A, data.B2, Q + 1e-12 * max(np.trace(Q), 1e-300)
+                                     * np.eye(n), R, s=C.T @ D)
+        Pf = la.solve_continuous_are(data.A.T, data.Cy.T, W + 1e-12 * max(np.trace(W), 1e-300)
+                                     * np.eye(n), S, s=data.B1 @ data.Dyw.T)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    if not (np.all(np.isfinite(Pc)) and np.all(np.isfinite(Pf))):
+        return None
+    Pc, Pf = 0.5 * (Pc + Pc.T), 0.5 * (Pf + Pf.T)
+    if min(np.linalg.eigvalsh(Pc).min(), np.linalg.eigvalsh(Pf).min()) <= 0:
+        return None
+    F = np.linalg.solve(R, data.B2.T @ Pc + D.T @ C)             # u = -F x_hat
+    L = (Pf @ data.Cy.T + data.B1 @ data.Dyw.T) @ np.linalg.inv(S)  # observer gain
+    Acl = np.block([[data.A, -data.B2 @ F], [L @ data.Cy, data.A - data.B2 @ F - L @ data.Cy]])
+    Bcl = np.vstack([data.B1, L @ data.Dyw])
+    hinf_est = h2_est = np.inf
+    if np.max(np.linalg.eigvals(Acl).real) < 0:
+        if data.C1.size:
+            C1cl = np.hstack([data.C1, -data.D12 @ F])
+            hinf_est = peak_frequency(control.ss(Acl, Bcl, C1cl, data.D11))[0]
+        if data.C2.size:
+            C2cl = np.hstack([data.C2, -data.D22 @ F])
+            h2_est = h2_norm(control.ss(Acl, Bcl, C2cl, data.D21))
+    return LQGStart(T=balancing_transform(Pf, Pc), hinf=float(hinf_est), h2=float(h2_est))
+
+
+def lqg_scaling(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarray,
+                base: Scaling) -> tuple[Scaling | None, LQGStart | None]:
+    """LQG-balanced coordinates with channel scalings that do not depend on the realization.
+
+    The control and measurement scalings are taken from the column and row
+    norms of B2, Cy in LQG-balanced coordinates (which are unique up to an
+    orthogonal change), then the balancing is redone with them, so that two
+    realizations of the same plant lead to the same scaled problem.
+    """
+    b = gp.blocks()
+    unit = Scaling(T=base.T, Su=np.eye(b.B2.shape[1]), Sy=np.eye(b.Cy.shape[0]), c1=base.c1,
+                    c2=base.c2)
+    first = lqg_start(scaled_data(gp, dk_offset, dk_basis, unit))
+    if first is None:
+        return None, None
+    sc1 = Scaling(T=unit.T @ first.T, Su=unit.Su, Sy=unit.Sy, c1=unit.c1, c2=unit.c2)
+    d1 = scaled_data(gp, dk_offset, dk_basis, sc1)
+
+    def inv_norms(M: np.ndarray, axis: int) -> np.ndarray:
+        norms = np.linalg.norm(M, axis=axis) if M.size else np.zeros(M.shape[1 - axis])
+        return 1.0 / np.where(norms > 0, norms, 1.0)
+
+    Su = np.diag(inv_norms(np.vstack([d1.B2, d1.D12, d1.D22]), axis=0))
+    Sy = np.diag(inv_norms(np.hstack([d1.Cy, d1.Dyw]), axis=1))
+    sc2 = Scaling(T=sc1.T, Su=Su, Sy=Sy, c1=unit.c1, c2=unit.c2)
+    second = lqg_start(scaled_data(gp, dk_offset, dk_basis, sc2))
+    if second is None:
+        return sc1, first
+    return Scaling(T=sc2.T @ second.T, Su=Su, Sy=Sy, c1=unit.c1, c2=unit.c2), second
+
+
+def rebalanced(sc: Scaling, sol: LMISolution, c1: float, c2: float) -> Scaling:
+    return Scaling(T=sc.T @ balancing_transform(sol.X, sol.Y), Su=sc.Su, Sy=sc.Sy, c1=c1, c2=c2)
