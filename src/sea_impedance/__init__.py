@@ -23,7 +23,7 @@ if TYPE_CHECKING:
         passivity,
         sensitivity_response,
     )
-    from .design import design_impedance_controller
+    from .design import DefaultBounds, default_bounds, design_impedance_controller
     from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
     from .errors import (
         AssumptionError,
@@ -37,6 +37,7 @@ if TYPE_CHECKING:
         WeightError,
     )
     from .generalized import GeneralizedPlant, build_impedance_plant, desired_torque_filter
+    from .metrics import DesignMetrics, design_metrics
     from .paper import PAPER_CASES, PaperCase, paper_case
     from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
     from .plant import G1, G2, sea_state_space
@@ -84,6 +85,10 @@ __all__ = [
     "hinf_norm",
     "h2_norm",
     "design_impedance_controller",
+    "default_bounds",
+    "DefaultBounds",
+    "DesignMetrics",
+    "design_metrics",
     "feedthrough_floor",
     "FloorReport",
     "roll_off_error_weight",
@@ -117,7 +122,8 @@ __all__ = [
 _NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
     ".analysis": ("PassivityReport", "closed_loop_poles", "impedance_response", "passivity",
                   "sensitivity_response"),
-    ".design": ("design_impedance_controller",),
+    ".design": ("design_impedance_controller", "default_bounds", "DefaultBounds"),
+    ".metrics": ("DesignMetrics", "design_metrics"),
     ".diagnostics": ("FloorReport", "feedthrough_floor", "roll_off_error_weight"),
     ".errors": ("AssumptionError", "DimensionError", "DiscretizationError",
                 "InfeasibleSpecificationError", "InvalidParameterError", "SeaImpedanceError",

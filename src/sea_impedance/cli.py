@@ -77,7 +77,8 @@ def add_design_options(parser: argparse.ArgumentParser, *, default_kd: float = 0
     b = parser.add_argument_group("norm bounds (paper eq. 13-14)")
     b.add_argument("--gamma-e", type=float, default=None, metavar="G",
                    help="bound on ||T_{w,We e}||_inf; alone, the H2 norm is minimized under it "
-                        "(neither: the paper's bounds for its stiffness cases)")
+                        "(neither: the paper's bounds for its stiffness cases on its platform, "
+                        "else gamma_e = 1.5 x the lowest reachable with the H2 norm minimized)")
     b.add_argument("--gamma-u", type=float, default=None, metavar="G",
                    help="bound on ||T_{w,Wu u}||_2; alone, the H-infinity norm is minimized")
     w = parser.add_argument_group("weights (paper Table 1 by default)")
@@ -122,17 +123,9 @@ def design_spec_from_args(args: argparse.Namespace, *, default_kd: float = 0.6) 
 
         weights = roll_off_error_weight(weights, cutoff_hz=args.we_rolloff_hz,
                                         order=args.we_rolloff_order)
+    # Without bounds the design function chooses them (the paper's for its cases on its
+    # platform, else derived from this actuator) and says which in its notes.
     gamma_e, gamma_u = args.gamma_e, args.gamma_u
-    if gamma_e is None and gamma_u is None:
-        from .paper import paper_bounds
-
-        bounds = paper_bounds(params, target)
-        if bounds is None:
-            raise InvalidParameterError(
-                f"no norm bounds for {name}: give --gamma-e and/or --gamma-u (the paper's bounds "
-                "are known only for K_d = 0.3, 0.6 and 0.9 K_s of its platform)."
-            )
-        gamma_e, gamma_u = bounds
     return DesignSpec(params=params, target=target, weights=weights, gamma_e=gamma_e,
                       gamma_u=gamma_u, name=name)
 
@@ -158,6 +151,16 @@ def controller_to_dict(controller) -> dict[str, Any]:
     }
 
 
+def _quality_verdict(result: Any, strict: bool) -> int:
+    """Exit status for a design's metrics: 3 with --strict when any warning was printed."""
+    warnings = result.metrics.warnings() if result.metrics is not None else ()
+    if warnings and strict:
+        print(f"--strict: {len(warnings)} warning(s) on the design's quality; exit status 3",
+              file=sys.stderr)
+        return 3
+    return 0
+
+
 def _cmd_design(args: argparse.Namespace) -> int:
     spec = design_spec_from_args(args)
     result = _design(spec)
@@ -168,14 +171,17 @@ def _cmd_design(args: argparse.Namespace) -> int:
         out.parent.mkdir(parents=True, exist_ok=True)
         payload = {
             "name": spec.name, "target": spec.target.to_dict(), "params": spec.params.to_dict(),
-            "gamma_e": spec.gamma_e, "gamma_u": spec.gamma_u,
+            "gamma_e": result.gamma_inf, "gamma_u": result.gamma_2,
             "hinf_norm": result.hinf_norm, "h2_norm": result.h2_norm, "stable": result.stable,
             "certified_hinf": result.certified_hinf, "certified_h2": result.certified_h2,
-            "hinf_floor": result.hinf_floor, "controller": controller_to_dict(result.controller),
+            "hinf_floor": result.hinf_floor, "notes": list(result.notes),
+            "metrics": result.metrics.to_dict(),
+            "warnings": list(result.metrics.warnings()),
+            "controller": controller_to_dict(result.controller),
         }
-        out.write_text(json.dumps(payload, indent=2), encoding="utf-8")
+        out.write_text(json.dumps(payload, indent=2, allow_nan=False), encoding="utf-8")
         print(f"wrote {out}")
-    return 0
+    return _quality_verdict(result, args.strict)
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
@@ -189,7 +195,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     print(f"design {spec.name}")
     print(result.summary())
     print(report)
-    return 0
+    return _quality_verdict(result, args.strict)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -220,7 +226,11 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Design a mixed H2/H-infinity impedance controller.",
                        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=_EPILOG)
     add_design_options(p)
-    p.add_argument("--out", metavar="FILE.json", help="write the controller and norms as JSON")
+    p.add_argument("--out", metavar="FILE.json",
+                   help="write the controller, norms and metrics as JSON")
+    p.add_argument("--strict", action="store_true",
+                   help="exit with status 3 when the design breaks the velocity limit, is not "
+                        "passive in the relaxed band, or does not track")
     p.set_defaults(func=_cmd_design)
 
     p = sub.add_parser("analyze", help="design, then impedance, passivity and hand-motion metrics",
@@ -230,6 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--band-hz", type=float, default=5.0,
                    help="relaxed passivity band [0, f] in Hz (default 5, as in the paper)")
     p.add_argument("--out", metavar="DIR", help="also write figures to this folder")
+    p.add_argument("--strict", action="store_true",
+                   help="exit with status 3 when the design's metrics carry a warning")
     p.set_defaults(func=_cmd_analyze)
 
     try:

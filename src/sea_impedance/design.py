@@ -2,14 +2,63 @@
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
+
 from ._validation import finite_float
 from .errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
-from .generalized import build_impedance_plant
+from .generalized import GeneralizedPlant, build_impedance_plant
+from .metrics import design_metrics
 from .parameters import ImpedanceTarget, SEAParameters
-from .synthesis import SynthesisResult, mixed_synthesis
+from .synthesis import SynthesisResult, hinf_synthesis, mixed_synthesis
 from .weights import Weights
 
-__all__ = ["design_impedance_controller"]
+__all__ = ["design_impedance_controller", "default_bounds", "DefaultBounds", "DEFAULT_BOUND_FACTORS"]
+
+
+DEFAULT_BOUND_FACTORS = (1.5, 3.0, 10.0)
+"""Without bounds, gamma_e is the first of these factors times the lowest H-infinity norm
+reachable (with the motor-effort channel free) at which a controller of finite H2 norm is found."""
+
+
+@dataclass(frozen=True)
+class DefaultBounds:
+    """Norm bounds chosen for a design when the user gives none, and why."""
+
+    gamma_e: float | None
+    gamma_u: float | None
+    reason: str
+    lowest_hinf: float | None = None
+    """When set, the bounds are to be derived: gamma_e = factor x lowest_hinf, the first of
+    DEFAULT_BOUND_FACTORS at which a controller is found (``gamma_e`` is then None)."""
+
+
+def default_bounds(params: SEAParameters, target: ImpedanceTarget,
+                   weights: Weights | None = None, *, solver: str = "CLARABEL") -> DefaultBounds:
+    """Bounds for a design made without ``gamma_e`` and ``gamma_u``.
+
+    The paper's bounds for its three stiffness cases on its own platform
+    (Table 1). For any other actuator or target, ``gamma_e`` is the lowest
+    H-infinity norm of the error channel that this actuator, target and
+    weights reach (an H-infinity design with the motor-effort channel free)
+    is returned as ``lowest_hinf``: the design multiplies it by the first of
+    ``DEFAULT_BOUND_FACTORS`` at which a controller is found, and minimizes the
+    motor effort's H2 norm under it.
+    """
+    from .paper import paper_bounds
+
+    bounds = paper_bounds(params, target)
+    if bounds is not None:
+        return DefaultBounds(bounds[0], bounds[1],
+                             f"the paper's bounds for its case (gamma_e={bounds[0]:g}, "
+                             f"gamma_u={bounds[1]:g})")
+    plant = build_impedance_plant(params, target, weights)
+    error_only = GeneralizedPlant(plant.sys[list(range(plant.n_zinf))
+                                            + list(range(plant.n_zinf + plant.n_z2,
+                                                         plant.sys.noutputs)), :],
+                                  plant.n_w, plant.n_u, plant.n_zinf, 0, plant.n_y)
+    best = hinf_synthesis(error_only, solver=solver).hinf_norm
+    return DefaultBounds(None, None, "derived from the actuator", lowest_hinf=best)
 
 
 def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, *,
@@ -29,31 +78,62 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
         H-infinity norm is minimized under ``gamma_u``.
     gamma_u : float, optional
         Bound on ||T_{w, W_u u}||_2 (paper eq. 14). Without it the H2 norm is
-        minimized under ``gamma_e``. One of the two must be given.
+        minimized under ``gamma_e``. With neither, :func:`default_bounds`
+        chooses them (the paper's for its cases, else derived from this
+        actuator) and the result's notes say which.
 
     Returns
     -------
     SynthesisResult
         The controller maps ``[tau_L, e]`` to ``omega_d``; the norms are those
         of the plant built by ``build_impedance_plant(params, target, weights)``.
+        ``metrics`` holds the design's quality in physical units
+        (:func:`sea_impedance.metrics.design_metrics` on the paper's hand
+        motion, 2 rad at 2 Hz): tracking error, worst error over 0-5 Hz, peak
+        velocity command against the limit, relaxed-passivity margin.
     """
-    if gamma_e is None and gamma_u is None:
-        raise InvalidParameterError(
-            "give gamma_e, gamma_u or both: with neither the mixed problem has no objective. "
-            "For the paper's stiffness cases use e.g. gamma_e=0.033, gamma_u=29.9."
-        )
     gamma_e = None if gamma_e is None else finite_float("gamma_e", gamma_e, positive=True)
     gamma_u = None if gamma_u is None else finite_float("gamma_u", gamma_u, positive=True)
     for name, value in (("gamma_e", gamma_e), ("gamma_u", gamma_u)):
         if value is not None and value > 1e12:
             raise InvalidParameterError(
                 f"{name}={value:.3g} is too large to be a bound; leave it out to impose none.")
+    if gamma_e is None and gamma_u is None:
+        chosen = default_bounds(params, target, weights, solver=solver)
+        if chosen.lowest_hinf is None:
+            result = design_impedance_controller(params, target, weights=weights,
+                                                 gamma_e=chosen.gamma_e, gamma_u=chosen.gamma_u,
+                                                 solver=solver, tolerance=tolerance)
+            return dataclasses.replace(result, notes=(f"no bounds given: {chosen.reason}",)
+                                       + result.notes)
+        lowest = chosen.lowest_hinf
+        for factor in DEFAULT_BOUND_FACTORS:
+            bound = factor * lowest
+            try:
+                result = design_impedance_controller(params, target, weights=weights,
+                                                     gamma_e=bound, solver=solver,
+                                                     tolerance=tolerance)
+            except InfeasibleSpecificationError as exc:
+                last = exc
+                continue
+            reason = (f"gamma_e = {factor:g} x the lowest H-infinity norm this actuator and "
+                      f"target reach ({lowest:.4g}) = {bound:.4g}; the motor effort's H2 norm "
+                      "is minimized under it")
+            return dataclasses.replace(result, notes=(f"no bounds given: {reason}",)
+                                       + result.notes)
+        raise InfeasibleSpecificationError(
+            f"no bounds given, and no controller of finite motor-effort H2 norm was found at "
+            f"gamma_e up to {DEFAULT_BOUND_FACTORS[-1]:g} x the lowest H-infinity norm reachable "
+            f"({lowest:.4g}); give --gamma-e/--gamma-u, or lower the noise and "
+            f"disturbance weights W_n, W_d to fit this actuator. Last: {last}",
+            quantity="gamma_e", best_achievable=None) from last
     plant = build_impedance_plant(params, target, weights)
     try:
         if target.K_d == 0.0 and target.B_d == 0.0 and target.M_d == 0.0:
-            return _design_transparent(plant, gamma_e, gamma_u, solver, tolerance)
-        return mixed_synthesis(plant, gamma_inf=gamma_e, gamma_2=gamma_u, solver=solver,
-                               tolerance=tolerance)
+            result = _design_transparent(plant, gamma_e, gamma_u, solver, tolerance)
+        else:
+            result = mixed_synthesis(plant, gamma_inf=gamma_e, gamma_2=gamma_u, solver=solver,
+                                     tolerance=tolerance)
     except InfeasibleSpecificationError as exc:
         # Speak the paper's names: gamma_e bounds the error channel, gamma_u the control.
         message = _paper_names(str(exc))
@@ -62,6 +142,8 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
                                            best_achievable=exc.best_achievable) from exc
     except SolverError as exc:
         raise SolverError(_paper_names(str(exc))) from exc
+    metrics = design_metrics(params, target, weights, result.controller)
+    return dataclasses.replace(result, metrics=metrics)
 
 
 def _paper_names(message: str) -> str:
@@ -75,8 +157,6 @@ def _design_transparent(plant, gamma_e, gamma_u, solver, tolerance) -> Synthesis
     synthesis cannot handle; the controller is designed on tau_L alone and
     given a zero gain on e, and its closed loop is verified on the full plant.
     """
-    import dataclasses
-
     import control
     import numpy as np
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .parameters import ImpedanceTarget, SEAParameters
+from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
 
 __all__ = ["PaperCase", "PAPER_CASES", "paper_case", "paper_bounds", "HAND_MOTION_AMPLITUDE",
            "HAND_MOTION_FREQUENCY", "RELAXED_PASSIVITY_BAND_HZ"]
@@ -75,9 +75,15 @@ PAPER_CASES: tuple[PaperCase, ...] = (
 
 def paper_bounds(params: SEAParameters, target: ImpedanceTarget
                  ) -> tuple[float | None, float | None] | None:
-    """The paper's (gamma_e, gamma_u) when ``target`` is one of its cases for ``params``, else None."""
+    """The paper's (gamma_e, gamma_u) when ``target`` is one of its cases on its platform, else None.
+
+    The bounds belong to the paper's actuator (Table 1): on any other actuator
+    the same fractions of K_s call for other bounds, so None is returned.
+    """
     import math
 
+    if params != PAPER_PLATFORM:
+        return None
     for case in PAPER_CASES:
         if case.gamma_e is None and case.gamma_u is None:
             continue

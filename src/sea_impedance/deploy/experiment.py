@@ -242,8 +242,8 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
                 "it yourself and pass it in extra_cases=[(name, target, result, weights)]."
             )
         target = case.target(p)
-        result = design_impedance_controller(p, target, gamma_e=case.gamma_e,
-                                             gamma_u=case.gamma_u)
+        # The paper's bounds on its platform, bounds derived from the actuator elsewhere.
+        result = design_impedance_controller(p, target)
         designs.append((name, target, result, None))
     for item in extra_cases:
         try:
