@@ -12,6 +12,7 @@ MODULES = [
     "sea_impedance.synthesis.api",
     "sea_impedance.simulation",
     "sea_impedance.deploy.discretize",
+    "sea_impedance.metrics",
 ]
 
 

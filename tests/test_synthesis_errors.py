@@ -85,9 +85,12 @@ def test_gamma_inf_exactly_at_the_floor_is_infeasible(plant_06, paper_params):
 
 def test_infeasible_gamma_2_names_the_best_achievable(plant_06):
     with pytest.raises(InfeasibleSpecificationError,
-                       match=r"no controller meets gamma_2=1 at gamma_inf=0\.033 \(common Lyapunov "
-                             r"matrix\); the lowest gamma_2 reachable is about [0-9.]+\. Raise "
-                             r"gamma_2 or the other bound\.") as info:
+                       match=r"no controller was found that meets gamma_inf=0\.033 and gamma_2=1 "
+                             r"\(the LMIs are infeasible at these bounds\)\. With gamma_inf=0\.033 "
+                             r"the lowest H2 norm found is [0-9.]+, reached by a verified "
+                             r"controller \(H-infinity norm [0-9.]+; the LMI certifies [0-9.]+\); "
+                             r"with gamma_2=1 the lowest H-infinity norm found is [0-9.]+, reached "
+                             r"by a verified controller .*\. Raise gamma_2 or the other bound\.") as info:
         mixed_synthesis(plant_06, gamma_inf=0.033, gamma_2=1.0)
     best = info.value.best_achievable
     assert info.value.quantity == "gamma_2"
@@ -99,28 +102,16 @@ def test_infeasible_gamma_2_names_the_best_achievable(plant_06):
     assert res.h2_norm <= 1.02 * best * (1 + 1e-6)
 
 
-_NEAR_FLOOR = pytest.mark.xfail(strict=True, reason="known limitation: just above the "
-                                "feedthrough floor (1.02 x floor) the error channel alone is a "
-                                "singular (cheap-control) problem whose optimum needs unbounded "
-                                "gains; the LMI reaches about 1.3 x floor and the synthesis "
-                                "raises SolverError naming it, although a controller exists")
-
-
-@pytest.mark.parametrize("fraction", [pytest.param(0.3, marks=_NEAR_FLOOR),
-                                      pytest.param(0.6, marks=_NEAR_FLOOR), 0.9])
-def test_gamma_inf_just_above_the_floor(paper_params, fraction):
+@pytest.mark.parametrize("fraction", [0.3, 0.6, 0.9])
+def test_gamma_inf_just_above_the_floor(paper_params, recheck, fraction):
     # Above the floor a controller exists (the H2 norm grows without bound as gamma_inf falls
-    # to the floor); the answer must be a verified controller or an InfeasibleSpecificationError
-    # that names what is achievable, not a numerical failure.
+    # to the floor). Just above it the error channel alone is a singular (cheap-control)
+    # problem; the regularized solve must still return a verified controller.
     plant = build_impedance_plant(paper_params,
                                   ImpedanceTarget.stiffness(fraction, paper_params))
     gamma = 1.02 * floor_of_stiffness_case(paper_params, fraction)
-    try:
-        res = mixed_synthesis(plant, gamma_inf=gamma)
-    except InfeasibleSpecificationError as exc:
-        assert exc.best_achievable is not None and exc.best_achievable > gamma
-    else:
-        assert res.stable and res.hinf_norm <= gamma * (1 + 1e-6)
+    res = mixed_synthesis(plant, gamma_inf=gamma)
+    recheck(plant, res, hinf_bound=gamma, h2_bound=res.certified_h2)
 
 
 def test_gamma_inf_just_above_the_floor_is_met_at_small_stiffness(paper_params, recheck):
