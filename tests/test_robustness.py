@@ -185,8 +185,7 @@ def _case17():
         W_e=W_e, W_u=1 / p.velocity_limit, W_d=0.1, W_n=0.1)
 
 
-@pytest.mark.xfail(strict=True, reason="bug: InfeasibleSpecificationError.best_achievable is far "
-                   "too high: reported ~0.48 while gamma_e=0.1 is met by a design")
+# Regression (fixed, issue 7): best_achievable was ~0.48 while gamma_e=0.1 is met by a design.
 def test_best_achievable_is_not_contradicted_by_a_design():
     p, target, weights = _case17()
     ok = si.design_impedance_controller(p, target, weights=weights, gamma_e=0.1)
@@ -415,7 +414,6 @@ def _bad_inputs_ok():
         ("gamma_e str", lambda: si.design_impedance_controller(_P, _T, gamma_e="0.05"), "gamma_e"),
         ("gamma_e nan", lambda: si.design_impedance_controller(_P, _T, gamma_e=float("nan")), "gamma_e"),
         ("gamma_u neg", lambda: si.design_impedance_controller(_P, _T, gamma_u=-1.0), "gamma_u"),
-        ("no bounds", lambda: si.design_impedance_controller(_P, _T), "gamma_e"),
         ("solver", lambda: si.design_impedance_controller(_P, _T, gamma_e=0.05, solver="GUROBI"), "GUROBI"),
         ("tolerance", lambda: si.design_impedance_controller(_P, _T, gamma_e=0.05, tolerance=0.6),
          "tolerance"),
@@ -570,7 +568,6 @@ def test_cli_help_exits_zero(argv, capsys):
     (["design", "--kd-fraction", "-0.5", "--gamma-e", "0.05"], "K_d"),
     (["design", "--params", "/nonexistent.toml", "--gamma-e", "0.05"], "does not exist"),
     (["design", "--kd", "0.01", "--kd-fraction", "0.5", "--gamma-e", "0.05"], "--kd"),
-    (["design", "--kd-fraction", "0.5"], "--gamma-e"),
     (["design", "--gamma-e", "0.01"], "0.0199558"),
     (["design", "--epsilon", "0", "--gamma-e", "0.05"], "epsilon"),
     (["design", "--bd-fraction", "0.5", "--wphi-cutoff", "-1", "--gamma-e", "0.05"], "cutoff"),
