@@ -173,14 +173,20 @@ def gramian_h2_norm(cl: ClosedLoop) -> float:
     return float(np.sqrt(max(np.trace(C @ W @ C.T), 0.0)))
 
 
-def check_hinf_result(b: Blocks, res) -> ClosedLoop:
-    """The package's H-infinity result re-checked without the package; returns the loop."""
+def _stable_loop(b: Blocks, res) -> ClosedLoop:
+    """The result's controller closed around ``b`` here; asserts its ports and stability."""
     K = res.controller
     assert (K.ninputs, K.noutputs) == (b.n_meas, b.n_ctrl)
     assert res.stable
     cl = closed_loop(b, K)
     abscissa = spectral_abscissa(cl)
     assert abscissa < 0.0, f"closed loop unstable: spectral abscissa {abscissa:.3g}"
+    return cl
+
+
+def check_hinf_result(b: Blocks, res) -> ClosedLoop:
+    """The package's H-infinity result re-checked without the package; returns the loop."""
+    cl = _stable_loop(b, res)
     extra = [res.peak_frequency] if np.isfinite(res.peak_frequency) else []
     sweep = swept_hinf_norm(cl, extra)
     # The sweep is a lower bound: the reported norm may not be below it, nor far above.
@@ -192,12 +198,7 @@ def check_hinf_result(b: Blocks, res) -> ClosedLoop:
 
 def check_h2_result(b: Blocks, res) -> ClosedLoop:
     """The package's H2 result re-checked without the package; returns the loop."""
-    K = res.controller
-    assert (K.ninputs, K.noutputs) == (b.n_meas, b.n_ctrl)
-    assert res.stable
-    cl = closed_loop(b, K)
-    abscissa = spectral_abscissa(cl)
-    assert abscissa < 0.0, f"closed loop unstable: spectral abscissa {abscissa:.3g}"
+    cl = _stable_loop(b, res)
     h2 = gramian_h2_norm(cl)
     np.testing.assert_allclose(h2, res.h2_norm, rtol=1e-6, atol=0.0)
     return cl
