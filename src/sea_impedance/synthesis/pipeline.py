@@ -131,9 +131,15 @@ class _Goal:
             return c.cert_h2 if c.cert_h2 is not None else np.inf
         return 0.0
 
-    def ranked(self, c: _Candidate) -> tuple[bool, float]:
-        """Accurate solutions first (an inaccurate one's objective is unreliable), then value."""
-        return (c.sol.status != "optimal", self.value(c))
+    def ranked(self, c: _Candidate) -> tuple[float, bool]:
+        """The lowest bound first, accurate solutions first among equal bounds.
+
+        An inaccurate solution is not put behind an accurate one of a higher bound:
+        in poor coordinates a solve can end "optimal" far above the optimum (its
+        Lyapunov blocks held back by the bound on their size), and every
+        candidate's controller is verified anyway, its certificate included.
+        """
+        return (self.value(c), c.sol.status != "optimal")
 
 
 def _starts(lp: LMIProblem, gamma_inf: float | None, gamma_2: float | None
@@ -242,6 +248,51 @@ def _stage_refine(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
     return found
 
 
+def _stage_tighten(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
+                   found: list[_Candidate], tolerance: float) -> list[_Candidate]:
+    """Stage 2b: bisect the optimized bound with feasibility solves, when the optimum is unsure.
+
+    On badly conditioned problems an interior-point minimization can stop well
+    above the optimum while reporting success, and the refining solves break
+    down. Feasibility problems at a fixed bound, solved in coordinates balanced
+    for the best solution so far, often still succeed there. Each feasible
+    solution lowers the bound; a reported infeasibility only raises the lower
+    end of the search (it is never taken as proof). Stops when the bracket is
+    within ``tolerance``.
+    """
+    if goal.objective not in ("gamma", "nu"):
+        return found
+    best = min(found, key=goal.ranked)
+    upper = goal.value(best)
+    if not np.isfinite(upper) or upper <= 0:
+        return found
+    lower = lp.floor if goal.objective == "gamma" else 0.0
+    lower = max(lower, 0.5 * upper)
+    for step in range(12):
+        if upper - lower <= tolerance * upper:
+            break
+        trial = 0.5 * (lower + upper) if step else max(lower, upper * (1 - 4 * tolerance))
+        g_fix, nu_fix = goal.gamma_inf, goal.nu
+        if goal.objective == "gamma":
+            g_fix = trial
+        else:
+            nu_fix = trial**2
+        g_ref = g_fix if lp.hinf else None
+        v_ref = float(np.sqrt(nu_fix)) if (lp.h2 and nu_fix is not None) else None
+        c1 = 1.0 / g_ref if g_ref else best.sc.c1
+        c2 = 1.0 / v_ref if v_ref else best.sc.c2
+        sc = rebalanced(best.sc, best.sol, c1, c2)
+        data, sol = lp.solve(sc, f"tighten ({trial:.6g})", gamma=g_fix, nu=nu_fix,
+                             objective="center")
+        if _ok(sol):
+            cand = _Candidate(data, sol, sc, g_ref, v_ref, "tighten")
+            found.append(cand)
+            best, upper = cand, trial
+        else:
+            lower = trial
+    return found
+
+
 def _stage_center(lp: LMIProblem, goal: _Goal, best: _Candidate, tolerance: float
                   ) -> list[_Candidate]:
     """Stage 3: back off the optimized bound and maximize the distance from singularity.
@@ -275,12 +326,15 @@ def _stage_center(lp: LMIProblem, goal: _Goal, best: _Candidate, tolerance: floa
 
 def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: str,
                gamma_inf: float | None, gamma_2: float | None, solver: str, tolerance: float,
-               t_start: float, notes: tuple[str, ...] = ()) -> SynthesisResult:
+               t_start: float, notes: tuple[str, ...] = (),
+               tighten: bool | None = None) -> SynthesisResult:
     """Solve the LMIs of ``design`` and return a controller verified on ``verify``.
 
     ``design`` and ``verify`` share the ports ``y -> u``; the bounds certified
     on ``design`` must bound the norms of ``verify`` (a reduction keeps them
     equal; a regularization only adds inputs and outputs, so it bounds them).
+    ``tighten`` bisects the optimized bound with feasibility solves (stage 2b);
+    None does so when a solve so far was not accurately optimal.
     """
     lp = LMIProblem(design, solver)
     if lp.hinf and gamma_inf is None:
@@ -293,6 +347,9 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
                  objective=objective)
     found = _stage_start(lp, goal, gamma_2)
     found = _stage_refine(lp, goal, gamma_2, found, tolerance)
+    unsure = any(st.status != "optimal" for st in lp.stages)
+    if tighten or (tighten is None and unsure):
+        found = _stage_tighten(lp, goal, gamma_2, found, tolerance)
     centered = _stage_center(lp, goal, min(found, key=goal.ranked), tolerance)
     failures = []
     for cand in centered + sorted(found, key=goal.ranked):
