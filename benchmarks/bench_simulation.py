@@ -50,7 +50,7 @@ def main() -> None:
     n = int(round(args.duration / args.dt)) + 1
 
     def ours():
-        return simulate(result, p, target, weights, scenario, duration=args.duration,
+        return simulate(result, scenario, params=p, target=target, weights=weights, duration=args.duration,
                         dt=args.dt)
 
     res = ours()
@@ -83,7 +83,7 @@ def main() -> None:
     fast = Sinusoid(frequency_hz=8.0)
 
     def ours_nonlinear():
-        return simulate(soft_result, p, soft_target, None, fast, duration=args.duration,
+        return simulate(soft_result, fast, params=p, target=soft_target, weights=None, duration=args.duration,
                         dt=args.dt, nonlinear=True)
 
     saturated = float(ours_nonlinear().saturated.mean())

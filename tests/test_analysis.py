@@ -214,7 +214,7 @@ def test_impedance_error_equals_simulated_tracking_error(designs):
     steady-state ratio of the error and desired-torque amplitudes in simulation."""
     _, target, weights, result, cl = designs["stiffness-0.9"]
     resp = impedance_response(cl, target, frequency_hz=np.array([2.0]))
-    sim = simulate(result, P, target, weights, Sinusoid(), duration=14.0, settle=10.0)
+    sim = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=14.0, settle=10.0)
     m = sim.metrics()
     assert_allclose(resp.relative_error[0], m.max_tracking_error / m.peak_desired_torque,
                     rtol=1e-4)

@@ -57,7 +57,7 @@ PLANTS: dict[str, dict] = CASES["plants"]
 # AC7 6.6 s, TG1 4.6 s, every other plant 0.2-2.2 s; on the synthesis rewrite in
 # progress (loaded machine) AGS 72 s, TG1 51 s, AC7 15 s, the others 0.3-8.4 s.
 # H2: 0.8-2.5 s on 7b913e5 (AC8 11.6 s under load), none marked.
-SLOW = {"AGS", "TG1", "AC7"}
+SLOW = {"AGS", "TG1", "AC7", "BDT1", "DIS1"}
 
 
 class Blocks(NamedTuple):
@@ -204,16 +204,8 @@ def check_h2_result(b: Blocks, res) -> ClosedLoop:
     return cl
 
 
-# Known limitation (open): AC7's H-infinity design lands 1.4 % above the SLICOT optimum
-# (0.03839 vs 0.03787, verified); the regularized solves stop there.
-SHORT_OF_OPTIMUM = {"AC7"}
-
-
-def _param(name: str, *, hinf: bool = False):
+def _param(name: str):
     marks = [pytest.mark.slow] if name in SLOW else []
-    if hinf and name in SHORT_OF_OPTIMUM:
-        marks.append(pytest.mark.xfail(strict=True, reason="known limitation: 1.4 % above the "
-                                       "optimum, verified"))
     return pytest.param(name, id=name, marks=marks)
 
 
@@ -233,7 +225,7 @@ def test_data_is_the_benchmark_set():
 # ---------------------------------------------------------------- synthesis
 
 
-@pytest.mark.parametrize("name", [_param(name, hinf=True) for name in PLANTS])
+@pytest.mark.parametrize("name", [_param(name) for name in PLANTS])
 def test_hinf_synthesis_reaches_compleib_optimum(name):
     b = compleib_blocks(name)
     reference = PLANTS[name]["hinf_ref"]

@@ -99,7 +99,7 @@ def test_every_design_carries_metrics_that_match_a_simulation():
     target = _target(PAPER, 0.6)
     res = si.design_impedance_controller(PAPER, target, gamma_e=0.033, gamma_u=29.9)
     m = res.metrics
-    sim = si.simulate(res, PAPER, target, None, si.Sinusoid(), duration=20.0).metrics()
+    sim = si.simulate(res, si.Sinusoid(), duration=20.0).metrics()   # the design alone
     np.testing.assert_allclose(m.tracking_error_Nm, sim.max_tracking_error, rtol=0.01)
     np.testing.assert_allclose(m.peak_velocity_rad_s, sim.max_velocity_command, rtol=0.01)
     text = res.summary()

@@ -33,7 +33,8 @@ STIFFNESS_CASES = ("stiffness-0.3", "stiffness-0.6", "stiffness-0.9")
 def designed(paper_designs):
     """Designs at the paper's bounds and a short simulation of each (4 s of 2 Hz motion)."""
     return {name: (target, weights, result,
-                   simulate(result, P, target, weights, Sinusoid(), duration=4.0, settle=2.0))
+                   simulate(result, Sinusoid(), params=P, target=target, weights=weights,
+                            duration=4.0, settle=2.0))
             for name, (_case, target, weights, result) in paper_designs.items()}
 
 
@@ -118,7 +119,7 @@ def test_simulation_plot_and_window(designed, tmp_path):
 
 def test_saturated_run_shows_the_limit(designed):
     target, weights, result, _ = designed["stiffness-0.3"]
-    sim = simulate(result, P, target, weights, Sinusoid(frequency_hz=8.0), duration=1.0,
+    sim = simulate(result, Sinusoid(frequency_hz=8.0), params=P, target=target, weights=weights, duration=1.0,
                    settle=0.5, nonlinear=True)
     labels = sim.plot().get_axes()[1].get_legend_handles_labels()[1]
     assert "velocity limit" in labels and "applied (saturated)" in labels

@@ -89,7 +89,8 @@ def soft_design():
 @pytest.mark.parametrize("name", STIFFNESS_CASES)
 def test_error_and_velocity_equal_the_simulated_steady_state(paper_metrics, name):
     target, weights, result, m = paper_metrics[name]
-    sim = si.simulate(result, P, target, weights, si.Sinusoid(), duration=40.0).metrics()
+    sim = si.simulate(result, si.Sinusoid(), params=P, target=target, weights=weights,
+                      duration=40.0).metrics()
     assert m.stable
     assert_allclose(m.tracking_error_Nm, sim.max_tracking_error, rtol=1e-2, atol=0.0)
     assert_allclose(m.peak_velocity_rad_s, sim.max_velocity_command, rtol=1e-2, atol=0.0)

@@ -61,7 +61,7 @@ def test_steady_state_amplitude_matches_frequency_response(designs, name):
     """
     case, target, weights, result = designs[name]
     sc = Sinusoid()
-    res = simulate(result, P, target, weights, sc, duration=16.0, settle=12.0)
+    res = simulate(result, sc, params=P, target=target, weights=weights, duration=16.0, settle=12.0)
     cl = closed_loop_physical(P, target, weights, result)
     H = cl(1j * sc.omega)
     steady = res.t >= 12.0
@@ -77,7 +77,7 @@ def test_matches_forced_response_with_all_inputs(designs):
     sc = Multisine(amplitude_rad=1.5, n_components=7, seed=3)
     t = np.arange(0, 3001) * 1e-3
     d = 0.5 * np.sin(2 * np.pi * 7 * t)
-    res = simulate(result, P, target, weights, sc, duration=3.0, disturbance=d,
+    res = simulate(result, sc, params=P, target=target, weights=weights, duration=3.0, disturbance=d,
                    noise=lambda tt: 1e-3 * np.cos(2 * np.pi * 31 * tt))
     cl = closed_loop_physical(P, target, weights, result)
     peer = control.forced_response(cl, res.t, np.vstack([res.phi_L, res.d, res.n]))
@@ -94,7 +94,8 @@ def test_zoh_is_step_invariant(designs):
     """
     _, target, weights, result = designs["stiffness-0.9"]
     step = RecordedMotion(time_s=[0.0, 1.0], phi_L_rad=[0.1, 0.1])
-    res = simulate(result, P, target, weights, step, duration=1.0, dt=1e-2, method="zoh")
+    res = simulate(result, step, params=P, target=target, weights=weights,
+                   duration=1.0, dt=1e-2, method="zoh")
     loop = _physical_loop(P, target, weights, result)
     n = loop.A.shape[0]
     u = np.array([0.1, 0.0, 0.0])
@@ -160,7 +161,7 @@ def test_paper_cases_no_worse_than_paper(designs, name):
     Checked over the steady state and over the whole run including the transient.
     """
     case, target, weights, result = designs[name]
-    res = simulate(result, P, target, weights, Sinusoid(), duration=10.0)
+    res = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=10.0)
     steady, whole = res.metrics(), res.metrics(settle=0.0)
     print(f"\n{name}: {steady.summary()}\n  whole run: max error "
           f"{whole.max_tracking_error:.4g} Nm, max |omega_d| {whole.max_velocity_command:.4g} "
@@ -180,8 +181,8 @@ def test_paper_cases_no_worse_than_paper(designs, name):
 
 def test_nonlinear_without_saturation_equals_linear(designs):
     _, target, weights, result = designs["stiffness-0.6"]
-    lin = simulate(result, P, target, weights, Sinusoid(), duration=3.0)
-    nl = simulate(result, P, target, weights, Sinusoid(), duration=3.0, nonlinear=True)
+    lin = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=3.0)
+    nl = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=3.0, nonlinear=True)
     assert not nl.saturated.any()
     np.testing.assert_array_equal(nl.tau_L, lin.tau_L)
     np.testing.assert_array_equal(nl.omega_command, lin.omega_d)
@@ -196,7 +197,8 @@ def test_saturation_matches_continuous_reference(designs):
     """
     _, target, weights, result = designs["stiffness-0.3"]
     sc = Sinusoid(amplitude_rad=2.0, frequency_hz=8.0)
-    res = simulate(result, P, target, weights, sc, duration=1.0, settle=0.5, nonlinear=True)
+    res = simulate(result, sc, params=P, target=target, weights=weights,
+                   duration=1.0, settle=0.5, nonlinear=True)
     assert res.saturated.mean() > 0.2
     assert np.all(np.abs(res.omega_command) <= P.velocity_limit)
     assert res.metrics().velocity_limit_reached
@@ -215,7 +217,7 @@ def test_saturation_matches_continuous_reference(designs):
     for i, signal in enumerate(PHYSICAL_OUTPUTS):
         ref = Y[:, i]
         assert np.max(np.abs(getattr(res, signal) - ref)) <= 1.5e-3 * np.abs(ref).max(), signal
-    lin = simulate(result, P, target, weights, sc, duration=1.0, settle=0.5)
+    lin = simulate(result, sc, params=P, target=target, weights=weights, duration=1.0, settle=0.5)
     assert np.max(np.abs(lin.omega_d - res.omega_d)) > 1.0      # saturation changed the run
 
 
@@ -289,7 +291,8 @@ def test_general_target_desired_torque_is_filtered(designs):
     H = -(target.M_d * s**2 + target.B_d * s + target.K_d) * (500 / (s + 500))**2
     deviation = {}
     for dt in (1e-3, 1e-4):
-        res = simulate(result, P, target, None, Sinusoid(), duration=7.0, settle=6.0, dt=dt)
+        res = simulate(result, Sinusoid(), params=P, target=target, weights=None,
+                       duration=7.0, settle=6.0, dt=dt)
         steady = res.t >= 6.0
         exact = 2.0 * np.imag(H * np.exp(1j * w * res.t[steady]))
         deviation[dt] = np.max(np.abs(res.tau_d[steady] - exact))
@@ -319,11 +322,13 @@ def test_recorded_motion_drives_a_simulation(designs, tmp_path):
     path = tmp_path / "sine.csv"
     path.write_text("time,phi_L\n" + "\n".join(f"{a:.17g},{b:.17g}" for a, b in
                                                zip(t, Sinusoid().phi_L(t), strict=True)))
-    rec = simulate(result, P, target, weights, RecordedMotion.from_csv(path), duration=2.0)
-    ana = simulate(result, P, target, weights, Sinusoid(), duration=2.0)
+    rec = simulate(result, RecordedMotion.from_csv(path), params=P, target=target, weights=weights,
+                   duration=2.0)
+    ana = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=2.0)
     assert_allclose(rec.tau_L, ana.tau_L, rtol=0, atol=1e-12)
     with pytest.raises(InvalidParameterError, match="outside the recording"):
-        simulate(result, P, target, weights, RecordedMotion.from_csv(path), duration=2.5)
+        simulate(result, RecordedMotion.from_csv(path), params=P, target=target, weights=weights,
+                 duration=2.5)
 
 
 @pytest.mark.parametrize("content, message", [
@@ -388,17 +393,17 @@ def test_simulate_validation(designs):
     ]
     for kwargs, error, message in cases:
         with pytest.raises(error, match=message):
-            simulate(result, P, target, weights, sc, **kwargs)
+            simulate(result, sc, params=P, target=target, weights=weights, **kwargs)
     with pytest.raises(InvalidParameterError, match="scenario must provide phi_L"):
-        simulate(result, P, target, weights, object(), duration=1.0)
+        simulate(result, object(), params=P, target=target, weights=weights, duration=1.0)
     with pytest.raises(DimensionError, match=r"\[tau_L, e\] \(2 inputs\)"):
-        simulate(control.ss([], [], [], [[1.0]]), P, target, weights, sc, duration=1.0)
+        simulate(control.ss([], [], [], [[1.0]]), sc, params=P, target=target, weights=weights, duration=1.0)
     with pytest.raises(InvalidParameterError, match="continuous-time"):
-        simulate(control.ss([], [], [], [[0.0, 0.0]], dt=1e-3), P, target, weights, sc,
+        simulate(control.ss([], [], [], [[0.0, 0.0]], dt=1e-3), sc, params=P, target=target, weights=weights,
                  duration=1.0)
     with pytest.raises(InvalidParameterError, match="must be SEAParameters"):
         closed_loop_physical("paper", target, weights, result)
-    res = simulate(result, P, target, weights, sc, duration=1.0)
+    res = simulate(result, sc, params=P, target=target, weights=weights, duration=1.0)
     with pytest.raises(InvalidParameterError, match="leaves no samples"):
         res.metrics(settle=2.0)
     assert issubclass(InvalidParameterError, SeaImpedanceError)
@@ -408,12 +413,12 @@ def test_disturbance_forms_agree(designs):
     _, target, weights, result = designs["stiffness-0.9"]
     t = np.arange(0, 1001) * 1e-3
     f = lambda tt: 0.3 * np.sin(2 * np.pi * 5 * tt)  # noqa: E731
-    a = simulate(result, P, target, weights, Sinusoid(), duration=1.0, disturbance=f)
-    b = simulate(result, P, target, weights, Sinusoid(), duration=1.0, disturbance=f(t))
-    c = simulate(result, P, target, weights, Sinusoid(), duration=1.0, disturbance=0.2)
+    a = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=1.0, disturbance=f)
+    b = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=1.0, disturbance=f(t))
+    c = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=1.0, disturbance=0.2)
     np.testing.assert_array_equal(a.tau_L, b.tau_L)
     assert_allclose(c.d, 0.2)
-    assert not np.allclose(a.tau_L, simulate(result, P, target, weights, Sinusoid(),
+    assert not np.allclose(a.tau_L, simulate(result, Sinusoid(), params=P, target=target, weights=weights,
                                              duration=1.0).tau_L)
 
 
@@ -423,8 +428,8 @@ def test_default_settle_and_loop_names(designs):
     assert cl.input_labels == ["phi_L", "d", "n"]
     assert cl.output_labels == list(PHYSICAL_OUTPUTS)
     slowest = np.min(np.abs(np.linalg.eigvals(cl.A).real))
-    res = simulate(result, P, target, weights, Sinusoid(), duration=4.0)
+    res = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=4.0)
     assert_allclose(res.settle, min(2.0, 5.0 / slowest))
-    res_long = simulate(result, P, target, weights, Sinusoid(), duration=30.0)
+    res_long = simulate(result, Sinusoid(), params=P, target=target, weights=weights, duration=30.0)
     assert_allclose(res_long.settle, 5.0 / slowest)
     assert res.stable and res.dt == pytest.approx(1e-3)

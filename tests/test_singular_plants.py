@@ -136,13 +136,10 @@ def transformed(b: Blocks, seed: int = 0) -> Blocks:
     return b._replace(A=Ti @ b.A @ T, B1=Ti @ b.B1, B2=Ti @ b.B2, C1=b.C1 @ T, Cy=b.Cy @ T)
 
 
-# Known limitation (open): on AC4 with these added modes the controller returned is
-# verified and stable but 1-37 % above the optimum; the LMI solves in the coordinates tried
-# report "optimal" short of it and the refining solves break down (see issue 7's note).
-_AC4_SHORT = {"AC4-u_driven_y_seen-slow-given", "AC4-u_driven_y_seen-slow-transformed",
-              "AC4-u_driven_y_seen-moderate-given", "AC4-unexcited_seen-moderate-transformed",
-              "AC4-unseen-moderate-given", "AC4-separate_channel-slow-transformed",
-              "AC4-separate_channel-moderate-transformed"}
+# Known limitation (open): on AC4 with a slow separate channel in mixed coordinates the
+# controller returned is verified and stable but about 23 % above the optimum; every solve of
+# the plant as given breaks down and the regularized ones stop short (see issue 7's note).
+_AC4_SHORT = {"AC4-separate_channel-slow-transformed"}
 
 
 def _cases():

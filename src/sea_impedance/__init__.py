@@ -23,7 +23,14 @@ if TYPE_CHECKING:
         passivity,
         sensitivity_response,
     )
-    from .design import DefaultBounds, default_bounds, design_impedance_controller
+    from .design import (
+        DefaultBounds,
+        ImpedanceDesign,
+        default_bounds,
+        design_impedance_controller,
+        make_design,
+    )
+    from .design_file import load_design, save_design
     from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
     from .errors import (
         AssumptionError,
@@ -85,6 +92,10 @@ __all__ = [
     "hinf_norm",
     "h2_norm",
     "design_impedance_controller",
+    "ImpedanceDesign",
+    "make_design",
+    "load_design",
+    "save_design",
     "default_bounds",
     "DefaultBounds",
     "DesignMetrics",
@@ -122,7 +133,9 @@ __all__ = [
 _NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
     ".analysis": ("PassivityReport", "closed_loop_poles", "impedance_response", "passivity",
                   "sensitivity_response"),
-    ".design": ("design_impedance_controller", "default_bounds", "DefaultBounds"),
+    ".design": ("design_impedance_controller", "default_bounds", "DefaultBounds",
+                "ImpedanceDesign", "make_design"),
+    ".design_file": ("load_design", "save_design"),
     ".metrics": ("DesignMetrics", "design_metrics"),
     ".diagnostics": ("FloorReport", "feedthrough_floor", "roll_off_error_weight"),
     ".errors": ("AssumptionError", "DimensionError", "DiscretizationError",

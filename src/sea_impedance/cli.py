@@ -6,7 +6,6 @@ Bad input ends with a one-line message on stderr and exit code 2; no traceback.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -19,7 +18,8 @@ if TYPE_CHECKING:  # imported where used, so that --help does not load python-co
     from .parameters import ImpedanceTarget, SEAParameters
     from .weights import Weights
 
-__all__ = ["main", "build_parser", "DesignSpec", "design_spec_from_args", "add_design_options"]
+__all__ = ["main", "build_parser", "DesignSpec", "design_spec_from_args", "add_design_options",
+           "add_design_file_option", "spec_and_design"]
 
 _DESCRIPTION = """\
 Design, verify and deploy mixed H2/H-infinity impedance controllers for series
@@ -137,6 +137,41 @@ def _design(spec: DesignSpec):
                                        gamma_e=spec.gamma_e, gamma_u=spec.gamma_u)
 
 
+# Design options that --design replaces (a saved design carries them).
+_REPLACED_BY_DESIGN = ("params", "kd_fraction", "kd", "gamma_e", "gamma_u", "we_rolloff_hz")
+
+
+def spec_and_design(args: argparse.Namespace) -> tuple[DesignSpec, Any]:
+    """The design the options describe: loaded from ``--design FILE.json``, else designed now."""
+    path = getattr(args, "design", None)
+    if path is None:
+        spec = design_spec_from_args(args)
+        return spec, _design(spec)
+    given = [f"--{name.replace('_', '-')}" for name in _REPLACED_BY_DESIGN
+             if getattr(args, name, None) is not None]
+    given += [f"--{name.replace('_', '-')}" for name in ("bd_fraction", "md_fraction")
+              if getattr(args, name, 0.0) != 0.0]
+    if given:
+        raise InvalidParameterError(
+            f"--design {path} already fixes the actuator, target, weights and controller; "
+            f"drop {', '.join(given)} (or drop --design to design anew).")
+    from .design_file import load_design
+
+    design = load_design(path)
+    spec = DesignSpec(params=design.params, target=design.target, weights=design.weights,
+                      gamma_e=design.gamma_inf, gamma_u=design.gamma_2,
+                      name=f"from {path} (K_d={design.target.K_d:.4g}, B_d={design.target.B_d:.4g}"
+                           f", M_d={design.target.M_d:.4g})")
+    return spec, design
+
+
+def add_design_file_option(parser: argparse.ArgumentParser) -> None:
+    """``--design FILE.json``: use a saved design instead of designing one."""
+    parser.add_argument("--design", metavar="FILE.json", type=Path, default=None,
+                        help="use this saved design (from design --out) instead of designing; "
+                             "never re-designs")
+
+
 def controller_to_dict(controller) -> dict[str, Any]:
     """Matrices and signal names of a StateSpace, for JSON."""
     import numpy as np
@@ -167,20 +202,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
     print(f"design {spec.name}")
     print(result.summary())
     if args.out:
-        out = Path(args.out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        payload = {
-            "name": spec.name, "target": spec.target.to_dict(), "params": spec.params.to_dict(),
-            "gamma_e": result.gamma_inf, "gamma_u": result.gamma_2,
-            "hinf_norm": result.hinf_norm, "h2_norm": result.h2_norm, "stable": result.stable,
-            "certified_hinf": result.certified_hinf, "certified_h2": result.certified_h2,
-            "hinf_floor": result.hinf_floor, "notes": list(result.notes),
-            "metrics": result.metrics.to_dict(),
-            "warnings": list(result.metrics.warnings()),
-            "controller": controller_to_dict(result.controller),
-        }
-        out.write_text(json.dumps(payload, indent=2, allow_nan=False), encoding="utf-8")
-        print(f"wrote {out}")
+        print(f"wrote {result.save(args.out)} (load it with --design or sea_impedance.load_design)")
     return _quality_verdict(result, args.strict)
 
 
@@ -188,8 +210,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     from .analysis import passivity, rendered_impedance  # noqa: F401  (checked import)
     from .reproduce import analyze_design
 
-    spec = design_spec_from_args(args)
-    result = _design(spec)
+    spec, result = spec_and_design(args)
     report = analyze_design(spec, result, band_hz=args.band_hz,
                             out_dir=Path(args.out) if args.out else None)
     print(f"design {spec.name}")
@@ -227,7 +248,8 @@ def build_parser() -> argparse.ArgumentParser:
                        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=_EPILOG)
     add_design_options(p)
     p.add_argument("--out", metavar="FILE.json",
-                   help="write the controller, norms and metrics as JSON")
+                   help="save the design (actuator, target, weights, controller, norms, metrics) "
+                        "as JSON, for analyze/export/experiment --design")
     p.add_argument("--strict", action="store_true",
                    help="exit with status 3 when the design breaks the velocity limit, is not "
                         "passive in the relaxed band, or does not track")
@@ -237,6 +259,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Design a controller, then report its rendered impedance, "
                                    "(relaxed) passivity, poles and 2 Hz hand-motion metrics.")
     add_design_options(p)
+    add_design_file_option(p)
     p.add_argument("--band-hz", type=float, default=5.0,
                    help="relaxed passivity band [0, f] in Hz (default 5, as in the paper)")
     p.add_argument("--out", metavar="DIR", help="also write figures to this folder")

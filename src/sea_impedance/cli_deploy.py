@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .cli import DesignSpec
+from .cli import DesignSpec, add_design_file_option
 from .errors import DiscretizationError, InvalidParameterError
 
 if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
@@ -39,17 +39,14 @@ class DeployDesign(DesignSpec):
 
 
 def design_from_args(args: argparse.Namespace) -> DeployDesign:
-    """Design the controller described by the main CLI's design options in ``args``.
+    """The design of ``args``: loaded from ``--design FILE.json``, else designed from the options.
 
-    Without bounds, a target that is one of the paper's stiffness cases gets
-    the paper's bounds (see :func:`sea_impedance.cli.design_spec_from_args`).
+    Without bounds, the design function chooses them (the paper's for its
+    stiffness cases on its platform, else derived from the actuator).
     """
-    from .cli import design_spec_from_args
-    from .design import design_impedance_controller
+    from .cli import spec_and_design
 
-    spec = design_spec_from_args(args)
-    result = design_impedance_controller(spec.params, spec.target, weights=spec.weights,
-                                         gamma_e=spec.gamma_e, gamma_u=spec.gamma_u)
+    spec, result = spec_and_design(args)
     fields = {f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)}
     return DeployDesign(**fields, result=result)
 
@@ -93,10 +90,18 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
-    from .deploy.experiment import plot_experiments, run_experiments
+    from .deploy.experiment import run_experiments
     from .paper import PAPER_CASES
     from .parameters import SEAParameters
 
+    if args.design is not None:
+        from .cli import spec_and_design
+
+        spec, design = spec_and_design(args)
+        report = run_experiments(spec.params, rate_hz=args.rate, duration=args.duration,
+                                 seed=args.seed, cases=(), hand_peak=args.hand_peak,
+                                 extra_cases=[("design", spec.target, design, spec.weights)])
+        return _write_experiments(report, Path(args.out))
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     extra = []
     if not args.no_general:
@@ -109,8 +114,13 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         extra.append(("general", target, general.result, general.weights))
     report = run_experiments(params, rate_hz=args.rate, duration=args.duration, seed=args.seed,
                              extra_cases=extra, hand_peak=args.hand_peak)
+    return _write_experiments(report, Path(args.out))
+
+
+def _write_experiments(report: Any, out: Path) -> int:
+    from .deploy.experiment import plot_experiments
+
     print(report.table())
-    out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InvalidParameterError(f"--out {str(out)!r} exists and is not a directory.")
     out.mkdir(parents=True, exist_ok=True)
@@ -146,6 +156,7 @@ def add_deploy_commands(subparsers: Any,
                     "gamma_e = 0.033, gamma_u = 29.9), discretize it for the loop rate, check the "
                     "sampled-data loop and write <prefix>.h and <prefix>.c.")
     add_design_options(p)
+    add_design_file_option(p)
     g = p.add_argument_group("export")
     g.add_argument("--format", choices=["c"], default="c", help="output format (default c)")
     g.add_argument("--rate", type=float, default=1000.0, metavar="HZ",
@@ -179,4 +190,5 @@ def add_deploy_commands(subparsers: Any,
                         "amplitude; its experimental torques suggest about 3 rad)")
     p.add_argument("--no-general", action="store_true",
                    help="skip the general impedance case (its design runs a weight sweep)")
+    add_design_file_option(p)
     p.set_defaults(func=_cmd_experiment)

@@ -3,17 +3,138 @@
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from ._validation import finite_float
 from .errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
 from .generalized import GeneralizedPlant, build_impedance_plant
 from .metrics import design_metrics
 from .parameters import ImpedanceTarget, SEAParameters
-from .synthesis import SynthesisResult, hinf_synthesis, mixed_synthesis
+from .synthesis import (
+    SolverInfo,
+    SynthesisResult,
+    closed_loop,
+    h2_norm,
+    hinf_floor,
+    hinf_synthesis,
+    is_stable,
+    mixed_synthesis,
+    peak_frequency,
+)
 from .weights import Weights
 
-__all__ = ["design_impedance_controller", "default_bounds", "DefaultBounds", "DEFAULT_BOUND_FACTORS"]
+__all__ = ["ImpedanceDesign", "design_impedance_controller", "make_design", "default_bounds",
+           "DefaultBounds", "DEFAULT_BOUND_FACTORS"]
+
+
+def _package_version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+@dataclass(frozen=True, eq=False)
+class ImpedanceDesign(SynthesisResult):
+    """A designed impedance controller with everything it was designed for: one value.
+
+    It is a :class:`SynthesisResult` (controller, asked, certified and
+    verified norms, solver information, notes, ``metrics``) that also carries
+    the actuator, the target and the weights as realized, so that every later
+    stage (simulation, analysis, deployment, reports) takes the design alone
+    and nothing is rebuilt from defaults. ``save(path)`` writes it as JSON;
+    :func:`sea_impedance.load_design` reads it back exactly.
+
+    Attributes
+    ----------
+    params : SEAParameters
+        The actuator designed for.
+    target : ImpedanceTarget
+        The desired impedance P_d = M_d s^2 + B_d s + K_d.
+    weights : Weights
+        The weights of the generalized plant (paper Fig. 4), as realized.
+    version : str
+        The sea-impedance version that made the design.
+    """
+
+    params: SEAParameters = field(kw_only=True)
+    target: ImpedanceTarget = field(kw_only=True)
+    weights: Weights = field(kw_only=True)
+    version: str = field(kw_only=True, default_factory=_package_version)
+
+    @property
+    def gamma_e(self) -> float | None:
+        """The bound asked on the error channel (paper eq. 13); ``gamma_inf``."""
+        return self.gamma_inf
+
+    @property
+    def gamma_u(self) -> float | None:
+        """The bound asked on the motor-effort channel (paper eq. 14); ``gamma_2``."""
+        return self.gamma_2
+
+    def plant(self) -> GeneralizedPlant:
+        """The generalized plant of this design (paper eq. 10)."""
+        return build_impedance_plant(self.params, self.target, self.weights)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the design as JSON (see :mod:`sea_impedance.design_file`); returns the path."""
+        from .design_file import save_design
+
+        return save_design(self, path)
+
+
+def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights,
+                controller: Any, *, gamma_e: float | None = None, gamma_u: float | None = None,
+                certified_hinf: float | None = None, certified_h2: float | None = None,
+                solver_name: str = "none", solver_status: str = "given",
+                notes: tuple[str, ...] = (),
+                stored_norms: tuple[float | None, float | None] | None = None,
+                version: str | None = None) -> ImpedanceDesign:
+    """An :class:`ImpedanceDesign` of a given controller, verified on its plant.
+
+    The closed loop, its stability, norms and metrics are computed here,
+    independently of how the controller was made (a file, a hand-tuned or
+    baseline controller). ``stored_norms`` are the verified norms recorded
+    with the controller: when the recomputed ones differ, the controller is
+    not the one designed, the LMI certificate is dropped and a note says so.
+    """
+    import control
+
+    K = controller.controller if isinstance(controller, SynthesisResult) else controller
+    plant = build_impedance_plant(params, target, weights)
+    K = control.ss(K.A, K.B, K.C, K.D, inputs=plant.measurement_names(),
+                   outputs=plant.control_names(), name="K")
+    cl = closed_loop(plant, K)
+    stable = is_stable(cl)
+    hinf, w_peak = peak_frequency(cl[:plant.n_zinf, :]) if stable else (np.inf, float("nan"))
+    h2 = h2_norm(cl[plant.n_zinf:, :]) if stable else np.inf
+    notes = tuple(notes)
+    if stored_norms is not None:
+        changed = [f"{name} {old:.6g} -> {new:.6g}" for name, old, new in
+                   (("H-infinity", stored_norms[0], hinf), ("H2", stored_norms[1], h2))
+                   if old is not None and not np.isclose(new, old, rtol=1e-6, atol=0.0)]
+        if changed:
+            certified_hinf = certified_h2 = None
+            notes += ("the controller is not the one designed: its verified norms changed ("
+                      + ", ".join(changed) + "); the design's LMI certificate no longer "
+                      "applies",)
+    for name, bound, value in (("gamma_e", gamma_e, hinf), ("gamma_u", gamma_u, h2)):
+        if bound is not None and not value <= bound * (1 + 1e-6):
+            notes += (f"the controller does not meet {name}={bound:.6g} (verified "
+                      f"{value:.6g})",)
+    b = plant.blocks()
+    floor = hinf_floor(b.D11, b.D12, b.Dyw)
+    metrics = design_metrics(params, target, weights, K)
+    return ImpedanceDesign(
+        controller=K, closed_loop=cl, method="mixed", gamma_inf=gamma_e, gamma_2=gamma_u,
+        certified_hinf=certified_hinf, certified_h2=certified_h2, hinf_norm=float(hinf),
+        h2_norm=float(h2), stable=stable, hinf_floor=float(floor),
+        solver_info=SolverInfo(name=solver_name, status=solver_status, iterations=0, time=0.0),
+        peak_frequency=w_peak, notes=notes, metrics=metrics, params=params, target=target,
+        weights=weights, version=version or _package_version())
 
 
 DEFAULT_BOUND_FACTORS = (1.5, 3.0, 10.0)
@@ -64,7 +185,7 @@ def default_bounds(params: SEAParameters, target: ImpedanceTarget,
 def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, *,
                                 weights: Weights | None = None, gamma_e: float | None = None,
                                 gamma_u: float | None = None, solver: str = "CLARABEL",
-                                tolerance: float = 0.002) -> SynthesisResult:
+                                tolerance: float = 0.002) -> ImpedanceDesign:
     """Design a mixed H2/H-infinity impedance controller for an SEA.
 
     Parameters
@@ -84,9 +205,11 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
 
     Returns
     -------
-    SynthesisResult
+    ImpedanceDesign
         The controller maps ``[tau_L, e]`` to ``omega_d``; the norms are those
-        of the plant built by ``build_impedance_plant(params, target, weights)``.
+        of the plant built by ``build_impedance_plant(params, target, weights)``;
+        the design carries the actuator, target and weights (the paper's
+        Table 1 weights for this target when none are given).
         ``metrics`` holds the design's quality in physical units
         (:func:`sea_impedance.metrics.design_metrics` on the paper's hand
         motion, 2 rad at 2 Hz): tracking error, worst error over 0-5 Hz, peak
@@ -101,26 +224,26 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
     if gamma_e is None and gamma_u is None:
         chosen = default_bounds(params, target, weights, solver=solver)
         if chosen.lowest_hinf is None:
-            result = design_impedance_controller(params, target, weights=weights,
-                                                 gamma_e=chosen.gamma_e, gamma_u=chosen.gamma_u,
-                                                 solver=solver, tolerance=tolerance)
-            return dataclasses.replace(result, notes=(f"no bounds given: {chosen.reason}",)
-                                       + result.notes)
+            paper = design_impedance_controller(params, target, weights=weights,
+                                                gamma_e=chosen.gamma_e, gamma_u=chosen.gamma_u,
+                                                solver=solver, tolerance=tolerance)
+            return dataclasses.replace(paper, notes=(f"no bounds given: {chosen.reason}",)
+                                       + paper.notes)
         lowest = chosen.lowest_hinf
         for factor in DEFAULT_BOUND_FACTORS:
             bound = factor * lowest
             try:
-                result = design_impedance_controller(params, target, weights=weights,
-                                                     gamma_e=bound, solver=solver,
-                                                     tolerance=tolerance)
+                derived = design_impedance_controller(params, target, weights=weights,
+                                                      gamma_e=bound, solver=solver,
+                                                      tolerance=tolerance)
             except InfeasibleSpecificationError as exc:
                 last = exc
                 continue
             reason = (f"gamma_e = {factor:g} x the lowest H-infinity norm this actuator and "
                       f"target reach ({lowest:.4g}) = {bound:.4g}; the motor effort's H2 norm "
                       "is minimized under it")
-            return dataclasses.replace(result, notes=(f"no bounds given: {reason}",)
-                                       + result.notes)
+            return dataclasses.replace(derived, notes=(f"no bounds given: {reason}",)
+                                       + derived.notes)
         raise InfeasibleSpecificationError(
             f"no bounds given, and no controller of finite motor-effort H2 norm was found at "
             f"gamma_e up to {DEFAULT_BOUND_FACTORS[-1]:g} x the lowest H-infinity norm reachable "
@@ -128,6 +251,7 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
             f"disturbance weights W_n, W_d to fit this actuator. Last: {last}",
             quantity="gamma_e", best_achievable=None) from last
     plant = build_impedance_plant(params, target, weights)
+    result: SynthesisResult
     try:
         if target.K_d == 0.0 and target.B_d == 0.0 and target.M_d == 0.0:
             result = _design_transparent(plant, gamma_e, gamma_u, solver, tolerance)
@@ -142,8 +266,11 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
                                            best_achievable=exc.best_achievable) from exc
     except SolverError as exc:
         raise SolverError(_paper_names(str(exc))) from exc
-    metrics = design_metrics(params, target, weights, result.controller)
-    return dataclasses.replace(result, metrics=metrics)
+    realized = weights if weights is not None else Weights.paper(params, target)
+    metrics = design_metrics(params, target, realized, result.controller)
+    base = {f.name: getattr(result, f.name) for f in dataclasses.fields(SynthesisResult)}
+    return ImpedanceDesign(**dict(base, metrics=metrics), params=params, target=target,
+                           weights=realized)
 
 
 def _paper_names(message: str) -> str:

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from .design import design_impedance_controller
+from .design import ImpedanceDesign, design_impedance_controller
 from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
 from .errors import InfeasibleSpecificationError, SeaImpedanceError
 from .paper import PAPER_CASES, RELAXED_PASSIVITY_BAND_HZ, PaperCase
@@ -105,7 +105,7 @@ def _sinusoid_metrics(params: SEAParameters, target: ImpedanceTarget, weights: W
                       result: SynthesisResult, *, duration: float = SIM_DURATION_S):
     from .simulation import Sinusoid, simulate
 
-    sim = simulate(result, params, target, weights, Sinusoid(), duration=duration)
+    sim = simulate(result, Sinusoid(), params=params, target=target, weights=weights, duration=duration)
     return sim, sim.metrics()
 
 
@@ -134,7 +134,7 @@ def design_general_case(params: SEAParameters, *, order: int = 2,
         paper_error = str(exc)
     say(f"general case with the paper's weights: H-infinity floor {floor.floor:.4g} (ill posed)")
     points = []
-    best: tuple[float, float, Weights, SynthesisResult] | None = None
+    best: tuple[float, float, Weights, ImpedanceDesign] | None = None
     for cutoff in cutoffs_hz:
         weights = roll_off_error_weight(paper_weights, cutoff_hz=cutoff, order=order)
         try:

@@ -444,6 +444,24 @@ def ideal_desired_torque(target: ImpedanceTarget, scenario: Scenario,
 # --------------------------------------------------------------------------- closed loop
 
 
+def _resolve_design(design: Any, params: SEAParameters | None, target: ImpedanceTarget | None,
+                    weights: Weights | None
+                    ) -> tuple[Any, SEAParameters, ImpedanceTarget, Weights | None]:
+    """The controller, actuator, target and weights of a design, with the overrides given."""
+    from .design import ImpedanceDesign
+
+    if isinstance(design, ImpedanceDesign):
+        return (design.controller, params if params is not None else design.params,
+                target if target is not None else design.target,
+                weights if weights is not None else design.weights)
+    if params is None or target is None:
+        raise InvalidParameterError(
+            f"a bare controller ({type(design).__name__}) needs params= and target= (and "
+            "weights= for W_phi); or pass the ImpedanceDesign that design_impedance_controller "
+            "or load_design returns, which carries them.")
+    return design, params, target, weights
+
+
 def _as_controller(controller: Any) -> control.StateSpace:
     if isinstance(controller, SynthesisResult):
         controller = controller.controller
@@ -938,21 +956,27 @@ class SimulationResult:
 _MAX_SAMPLES = 2e7  # about 1 GiB of histories at 7 states
 
 
-def simulate(controller: Any, params: SEAParameters, target: ImpedanceTarget,
-             weights: Weights | None, scenario: Scenario, *, duration: float, dt: float = 1e-3,
+def simulate(design: Any, scenario: Scenario, *, duration: float,
+             params: SEAParameters | None = None, target: ImpedanceTarget | None = None,
+             weights: Weights | None = None, dt: float = 1e-3,
              settle: float | None = None, nonlinear: bool = False, disturbance: Signal = None,
              noise: Signal = None, method: str = "foh") -> SimulationResult:
     """Simulate the physical closed loop (see :func:`closed_loop_physical`) from rest.
 
     Parameters
     ----------
-    controller : control.StateSpace or SynthesisResult
-        ``[tau_L, e] -> omega_d``.
-    params, target : SEAParameters, ImpedanceTarget
-    weights : Weights or None
-        Supplies ``W_phi``; None means the paper's weights for this target.
+    design : ImpedanceDesign, control.StateSpace or SynthesisResult
+        A design (which carries its actuator, target and weights), or a bare
+        controller ``[tau_L, e] -> omega_d`` given with ``params`` and ``target``.
     scenario : Scenario
         The hand motion, e.g. ``Sinusoid()`` (the paper's 2 rad at 2 Hz).
+    params, target : SEAParameters, ImpedanceTarget, optional
+        For a design: evaluate it on another actuator or target (default the
+        design's own). Required with a bare controller.
+    weights : Weights, optional
+        Supplies ``W_phi`` (the shaping of the desired torque); default the
+        design's. With a bare controller None means the paper's weights for
+        the target.
     duration : float
         Simulated time, s; samples at ``0, dt, ..., duration``.
     dt : float
@@ -1020,6 +1044,7 @@ def simulate(controller: Any, params: SEAParameters, target: ImpedanceTarget,
         )
     if not isinstance(nonlinear, bool):
         raise InvalidParameterError(f"nonlinear must be True or False, got {nonlinear!r}.")
+    controller, params, target, weights = _resolve_design(design, params, target, weights)
     loop = _physical_loop(params, target, weights, controller)
     poles = np.linalg.eigvals(loop.A)
     stable = bool(np.all(poles.real < 0.0))

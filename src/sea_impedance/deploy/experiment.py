@@ -243,8 +243,8 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
             )
         target = case.target(p)
         # The paper's bounds on its platform, bounds derived from the actuator elsewhere.
-        result = design_impedance_controller(p, target)
-        designs.append((name, target, result, None))
+        design = design_impedance_controller(p, target)
+        designs.append((name, target, design, design.weights))
     for item in extra_cases:
         try:
             name, target, result, weights = item

@@ -158,13 +158,7 @@ def _design(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult:
 
     try:
         best = attempt(reduced, "as given", ())
-        # An optimum is taken as found when the solves that refined it all succeeded; a
-        # refinement that broke down leaves it unconfirmed (the solver can report "optimal"
-        # far from the optimum in poor coordinates), and the regularized solves may do better.
-        confirmed = all(s.status in ("optimal", "optimal_inaccurate")
-                        for s in best.solver_info.stages)
-        if not optimizing or (not singular and confirmed
-                              and best.solver_info.status == "optimal"):
+        if not optimizing or _confirmed(best):
             return best
     except _DESIGN_ERRORS as exc:
         failures.append(f"as given: {exc}")
@@ -191,11 +185,23 @@ def _design(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult:
             if previous is not None and ask.value(res) > ask.value(previous) * (1 - ask.tolerance):
                 break   # converged: a smaller eps no longer helps
             previous = res
-        if best is not None:
+        if best is not None and _confirmed(best):
             return best
+    if best is not None:
+        return best
     raise SolverError(
         f"the LMI solver {ask.solver} found no controller that passes the independent check, "
         "for the plant as given nor regularized (" + " | ".join(failures) + ").")
+
+
+def _confirmed(res: SynthesisResult) -> bool:
+    """Whether no LMI solve behind a result broke down and its own solve ended optimal.
+
+    Otherwise the optimum is not confirmed: in poor coordinates a solve can
+    report success far above the optimum while the refining solves break down.
+    """
+    return res.solver_info.status == "optimal" and all(
+        stage.status in ("optimal", "optimal_inaccurate") for stage in res.solver_info.stages)
 
 
 def _channel(gp: GeneralizedPlant, keep: str) -> GeneralizedPlant:

@@ -334,7 +334,7 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
     on ``design`` must bound the norms of ``verify`` (a reduction keeps them
     equal; a regularization only adds inputs and outputs, so it bounds them).
     ``tighten`` bisects the optimized bound with feasibility solves (stage 2b);
-    None does so when a solve so far was not accurately optimal.
+    None does so when a solve so far broke down.
     """
     lp = LMIProblem(design, solver)
     if lp.hinf and gamma_inf is None:
@@ -347,7 +347,9 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
                  objective=objective)
     found = _stage_start(lp, goal, gamma_2)
     found = _stage_refine(lp, goal, gamma_2, found, tolerance)
-    unsure = any(st.status != "optimal" for st in lp.stages)
+    # A solve that broke down, or a best solution that is inaccurate, leaves the optimum unsure.
+    unsure = (any(st.status not in ("optimal", "optimal_inaccurate") for st in lp.stages)
+              or min(found, key=goal.ranked).sol.status != "optimal")
     if tighten or (tighten is None and unsure):
         found = _stage_tighten(lp, goal, gamma_2, found, tolerance)
     centered = _stage_center(lp, goal, min(found, key=goal.ranked), tolerance)

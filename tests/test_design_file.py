@@ -1,0 +1,137 @@
+"""A design is one value: saved as JSON, read back exactly, taken by every later stage (issue 8)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import sea_impedance as si
+from sea_impedance.cli import main
+from sea_impedance.design_file import SCHEMA_VERSION
+
+PAPER = si.SEAParameters.paper()
+
+
+@pytest.fixture(scope="module")
+def damping_design():
+    target = si.ImpedanceTarget(K_d=0.9 * PAPER.K_s, B_d=0.5 * PAPER.b_f)
+    return si.design_impedance_controller(PAPER, target, gamma_u=43.4)
+
+
+@pytest.fixture()
+def saved(damping_design, tmp_path):
+    return damping_design.save(tmp_path / "K.json")
+
+
+def _edit(path, change):
+    data = json.loads(path.read_text())
+    change(data)
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_round_trip_is_exact(damping_design, saved):
+    loaded = si.load_design(saved)
+    assert isinstance(loaded, si.ImpedanceDesign)
+    for name in "ABCD":
+        assert np.array_equal(np.asarray(getattr(loaded.controller, name)),
+                              np.asarray(getattr(damping_design.controller, name))), name
+        for w in ("W_e", "W_u", "W_d", "W_n", "W_phi"):
+            assert np.array_equal(np.asarray(getattr(getattr(loaded.weights, w), name)),
+                                  np.asarray(getattr(getattr(damping_design.weights, w), name)))
+    assert loaded.params == damping_design.params and loaded.target == damping_design.target
+    # Norms and metrics are recomputed on loading, and agree exactly for the same controller.
+    assert loaded.hinf_norm == damping_design.hinf_norm
+    assert loaded.h2_norm == damping_design.h2_norm
+    assert loaded.metrics.to_dict() == damping_design.metrics.to_dict()
+    assert loaded.certified_hinf == damping_design.certified_hinf
+    assert loaded.version == si.__version__
+    assert not any("not the one designed" in n for n in loaded.notes)
+
+
+def test_file_is_plain_json_with_a_schema_version(saved):
+    data = json.loads(saved.read_text())
+    assert data["schema"] == "sea-impedance/design" and data["schema_version"] == SCHEMA_VERSION
+    assert set(data["metrics"]) >= {"tracking_error_Nm", "tracking_error_percent",
+                                    "worst_band_error_Nm", "peak_velocity_rad_s",
+                                    "passivity_margin_deg"}
+
+
+def test_a_hand_edited_controller_changes_the_results(damping_design, saved):
+    edited = si.load_design(_edit(saved, lambda d: d["controller"]["C"][0].__setitem__(
+        0, 1.5 * d["controller"]["C"][0][0])))
+    assert edited.hinf_norm != damping_design.hinf_norm
+    assert edited.certified_hinf is None and edited.certified_h2 is None
+    assert any(n.startswith("the controller is not the one designed: its verified norms "
+                            "changed (") for n in edited.notes), edited.notes
+    assert edited.metrics.tracking_error_Nm != damping_design.metrics.tracking_error_Nm
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda d: d.__setitem__("schema_version", 2),
+     r"has design schema version 2; this sea-impedance .* reads version 1"),
+    (lambda d: d.__setitem__("schema", "other"), r"is not a sea-impedance design file"),
+    (lambda d: d["controller"].__setitem__("inputs", ["e", "tau_L"]),
+     r"the controller's inputs are \['e', 'tau_L'\]; an impedance controller maps"),
+    (lambda d: d["controller"].__setitem__("B", d["controller"]["B"][:-1]),
+     r"controller\.B has shape 5x2; expected 6x2 \(rows do not match\)"),
+    (lambda d: d["controller"].__setitem__("D", [[0.0, 0.0, 0.0]]),
+     r"controller\.D has shape 1x3; expected 1x2 \(columns do not match\)"),
+    (lambda d: d["weights"].pop("W_e"), r"weights: the field 'W_e' is missing"),
+    (lambda d: d["params"].__setitem__("K_s", -1.0), r"K_s"),
+    (lambda d: d["params"].__setitem__("spring", 1.0), r"params or target has unknown fields"),
+    (lambda d: d["bounds"].__setitem__("gamma_u", "43"), r"gamma_u must be a finite number"),
+])
+def test_inconsistent_files_are_refused(saved, change, message):
+    with pytest.raises(si.InvalidParameterError, match=message):
+        si.load_design(_edit(saved, change))
+
+
+def test_non_finite_and_non_json_files_are_refused(saved, tmp_path):
+    text = saved.read_text().replace('"hinf_floor": ', '"hinf_floor": NaN, "x": ', 1)
+    bad = tmp_path / "nan.json"
+    bad.write_text(text)
+    with pytest.raises(si.InvalidParameterError, match="holds NaN; every number must be finite"):
+        si.load_design(bad)
+    bad.write_text("{not json")
+    with pytest.raises(si.InvalidParameterError, match="is not valid JSON"):
+        si.load_design(bad)
+    with pytest.raises(si.InvalidParameterError, match="does not exist"):
+        si.load_design(tmp_path / "missing.json")
+
+
+def test_simulate_takes_the_design_alone_and_overrides(damping_design):
+    sim = si.simulate(damping_design, si.Sinusoid(), duration=6.0)
+    bare = si.simulate(damping_design.controller, si.Sinusoid(), duration=6.0,
+                       params=damping_design.params, target=damping_design.target,
+                       weights=damping_design.weights)
+    np.testing.assert_array_equal(sim.tau_L, bare.tau_L)
+    softer = si.simulate(damping_design, si.Sinusoid(), duration=6.0,
+                         params=PAPER.replace(K_s=0.9 * PAPER.K_s))
+    assert not np.allclose(softer.tau_L, sim.tau_L)
+    with pytest.raises(si.InvalidParameterError, match="a bare controller .* needs params= "
+                                                       "and target="):
+        si.simulate(damping_design.controller, si.Sinusoid(), duration=1.0)
+
+
+def test_cli_uses_a_saved_design_without_redesigning(tmp_path, capsys):
+    path = tmp_path / "K.json"
+    assert main(["design", "--kd-fraction", "0.6", "--out", str(path)]) == 0
+    capsys.readouterr()
+    assert main(["analyze", "--design", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert f"design from {path}" in out and "passivity" in out
+    # A hand-edited controller changes what analyze reports.
+    _edit(path, lambda d: d["controller"]["D"][0].__setitem__(0, 0.5))
+    assert main(["analyze", "--design", str(path)]) == 0
+    assert "the controller is not the one designed" in capsys.readouterr().out
+    assert main(["export", "--design", str(path), "--rate", "1000",
+                 "--out", str(tmp_path / "build")]) == 0
+    assert (tmp_path / "build" / "sea_controller.c").is_file()
+    assert main(["experiment", "--design", str(path), "--duration", "1",
+                 "--out", str(tmp_path / "exp")]) == 0
+    assert (tmp_path / "exp" / "experiments.json").is_file()
+    assert main(["analyze", "--design", str(path), "--kd-fraction", "0.3"]) == 2
+    assert "drop --kd-fraction" in capsys.readouterr().err
