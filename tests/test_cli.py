@@ -103,7 +103,9 @@ def test_design_writes_controller_json(tmp_path, capsys):
                  "--out", str(out)])
     assert code == 0
     data = json.loads(out.read_text())
-    assert data["hinf_norm"] <= 0.033 and data["h2_norm"] <= 29.9 and data["stable"] is True
+    verified = data["verified"]
+    assert verified["hinf"] <= 0.033 and verified["h2"] <= 29.9 and verified["stable"] is True
+    assert data["bounds"] == {"gamma_e": 0.033, "gamma_u": 29.9}
     assert "verified" in capsys.readouterr().out
 
 
@@ -117,7 +119,7 @@ def test_design_with_params_file(tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     (["design", "--kd-fraction", "-0.5", "--gamma-e", "0.05"], r"K_d .* must be zero or positive"),
-    (["design", "--kd-fraction", "0.5"], r"no norm bounds for K_d=0.5K_s: give --gamma-e"),
+    (["analyze", "--design", "/nonexistent.json"], r"design file ./nonexistent.json. does not exist"),
     (["design", "--kd-fraction", "0.6", "--gamma-e", "0.01"], r"gamma_e=0.01 cannot be met.*0.019955"),
     (["design", "--params", "/nonexistent.toml", "--gamma-e", "0.05"], r"does not exist"),
     (["design", "--gamma-e", "nan"], r"gamma_e must be finite"),

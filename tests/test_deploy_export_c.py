@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance.cli import add_design_options
-from sea_impedance.cli_deploy import add_deploy_commands, design_from_args
+from sea_impedance.cli.options import add_design_options
+from sea_impedance.cli.deploy_commands import add_deploy_commands, design_from_args
 from sea_impedance.deploy import DiscreteImpedanceController, discretize, export_c
 from sea_impedance.deploy.export_c import c_number
 from sea_impedance.errors import DiscretizationError, InvalidParameterError
@@ -207,9 +207,10 @@ def test_export_command_errors(tmp_path):
     args = parser.parse_args(["export", "--rate", "100", "--out", str(tmp_path)])
     with pytest.raises(DiscretizationError, match=r"loop rate 100 Hz is too low"):
         args.func(args)
-    args = parser.parse_args(["export", "--kd-fraction", "0.5", "--out", str(tmp_path)])
-    with pytest.raises(InvalidParameterError, match=r"no norm bounds for K_d=0.5K_s: give "
-                                                    r"--gamma-e and/or --gamma-u"):
+    args = parser.parse_args(["export", "--kd-fraction", "0.5", "--design", "K.json",
+                              "--out", str(tmp_path)])
+    with pytest.raises(InvalidParameterError, match=r"--design K\.json already fixes the "
+                                                    r"actuator, .*drop --kd-fraction"):
         args.func(args)
     with pytest.raises(SystemExit):
         parser.parse_args(["export", "--format", "verilog", "--out", str(tmp_path)])

@@ -17,7 +17,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import sea_impedance as si
-from sea_impedance.cli_deploy import add_deploy_commands
+from sea_impedance.cli.deploy_commands import add_deploy_commands
 from sea_impedance.deploy import (
     DiscreteImpedanceController,
     HandMotion,

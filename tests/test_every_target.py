@@ -126,7 +126,7 @@ def test_cli_design_json_carries_the_metrics(tmp_path, capsys):
     for key in ("tracking_error_Nm", "tracking_error_percent", "worst_band_error_Nm",
                 "peak_velocity_rad_s", "passivity_margin_deg"):
         assert isinstance(payload["metrics"][key], float), key
-    assert payload["gamma_u"] == 43.4
+    assert payload["bounds"]["gamma_u"] == 43.4
     assert "tracking error" in capsys.readouterr().out
 
 

@@ -1,52 +1,25 @@
-"""Command-line interface: ``sea-impedance reproduce | design | analyze | export | experiment``.
+"""Design options shared by the commands, and the design they describe.
 
-Bad input ends with a one-line message on stderr and exit code 2; no traceback.
+Every command that needs a design either designs one from these options or,
+with ``--design FILE.json``, loads a saved one and never re-designs.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .errors import InvalidParameterError, SeaImpedanceError
+from ..errors import InvalidParameterError
 
 if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
-    from .parameters import ImpedanceTarget, SEAParameters
-    from .weights import Weights
+    from ..parameters import ImpedanceTarget, SEAParameters
+    from ..weights import Weights
 
-__all__ = ["main", "build_parser", "DesignSpec", "design_spec_from_args", "add_design_options",
-           "add_design_file_option", "spec_and_design"]
-
-_DESCRIPTION = """\
-Design, verify and deploy mixed H2/H-infinity impedance controllers for series
-elastic actuators (after Yu & Zou, Assembly Automation 2017).
-
-The desired impedance is tau_L / (-phi_L) = M_d s^2 + B_d s + K_d. Without
---params the paper's platform (Table 1) is used; with --params FILE.toml your
-own actuator, a TOML file whose keys are the SEAParameters fields:
-
-    J_A = 6.9e-4        # motor-side inertia, kg m^2
-    b_f = 0.0059        # viscous damping, Nm/(rad/s)
-    K_s = 0.0484        # spring stiffness, Nm/rad
-    K_pv = 0.0457       # velocity-loop P gain, Nm/(rad/s)
-    K_iv = 1.3455       # velocity-loop I gain, Nm/rad
-    r = 0.00725         # output shaft radius, m
-    K_g = 14.0          # gear ratio
-    velocity_limit = 44 # motor velocity limit, rad/s
-"""
-
-_EPILOG = """\
-examples:
-  sea-impedance reproduce --out results/
-  sea-impedance design --kd-fraction 0.6 --gamma-e 0.033 --gamma-u 29.9
-  sea-impedance design --params my_sea.toml --kd-fraction 0.5 --gamma-e 0.05 --out K.json
-  sea-impedance analyze --kd-fraction 0.9 --gamma-e 0.0222 --gamma-u 0.685 --out analysis/
-  sea-impedance export --format c --rate 1000 --out build/
-"""
+__all__ = ["DesignSpec", "add_design_options", "add_design_file_option", "design_spec_from_args",
+           "spec_and_design", "quality_exit_code", "design_from_spec"]
 
 
 @dataclass(frozen=True)
@@ -98,8 +71,8 @@ def add_design_options(parser: argparse.ArgumentParser, *, default_kd: float = 0
 
 def design_spec_from_args(args: argparse.Namespace, *, default_kd: float = 0.6) -> DesignSpec:
     """Turn parsed design options into validated values (raises SeaImpedanceError)."""
-    from .parameters import ImpedanceTarget, SEAParameters
-    from .weights import Weights, lowpass, performance_weight
+    from ..parameters import ImpedanceTarget, SEAParameters
+    from ..weights import Weights, lowpass, performance_weight
 
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     if args.kd is not None and args.kd_fraction is not None:
@@ -119,7 +92,7 @@ def design_spec_from_args(args: argparse.Namespace, *, default_kd: float = 0.6) 
     weights = Weights(W_e=performance_weight(args.epsilon, args.peak_sensitivity, args.bandwidth),
                       W_u=1.0 / params.velocity_limit, W_d=args.wd, W_n=args.wn, W_phi=w_phi)
     if args.we_rolloff_hz is not None:
-        from .diagnostics import roll_off_error_weight
+        from ..diagnostics import roll_off_error_weight
 
         weights = roll_off_error_weight(weights, cutoff_hz=args.we_rolloff_hz,
                                         order=args.we_rolloff_order)
@@ -130,8 +103,9 @@ def design_spec_from_args(args: argparse.Namespace, *, default_kd: float = 0.6) 
                       gamma_u=gamma_u, name=name)
 
 
-def _design(spec: DesignSpec):
-    from .design import design_impedance_controller
+def design_from_spec(spec: DesignSpec) -> Any:
+    """Design the controller a :class:`DesignSpec` describes."""
+    from ..design import design_impedance_controller
 
     return design_impedance_controller(spec.params, spec.target, weights=spec.weights,
                                        gamma_e=spec.gamma_e, gamma_u=spec.gamma_u)
@@ -146,7 +120,7 @@ def spec_and_design(args: argparse.Namespace) -> tuple[DesignSpec, Any]:
     path = getattr(args, "design", None)
     if path is None:
         spec = design_spec_from_args(args)
-        return spec, _design(spec)
+        return spec, design_from_spec(spec)
     given = [f"--{name.replace('_', '-')}" for name in _REPLACED_BY_DESIGN
              if getattr(args, name, None) is not None]
     given += [f"--{name.replace('_', '-')}" for name in ("bd_fraction", "md_fraction")
@@ -155,7 +129,7 @@ def spec_and_design(args: argparse.Namespace) -> tuple[DesignSpec, Any]:
         raise InvalidParameterError(
             f"--design {path} already fixes the actuator, target, weights and controller; "
             f"drop {', '.join(given)} (or drop --design to design anew).")
-    from .design_file import load_design
+    from ..design_file import load_design
 
     design = load_design(path)
     spec = DesignSpec(params=design.params, target=design.target, weights=design.weights,
@@ -172,21 +146,7 @@ def add_design_file_option(parser: argparse.ArgumentParser) -> None:
                              "never re-designs")
 
 
-def controller_to_dict(controller) -> dict[str, Any]:
-    """Matrices and signal names of a StateSpace, for JSON."""
-    import numpy as np
-
-    return {
-        "A": np.asarray(controller.A, dtype=float).tolist(),
-        "B": np.asarray(controller.B, dtype=float).tolist(),
-        "C": np.asarray(controller.C, dtype=float).tolist(),
-        "D": np.asarray(controller.D, dtype=float).tolist(),
-        "inputs": list(controller.input_labels),
-        "outputs": list(controller.output_labels),
-    }
-
-
-def _quality_verdict(result: Any, strict: bool) -> int:
+def quality_exit_code(result: Any, strict: bool) -> int:
     """Exit status for a design's metrics: 3 with --strict when any warning was printed."""
     warnings = result.metrics.warnings() if result.metrics is not None else ()
     if warnings and strict:
@@ -196,101 +156,3 @@ def _quality_verdict(result: Any, strict: bool) -> int:
     return 0
 
 
-def _cmd_design(args: argparse.Namespace) -> int:
-    spec = design_spec_from_args(args)
-    result = _design(spec)
-    print(f"design {spec.name}")
-    print(result.summary())
-    if args.out:
-        print(f"wrote {result.save(args.out)} (load it with --design or sea_impedance.load_design)")
-    return _quality_verdict(result, args.strict)
-
-
-def _cmd_analyze(args: argparse.Namespace) -> int:
-    from .analysis import passivity, rendered_impedance  # noqa: F401  (checked import)
-    from .reproduce import analyze_design
-
-    spec, result = spec_and_design(args)
-    report = analyze_design(spec, result, band_hz=args.band_hz,
-                            out_dir=Path(args.out) if args.out else None)
-    print(f"design {spec.name}")
-    print(result.summary())
-    print(report)
-    return _quality_verdict(result, args.strict)
-
-
-def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce_paper
-
-    reproduce_paper(Path(args.out), progress=not args.quiet)
-    return 0
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="sea-impedance", description=_DESCRIPTION, epilog=_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter)
-    from . import __version__
-
-    parser.add_argument("--version", action="version", version=f"sea-impedance {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    sub.required = True
-
-    p = sub.add_parser("reproduce", help="reproduce the paper's four cases: table, figures, report",
-                       description="Design, simulate and analyze the paper's four cases and write "
-                                   "results.json, PNG figures and report.html to --out.")
-    p.add_argument("--out", default="results", help="output folder (default: results/)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    p.set_defaults(func=_cmd_reproduce)
-
-    p = sub.add_parser("design", help="design one controller and print its verified norms",
-                       description="Design a mixed H2/H-infinity impedance controller.",
-                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog=_EPILOG)
-    add_design_options(p)
-    p.add_argument("--out", metavar="FILE.json",
-                   help="save the design (actuator, target, weights, controller, norms, metrics) "
-                        "as JSON, for analyze/export/experiment --design")
-    p.add_argument("--strict", action="store_true",
-                   help="exit with status 3 when the design breaks the velocity limit, is not "
-                        "passive in the relaxed band, or does not track")
-    p.set_defaults(func=_cmd_design)
-
-    p = sub.add_parser("analyze", help="design, then impedance, passivity and hand-motion metrics",
-                       description="Design a controller, then report its rendered impedance, "
-                                   "(relaxed) passivity, poles and 2 Hz hand-motion metrics.")
-    add_design_options(p)
-    add_design_file_option(p)
-    p.add_argument("--band-hz", type=float, default=5.0,
-                   help="relaxed passivity band [0, f] in Hz (default 5, as in the paper)")
-    p.add_argument("--out", metavar="DIR", help="also write figures to this folder")
-    p.add_argument("--strict", action="store_true",
-                   help="exit with status 3 when the design's metrics carry a warning")
-    p.set_defaults(func=_cmd_analyze)
-
-    try:
-        from .cli_deploy import add_deploy_commands
-    except ImportError:  # pragma: no cover - deploy commands not installed
-        pass
-    else:
-        add_deploy_commands(sub, add_design_options)
-    return parser
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        return int(args.func(args))
-    except SeaImpedanceError as exc:
-        print(f"sea-impedance {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"sea-impedance {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:  # pragma: no cover
-        print("interrupted", file=sys.stderr)
-        return 130
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

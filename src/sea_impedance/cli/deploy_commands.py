@@ -22,11 +22,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .cli import DesignSpec, add_design_file_option
-from .errors import DiscretizationError, InvalidParameterError
+from ..errors import DiscretizationError, InvalidParameterError
+from .options import DesignSpec, add_design_file_option, add_design_options
 
 if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
-    from .synthesis import SynthesisResult
+    from ..synthesis import SynthesisResult
 
 __all__ = ["add_deploy_commands", "design_from_args", "DeployDesign"]
 
@@ -44,7 +44,7 @@ def design_from_args(args: argparse.Namespace) -> DeployDesign:
     Without bounds, the design function chooses them (the paper's for its
     stiffness cases on its platform, else derived from the actuator).
     """
-    from .cli import spec_and_design
+    from .options import spec_and_design
 
     spec, result = spec_and_design(args)
     fields = {f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)}
@@ -56,7 +56,7 @@ def _fmt(x: float | None) -> str:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from .deploy import discretize, export_c, sampled_data_check
+    from ..deploy import discretize, export_c, sampled_data_check
 
     if args.format != "c":  # argparse restricts the choices; keep the check for API callers
         raise InvalidParameterError(f"unknown export format {args.format!r}; use --format c.")
@@ -73,8 +73,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
     r = design.result
     description = (
         f"{design.name} (K_d={design.target.K_d:.6g} Nm/rad, B_d={design.target.B_d:.6g} "
-        f"Nm/(rad/s), M_d={design.target.M_d:.6g} kg m^2); gamma_e={_fmt(design.gamma_e)}, "
-        f"gamma_u={_fmt(design.gamma_u)}; verified hinf={r.hinf_norm:.6g}, h2={r.h2_norm:.6g}; "
+        f"Nm/(rad/s), M_d={design.target.M_d:.6g} kg m^2); gamma_e={_fmt(r.gamma_inf)}, "
+        f"gamma_u={_fmt(r.gamma_2)}; verified hinf={r.hinf_norm:.6g}, h2={r.h2_norm:.6g}; "
         f"sampled-data check at {dc.rate_hz:g} Hz with one-sample delay: spectral radius "
         f"{check.spectral_radius:.6f}, 2 Hz max |e| {check.discrete_max_error:.4g} Nm "
         f"({100 * check.error_change:+.2f} % vs continuous)"
@@ -90,12 +90,12 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
-    from .deploy.experiment import run_experiments
-    from .paper import PAPER_CASES
-    from .parameters import SEAParameters
+    from ..deploy.experiment import run_experiments
+    from ..paper import PAPER_CASES
+    from ..parameters import SEAParameters
 
     if args.design is not None:
-        from .cli import spec_and_design
+        from .options import spec_and_design
 
         spec, design = spec_and_design(args)
         report = run_experiments(spec.params, rate_hz=args.rate, duration=args.duration,
@@ -105,7 +105,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     extra = []
     if not args.no_general:
-        from .reproduce import design_general_case
+        from ..reproduce import design_general_case
 
         print("designing the general impedance case (W_e roll-off sweep) ...", file=sys.stderr,
               flush=True)
@@ -118,7 +118,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def _write_experiments(report: Any, out: Path) -> int:
-    from .deploy.experiment import plot_experiments
+    from ..deploy.experiment import plot_experiments
 
     print(report.table())
     if out.exists() and not out.is_dir():
@@ -139,7 +139,8 @@ def _write_experiments(report: Any, out: Path) -> int:
 
 
 def add_deploy_commands(subparsers: Any,
-                        add_design_options: Callable[[argparse.ArgumentParser], None]) -> None:
+                        add_design_options: Callable[[argparse.ArgumentParser], None]
+                        = add_design_options) -> None:
     """Register ``export`` and ``experiment`` on the main CLI's subparsers.
 
     Parameters

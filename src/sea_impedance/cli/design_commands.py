@@ -1,0 +1,84 @@
+"""The design commands: ``reproduce``, ``design`` and ``analyze``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from .options import (
+    add_design_file_option,
+    add_design_options,
+    design_from_spec,
+    design_spec_from_args,
+    quality_exit_code,
+    spec_and_design,
+)
+
+__all__ = ["add_design_commands"]
+
+
+def _cmd_design(args: argparse.Namespace) -> int:
+    spec = design_spec_from_args(args)
+    result = design_from_spec(spec)
+    print(f"design {spec.name}")
+    print(result.summary())
+    if args.out:
+        print(f"wrote {result.save(args.out)} (load it with --design or sea_impedance.load_design)")
+    return quality_exit_code(result, args.strict)
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from ..analysis import passivity, rendered_impedance  # noqa: F401  (checked import)
+    from ..reproduce import analyze_design
+
+    spec, result = spec_and_design(args)
+    report = analyze_design(spec, result, band_hz=args.band_hz,
+                            out_dir=Path(args.out) if args.out else None)
+    print(f"design {spec.name}")
+    print(result.summary())
+    print(report)
+    return quality_exit_code(result, args.strict)
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from ..reproduce import reproduce_paper
+
+    reproduce_paper(Path(args.out), progress=not args.quiet)
+    return 0
+
+
+
+def add_design_commands(sub: Any, epilog: str) -> None:
+    """Register ``reproduce``, ``design`` and ``analyze`` on the main parser's subparsers."""
+
+    p = sub.add_parser("reproduce", help="reproduce the paper's four cases: table, figures, report",
+                       description="Design, simulate and analyze the paper's four cases and write "
+                                   "results.json, PNG figures and report.html to --out.")
+    p.add_argument("--out", default="results", help="output folder (default: results/)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("design", help="design one controller and print its verified norms",
+                       description="Design a mixed H2/H-infinity impedance controller.",
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog=epilog)
+    add_design_options(p)
+    p.add_argument("--out", metavar="FILE.json",
+                   help="save the design (actuator, target, weights, controller, norms, metrics) "
+                        "as JSON, for analyze/export/experiment --design")
+    p.add_argument("--strict", action="store_true",
+                   help="exit with status 3 when the design breaks the velocity limit, is not "
+                        "passive in the relaxed band, or does not track")
+    p.set_defaults(func=_cmd_design)
+
+    p = sub.add_parser("analyze", help="design, then impedance, passivity and hand-motion metrics",
+                       description="Design a controller, then report its rendered impedance, "
+                                   "(relaxed) passivity, poles and 2 Hz hand-motion metrics.")
+    add_design_options(p)
+    add_design_file_option(p)
+    p.add_argument("--band-hz", type=float, default=5.0,
+                   help="relaxed passivity band [0, f] in Hz (default 5, as in the paper)")
+    p.add_argument("--out", metavar="DIR", help="also write figures to this folder")
+    p.add_argument("--strict", action="store_true",
+                   help="exit with status 3 when the design's metrics carry a warning")
+    p.set_defaults(func=_cmd_analyze)

@@ -1,0 +1,78 @@
+"""Command-line interface: ``sea-impedance reproduce | design | analyze | export | experiment``.
+
+Bad input ends with a one-line message on stderr and exit code 2; no traceback.
+The commands live in ``design_commands`` and ``deploy_commands``; the design
+options they share, in ``options``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from ..errors import SeaImpedanceError
+from .deploy_commands import add_deploy_commands
+from .design_commands import add_design_commands
+
+__all__ = ["main", "build_parser"]
+
+_DESCRIPTION = """\
+Design, verify and deploy mixed H2/H-infinity impedance controllers for series
+elastic actuators (after Yu & Zou, Assembly Automation 2017).
+
+The desired impedance is tau_L / (-phi_L) = M_d s^2 + B_d s + K_d. Without
+--params the paper's platform (Table 1) is used; with --params FILE.toml your
+own actuator, a TOML file whose keys are the SEAParameters fields:
+
+    J_A = 6.9e-4        # motor-side inertia, kg m^2
+    b_f = 0.0059        # viscous damping, Nm/(rad/s)
+    K_s = 0.0484        # spring stiffness, Nm/rad
+    K_pv = 0.0457       # velocity-loop P gain, Nm/(rad/s)
+    K_iv = 1.3455       # velocity-loop I gain, Nm/rad
+    r = 0.00725         # output shaft radius, m
+    K_g = 14.0          # gear ratio
+    velocity_limit = 44 # motor velocity limit, rad/s
+"""
+
+_EPILOG = """\
+examples:
+  sea-impedance reproduce --out results/
+  sea-impedance design --kd-fraction 0.6 --gamma-e 0.033 --gamma-u 29.9
+  sea-impedance design --params my_sea.toml --kd-fraction 0.5 --gamma-e 0.05 --out K.json
+  sea-impedance analyze --kd-fraction 0.9 --gamma-e 0.0222 --gamma-u 0.685 --out analysis/
+  sea-impedance export --format c --rate 1000 --out build/
+"""
+
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``sea-impedance`` argument parser with every command."""
+    parser = argparse.ArgumentParser(
+        prog="sea-impedance", description=_DESCRIPTION, epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    from .. import __version__
+
+    parser.add_argument("--version", action="version", version=f"sea-impedance {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    add_design_commands(sub, _EPILOG)
+    add_deploy_commands(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except SeaImpedanceError as exc:
+        print(f"sea-impedance {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"sea-impedance {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:  # pragma: no cover
+        print("interrupted", file=sys.stderr)
+        return 130
+
