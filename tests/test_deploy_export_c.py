@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance.cli.options import add_design_options
 from sea_impedance.cli.deploy_commands import add_deploy_commands, design_from_args
+from sea_impedance.cli.options import add_design_options
 from sea_impedance.deploy import DiscreteImpedanceController, discretize, export_c
 from sea_impedance.deploy.export_c import c_number
 from sea_impedance.errors import DiscretizationError, InvalidParameterError
