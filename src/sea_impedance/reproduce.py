@@ -37,7 +37,7 @@ from .synthesis import SynthesisResult
 from .weights import Weights
 
 __all__ = ["CaseOutcome", "GeneralCaseDesign", "design_general_case", "reproduce_paper",
-           "analyze_design", "GENERAL_CASE_GAMMA_U", "GENERAL_CASE_CUTOFFS_HZ"]
+           "GENERAL_CASE_GAMMA_U", "GENERAL_CASE_CUTOFFS_HZ"]
 
 #: H2 bound used for the general case; the paper gives none for it, this is
 #: the most permissive of its stiffness cases (K_d = 0.3 K_s).
@@ -332,27 +332,3 @@ def _write_figures(outcomes: list[CaseOutcome], general: GeneralCaseDesign | Non
         make().savefig(out / name, dpi=120)
         written.append(name)
     return written
-
-
-def analyze_design(spec: Any, result: SynthesisResult, *, band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
-                   out_dir: Path | None = None) -> str:
-    """Text report of one design: impedance, passivity, poles, 2 Hz hand-motion metrics."""
-    from .analysis import closed_loop_poles, passivity
-    from .simulation import closed_loop_physical
-
-    loop = closed_loop_physical(spec.params, spec.target, spec.weights, result)
-    pas = passivity(loop, f_max_hz=band_hz)
-    sim, metrics = _sinusoid_metrics(spec.params, spec.target, spec.weights, result)
-    poles = closed_loop_poles(loop)
-    lines = ["passivity:", pas.summary(), "hand motion 2 rad at 2 Hz:", metrics.summary(),
-             f"closed-loop poles (rad/s): slowest {np.min(np.abs(poles)):.4g}, fastest "
-             f"{np.max(np.abs(poles)):.4g}, max real part {np.max(poles.real):.4g}"]
-    if out_dir is not None:
-        from .analysis import impedance_response, plot_impedance
-
-        out_dir.mkdir(parents=True, exist_ok=True)
-        plot_impedance(impedance_response(loop, spec.target)).savefig(out_dir / "impedance.png",
-                                                                      dpi=120)
-        sim.plot().savefig(out_dir / "hand_motion.png", dpi=120)
-        lines.append(f"wrote {out_dir / 'impedance.png'} and {out_dir / 'hand_motion.png'}")
-    return "\n".join(lines)

@@ -29,16 +29,15 @@ def _cmd_design(args: argparse.Namespace) -> int:
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
-    from ..analysis import passivity, rendered_impedance  # noqa: F401  (checked import)
-    from ..reproduce import analyze_design
+    from ..report.analysis_report import analyze_design
 
-    spec, result = spec_and_design(args)
-    report = analyze_design(spec, result, band_hz=args.band_hz,
+    spec, design = spec_and_design(args)
+    report = analyze_design(design, band_hz=args.band_hz,
                             out_dir=Path(args.out) if args.out else None)
     print(f"design {spec.name}")
-    print(result.summary())
+    print(design.summary())
     print(report)
-    return quality_exit_code(result, args.strict)
+    return quality_exit_code(design, args.strict)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
