@@ -236,9 +236,8 @@ def _damping_case():
     return target, si.roll_off_error_weight(weights, cutoff_hz=34.0, order=2)
 
 
-@pytest.mark.xfail(strict=True, reason="bug: false InfeasibleSpecificationError ('no controller "
-                   "meets gamma_e=0.46; lowest reachable about 390') on the paper platform; "
-                   "gamma_e=1.0 is designed, and a strictly proper controller reaches 0.071")
+# Regression (fixed, issue 7): a false InfeasibleSpecificationError ('no controller meets
+# gamma_e=0.46; lowest reachable about 390') on the paper platform.
 def test_damping_target_infeasibility_claim_is_true():
     target, weights = _damping_case()
     plant = si.build_impedance_plant(PAPER, target, weights)
@@ -251,11 +250,9 @@ def test_damping_target_infeasibility_claim_is_true():
     assert np.isfinite(si.h2_norm(cl[1, :]))
     ok = si.design_impedance_controller(PAPER, target, weights=weights, gamma_e=1.0)
     recheck_design(PAPER, target, weights, ok, hinf_bound=1.0)
-    try:
-        si.design_impedance_controller(PAPER, target, weights=weights, gamma_e=0.46)
-    except si.InfeasibleSpecificationError as exc:
-        assert exc.best_achievable is None or exc.best_achievable <= ok.hinf_norm, str(exc)
-        raise
+    res = si.design_impedance_controller(PAPER, target, weights=weights, gamma_e=0.46)
+    recheck_design(PAPER, target, weights, res, hinf_bound=0.46)
+    assert np.isfinite(res.h2_norm)
 
 
 _P7 = dict(J_A=0.00023112052546937965, b_f=0.004104210622717453, K_s=0.007882932994771585,

@@ -289,8 +289,12 @@ def _relaxed(gp: GeneralizedPlant, ask: _Ask, first: Exception) -> SynthesisResu
             # gamma_inf is binding if it cannot be met even with gamma_2 free.
             quantity = "gamma_2" if at_inf is not None else "gamma_inf"
         elif g_inf is not None:
-            relax("gamma_inf", _channel(gp, "hinf") if gp.n_z2 else gp, ask.with_bounds(None, None),
-                  "with the H2 channel free")
+            free = relax("gamma_inf", _channel(gp, "hinf") if gp.n_z2 else gp,
+                         ask.with_bounds(None, None), "with the H2 channel free")
+            if free is not None and gp.n_z2 and free.hinf_norm <= g_inf:
+                rolled = _rolled_off(gp, free, ask)
+                if rolled is not None:
+                    return rolled
             quantity = "gamma_inf"
         else:
             relax("gamma_2", _channel(gp, "h2") if gp.n_zinf else gp, ask.with_bounds(None, None),
@@ -314,6 +318,46 @@ def _relaxed(gp: GeneralizedPlant, ask: _Ask, first: Exception) -> SynthesisResu
     if isinstance(first, InfeasibleSpecificationError) or best is not None:
         raise InfeasibleSpecificationError(message, quantity=quantity, best_achievable=best)
     raise SolverError(message)
+
+
+def _rolled_off(gp: GeneralizedPlant, res: SynthesisResult, ask: _Ask) -> SynthesisResult | None:
+    """The H-infinity controller made strictly proper, if it then meets the bounds asked.
+
+    An H-infinity controller with a feedthrough gives the H2 channel an
+    infinite norm. Followed by a fast first-order roll-off on each control
+    (10, 100 or 1000 times the fastest closed-loop pole), its H2 norm becomes
+    finite while its H-infinity norm changes little. The H2 norm is then
+    finite but not minimized, and the note says so.
+    """
+    import control
+
+    K = res.controller
+    if not np.any(np.asarray(K.D)):
+        return None
+    fastest = float(np.max(np.abs(np.linalg.eigvals(np.asarray(res.closed_loop.A)))))
+    for factor in (10.0, 100.0, 1000.0):
+        wf = factor * max(fastest, 1.0)
+        roll = control.ss(-wf * np.eye(gp.n_u), wf * np.eye(gp.n_u), np.eye(gp.n_u),
+                          np.zeros((gp.n_u, gp.n_u)))
+        Kf = control.series(K, roll)
+        Kf = control.ss(Kf.A, Kf.B, Kf.C, Kf.D, inputs=gp.measurement_names(),
+                        outputs=gp.control_names(), name="K")
+        try:
+            out = verified_result(gp, Kf, method=ask.method, gamma_inf=ask.gamma_inf,
+                                  gamma_2=ask.gamma_2, cert_hinf=None, cert_h2=None,
+                                  floor=res.hinf_floor, solver=ask.solver,
+                                  status=res.solver_info.status,
+                                  stages=list(res.solver_info.stages), t_start=ask.t_start,
+                                  notes=res.notes + (
+                                      "the mixed LMIs (common Lyapunov matrix) could not meet "
+                                      f"gamma_inf={ask.gamma_inf:.6g}; this is the H-infinity "
+                                      f"controller followed by a roll-off at {wf:.4g} rad/s: "
+                                      "verified, its H2 norm finite but not minimized",))
+        except VerificationError:
+            continue
+        if np.isfinite(out.h2_norm):
+            return out
+    return None
 
 
 class _Met(Exception):
