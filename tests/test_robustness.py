@@ -380,9 +380,9 @@ _REG_PLANT = dict(
 )
 
 
-@pytest.mark.xfail(strict=True, reason="bug: h2_synthesis is ~18% above the optimum on a regular "
-                   "plant (D12 full column rank, D_yw full row rank, D11=D_yu=0): 99.5 vs 84.58 "
-                   "reached by SLICOT h2syn (closed loop re-checked by Lyapunov)")
+# Regression (fixed, issue 7): h2_synthesis was ~18 % above the optimum on this regular plant
+# (D12 full column rank, D_yw full row rank, D11 = D_yu = 0): 99.5 vs 84.58 reached by SLICOT
+# h2syn (closed loop re-checked by Lyapunov).
 def test_h2_synthesis_near_optimal_on_regular_plant():
     P = control.ss(*(np.array(_REG_PLANT[k]) for k in "ABCD"))
     res = si.h2_synthesis(P, 1, 2)
