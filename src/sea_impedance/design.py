@@ -230,6 +230,7 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
             return dataclasses.replace(paper, notes=(f"no bounds given: {chosen.reason}",)
                                        + paper.notes)
         lowest = chosen.lowest_hinf
+        fallback: ImpedanceDesign | None = None
         for factor in DEFAULT_BOUND_FACTORS:
             bound = factor * lowest
             try:
@@ -242,8 +243,15 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
             reason = (f"gamma_e = {factor:g} x the lowest H-infinity norm this actuator and "
                       f"target reach ({lowest:.4g}) = {bound:.4g}; the motor effort's H2 norm "
                       "is minimized under it")
-            return dataclasses.replace(derived, notes=(f"no bounds given: {reason}",)
-                                       + derived.notes)
+            derived = dataclasses.replace(derived, notes=(f"no bounds given: {reason}",)
+                                          + derived.notes)
+            if not any("H2 norm finite but not minimized" in n for n in derived.notes):
+                return derived
+            # The mixed LMIs failed there and the H2 norm was not minimized: a looser
+            # gamma_e may give a controller of moderate motor effort.
+            fallback = fallback or derived
+        if fallback is not None:
+            return fallback
         raise InfeasibleSpecificationError(
             f"no bounds given, and no controller of finite motor-effort H2 norm was found at "
             f"gamma_e up to {DEFAULT_BOUND_FACTORS[-1]:g} x the lowest H-infinity norm reachable "

@@ -324,18 +324,21 @@ def _rolled_off(gp: GeneralizedPlant, res: SynthesisResult, ask: _Ask) -> Synthe
     """The H-infinity controller made strictly proper, if it then meets the bounds asked.
 
     An H-infinity controller with a feedthrough gives the H2 channel an
-    infinite norm. Followed by a fast first-order roll-off on each control
-    (10, 100 or 1000 times the fastest closed-loop pole), its H2 norm becomes
-    finite while its H-infinity norm changes little. The H2 norm is then
-    finite but not minimized, and the note says so.
+    infinite norm. Followed by a first-order roll-off on each control (the
+    slowest of 1, 10, ..., 1e4 times the plant's fastest pole that still meets
+    the bounds), its H2 norm becomes finite while its H-infinity norm changes
+    little. The H2 norm is then finite but not minimized, and the note says so.
     """
     import control
 
     K = res.controller
     if not np.any(np.asarray(K.D)):
         return None
-    fastest = float(np.max(np.abs(np.linalg.eigvals(np.asarray(res.closed_loop.A)))))
-    for factor in (10.0, 100.0, 1000.0):
+    # The slowest roll-off that keeps gamma_inf gives the lowest H2 norm: try from the
+    # plant's fastest pole upward.
+    plant_poles = np.abs(np.linalg.eigvals(np.asarray(gp.sys.A)))
+    fastest = float(plant_poles.max()) if plant_poles.size else 1.0
+    for factor in (1.0, 10.0, 100.0, 1e3, 1e4):
         wf = factor * max(fastest, 1.0)
         roll = control.ss(-wf * np.eye(gp.n_u), wf * np.eye(gp.n_u), np.eye(gp.n_u),
                           np.zeros((gp.n_u, gp.n_u)))

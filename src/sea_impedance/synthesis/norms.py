@@ -172,7 +172,13 @@ def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-10) -> float:
 
 
 def h2_norm(sys: control.StateSpace) -> float:
-    """H2 norm from the controllability Gramian (inf if unstable or with feedthrough).
+    """H2 norm from the Gramians (inf if unstable or with feedthrough).
+
+    Both Gramians are computed in coordinates balanced by a diagonal
+    similarity; when ``trace(C Wc C^T)`` and ``trace(B^T Wo B)`` disagree (a
+    stiff system, e.g. poles from 0.1 to 1e6 rad/s, makes the Lyapunov
+    solutions inaccurate), the norm is computed instead by integrating
+    ``||G(jw)||_F^2`` over frequency, so that no inaccurate value is returned.
 
     Examples
     --------
@@ -185,12 +191,48 @@ def h2_norm(sys: control.StateSpace) -> float:
     # cancels the plant's, recovered in floating point) is zero, not infinite.
     scale = max(1.0, float(np.linalg.norm(C, 2) * np.linalg.norm(B, 2)) if C.size and B.size
                 else 1.0)
-    if D.size and float(np.max(np.abs(D))) > 1e-12 * scale:
+    if D.size and float(np.max(np.abs(D))) > 1e-14 * scale:
         return np.inf
     if A.shape[0] == 0 or B.size == 0 or C.size == 0:
         return 0.0
     if spectral_abscissa(sys) >= 0.0:
         return np.inf
-    W = la.solve_continuous_lyapunov(A, -B @ B.T)
-    value = float(np.trace(C @ W @ C.T))
-    return float(np.sqrt(max(value, 0.0)))
+    _, (bal, _perm) = la.matrix_balance(A, permute=False, separate=True)
+    Ab = A * (1.0 / bal)[:, None] * bal[None, :]
+    Bb, Cb = B / bal[:, None], C * bal[None, :]
+    with np.errstate(all="ignore"):
+        Wc = la.solve_continuous_lyapunov(Ab, -Bb @ Bb.T)
+        Wo = la.solve_continuous_lyapunov(Ab.T, -Cb.T @ Cb)
+    vc, vo = float(np.trace(Cb @ Wc @ Cb.T)), float(np.trace(Bb.T @ Wo @ Bb))
+    if vc > 0 and vo > 0 and abs(vc - vo) <= 1e-7 * max(vc, vo):
+        return float(np.sqrt(0.5 * (vc + vo)))
+    return _h2_by_frequency(Ab, Bb, Cb)
+
+
+def _h2_by_frequency(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> float:
+    """sqrt((1/pi) int_0^inf ||G(jw)||_F^2 dw) by adaptive quadrature in log frequency."""
+    from scipy.integrate import quad
+
+    n = A.shape[0]
+    mags = np.abs(np.linalg.eigvals(A))
+    w_lo, w_hi = max(float(mags.min()), 1e-12) * 1e-4, float(mags.max()) * 1e4
+    eye = np.eye(n)
+
+    def frob2(w: float) -> float:
+        G = C @ np.linalg.solve(1j * w * eye - A, B)
+        return float(np.real(np.vdot(G, G)))
+
+    def integrand(x: float) -> float:
+        w = np.exp(x)
+        return frob2(w) * w
+
+    points = sorted(set(np.log(np.clip(mags, w_lo * 10, w_hi / 10)).tolist()))
+    total = 0.0
+    edges = [np.log(w_lo)] + points + [np.log(w_hi)]
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        if b > a:
+            total += quad(integrand, a, b, limit=200, epsrel=1e-10, epsabs=0.0)[0]
+    G0 = C @ np.linalg.solve(-A, B)
+    CB = C @ B
+    total += float(np.sum(np.abs(G0) ** 2)) * w_lo + float(np.sum(np.abs(CB) ** 2)) / w_hi
+    return float(np.sqrt(max(total, 0.0) / np.pi))
