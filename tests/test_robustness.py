@@ -32,6 +32,30 @@ FIELDS = ("J_A", "b_f", "K_s", "K_pv", "K_iv", "r", "K_g", "velocity_limit")
 # --------------------------------------------------------------------------- helpers
 
 
+def _h2_reference(A, B, C):
+    """H2 norm computed here, with the tolerance it can be trusted to.
+
+    The controllability Gramian when the observability Gramian agrees with it;
+    for a stiff or nearly defective loop, where the two disagree, a dense
+    trapezoid of ||G(jw)||_F^2 over log frequency (200k points, batched solves).
+    """
+    Wc = la.solve_continuous_lyapunov(A, -B @ B.T)
+    Wo = la.solve_continuous_lyapunov(A.T, -C.T @ C)
+    vc, vo = float(np.trace(C @ Wc @ C.T)), float(np.trace(B.T @ Wo @ B))
+    if vc > 0 and abs(vc - vo) <= 1e-7 * max(vc, vo):
+        return float(np.sqrt(vc)), 1e-5
+    mags = np.abs(np.linalg.eigvals(A))
+    w = np.logspace(np.log10(mags.min()) - 5, np.log10(mags.max()) + 5, 200_001)
+    f = np.empty_like(w)
+    eye = np.eye(A.shape[0])
+    for i in range(0, w.size, 5000):
+        chunk = w[i:i + 5000]
+        G = C[None] @ np.linalg.solve(1j * chunk[:, None, None] * eye[None] - A[None],
+                                      np.broadcast_to(B, (chunk.size, *B.shape)))
+        f[i:i + chunk.size] = np.sum(np.abs(G) ** 2, axis=(1, 2))
+    return float(np.sqrt(np.trapezoid(f * w, np.log(w)) / np.pi)), 1e-4
+
+
 def recheck(sys_, nu, ny, n_zinf, n_z2, res, *, hinf_bound=None, h2_bound=None, rtol=1e-6):
     """Independent re-check; returns (hinf by sweep, h2 by Lyapunov)."""
     cl = sys_.lft(res.controller, nu=nu, ny=ny)
@@ -55,9 +79,8 @@ def recheck(sys_, nu, ny, n_zinf, n_z2, res, *, hinf_bound=None, h2_bound=None, 
     if n_z2:
         rows = slice(n_zinf, n_zinf + n_z2)
         assert np.all(np.abs(D[rows]) <= 1e-9 * max(1.0, np.abs(C[rows]).max())), D[rows]
-        W = la.solve_continuous_lyapunov(A, -B @ B.T)
-        h2 = float(np.sqrt(max(np.trace(C[rows] @ W @ C[rows].T), 0.0)))
-        assert np.isclose(h2, res.h2_norm, rtol=1e-5), (h2, res.h2_norm)
+        h2, tol = _h2_reference(A, B, C[rows])
+        assert np.isclose(h2, res.h2_norm, rtol=tol), (h2, res.h2_norm)
         for bound in (h2_bound, res.certified_h2, res.gamma_2):
             if bound is not None:
                 assert h2 <= bound * (1 + rtol), (h2, bound)
@@ -430,8 +453,8 @@ def _bad_inputs_ok():
         ("unstabilizable", lambda: si.hinf_synthesis(control.ss([[1.0]], [[1.0, 0.0]], [[1.0], [1.0]],
                                                                 [[0.0, 1.0], [1.0, 0.0]]), 1, 1),
          "stabilizable"),
-        ("duration", lambda: si.simulate(None, _P, _T, None, si.Sinusoid(), duration=-1), "duration"),
-        ("dt", lambda: si.simulate(None, _P, _T, None, si.Sinusoid(), duration=1, dt=0), "dt"),
+        ("duration", lambda: si.simulate(None, si.Sinusoid(), params=_P, target=_T, duration=-1), "duration"),
+        ("dt", lambda: si.simulate(None, si.Sinusoid(), params=_P, target=_T, duration=1, dt=0), "dt"),
         ("Multisine band", lambda: si.Multisine(band_hz=(5, 1)), "band_hz"),
         ("Sinusoid freq", lambda: si.Sinusoid(frequency_hz=0), "frequency_hz"),
         ("paper_case", lambda: si.paper_case("x"), "stiffness-0.3"),
@@ -498,7 +521,7 @@ def _wrong_type_calls():
         ("Multisine seed -1", lambda: si.Multisine(seed=-1)),
         ("RecordedMotion strings", lambda: si.RecordedMotion(["a", "b"], [1.0, 2.0])),
         ("simulate disturbance str", lambda: si.simulate(
-            si.design_impedance_controller(PAPER, _T, gamma_e=0.033, gamma_u=29.9), PAPER, _T, None,
+            si.design_impedance_controller(PAPER, _T, gamma_e=0.033, gamma_u=29.9),
             si.Sinusoid(), duration=0.1, disturbance="x")),
     ]
 
@@ -540,9 +563,10 @@ def test_missing_solver_is_named_as_missing():
 
 
 # Regression (fixed): test_design_solver_error_speaks_paper_names.
-def test_design_solver_error_speaks_paper_names():
+def test_design_errors_speak_paper_names():
     with pytest.raises(si.SeaImpedanceError) as exc:
-        si.design_impedance_controller(PAPER, si.ImpedanceTarget(K_d=0.0), gamma_e=0.05)
+        si.design_impedance_controller(PAPER, si.ImpedanceTarget(K_d=0.6 * PAPER.K_s),
+                                       gamma_e=0.01, gamma_u=29.9)
     assert "gamma_inf" not in str(exc.value) and "gamma_2" not in str(exc.value)
 
 

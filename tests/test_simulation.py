@@ -291,8 +291,8 @@ def test_general_target_desired_torque_is_filtered(designs):
     H = -(target.M_d * s**2 + target.B_d * s + target.K_d) * (500 / (s + 500))**2
     deviation = {}
     for dt in (1e-3, 1e-4):
-        res = simulate(result, Sinusoid(), params=P, target=target, weights=None,
-                       duration=7.0, settle=6.0, dt=dt)
+        res = simulate(result, Sinusoid(), params=P, target=target,
+                       weights=si.Weights.paper(P, target), duration=7.0, settle=6.0, dt=dt)
         steady = res.t >= 6.0
         exact = 2.0 * np.imag(H * np.exp(1j * w * res.t[steady]))
         deviation[dt] = np.max(np.abs(res.tau_d[steady] - exact))

@@ -153,9 +153,11 @@ def test_bad_bounds_name_the_bound(plant_06, name, value, match):
         mixed_synthesis(plant_06, **{name: value})
 
 
-def test_design_needs_a_bound(paper_params):
-    with pytest.raises(InvalidParameterError, match="give gamma_e, gamma_u or both"):
-        design_impedance_controller(paper_params, ImpedanceTarget.stiffness(0.6, paper_params))
+def test_design_without_bounds_says_which_it_used(paper_params):
+    res = design_impedance_controller(paper_params, ImpedanceTarget.stiffness(0.6, paper_params))
+    assert res.notes[0] == ("no bounds given: the paper's bounds for its case (gamma_e=0.033, "
+                            "gamma_u=29.9)")
+    assert (res.gamma_e, res.gamma_u) == (0.033, 29.9)
 
 
 # ---------------------------------------------------------------- partitions

@@ -27,7 +27,7 @@ SCRIPT = textwrap.dedent("""
     target = case.target(p)
     res = si.design_impedance_controller(p, target, gamma_e=case.gamma_e, gamma_u=case.gamma_u)
     assert res.stable and res.hinf_norm <= case.gamma_e
-    sim = si.simulate(res, p, target, None, si.Sinusoid(), duration=2.0)
+    sim = si.simulate(res, si.Sinusoid(), duration=2.0)
     assert sim.metrics().max_tracking_error > 0
     loop = si.closed_loop_physical(p, target, None, res)
     assert si.passivity(loop).relaxed_passive

@@ -14,6 +14,8 @@ function matrix", Systems & Control Letters 14 (1990).
 
 from __future__ import annotations
 
+import warnings
+
 import control
 import numpy as np
 import scipy.linalg as la
@@ -227,12 +229,27 @@ def _h2_by_frequency(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> float:
         return frob2(w) * w
 
     points = sorted(set(np.log(np.clip(mags, w_lo * 10, w_hi / 10)).tolist()))
-    total = 0.0
     edges = [np.log(w_lo)] + points + [np.log(w_hi)]
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
-        if b > a:
-            total += quad(integrand, a, b, limit=200, epsrel=1e-10, epsabs=0.0)[0]
     G0 = C @ np.linalg.solve(-A, B)
     CB = C @ B
-    total += float(np.sum(np.abs(G0) ** 2)) * w_lo + float(np.sum(np.abs(CB) ** 2)) / w_hi
-    return float(np.sqrt(max(total, 0.0) / np.pi))
+    tails = float(np.sum(np.abs(G0) ** 2)) * w_lo + float(np.sum(np.abs(CB) ** 2)) / w_hi
+    total = 0.0
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for a, b in zip(edges[:-1], edges[1:], strict=True):
+            if b > a:
+                total += quad(integrand, a, b, limit=200, epsrel=1e-10, epsabs=0.0)[0]
+    if caught:
+        # The adaptive quadrature was not sure of itself: cross-check with a dense
+        # trapezoid and keep the larger value, so that a bound check stays on the safe side.
+        x = np.linspace(edges[0], edges[-1], 200_001)
+        w = np.exp(x)
+        f = np.empty_like(w)
+        for i in range(0, w.size, 4000):
+            chunk = w[i:i + 4000]
+            G = C[None] @ np.linalg.solve(1j * chunk[:, None, None] * eye[None] - A[None],
+                                          np.broadcast_to(B, (chunk.size, *B.shape)))
+            f[i:i + chunk.size] = np.sum(np.abs(G) ** 2, axis=(1, 2)) * chunk
+        dense = float(np.trapezoid(f, x))
+        total = max(total, dense)
+    return float(np.sqrt(max(total + tails, 0.0) / np.pi))
