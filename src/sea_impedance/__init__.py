@@ -23,14 +23,7 @@ if TYPE_CHECKING:
         passivity,
         sensitivity_response,
     )
-    from .design import (
-        DefaultBounds,
-        ImpedanceDesign,
-        default_bounds,
-        design_impedance_controller,
-        make_design,
-    )
-    from .design_file import load_design, save_design
+    from .design import DefaultBounds, default_bounds, design_impedance_controller
     from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
     from .errors import (
         AssumptionError,
@@ -44,6 +37,7 @@ if TYPE_CHECKING:
         WeightError,
     )
     from .generalized import GeneralizedPlant, build_impedance_plant, desired_torque_filter
+    from .impedance_design import ImpedanceDesign, load_design, make_design, save_design
     from .metrics import DesignMetrics, design_metrics
     from .paper import PAPER_CASES, PaperCase, paper_case
     from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
@@ -133,9 +127,8 @@ __all__ = [
 _NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
     ".analysis": ("PassivityReport", "closed_loop_poles", "impedance_response", "passivity",
                   "sensitivity_response"),
-    ".design": ("design_impedance_controller", "default_bounds", "DefaultBounds",
-                "ImpedanceDesign", "make_design"),
-    ".design_file": ("load_design", "save_design"),
+    ".design": ("design_impedance_controller", "default_bounds", "DefaultBounds"),
+    ".impedance_design": ("ImpedanceDesign", "make_design", "load_design", "save_design"),
     ".metrics": ("DesignMetrics", "design_metrics"),
     ".diagnostics": ("FloorReport", "feedthrough_floor", "roll_off_error_weight"),
     ".errors": ("AssumptionError", "DimensionError", "DiscretizationError",

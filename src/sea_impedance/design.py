@@ -3,138 +3,28 @@
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from ._validation import finite_float
 from .errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
 from .generalized import GeneralizedPlant, build_impedance_plant
+from .impedance_design import ImpedanceDesign
 from .metrics import design_metrics
 from .parameters import ImpedanceTarget, SEAParameters
 from .synthesis import (
-    SolverInfo,
     SynthesisResult,
     closed_loop,
     h2_norm,
-    hinf_floor,
     hinf_synthesis,
     is_stable,
     mixed_synthesis,
-    peak_frequency,
 )
 from .weights import Weights
 
-__all__ = ["ImpedanceDesign", "design_impedance_controller", "make_design", "default_bounds",
-           "DefaultBounds", "DEFAULT_BOUND_FACTORS"]
-
-
-def _package_version() -> str:
-    from . import __version__
-
-    return __version__
-
-
-@dataclass(frozen=True, eq=False)
-class ImpedanceDesign(SynthesisResult):
-    """A designed impedance controller with everything it was designed for: one value.
-
-    It is a :class:`SynthesisResult` (controller, asked, certified and
-    verified norms, solver information, notes, ``metrics``) that also carries
-    the actuator, the target and the weights as realized, so that every later
-    stage (simulation, analysis, deployment, reports) takes the design alone
-    and nothing is rebuilt from defaults. ``save(path)`` writes it as JSON;
-    :func:`sea_impedance.load_design` reads it back exactly.
-
-    Attributes
-    ----------
-    params : SEAParameters
-        The actuator designed for.
-    target : ImpedanceTarget
-        The desired impedance P_d = M_d s^2 + B_d s + K_d.
-    weights : Weights
-        The weights of the generalized plant (paper Fig. 4), as realized.
-    version : str
-        The sea-impedance version that made the design.
-    """
-
-    params: SEAParameters = field(kw_only=True)
-    target: ImpedanceTarget = field(kw_only=True)
-    weights: Weights = field(kw_only=True)
-    version: str = field(kw_only=True, default_factory=_package_version)
-
-    @property
-    def gamma_e(self) -> float | None:
-        """The bound asked on the error channel (paper eq. 13); ``gamma_inf``."""
-        return self.gamma_inf
-
-    @property
-    def gamma_u(self) -> float | None:
-        """The bound asked on the motor-effort channel (paper eq. 14); ``gamma_2``."""
-        return self.gamma_2
-
-    def plant(self) -> GeneralizedPlant:
-        """The generalized plant of this design (paper eq. 10)."""
-        return build_impedance_plant(self.params, self.target, self.weights)
-
-    def save(self, path: str | Path) -> Path:
-        """Write the design as JSON (see :mod:`sea_impedance.design_file`); returns the path."""
-        from .design_file import save_design
-
-        return save_design(self, path)
-
-
-def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights,
-                controller: Any, *, gamma_e: float | None = None, gamma_u: float | None = None,
-                certified_hinf: float | None = None, certified_h2: float | None = None,
-                solver_name: str = "none", solver_status: str = "given",
-                notes: tuple[str, ...] = (),
-                stored_norms: tuple[float | None, float | None] | None = None,
-                version: str | None = None) -> ImpedanceDesign:
-    """An :class:`ImpedanceDesign` of a given controller, verified on its plant.
-
-    The closed loop, its stability, norms and metrics are computed here,
-    independently of how the controller was made (a file, a hand-tuned or
-    baseline controller). ``stored_norms`` are the verified norms recorded
-    with the controller: when the recomputed ones differ, the controller is
-    not the one designed, the LMI certificate is dropped and a note says so.
-    """
-    import control
-
-    K = controller.controller if isinstance(controller, SynthesisResult) else controller
-    plant = build_impedance_plant(params, target, weights)
-    K = control.ss(K.A, K.B, K.C, K.D, inputs=plant.measurement_names(),
-                   outputs=plant.control_names(), name="K")
-    cl = closed_loop(plant, K)
-    stable = is_stable(cl)
-    hinf, w_peak = peak_frequency(cl[:plant.n_zinf, :]) if stable else (np.inf, float("nan"))
-    h2 = h2_norm(cl[plant.n_zinf:, :]) if stable else np.inf
-    notes = tuple(notes)
-    if stored_norms is not None:
-        changed = [f"{name} {old:.6g} -> {new:.6g}" for name, old, new in
-                   (("H-infinity", stored_norms[0], hinf), ("H2", stored_norms[1], h2))
-                   if old is not None and not np.isclose(new, old, rtol=1e-6, atol=0.0)]
-        if changed:
-            certified_hinf = certified_h2 = None
-            notes += ("the controller is not the one designed: its verified norms changed ("
-                      + ", ".join(changed) + "); the design's LMI certificate no longer "
-                      "applies",)
-    for name, bound, value in (("gamma_e", gamma_e, hinf), ("gamma_u", gamma_u, h2)):
-        if bound is not None and not value <= bound * (1 + 1e-6):
-            notes += (f"the controller does not meet {name}={bound:.6g} (verified "
-                      f"{value:.6g})",)
-    b = plant.blocks()
-    floor = hinf_floor(b.D11, b.D12, b.Dyw)
-    metrics = design_metrics(params, target, weights, K)
-    return ImpedanceDesign(
-        controller=K, closed_loop=cl, method="mixed", gamma_inf=gamma_e, gamma_2=gamma_u,
-        certified_hinf=certified_hinf, certified_h2=certified_h2, hinf_norm=float(hinf),
-        h2_norm=float(h2), stable=stable, hinf_floor=float(floor),
-        solver_info=SolverInfo(name=solver_name, status=solver_status, iterations=0, time=0.0),
-        peak_frequency=w_peak, notes=notes, metrics=metrics, params=params, target=target,
-        weights=weights, version=version or _package_version())
+__all__ = ["design_impedance_controller", "default_bounds", "DefaultBounds",
+           "DEFAULT_BOUND_FACTORS"]
 
 
 DEFAULT_BOUND_FACTORS = (1.5, 3.0, 10.0)
@@ -293,10 +183,9 @@ def _design_transparent(plant, gamma_e, gamma_u, solver, tolerance) -> Synthesis
     given a zero gain on e, and its closed loop is verified on the full plant.
     """
     import control
-    import numpy as np
 
     from .generalized import GeneralizedPlant
-    from .synthesis import closed_loop, h2_norm, hinf_norm, is_stable
+    from .synthesis import hinf_norm
 
     reduced = GeneralizedPlant(plant.sys[[0, 1, 2], :], plant.n_w, plant.n_u, plant.n_zinf,
                                plant.n_z2, 1)

@@ -448,7 +448,7 @@ def _resolve_design(design: Any, params: SEAParameters | None, target: Impedance
                     weights: Weights | None
                     ) -> tuple[Any, SEAParameters, ImpedanceTarget, Weights | None]:
     """The controller, actuator, target and weights of a design, with the overrides given."""
-    from .design import ImpedanceDesign
+    from .impedance_design import ImpedanceDesign
 
     if isinstance(design, ImpedanceDesign):
         return (design.controller, params if params is not None else design.params,

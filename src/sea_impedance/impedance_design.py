@@ -1,4 +1,8 @@
-"""A design saved as plain JSON and read back exactly (schema ``sea-impedance/design``, version 1).
+"""The design value (:class:`ImpedanceDesign`) and its file: plain JSON, read back exactly.
+
+An :class:`ImpedanceDesign` is what every stage after the synthesis takes;
+:func:`make_design` makes one of any controller, verified on its plant.
+The file format is schema ``sea-impedance/design``, version 1.
 
 Nothing in a design file is executed or unpickled: it holds numbers, strings
 and lists only. Floats are written by Python's shortest round-trip ``repr``,
@@ -15,25 +19,142 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .errors import InvalidParameterError
+from .generalized import GeneralizedPlant, build_impedance_plant
+from .metrics import design_metrics
+from .parameters import ImpedanceTarget, SEAParameters
+from .synthesis import (
+    SolverInfo,
+    SynthesisResult,
+    closed_loop,
+    h2_norm,
+    hinf_floor,
+    is_stable,
+    peak_frequency,
+)
+from .weights import Weights
 
 if TYPE_CHECKING:
     import control
 
-    from .design import ImpedanceDesign
-
-__all__ = ["SCHEMA", "SCHEMA_VERSION", "design_to_dict", "save_design", "load_design",
-           "design_from_dict"]
+__all__ = ["ImpedanceDesign", "make_design", "SCHEMA", "SCHEMA_VERSION", "design_to_dict",
+           "save_design", "load_design", "design_from_dict"]
 
 SCHEMA = "sea-impedance/design"
 SCHEMA_VERSION = 1
 _WEIGHTS = ("W_e", "W_u", "W_d", "W_n", "W_phi")
 _PORTS = {"inputs": ["tau_L", "e"], "outputs": ["omega_d"]}
+
+
+def _package_version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+@dataclass(frozen=True, eq=False)
+class ImpedanceDesign(SynthesisResult):
+    """A designed impedance controller with everything it was designed for: one value.
+
+    It is a :class:`SynthesisResult` (controller, asked, certified and
+    verified norms, solver information, notes, ``metrics``) that also carries
+    the actuator, the target and the weights as realized, so that every later
+    stage (simulation, analysis, deployment, reports) takes the design alone
+    and nothing is rebuilt from defaults. ``save(path)`` writes it as JSON;
+    :func:`sea_impedance.load_design` reads it back exactly.
+
+    Attributes
+    ----------
+    params : SEAParameters
+        The actuator designed for.
+    target : ImpedanceTarget
+        The desired impedance P_d = M_d s^2 + B_d s + K_d.
+    weights : Weights
+        The weights of the generalized plant (paper Fig. 4), as realized.
+    version : str
+        The sea-impedance version that made the design.
+    """
+
+    params: SEAParameters = field(kw_only=True)
+    target: ImpedanceTarget = field(kw_only=True)
+    weights: Weights = field(kw_only=True)
+    version: str = field(kw_only=True, default_factory=_package_version)
+
+    @property
+    def gamma_e(self) -> float | None:
+        """The bound asked on the error channel (paper eq. 13); ``gamma_inf``."""
+        return self.gamma_inf
+
+    @property
+    def gamma_u(self) -> float | None:
+        """The bound asked on the motor-effort channel (paper eq. 14); ``gamma_2``."""
+        return self.gamma_2
+
+    def plant(self) -> GeneralizedPlant:
+        """The generalized plant of this design (paper eq. 10)."""
+        return build_impedance_plant(self.params, self.target, self.weights)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the design as JSON (see :func:`save_design`); returns the path."""
+        return save_design(self, path)
+
+
+def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights,
+                controller: Any, *, gamma_e: float | None = None, gamma_u: float | None = None,
+                certified_hinf: float | None = None, certified_h2: float | None = None,
+                solver_name: str = "none", solver_status: str = "given",
+                notes: tuple[str, ...] = (),
+                stored_norms: tuple[float | None, float | None] | None = None,
+                version: str | None = None) -> ImpedanceDesign:
+    """An :class:`ImpedanceDesign` of a given controller, verified on its plant.
+
+    The closed loop, its stability, norms and metrics are computed here,
+    independently of how the controller was made (a file, a hand-tuned or
+    baseline controller). ``stored_norms`` are the verified norms recorded
+    with the controller: when the recomputed ones differ, the controller is
+    not the one designed, the LMI certificate is dropped and a note says so.
+    """
+    import control
+
+    K = controller.controller if isinstance(controller, SynthesisResult) else controller
+    plant = build_impedance_plant(params, target, weights)
+    K = control.ss(K.A, K.B, K.C, K.D, inputs=plant.measurement_names(),
+                   outputs=plant.control_names(), name="K")
+    cl = closed_loop(plant, K)
+    stable = is_stable(cl)
+    hinf, w_peak = peak_frequency(cl[:plant.n_zinf, :]) if stable else (np.inf, float("nan"))
+    h2 = h2_norm(cl[plant.n_zinf:, :]) if stable else np.inf
+    notes = tuple(notes)
+    if stored_norms is not None:
+        changed = [f"{name} {old:.6g} -> {new:.6g}" for name, old, new in
+                   (("H-infinity", stored_norms[0], hinf), ("H2", stored_norms[1], h2))
+                   if old is not None and not np.isclose(new, old, rtol=1e-6, atol=0.0)]
+        if changed:
+            certified_hinf = certified_h2 = None
+            notes += ("the controller is not the one designed: its verified norms changed ("
+                      + ", ".join(changed) + "); the design's LMI certificate no longer "
+                      "applies",)
+    for name, bound, value in (("gamma_e", gamma_e, hinf), ("gamma_u", gamma_u, h2)):
+        if bound is not None and not value <= bound * (1 + 1e-6):
+            notes += (f"the controller does not meet {name}={bound:.6g} (verified "
+                      f"{value:.6g})",)
+    b = plant.blocks()
+    floor = hinf_floor(b.D11, b.D12, b.Dyw)
+    metrics = design_metrics(params, target, weights, K)
+    return ImpedanceDesign(
+        controller=K, closed_loop=cl, method="mixed", gamma_inf=gamma_e, gamma_2=gamma_u,
+        certified_hinf=certified_hinf, certified_h2=certified_h2, hinf_norm=float(hinf),
+        h2_norm=float(h2), stable=stable, hinf_floor=float(floor),
+        solver_info=SolverInfo(name=solver_name, status=solver_status, iterations=0, time=0.0),
+        peak_frequency=w_peak, notes=notes, metrics=metrics, params=params, target=target,
+        weights=weights, version=version or _package_version())
+
 
 
 def _matrices(sys: control.StateSpace) -> dict[str, Any]:
@@ -149,9 +270,6 @@ def _statespace(value: Any, n_in: int, n_out: int, where: str) -> control.StateS
 def design_from_dict(data: Any, *, source: str = "the design") -> ImpedanceDesign:
     """The design held by the content of a design file (see :func:`load_design`)."""
     from . import __version__
-    from .design import make_design
-    from .parameters import ImpedanceTarget, SEAParameters
-    from .weights import Weights
 
     schema = _field(data, "schema", source)
     if schema != SCHEMA:

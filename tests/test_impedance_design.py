@@ -9,7 +9,7 @@ import pytest
 
 import sea_impedance as si
 from sea_impedance.cli import main
-from sea_impedance.design_file import SCHEMA_VERSION
+from sea_impedance.impedance_design import SCHEMA_VERSION
 
 PAPER = si.SEAParameters.paper()
 
