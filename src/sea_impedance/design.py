@@ -17,6 +17,7 @@ from .synthesis import (
     SynthesisResult,
     closed_loop,
     h2_norm,
+    hinf_norm,
     hinf_synthesis,
     is_stable,
     mixed_synthesis,
@@ -183,9 +184,6 @@ def _design_transparent(plant, gamma_e, gamma_u, solver, tolerance) -> Synthesis
     given a zero gain on e, and its closed loop is verified on the full plant.
     """
     import control
-
-    from .generalized import GeneralizedPlant
-    from .synthesis import hinf_norm
 
     reduced = GeneralizedPlant(plant.sys[[0, 1, 2], :], plant.n_w, plant.n_u, plant.n_zinf,
                                plant.n_z2, 1)
