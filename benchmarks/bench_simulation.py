@@ -30,7 +30,9 @@ from _timing import median_time
 from scipy import signal
 
 import sea_impedance as si
-from sea_impedance.simulation import Sinusoid, closed_loop_physical, simulate
+from sea_impedance.loop import closed_loop_physical
+from sea_impedance.motion import Sinusoid
+from sea_impedance.simulation import simulate
 
 
 def main() -> None:
@@ -54,7 +56,7 @@ def main() -> None:
                         dt=args.dt)
 
     res = ours()
-    loop = closed_loop_physical(p, target, weights, result)
+    loop = closed_loop_physical(result, params=p, target=target, weights=weights)
     u = np.vstack([res.phi_L, res.d, res.n])
     lti = signal.StateSpace(*(np.asarray(m, dtype=float) for m in (loop.A, loop.B, loop.C,
                                                                     loop.D)))

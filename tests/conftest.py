@@ -11,6 +11,16 @@ from sea_impedance import SEAParameters
 
 
 @pytest.fixture(scope="session")
+def slycot():
+    """SLICOT through slycot, for the tests that cross-check against it (skipped without it).
+
+    Requested per test, so that analytic and published-value tests in the same module still
+    run on a machine without slycot.
+    """
+    return pytest.importorskip("slycot")
+
+
+@pytest.fixture(scope="session")
 def paper_params() -> SEAParameters:
     """The platform of the paper's Table 1 (Yu and Zou 2017)."""
     return SEAParameters.paper()

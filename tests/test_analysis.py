@@ -28,7 +28,9 @@ from sea_impedance.analysis import (
     sensitivity_response,
 )
 from sea_impedance.errors import DimensionError, InvalidParameterError
-from sea_impedance.simulation import Sinusoid, closed_loop_physical, simulate
+from sea_impedance.loop import closed_loop_physical
+from sea_impedance.motion import Sinusoid
+from sea_impedance.simulation import simulate
 
 P = si.PAPER_PLATFORM
 STIFFNESS_CASES = ("stiffness-0.3", "stiffness-0.6", "stiffness-0.9")
@@ -39,7 +41,7 @@ K, B = 0.05, 0.01          # Nm/rad, Nm s/rad for the hand-computed impedances
 def designs(paper_designs):
     """The paper's stiffness cases at the paper's bounds, with their physical loops."""
     return {name: (case, target, weights, result,
-                   closed_loop_physical(P, target, weights, result))
+                   closed_loop_physical(result, params=P, target=target, weights=weights))
             for name, (case, target, weights, result) in paper_designs.items()}
 
 
@@ -251,7 +253,7 @@ def test_sensitivity_definition_and_design_bound(designs, name):
     """
     case, target, weights, result, _ = designs[name]
     f = np.logspace(-2, 3, 400)
-    sr = sensitivity_response(P, target, weights, result, frequency_hz=f)
+    sr = sensitivity_response(result, params=P, target=target, weights=weights, frequency_hz=f)
     s = 2j * np.pi * f
     G2 = si.G2(P)
     assert_allclose(sr.e_open, -(target.K_d + np.array([G2(x) for x in s])), rtol=1e-10)

@@ -21,7 +21,6 @@ from scipy.signal import dlsim
 import sea_impedance as si
 from sea_impedance.deploy import (
     DiscreteController,
-    desired_torque_filter,
     discrete_loop,
     discretize,
     minimum_rate_hz,
@@ -164,25 +163,33 @@ def test_static_gain_controller():
 
 def test_desired_torque_filter():
     params = si.PAPER_PLATFORM
-    stiff = desired_torque_filter(si.ImpedanceTarget(K_d=0.03))
+    stiff = si.desired_torque_filter(si.ImpedanceTarget(K_d=0.03), 1.0)
     assert stiff.nstates == 0 and float(stiff.D[0, 0]) == -0.03
     general = si.ImpedanceTarget(K_d=0.9 * params.K_s, B_d=0.5 * params.b_f, M_d=0.1 * params.J_A)
-    filt = desired_torque_filter(general, si.Weights.paper(params, general))
+    filt = si.desired_torque_filter(general, si.Weights.paper(params, general))
     s = 2j * math.pi * 3.0
     expected = -(general.M_d * s**2 + general.B_d * s + general.K_d) * (500 / (s + 500)) ** 2
     assert_allclose(filt(s), expected, rtol=1e-10)
     with pytest.raises(InvalidParameterError, match=r"P_d W_phi is improper"):
-        desired_torque_filter(general, si.Weights.paper(params, None))
+        si.desired_torque_filter(general, si.Weights.paper(params, None))
+    with pytest.raises(InvalidParameterError, match=r"P_d W_phi is improper"):
+        si.desired_torque_filter(general, si.lowpass(500.0, 1))   # M_d > 0 needs order 2
 
 
 def test_sampled_data_check_at_1khz(design):
     params, target, result = design
-    check = sampled_data_check(result, params, target, None, 1000.0)
+    check = sampled_data_check(result, 1000.0, params=params, target=target)
     assert check.stable and check.continuous_stable
     assert check.spectral_radius < 1.0
-    # the paper's simulation reports 0.0130 Nm and 9.81 rad/s for its own controller
-    assert 0.005 < check.continuous_max_error < 0.013
-    assert 5.0 < check.continuous_max_velocity_command < 9.9
+    # This design's steady state on the paper's 2 rad, 2 Hz motion, as in the README's
+    # reproduction table (0.0110 Nm, 8.85 rad/s; the paper reports 0.0130 Nm and 9.81 rad/s
+    # for its own controller), and the same from a time simulation of the continuous loop.
+    assert check.continuous_max_error == pytest.approx(0.0110, rel=0.01)
+    assert check.continuous_max_velocity_command == pytest.approx(8.85, rel=0.01)
+    sim = si.simulate(result, si.Sinusoid(), duration=20.0).metrics()
+    assert check.continuous_max_error == pytest.approx(sim.max_tracking_error, rel=2e-3)
+    assert check.continuous_max_velocity_command == pytest.approx(sim.max_velocity_command,
+                                                                  rel=2e-3)
     # at 1 kHz the discrete loop stays within 1 % of the continuous design
     assert abs(check.error_change) < 0.01
     assert abs(check.velocity_command_change) < 0.01
@@ -193,7 +200,7 @@ def test_sampled_data_check_at_1khz(design):
 def test_continuous_metrics_agree_with_python_control_lft(design):
     """For a stiffness target the loop is the generalized plant closed with K."""
     params, target, result = design
-    check = sampled_data_check(result, params, target, None, 1000.0)
+    check = sampled_data_check(result, 1000.0, params=params, target=target)
     weights = si.Weights.paper(params, target)
     plant = si.build_impedance_plant(params, target, weights)
     cl = plant.sys.lft(result.controller, nu=1, ny=2)  # w -> [z_e, z_u]
@@ -208,8 +215,8 @@ def test_continuous_metrics_agree_with_python_control_lft(design):
 def test_discrete_steady_state_agrees_with_a_time_domain_run(design):
     params, target, result = design
     dc = discretize(result, 1000.0)
-    check = sampled_data_check(dc, params, target, None, 1000.0, computation_delay=True)
-    F, Gq, Cout, Dq = discrete_loop(dc, params, target, hand_frequency_hz=2.0,
+    check = sampled_data_check(dc, 1000.0, params=params, target=target, computation_delay=True)
+    F, Gq, Cout, Dq = discrete_loop(dc, params=params, target=target, hand_frequency_hz=2.0,
                                     computation_delay=True)
     n = 30_000  # 30 s: the slowest closed-loop mode (radius ~0.999) has decayed by e^-30
     k = np.arange(n)
@@ -224,14 +231,14 @@ def test_discrete_steady_state_agrees_with_a_time_domain_run(design):
 
 def test_sampled_data_converges_to_continuous_with_rate(design):
     params, target, result = design
-    changes = [abs(sampled_data_check(result, params, target, None, rate).error_change)
+    changes = [abs(sampled_data_check(result, rate, params=params, target=target).error_change)
                for rate in (500.0, 1000.0, 4000.0)]
     assert changes[0] > changes[1] > changes[2]
 
 
 def test_sampled_data_check_detects_an_unstable_loop(design):
     params, target, result = design
-    check = sampled_data_check(result, params, target, None, 40.0, nyquist_margin=0.5,
+    check = sampled_data_check(result, 40.0, params=params, target=target, nyquist_margin=0.5,
                                computation_delay=True)
     assert not check.stable and check.spectral_radius > 1.0
     assert check.continuous_stable
@@ -242,8 +249,14 @@ def test_sampled_data_check_input_errors(design):
     params, target, result = design
     dc = discretize(result, 1000.0)
     with pytest.raises(InvalidParameterError, match=r"runs at 1000 Hz but rate_hz=2000"):
-        sampled_data_check(dc, params, target, None, 2000.0)
+        sampled_data_check(dc, 2000.0, params=params, target=target)
     with pytest.raises(InvalidParameterError, match=r"hand_frequency_hz=600 Hz is not below"):
-        sampled_data_check(result, params, target, None, 1000.0, hand_frequency_hz=600.0)
+        sampled_data_check(result, 1000.0, params=params, target=target, hand_frequency_hz=600.0)
     with pytest.raises(InvalidParameterError, match=r"params must be SEAParameters"):
-        sampled_data_check(result, None, target, None, 1000.0)
+        sampled_data_check(result, 1000.0, params="paper", target=target)  # type: ignore[arg-type]
+    # a discrete controller does not carry its actuator and target: they must be given
+    with pytest.raises(InvalidParameterError, match=r"needs params= and target="):
+        sampled_data_check(dc, 1000.0)
+    general = si.ImpedanceTarget(K_d=0.9 * params.K_s, B_d=0.5 * params.b_f)
+    with pytest.raises(InvalidParameterError, match=r"needs the design's W_phi"):
+        sampled_data_check(dc, 1000.0, params=params, target=general)

@@ -20,7 +20,6 @@ import sea_impedance as si
 from sea_impedance.cli.deploy_commands import add_deploy_commands
 from sea_impedance.deploy import (
     DiscreteImpedanceController,
-    HandMotion,
     HardwareConfig,
     discrete_loop,
     discretize,
@@ -28,6 +27,7 @@ from sea_impedance.deploy import (
     run_experiments,
     simulate_hardware,
 )
+from sea_impedance.deploy.experiment import HAND_MOTION_OPTIONS
 from sea_impedance.errors import InvalidParameterError
 
 
@@ -42,7 +42,7 @@ def setup(paper_designs):
 
 def _linear_loop(dc, params, target, n: int, delay: bool) -> np.ndarray:
     """[e, omega_d, omega_A, tau_L] of the linear sampled-data loop for 2 sin(2 pi 2 t)."""
-    F, Gq, Cout, Dq = discrete_loop(dc, params, target, hand_frequency_hz=2.0,
+    F, Gq, Cout, Dq = discrete_loop(dc, params=params, target=target, hand_frequency_hz=2.0,
                                     computation_delay=delay)
     s = np.zeros(F.shape[0])
     out = []
@@ -56,7 +56,7 @@ def _linear_loop(dc, params, target, n: int, delay: bool) -> np.ndarray:
 @pytest.mark.parametrize("delay", [False, True], ids=["no-delay", "one-sample-delay"])
 def test_ideal_stand_in_matches_the_linear_sampled_data_loop(setup, delay):
     params, target, _result, dc = setup
-    run = simulate_hardware(DiscreteImpedanceController(dc), params, target, HandMotion.sinusoid(),
+    run = simulate_hardware(DiscreteImpedanceController(dc), params, target, si.Sinusoid(),
                             1.5, config=HardwareConfig.ideal(computation_delay=delay))
     ref = _linear_loop(dc, params, target, run.t.size, delay)
     assert_allclose(run.error, ref[:, 0], rtol=0, atol=1e-9)       # Nm
@@ -79,16 +79,16 @@ def test_quantization_and_noise(setup):
     params, target, _result, dc = setup
     ctrl = DiscreteImpedanceController(dc)
     cfg = HardwareConfig.ideal().with_changes(counts_per_revolution=28_000)
-    run = simulate_hardware(ctrl, params, target, HandMotion.sinusoid(), 0.5, config=cfg)
+    run = simulate_hardware(ctrl, params, target, si.Sinusoid(), 0.5, config=cfg)
     q = 2 * math.pi / 28_000
     counts = run.tau_L_measured / (params.K_s * q)
     assert_allclose(counts, np.round(counts), rtol=0, atol=1e-6)
     assert_allclose(run.phi_L_measured / q, np.round(run.phi_L_measured / q), rtol=0, atol=1e-6)
     assert np.max(np.abs(run.tau_L_measured - run.tau_L)) <= params.K_s * q / 2 * (1 + 1e-9)
     noisy = HardwareConfig.ideal().with_changes(deflection_noise_std=1e-3, hand_noise_std=1e-3)
-    r1 = simulate_hardware(ctrl, params, target, HandMotion.sinusoid(), 0.5, config=noisy, seed=4)
-    r2 = simulate_hardware(ctrl, params, target, HandMotion.sinusoid(), 0.5, config=noisy, seed=4)
-    r3 = simulate_hardware(ctrl, params, target, HandMotion.sinusoid(), 0.5, config=noisy, seed=5)
+    r1 = simulate_hardware(ctrl, params, target, si.Sinusoid(), 0.5, config=noisy, seed=4)
+    r2 = simulate_hardware(ctrl, params, target, si.Sinusoid(), 0.5, config=noisy, seed=4)
+    r3 = simulate_hardware(ctrl, params, target, si.Sinusoid(), 0.5, config=noisy, seed=5)
     assert_allclose(r1.tau_L_measured, r2.tau_L_measured, rtol=0, atol=0)  # seeded
     assert np.max(np.abs(r1.tau_L_measured - r3.tau_L_measured)) > 1e-5
     resid = (r1.tau_L_measured - r1.tau_L) / params.K_s
@@ -99,15 +99,15 @@ def test_motor_velocity_saturation(setup):
     params, target, _result, dc = setup
     cfg = HardwareConfig.ideal().with_changes(velocity_limit=3.0)
     run = simulate_hardware(DiscreteImpedanceController(dc), params, target,
-                            HandMotion.sinusoid(), 1.0, config=cfg)
+                            si.Sinusoid(), 1.0, config=cfg)
     free = simulate_hardware(DiscreteImpedanceController(dc), params, target,
-                             HandMotion.sinusoid(), 1.0, config=HardwareConfig.ideal())
+                             si.Sinusoid(), 1.0, config=HardwareConfig.ideal())
     assert run.max_velocity_command > 3.0                       # the controller asks for more
     assert run.max_motor_velocity < 0.6 * free.max_motor_velocity  # than the servo lets through
     # The servo clips its set-point: the same as a controller clipping its own output at
     # 3 rad/s without anti-windup (its state then ignores the clipping).
     clipped = DiscreteImpedanceController(dc, velocity_limit=3.0, antiwindup_bandwidth=0.0)
-    same = simulate_hardware(clipped, params, target, HandMotion.sinusoid(), 1.0,
+    same = simulate_hardware(clipped, params, target, si.Sinusoid(), 1.0,
                              config=HardwareConfig.ideal())
     assert_allclose(same.omega_A, run.omega_A, rtol=0, atol=1e-12)
     assert_allclose(same.tau_L, run.tau_L, rtol=0, atol=1e-12)
@@ -116,17 +116,17 @@ def test_motor_velocity_saturation(setup):
 def test_friction_degrades_tracking(setup):
     params, target, _result, dc = setup
     ctrl = DiscreteImpedanceController(dc)
-    ideal = simulate_hardware(ctrl, params, target, HandMotion.sinusoid(), 1.0,
+    ideal = simulate_hardware(ctrl, params, target, si.Sinusoid(), 1.0,
                               config=HardwareConfig.ideal())
-    rough = simulate_hardware(ctrl, params, target, HandMotion.sinusoid(), 1.0,
+    rough = simulate_hardware(ctrl, params, target, si.Sinusoid(), 1.0,
                               config=HardwareConfig.ideal().with_changes(coulomb_friction=0.02))
     assert np.max(np.abs(rough.error_true - ideal.error_true)) > 1e-4
 
 
 def test_typical_defaults_stay_stable_and_close(setup):
     params, target, _result, dc = setup
-    run = simulate_hardware(dc, params, target, HandMotion.sinusoid(), 2.0)
-    ideal = simulate_hardware(dc, params, target, HandMotion.sinusoid(), 2.0,
+    run = simulate_hardware(dc, params, target, si.Sinusoid(), 2.0)
+    ideal = simulate_hardware(dc, params, target, si.Sinusoid(), 2.0,
                               config=HardwareConfig.ideal())
     assert not run.fault.any()
     assert run.max_tracking_error < 1.5 * ideal.max_tracking_error
@@ -144,28 +144,41 @@ def test_config_validation():
         HardwareConfig.ideal(True)  # type: ignore[misc]  # keyword-only
 
 
-def test_hand_motion():
-    m = HandMotion.multisine(seed=3, peak=2.0, duration=5.0)
+def test_default_hand_motion_of_the_experiments():
+    """The experiments' multisine: peak as asked, within 0.2-5 Hz, from rest, seeded."""
+    m = si.Multisine.with_peak(2.0, 5.0, seed=3, **HAND_MOTION_OPTIONS)
     t = np.linspace(0, 5.0, 20001)
-    assert np.max(np.abs(m(t))) == pytest.approx(2.0, rel=1e-3)
-    assert max(m.frequencies_hz) <= 5.0 and min(m.frequencies_hz) > 0.0
-    assert m(0.0) == 0.0  # fade-in: starts at rest
-    assert HandMotion.multisine(seed=3, duration=5.0) == m
-    assert HandMotion.multisine(seed=4, duration=5.0) != m
-    s = HandMotion.sinusoid()
-    assert s(0.125) == pytest.approx(2.0)  # 2 sin(2 pi 2 t) at a quarter period
-    with pytest.raises(InvalidParameterError, match=r"equally many amplitudes"):
-        HandMotion((1.0,), (1.0, 2.0), (0.0,))
+    assert np.max(np.abs(m.phi_L(t))) == pytest.approx(2.0, rel=1e-3)
+    assert max(m.frequencies_hz) <= 5.0 and min(m.frequencies_hz) > 0.2
+    start = m.derivatives(np.array([0.0]))
+    assert [float(v[0]) for v in start] == [0.0, 0.0, 0.0]   # fade-in: starts at rest
+    # equal velocity per component: a_k f_k is the same for every k
+    assert_allclose(m.amplitudes_rad * m.frequencies_hz,
+                    m.amplitudes_rad[0] * m.frequencies_hz[0], rtol=1e-12)
+    assert si.Multisine.with_peak(2.0, 5.0, seed=3, **HAND_MOTION_OPTIONS) == m
+    assert si.Multisine.with_peak(2.0, 5.0, seed=4, **HAND_MOTION_OPTIONS) != m
+    with pytest.raises(InvalidParameterError, match=r"spectrum must be one of"):
+        si.Multisine(spectrum="pink")
+
+
+def test_hardware_takes_any_scenario_or_callable(setup):
+    params, target, _result, dc = setup
+    ideal = HardwareConfig.ideal()
+    by_scenario = simulate_hardware(dc, params, target, si.Sinusoid(), 0.2, config=ideal)
+    by_callable = simulate_hardware(dc, params, target, si.Sinusoid().phi_L, 0.2, config=ideal)
+    assert_allclose(by_scenario.tau_L, by_callable.tau_L, rtol=0, atol=0)
+    with pytest.raises(InvalidParameterError, match=r"hand_motion must be a Scenario"):
+        simulate_hardware(dc, params, target, 2.0, 0.2)  # type: ignore[arg-type]
 
 
 def test_simulate_hardware_errors(setup):
     params, target, _result, dc = setup
     with pytest.raises(InvalidParameterError, match=r"shorter than one sample"):
-        simulate_hardware(dc, params, target, HandMotion.sinusoid(), 1e-5)
+        simulate_hardware(dc, params, target, si.Sinusoid(), 1e-5)
     with pytest.raises(InvalidParameterError, match=r"one finite value per time"):
         simulate_hardware(dc, params, target, lambda t: np.full_like(t, np.nan), 0.01)
     with pytest.raises(InvalidParameterError, match=r"controller must be"):
-        simulate_hardware("K", params, target, HandMotion.sinusoid(), 0.1)  # type: ignore[arg-type]
+        simulate_hardware("K", params, target, si.Sinusoid(), 0.1)  # type: ignore[arg-type]
 
 
 # -- experiments ----------------------------------------------------------------------------------
@@ -175,7 +188,7 @@ def test_simulate_hardware_errors(setup):
 def report(setup):
     _params, target, result, _dc = setup
     return run_experiments(duration=0.6, seed=1,
-                           extra_cases=[("custom-0.6", target, result, None)])
+                           extra_cases=[("custom-0.6", result)])
 
 
 def test_experiment_smoke(report):
@@ -208,7 +221,9 @@ def test_experiment_plot(report):
 def test_experiment_rejects_the_general_case_without_a_design():
     with pytest.raises(InvalidParameterError, match=r"pass it in extra_cases"):
         run_experiments(duration=0.1, cases=("general",))
-    with pytest.raises(InvalidParameterError, match=r"each extra case must be a tuple"):
+    with pytest.raises(InvalidParameterError, match=r"each extra case must be a pair"):
+        run_experiments(duration=0.1, cases=(), extra_cases=[("x", 1, 2)])  # type: ignore[list-item]
+    with pytest.raises(InvalidParameterError, match=r"needs an ImpedanceDesign"):
         run_experiments(duration=0.1, cases=(), extra_cases=[("x", 1)])  # type: ignore[list-item]
 
 

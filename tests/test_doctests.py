@@ -10,7 +10,9 @@ import pytest
 MODULES = [
     "sea_impedance.synthesis.norms",
     "sea_impedance.synthesis.api",
-    "sea_impedance.simulation",
+    "sea_impedance.loop",
+    "sea_impedance.motion",
+    "sea_impedance.reference",
     "sea_impedance.deploy.discretize",
     "sea_impedance.metrics",
 ]

@@ -44,14 +44,14 @@ def paper_matrix(p, target, weights: dict, s):
     g1, g2 = G1(p, s), G2(p, s)
     zero = np.zeros_like(s)
     return {
-        "A11": -(Pd + g2) * Wphi * We, "A12": -g1 * Wd * We, "A13": g2 * Wn * We, "B1": -g1 * We,
-        "A21": zero, "A22": zero, "A23": zero, "B2": Wu * np.ones_like(s),
+        "A11": -(Pd + g2) * Wphi * We, "A12": -g1 * Wd * We, "A13": g2 * Wn * We, "Bw": -g1 * We,
+        "A21": zero, "A22": zero, "A23": zero, "Bu": Wu * np.ones_like(s),
         "C11": g2 * Wphi, "C12": g1 * Wd, "C13": -g2 * Wn, "D1": g1,
         "C21": -(Pd + g2) * Wphi, "C22": -g1 * Wd, "C23": g2 * Wn, "D2": -g1,
     }
 
 
-NAMES = [["A11", "A12", "A13", "B1"], ["A21", "A22", "A23", "B2"],
+NAMES = [["A11", "A12", "A13", "Bw"], ["A21", "A22", "A23", "Bu"],
          ["C11", "C12", "C13", "D1"], ["C21", "C22", "C23", "D2"]]
 
 
@@ -153,14 +153,14 @@ def test_partitions_and_names(paper_params):
     assert plant.control_names() == ["omega_d"]
     b = plant.blocks()
     sys = plant.sys
-    assert_allclose(np.hstack([b.B1, b.B2]), sys.B, rtol=0, atol=0)
-    assert_allclose(np.vstack([b.C1, b.C2, b.Cy]), sys.C, rtol=0, atol=0)
-    D = np.block([[b.D11, b.D12], [b.D21, b.D22], [b.Dyw, b.Dyu]])
+    assert_allclose(np.hstack([b.Bw, b.Bu]), sys.B, rtol=0, atol=0)
+    assert_allclose(np.vstack([b.Cinf, b.Ch2, b.Cy]), sys.C, rtol=0, atol=0)
+    D = np.block([[b.Dinf_w, b.Dinf_u], [b.Dh2_w, b.Dh2_u], [b.Dyw, b.Dyu]])
     assert_allclose(D, sys.D, rtol=0, atol=0)
     # Facts the synthesis relies on (DESIGN.md): D_yw has full row rank, D_yu = 0, D_zu(z_2) != 0.
     assert np.linalg.matrix_rank(b.Dyw) == 2
     assert not np.any(b.Dyu)
-    assert np.all(b.D22 != 0)
+    assert np.all(b.Dh2_u != 0)
 
 
 def test_improper_desired_torque_is_refused(paper_params):

@@ -116,22 +116,36 @@ def test_simulate_takes_the_design_alone_and_overrides(damping_design):
         si.simulate(damping_design.controller, si.Sinusoid(), duration=1.0)
 
 
-def test_cli_uses_a_saved_design_without_redesigning(tmp_path, capsys):
+def test_cli_uses_a_saved_design_without_redesigning(tmp_path, capsys, monkeypatch):
     path = tmp_path / "K.json"
     assert main(["design", "--kd-fraction", "0.6", "--out", str(path)]) == 0
     capsys.readouterr()
-    assert main(["analyze", "--design", str(path)]) == 0
-    out = capsys.readouterr().out
-    assert f"design from {path}" in out and "passivity" in out
-    # A hand-edited controller changes what analyze reports.
+
+    def no_synthesis(*args, **kwargs):
+        raise AssertionError("a command given --design ran an LMI synthesis")
+
+    monkeypatch.setattr("sea_impedance.synthesis.api.lmi_design", no_synthesis)
+
+    def run_all(tag: str) -> tuple[str, str, dict]:
+        assert main(["analyze", "--design", str(path)]) == 0
+        analysis = capsys.readouterr().out
+        assert f"design from {path}" in analysis and "passivity" in analysis
+        build, exp = tmp_path / f"build-{tag}", tmp_path / f"exp-{tag}"
+        assert main(["export", "--design", str(path), "--rate", "1000", "--out", str(build)]) == 0
+        assert main(["experiment", "--design", str(path), "--duration", "1",
+                     "--out", str(exp)]) == 0
+        capsys.readouterr()
+        code = (build / "sea_controller.c").read_text()
+        runs = json.loads((exp / "experiments.json").read_text())["runs"]
+        return analysis, code, runs[0]["metrics"]
+
+    analysis, code, metrics = run_all("designed")
+    # A hand-edited controller changes every result, and analyze says so.
     _edit(path, lambda d: d["controller"]["D"][0].__setitem__(0, 0.5))
-    assert main(["analyze", "--design", str(path)]) == 0
-    assert "the controller is not the one designed" in capsys.readouterr().out
-    assert main(["export", "--design", str(path), "--rate", "1000",
-                 "--out", str(tmp_path / "build")]) == 0
-    assert (tmp_path / "build" / "sea_controller.c").is_file()
-    assert main(["experiment", "--design", str(path), "--duration", "1",
-                 "--out", str(tmp_path / "exp")]) == 0
-    assert (tmp_path / "exp" / "experiments.json").is_file()
+    analysis2, code2, metrics2 = run_all("edited")
+    assert "the controller is not the one designed" in analysis2
+    assert "the controller is not the one designed" not in analysis
+    assert code2 != code
+    assert metrics2["max_tracking_error"] != metrics["max_tracking_error"]
     assert main(["analyze", "--design", str(path), "--kd-fraction", "0.3"]) == 2
     assert "drop --kd-fraction" in capsys.readouterr().err

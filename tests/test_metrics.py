@@ -63,7 +63,8 @@ def paper_metrics(paper_designs):
     out = {}
     for name in STIFFNESS_CASES:
         _case, target, weights, result = paper_designs[name]
-        out[name] = (target, weights, result, design_metrics(P, target, weights, result))
+        out[name] = (target, weights, result,
+                     design_metrics(result, params=P, target=target, weights=weights))
     return out
 
 
@@ -123,7 +124,7 @@ def test_analytic_static_controller():
     """omega_d = k e on a stiffness target: e = -(K_d + G2) phi_L / (1 + k G1) (eq. 2-3)."""
     target = si.ImpedanceTarget.stiffness(0.6, P)
     k = 20.0                                   # (rad/s)/Nm
-    m = design_metrics(P, target, None, _static_controller(0.0, k))
+    m = design_metrics(_static_controller(0.0, k), params=P, target=target)
     s = 2j * np.pi * 2.0
     G1, G2 = complex(si.G1(P)(s)), complex(si.G2(P)(s))
     e = abs((-target.K_d - G2) / (1 + k * G1)) * 2.0
@@ -138,7 +139,7 @@ def test_zero_output_controller_is_not_stable():
     (a constant velocity disturbance d makes the motor run away), so the loop is not
     asymptotically stable and no steady state is reported."""
     target = si.ImpedanceTarget.stiffness(0.6, P)
-    m = design_metrics(P, target, None, _static_controller(0.0, 0.0))
+    m = design_metrics(_static_controller(0.0, 0.0), params=P, target=target)
     assert not m.stable
     assert abs(m.spectral_abscissa_rad_s) < 1e-9
     assert m.tracking_error_Nm == m.peak_velocity_rad_s == m.worst_band_error_Nm == math.inf
@@ -155,7 +156,7 @@ def test_unstable_loop_reports_inf_and_does_not_raise():
     """Positive feedback of tau_L: the constant term of the characteristic polynomial turns
     negative, so a real pole lies in the right half plane."""
     target = si.ImpedanceTarget.stiffness(0.6, P)
-    m = design_metrics(P, target, None, _static_controller(10.0, 0.0))
+    m = design_metrics(_static_controller(10.0, 0.0), params=P, target=target)
     assert not m.stable and m.spectral_abscissa_rad_s > 0.1
     assert math.isinf(m.tracking_error_Nm) and math.isinf(m.tracking_error_percent)
     assert math.isnan(m.worst_band_error_frequency_hz)
@@ -173,7 +174,7 @@ def test_unstable_loop_reports_inf_and_does_not_raise():
 @pytest.mark.parametrize("name", STIFFNESS_CASES)
 def test_worst_band_error_bounds_a_dense_grid(paper_metrics, name):
     target, weights, result, m = paper_metrics[name]
-    loop = si.closed_loop_physical(P, target, weights, result)
+    loop = si.closed_loop_physical(result, params=P, target=target, weights=weights)
     f = np.linspace(0.0, 5.0, 50001)
     dense = _dense_amplitude(loop, "e", f, 2.0)
     assert m.worst_band_error_Nm >= m.tracking_error_Nm
@@ -189,8 +190,8 @@ def test_worst_band_error_bounds_a_dense_grid(paper_metrics, name):
 def test_worst_band_error_finds_an_interior_peak(paper_metrics, band_hz):
     """Beyond 5 Hz the 0.6 K_s error peaks near 20.56 Hz, between grid points."""
     target, weights, result, _m = paper_metrics["stiffness-0.6"]
-    m = design_metrics(P, target, weights, result, band_hz=band_hz)
-    loop = si.closed_loop_physical(P, target, weights, result)
+    m = design_metrics(result, params=P, target=target, weights=weights, band_hz=band_hz)
+    loop = si.closed_loop_physical(result, params=P, target=target, weights=weights)
     f = np.concatenate([np.linspace(0.0, band_hz, 100001), [band_hz]])
     dense = _dense_amplitude(loop, "e", f, 2.0)
     assert dense.max() * (1 - 1e-12) <= m.worst_band_error_Nm <= dense.max() * (1 + 1e-6)
@@ -202,7 +203,7 @@ def test_worst_band_error_finds_an_interior_peak(paper_metrics, band_hz):
 
 def test_band_error_scales_with_the_amplitude(paper_metrics):
     target, weights, result, m = paper_metrics["stiffness-0.3"]
-    half = design_metrics(P, target, weights, result, amplitude_rad=1.0)
+    half = design_metrics(result, params=P, target=target, weights=weights, amplitude_rad=1.0)
     assert_allclose(half.tracking_error_Nm, m.tracking_error_Nm / 2, rtol=1e-12)
     assert_allclose(half.worst_band_error_Nm, m.worst_band_error_Nm / 2, rtol=1e-9)
     assert_allclose(half.peak_velocity_rad_s, m.peak_velocity_rad_s / 2, rtol=1e-12)
@@ -216,7 +217,7 @@ def test_band_error_scales_with_the_amplitude(paper_metrics):
 @pytest.mark.parametrize("name", STIFFNESS_CASES)
 def test_passivity_margin_is_that_of_the_analysis_module(paper_metrics, name):
     target, weights, result, m = paper_metrics[name]
-    loop = si.closed_loop_physical(P, target, weights, result)
+    loop = si.closed_loop_physical(result, params=P, target=target, weights=weights)
     report = passivity(loop)                       # default: relaxed band up to 5 Hz
     assert_allclose(m.passivity_margin_deg, report.band_worst_margin_deg, rtol=0.0, atol=1e-6)
     assert m.passivity_margin_deg >= 0.0 and m.passive_ok
@@ -231,8 +232,8 @@ def test_stiffer_than_the_spring_is_not_passive(stiff_design):
     is to feel 1.5 times stiffer needs the motor to move half the hand motion the other way.
     """
     target, result = stiff_design
-    m = design_metrics(P, target, None, result)
-    loop = si.closed_loop_physical(P, target, None, result)
+    m = design_metrics(result, params=P, target=target)
+    loop = si.closed_loop_physical(result, params=P, target=target)
     f = np.linspace(1e-3, 5.0, 20001)
     i = list(loop.output_labels).index("tau_L")
     Z = control.frequency_response(loop[i, 0], 2 * np.pi * f).complex.ravel() / (-2j * np.pi * f)
@@ -247,19 +248,19 @@ def test_stiffer_than_the_spring_is_not_passive(stiff_design):
     assert_matches(r"^not passive in 0-5 Hz: the passivity margin of the rendered impedance is "
                    r"-11\.4 deg at 5 Hz", warning)
     # Inside a band that stops at 4 Hz the worst point moves to its edge.
-    at4 = design_metrics(P, target, None, result, passivity_band_hz=(0.0, 4.0))
+    at4 = design_metrics(result, params=P, target=target, passivity_band_hz=(0.0, 4.0))
     assert_allclose(at4.passivity_worst_frequency_hz, 4.0, rtol=1e-6)
     assert at4.passivity_margin_deg > m.passivity_margin_deg
     assert_matches(r"not passive in 0-4 Hz: .* is -9\.\d+ deg at 4 Hz", at4.warnings()[0])
     # A band away from 0 Hz.
-    high = design_metrics(P, target, None, result, passivity_band_hz=(3.0, 5.0))
+    high = design_metrics(result, params=P, target=target, passivity_band_hz=(3.0, 5.0))
     assert_allclose(high.passivity_margin_deg, m.passivity_margin_deg, atol=1e-6)
     assert high.passivity_band_hz == (3.0, 5.0)
 
 
 def test_stiffer_than_the_spring_exceeds_the_velocity_limit_at_10_hz(stiff_design):
     target, result = stiff_design
-    m = design_metrics(P, target, None, result, frequency_hz=10.0)
+    m = design_metrics(result, params=P, target=target, frequency_hz=10.0)
     assert m.peak_velocity_rad_s > m.velocity_limit_rad_s and not m.velocity_ok
     velocity, passive = m.warnings()
     assert_matches(r"^the velocity command peaks at 49\.\d+ rad/s, above the motor velocity limit "
@@ -271,7 +272,7 @@ def test_stiffer_than_the_spring_exceeds_the_velocity_limit_at_10_hz(stiff_desig
 def test_soft_target_does_not_track(soft_design):
     """K_d = 0.2 K_s with gamma_u = 43.4: the error (0.0227 Nm) exceeds the desired torque."""
     target, result = soft_design
-    m = design_metrics(P, target, None, result)
+    m = design_metrics(result, params=P, target=target)
     assert m.stable and m.passive_ok and m.velocity_ok and not m.tracks
     assert_allclose(m.desired_torque_Nm, 0.2 * P.K_s * 2.0, rtol=1e-12)
     assert 110.0 < m.tracking_error_percent < 125.0
@@ -283,7 +284,7 @@ def test_soft_target_does_not_track(soft_design):
 def test_transparent_target_has_no_percentage():
     """K_d = B_d = M_d = 0: tau_d = 0, so the error is reported in Nm only."""
     target = si.ImpedanceTarget(K_d=0.0)
-    m = design_metrics(P, target, None, _static_controller(0.0, 20.0))
+    m = design_metrics(_static_controller(0.0, 20.0), params=P, target=target)
     assert m.stable and m.desired_torque_Nm == 0.0 and m.tracking_error_Nm > 0.0
     assert math.isnan(m.tracking_error_percent) and m.tracks
     assert m.to_dict()["tracking_error_percent"] is None
@@ -313,7 +314,7 @@ def test_frozen_and_controller_forms_agree(paper_metrics):
     target, weights, result, m = paper_metrics["stiffness-0.9"]
     with pytest.raises(dataclasses.FrozenInstanceError):
         m.tracking_error_Nm = 0.0                          # type: ignore[misc]
-    again = design_metrics(P, target, weights, result.controller)
+    again = design_metrics(result.controller, params=P, target=target, weights=weights)
     assert again == m
 
 
@@ -359,17 +360,19 @@ def test_summary_has_units(paper_metrics):
 def test_invalid_options_are_refused(paper_metrics, kwargs, message):
     target, weights, result, _m = paper_metrics["stiffness-0.6"]
     with pytest.raises(InvalidParameterError, match=message):
-        design_metrics(P, target, weights, result, **kwargs)
+        design_metrics(result, params=P, target=target, weights=weights, **kwargs)
 
 
 def test_invalid_controller_and_unknown_option(paper_metrics):
     target, weights, result, _m = paper_metrics["stiffness-0.6"]
     with pytest.raises(InvalidParameterError, match=r"controller must be a control\.StateSpace"):
-        design_metrics(P, target, weights, "K")
+        design_metrics("K", params=P, target=target, weights=weights)
     with pytest.raises(InvalidParameterError, match=r"params must be SEAParameters"):
-        design_metrics(None, target, weights, result)
+        design_metrics(result, params="paper", target=target)  # type: ignore[arg-type]
+    with pytest.raises(InvalidParameterError, match=r"needs params= and target="):
+        design_metrics(result.controller)
     with pytest.raises(TypeError, match=r"unexpected keyword argument 'amplitude'"):
-        design_metrics(P, target, weights, result, amplitude=2.0)   # type: ignore[call-arg]
+        design_metrics(result, params=P, target=target, weights=weights, amplitude=2.0)   # type: ignore[call-arg]
     assert MAX_FREQUENCY_HZ == 100.0
 
 

@@ -11,8 +11,6 @@ from numpy.testing import assert_allclose
 from sea_impedance import h2_norm, hinf_norm
 from sea_impedance.synthesis import is_stable, peak_frequency
 
-slycot = pytest.importorskip("slycot")
-
 
 def second_order(zeta: float, wn: float = 1.0) -> control.StateSpace:
     return control.ss(control.tf([wn**2], [1.0, 2 * zeta * wn, wn**2]))
@@ -123,7 +121,7 @@ SEEDS = list(range(40))
 
 
 @pytest.mark.parametrize("seed", SEEDS)
-def test_hinf_norm_matches_slicot_ab13dd(seed, sigma_max_sweep):
+def test_hinf_norm_matches_slicot_ab13dd(seed, sigma_max_sweep, slycot):
     sys = random_stable(seed)
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
     n, m = B.shape
@@ -163,7 +161,7 @@ def test_h2_norm_matches_frequency_integral():
     assert_allclose(h2_norm(sys), np.sqrt(integral), rtol=1e-4)
 
 
-def test_non_normal_realization_regression():
+def test_non_normal_realization_regression(slycot):
     # Found by a random search (control.rss): a realization with entries ~1e4 and poles ~7
     # rad/s. hinf_norm was 3.5e-7 below SLICOT before commit 0c5996e (dense-grid start and
     # golden-section polish); the crossing test alone missed the flat top.

@@ -213,10 +213,12 @@ def test_best_achievable_is_not_contradicted_by_a_design():
     p, target, weights = _case17()
     ok = si.design_impedance_controller(p, target, weights=weights, gamma_e=0.1)
     recheck_design(p, target, weights, ok, hinf_bound=0.1)
-    try:
+    # Below what verified controllers reach: refused, naming a best value that the design
+    # above does not contradict (the value is one a verified controller reached).
+    with pytest.raises(si.InfeasibleSpecificationError) as info:
         si.design_impedance_controller(p, target, weights=weights, gamma_e=0.01705805725679093)
-    except si.InfeasibleSpecificationError as exc:
-        assert exc.best_achievable is None or exc.best_achievable <= ok.hinf_norm * 1.01, str(exc)
+    best = info.value.best_achievable
+    assert best is not None and 0.01705805725679093 < best <= ok.hinf_norm, str(info.value)
 
 
 # --------------------------------------------------------------------------- probe 2: damping and inertia
@@ -610,8 +612,9 @@ def test_cli_argparse_errors_exit_2(argv, capsys):
 
 # Regression (fixed): test_cli_huge_bound_no_traceback.
 def test_cli_huge_bound_no_traceback(capsys):
-    code = main(["design", "--gamma-u", "1e300"])
-    assert code in (0, 2)
+    assert main(["design", "--gamma-u", "1e300"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("gamma_u=1e+300 is too large to be a bound; leave it out to impose none."), err
 
 
 def test_norms_accept_a_transfer_function():

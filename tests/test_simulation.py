@@ -19,19 +19,9 @@ from scipy.integrate import solve_ivp
 
 import sea_impedance as si
 from sea_impedance.errors import DimensionError, InvalidParameterError, SeaImpedanceError
-from sea_impedance.simulation import (
-    PHYSICAL_OUTPUTS,
-    Chirp,
-    Multisine,
-    RecordedMotion,
-    Sinusoid,
-    _expm,
-    _physical_loop,
-    _propagate,
-    closed_loop_physical,
-    ideal_desired_torque,
-    simulate,
-)
+from sea_impedance.loop import PHYSICAL_OUTPUTS, closed_loop_physical, physical_loop
+from sea_impedance.motion import Chirp, Multisine, RecordedMotion, Sinusoid, ideal_desired_torque
+from sea_impedance.simulation import _discretize, _propagate, simulate
 
 P = si.PAPER_PLATFORM
 STIFFNESS_CASES = ("stiffness-0.3", "stiffness-0.6", "stiffness-0.9")
@@ -62,7 +52,7 @@ def test_steady_state_amplitude_matches_frequency_response(designs, name):
     case, target, weights, result = designs[name]
     sc = Sinusoid()
     res = simulate(result, sc, params=P, target=target, weights=weights, duration=16.0, settle=12.0)
-    cl = closed_loop_physical(P, target, weights, result)
+    cl = closed_loop_physical(result, params=P, target=target, weights=weights)
     H = cl(1j * sc.omega)
     steady = res.t >= 12.0
     for signal in ("tau_L", "omega_d", "e", "omega_A"):
@@ -79,7 +69,7 @@ def test_matches_forced_response_with_all_inputs(designs):
     d = 0.5 * np.sin(2 * np.pi * 7 * t)
     res = simulate(result, sc, params=P, target=target, weights=weights, duration=3.0, disturbance=d,
                    noise=lambda tt: 1e-3 * np.cos(2 * np.pi * 31 * tt))
-    cl = closed_loop_physical(P, target, weights, result)
+    cl = closed_loop_physical(result, params=P, target=target, weights=weights)
     peer = control.forced_response(cl, res.t, np.vstack([res.phi_L, res.d, res.n]))
     for i, signal in enumerate(PHYSICAL_OUTPUTS):
         ref = peer.outputs[i]
@@ -96,7 +86,7 @@ def test_zoh_is_step_invariant(designs):
     step = RecordedMotion(time_s=[0.0, 1.0], phi_L_rad=[0.1, 0.1])
     res = simulate(result, step, params=P, target=target, weights=weights,
                    duration=1.0, dt=1e-2, method="zoh")
-    loop = _physical_loop(P, target, weights, result)
+    loop = physical_loop(result, params=P, target=target, weights=weights)
     n = loop.A.shape[0]
     u = np.array([0.1, 0.0, 0.0])
     for k in (1, 7, 50, 100):
@@ -111,7 +101,7 @@ def test_zoh_is_step_invariant(designs):
 def test_stiffness_loop_equals_design_model(designs):
     """For W_phi = 1 the physical loop is the design model up to the W_d, W_n scalings."""
     _, target, weights, result = designs["stiffness-0.3"]
-    cl = closed_loop_physical(P, target, weights, result)
+    cl = closed_loop_physical(result, params=P, target=target, weights=weights)
     we, wd, wn = (float(np.asarray(w.D).ravel()[0]) if w.nstates == 0 else None
                   for w in (weights.W_e, weights.W_d, weights.W_n))
     assert we is None and wd is not None and wn is not None
@@ -140,13 +130,29 @@ def test_block_propagation_equals_plain_recursion():
         assert_allclose(_propagate(A, B, C, D, u, x0), y_ref, rtol=1e-10, atol=1e-10)
 
 
-@pytest.mark.parametrize("scale", [1e-3, 1.0, 30.0, 400.0])
-def test_expm_matches_scipy(scale):
+@pytest.mark.parametrize("method", ["zoh", "foh"])
+def test_hold_discretization_matches_scipy_cont2discrete(method):
+    """The exact hold discretization gives the outputs of scipy.signal.cont2discrete."""
+    from scipy.signal import cont2discrete
+
     rng = np.random.default_rng(1)
-    M = rng.normal(size=(12, 12)) * scale / 12
-    M[:4, :4] -= np.diag([1e3, 1e2, 10.0, 1.0]) * scale / 100
-    ref = la.expm(M)
-    assert_allclose(_expm(M), ref, rtol=1e-11, atol=1e-13 * np.abs(ref).max())
+    n, m, dt, N = 9, 3, 1e-3, 200
+    A = rng.normal(size=(n, n)) * 30.0 - np.diag(np.logspace(0, 3, n))
+    B, C, D = rng.normal(size=(n, m)), rng.normal(size=(2, n)), rng.normal(size=(2, m))
+    u = rng.normal(size=(N, m))
+    phi, g0, g1 = _discretize(A, B, dt, method)
+    x, ours = np.zeros(n), []
+    for k in range(N):
+        ours.append(C @ x + D @ u[k])
+        x = phi @ x + g0 @ u[k] + (g1 @ u[k + 1] if k + 1 < N else 0.0)
+    Ad, Bd, Cd, Dd, _ = cont2discrete((A, B, C, D), dt, method=method)
+    xi, theirs = np.zeros(n), []
+    if method == "foh":     # scipy's foh state is x - G1 u, so x = 0 means xi = -G1 u[0]
+        xi = -(g1 @ u[0])
+    for k in range(N):
+        theirs.append(Cd @ xi + Dd @ u[k])
+        xi = Ad @ xi + Bd @ u[k]
+    assert_allclose(np.array(ours), np.array(theirs), rtol=1e-9, atol=1e-12)
 
 
 # --------------------------------------------------------------------------- paper cases
@@ -202,7 +208,7 @@ def test_saturation_matches_continuous_reference(designs):
     assert res.saturated.mean() > 0.2
     assert np.all(np.abs(res.omega_command) <= P.velocity_limit)
     assert res.metrics().velocity_limit_reached
-    loop = _physical_loop(P, target, weights, result)
+    loop = physical_loop(result, params=P, target=target, weights=weights)
     L = P.velocity_limit
 
     def rhs(t, x):
@@ -402,7 +408,7 @@ def test_simulate_validation(designs):
         simulate(control.ss([], [], [], [[0.0, 0.0]], dt=1e-3), sc, params=P, target=target, weights=weights,
                  duration=1.0)
     with pytest.raises(InvalidParameterError, match="must be SEAParameters"):
-        closed_loop_physical("paper", target, weights, result)
+        closed_loop_physical(result, params="paper", target=target, weights=weights)
     res = simulate(result, sc, params=P, target=target, weights=weights, duration=1.0)
     with pytest.raises(InvalidParameterError, match="leaves no samples"):
         res.metrics(settle=2.0)
@@ -424,7 +430,7 @@ def test_disturbance_forms_agree(designs):
 
 def test_default_settle_and_loop_names(designs):
     _, target, weights, result = designs["stiffness-0.9"]
-    cl = closed_loop_physical(P, target, weights, result)
+    cl = closed_loop_physical(result, params=P, target=target, weights=weights)
     assert cl.input_labels == ["phi_L", "d", "n"]
     assert cl.output_labels == list(PHYSICAL_OUTPUTS)
     slowest = np.min(np.abs(np.linalg.eigvals(cl.A).real))

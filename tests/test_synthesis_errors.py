@@ -16,7 +16,6 @@ from sea_impedance import (
     ImpedanceTarget,
     InfeasibleSpecificationError,
     InvalidParameterError,
-    SeaImpedanceError,
     build_impedance_plant,
     closed_loop,
     design_impedance_controller,
@@ -247,7 +246,7 @@ def test_h2_channel_with_unavoidable_feedthrough(plant_06):
 def test_h2_feedthrough_that_no_controller_reaches():
     # z = x + w with D12 = 0 on that row: D21 != 0 and D22 D_k D_yw = 0 for every D_k.
     P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[1.0, 0.0], [1.0, 0.0]])
-    with pytest.raises(AssumptionError, match=r"direct feedthrough from w \(D21 = \[\[1\.?\]\]\) "
+    with pytest.raises(AssumptionError, match=r"direct feedthrough from w \(D_z2w = \[\[1\.?\]\]\) "
                                               r"that no controller can cancel"):
         h2_synthesis(P, 1, 1)
 
@@ -255,15 +254,14 @@ def test_h2_feedthrough_that_no_controller_reaches():
 # ---------------------------------------------------------------- only package errors
 
 
-def test_failure_on_a_badly_scaled_h2_plant_is_a_package_error():
-    # Regression: formatting gamma_inf=None used to raise a TypeError here.
-    # The SGC H2 plant with its performance outputs scaled by 1e4 (optimum 7.748e4).
-    try:
-        res = h2_synthesis(sgc_h2_plant(scale=1e4), 1, 1)
-    except SeaImpedanceError as exc:
-        assert str(exc)
-    else:
-        assert res.stable
+def test_a_badly_scaled_h2_plant_reaches_its_scaled_optimum():
+    # Regression: this used to fail (and formatting gamma_inf=None in the message raised a
+    # TypeError). The SGC H2 plant with its performance outputs scaled by 1e4: the optimum
+    # scales with them, 1e4 x 7.748350599360575 (the published value, Scherer, Gahinet and
+    # Chilali 1997, Example 7; see test_synthesis_reference.py).
+    res = h2_synthesis(sgc_h2_plant(scale=1e4), 1, 1)
+    assert res.stable
+    assert res.h2_norm == pytest.approx(7.748350599360575e4, rel=0.01)
 
 
 def test_h2_feedthrough_the_controller_cancels():

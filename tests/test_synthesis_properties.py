@@ -40,9 +40,9 @@ def scaled_params(f):
 
 
 def error_floor(plant: GeneralizedPlant) -> float:
-    """||D11|| of the error channel, computed here: the floor for strictly proper controllers."""
+    """||Dinf_w|| of the error channel, computed here: the floor for strictly proper controllers."""
     b = plant.blocks()
-    return float(np.linalg.norm(b.D11, 2))
+    return float(np.linalg.norm(b.Dinf_w, 2))
 
 
 MODES = ("gamma_e", "gamma_e and gamma_u", "gamma_u")
@@ -169,7 +169,7 @@ def test_control_and_measurement_units_do_not_matter(sgc_optima, kind, su, sy):
 
 @pytest.mark.parametrize("kind", ["hinf", "h2"])
 def test_d_yu_does_not_change_the_optimum(sgc_optima, kind):
-    # With y = C2 x + D21 w + D22 u, K = K0 (I + D22 K0)^-1 maps controllers one to one.
+    # With y = Ch2 x + Dh2_w w + Dh2_u u, K = K0 (I + Dh2_u K0)^-1 maps controllers one to one.
     P = sgc_plant(kind)
     D = np.array(P.D, dtype=float)
     D[-1, -1] = 0.7
@@ -189,19 +189,19 @@ def test_d_yu_does_not_change_the_optimum(sgc_optima, kind):
 
 @pytest.mark.parametrize("seed", range(8))
 def test_hinf_floor_is_parrott_minimum(seed):
-    # min over D_k of ||D11 + D12 D_k D21||, by convex optimization here, equals the formula.
+    # min over D_k of ||Dinf_w + Dinf_u D_k Dyw||, by convex optimization here, equals the formula.
     rng = np.random.default_rng(seed)
     nz, nw, nu, ny = (int(v) for v in rng.integers(1, 4, 4))
     nu, ny = min(nu, nz), min(ny, nw)
-    D11 = rng.standard_normal((nz, nw))
-    D12, D21 = rng.standard_normal((nz, nu)), rng.standard_normal((ny, nw))
+    Dinf_w = rng.standard_normal((nz, nw))
+    Dinf_u, Dyw = rng.standard_normal((nz, nu)), rng.standard_normal((ny, nw))
     if seed % 3 == 0:
-        D12[:, 0] = 0.0  # rank deficient
+        Dinf_u[:, 0] = 0.0  # rank deficient
     Dk = cp.Variable((nu, ny))
-    problem = cp.Problem(cp.Minimize(cp.sigma_max(D11 + D12 @ Dk @ D21)))
+    problem = cp.Problem(cp.Minimize(cp.sigma_max(Dinf_w + Dinf_u @ Dk @ Dyw)))
     problem.solve(solver="CLARABEL")
-    assert_allclose(hinf_floor(D11, D12, D21), problem.value, rtol=1e-5, atol=1e-7)
-    assert_allclose(hinf_floor(D11, D12, D21, strictly_proper=True), np.linalg.norm(D11, 2),
+    assert_allclose(hinf_floor(Dinf_w, Dinf_u, Dyw), problem.value, rtol=1e-5, atol=1e-7)
+    assert_allclose(hinf_floor(Dinf_w, Dinf_u, Dyw, strictly_proper=True), np.linalg.norm(Dinf_w, 2),
                     rtol=1e-12)
 
 
@@ -212,4 +212,4 @@ def test_floor_of_the_paper_plant_is_the_error_feedthrough(paper_params):
     assert_allclose(res.hinf_floor, error_floor(plant), rtol=1e-9)
     assert_allclose(res.hinf_floor, paper_params.K_s * math.hypot(0.4, 0.1), rtol=1e-9)
     # With a free D_k the floor of the error channel alone would be lower (Parrott):
-    assert hinf_floor(b.D11, b.D12, b.Dyw) <= res.hinf_floor
+    assert hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw) <= res.hinf_floor

@@ -39,8 +39,6 @@ from reference_plants import sgc_plant
 
 from sea_impedance import GeneralizedPlant, h2_norm, h2_synthesis, hinf_norm, hinf_synthesis
 
-pytest.importorskip("slycot")
-
 # ---------------------------------------------------------------- guarded SLICOT runner
 
 _SLICOT_SCRIPT = textwrap.dedent(r"""
@@ -184,7 +182,7 @@ SGC_HINF_SLICOT = 9.5080854670415      # SLICOT SB10AD (see the module docstring
 
 
 @pytest.fixture(scope="module")
-def sgc_slicot(tmp_path_factory):
+def sgc_slicot(tmp_path_factory, slycot):
     plants = [(sgc_plant("hinf"), 1, 1, False), (sgc_plant("h2"), 1, 1, True)]
     return run_slicot(plants, tmp_path_factory.mktemp("sgc"))
 
@@ -290,7 +288,7 @@ def _mark(kind: str, index: int):
 
 
 @pytest.fixture(scope="module")
-def catalogue(tmp_path_factory):
+def catalogue(tmp_path_factory, slycot):
     plants = [catalogue_plant(i) for i in CATALOGUE]
     return plants, run_slicot(plants, tmp_path_factory.mktemp("catalogue"))
 

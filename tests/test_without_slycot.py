@@ -29,7 +29,7 @@ SCRIPT = textwrap.dedent("""
     assert res.stable and res.hinf_norm <= case.gamma_e
     sim = si.simulate(res, si.Sinusoid(), duration=2.0)
     assert sim.metrics().max_tracking_error > 0
-    loop = si.closed_loop_physical(p, target, None, res)
+    loop = si.closed_loop_physical(res, params=p, target=target)
     assert si.passivity(loop).relaxed_passive
     ctrl = DiscreteImpedanceController(discretize(res, 1000.0, velocity_limit=44.0))
     assert abs(ctrl.step(0.01, 0.001)) < 44.0

@@ -36,21 +36,17 @@ if TYPE_CHECKING:
         VerificationError,
         WeightError,
     )
-    from .generalized import GeneralizedPlant, build_impedance_plant, desired_torque_filter
+    from .generalized import GeneralizedPlant, build_impedance_plant
     from .impedance_design import ImpedanceDesign, load_design, make_design, save_design
+    from .loop import closed_loop_physical
     from .metrics import DesignMetrics, design_metrics
+    from .motion import Chirp, Multisine, RecordedMotion, Scenario, Sinusoid
     from .paper import PAPER_CASES, PaperCase, paper_case
     from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
     from .plant import G1, G2, sea_state_space
-    from .simulation import (
-        Chirp,
-        Multisine,
-        RecordedMotion,
-        SimulationResult,
-        Sinusoid,
-        closed_loop_physical,
-        simulate,
-    )
+    from .plots import plot_impedance, plot_sensitivity, plot_simulation
+    from .reference import desired_torque_filter
+    from .simulation import SimulationResult, simulate
     from .synthesis import (
         SynthesisResult,
         closed_loop,
@@ -91,12 +87,14 @@ __all__ = [
     "load_design",
     "save_design",
     "default_bounds",
+
     "DefaultBounds",
     "DesignMetrics",
     "design_metrics",
     "feedthrough_floor",
     "FloorReport",
     "roll_off_error_weight",
+    "Scenario",
     "Sinusoid",
     "Multisine",
     "Chirp",
@@ -109,6 +107,9 @@ __all__ = [
     "impedance_response",
     "sensitivity_response",
     "closed_loop_poles",
+    "plot_impedance",
+    "plot_sensitivity",
+    "plot_simulation",
     "PaperCase",
     "PAPER_CASES",
     "paper_case",
@@ -134,12 +135,16 @@ _NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
     ".errors": ("AssumptionError", "DimensionError", "DiscretizationError",
                 "InfeasibleSpecificationError", "InvalidParameterError", "SeaImpedanceError",
                 "SolverError", "VerificationError", "WeightError"),
-    ".generalized": ("GeneralizedPlant", "build_impedance_plant", "desired_torque_filter"),
+    ".generalized": ("GeneralizedPlant", "build_impedance_plant"),
+    ".loop": ("closed_loop_physical",),
+    ".motion": ("Chirp", "Multisine", "RecordedMotion", "Scenario", "Sinusoid"),
     ".paper": ("PAPER_CASES", "PaperCase", "paper_case"),
     ".parameters": ("PAPER_PLATFORM", "ImpedanceTarget", "SEAParameters"),
     ".plant": ("G1", "G2", "sea_state_space"),
-    ".simulation": ("Chirp", "Multisine", "RecordedMotion", "SimulationResult", "Sinusoid",
-                    "closed_loop_physical", "simulate"),
+    ".plots": ("plot_impedance", "plot_sensitivity", "plot_simulation"),
+    ".reference": ("desired_torque_filter",),
+
+    ".simulation": ("SimulationResult", "simulate"),
     ".synthesis": ("SynthesisResult", "closed_loop", "h2_norm", "h2_synthesis", "hinf_norm",
                    "hinf_synthesis", "mixed_synthesis"),
     ".weights": ("Weights", "lowpass", "makeweight", "performance_weight"),

@@ -1,7 +1,7 @@
 """Closed-loop analysis: rendered impedance, passivity, poles and sensitivity.
 
 All quantities come from the *physical* closed loop of
-:func:`~sea_impedance.simulation.closed_loop_physical` (the hand position
+:func:`~sea_impedance.loop.closed_loop_physical` (the hand position
 drives the spring directly). The rendered impedance is
 
     Z(jw) = tau_L(jw) / (-jw phi_L(jw))             (paper, eq. 4),
@@ -22,7 +22,7 @@ impedance).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -32,19 +32,13 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ._validation import finite_float
 from .errors import DimensionError, InvalidParameterError
+from .loop import PHYSICAL_OUTPUTS, physical_loop, resolve_design
 from .paper import RELAXED_PASSIVITY_BAND_HZ
 from .parameters import ImpedanceTarget, SEAParameters
-from .simulation import (
-    PHYSICAL_OUTPUTS,
-    _as_controller,
-    _paper_weights,
-    _physical_loop,
-    _root_figure,
-)
+from .plots import db, phase_deg, plot_impedance, plot_sensitivity
 from .weights import Weights, as_weight
 
 if TYPE_CHECKING:
-    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 __all__ = [
@@ -59,9 +53,6 @@ __all__ = [
     "closed_loop_poles",
     "SensitivityResponse",
     "sensitivity_response",
-    "plot_impedance",
-    "plot_weight_influence",
-    "plot_sensitivity",
 ]
 
 DEFAULT_PASSIVITY_TOLERANCE_DEG = 1e-6
@@ -135,7 +126,7 @@ def rendered_impedance(closed_loop: control.StateSpace, omega: np.ndarray) -> np
     ----------
     closed_loop : control.StateSpace
         A loop with input ``phi_L`` and output ``tau_L``, e.g. from
-        :func:`~sea_impedance.simulation.closed_loop_physical`.
+        :func:`~sea_impedance.loop.closed_loop_physical`.
     omega : array_like
         Angular frequencies, rad/s, > 0.
     """
@@ -167,7 +158,9 @@ def desired_impedance(target: ImpedanceTarget, omega: np.ndarray, *,
     return Z
 
 
-def _grid_hz(frequency_hz: Any, default: tuple[float, float], points: int) -> np.ndarray:
+def frequency_grid_hz(frequency_hz: Any, default: tuple[float, float] = (1e-2, 1e3),
+                      points: int = 1000) -> np.ndarray:
+    """The frequencies given (validated, Hz), or ``points`` log-spaced over ``default``."""
     if frequency_hz is None:
         lo, hi = default
         return np.logspace(math.log10(lo), math.log10(hi), points)
@@ -175,15 +168,6 @@ def _grid_hz(frequency_hz: Any, default: tuple[float, float], points: int) -> np
     if f.ndim != 1 or f.size == 0 or np.any(~np.isfinite(f)) or np.any(f <= 0):
         raise InvalidParameterError("frequency_hz must be a 1-D array of positive frequencies (Hz).")
     return f
-
-
-def _phase_deg(Z: np.ndarray) -> np.ndarray:
-    return np.degrees(np.angle(Z))
-
-
-def _db(Z: np.ndarray) -> np.ndarray:
-    with np.errstate(divide="ignore"):
-        return 20.0 * np.log10(np.abs(Z))
 
 
 @dataclass(frozen=True, eq=False)
@@ -212,12 +196,12 @@ class ImpedanceResponse:
     @property
     def magnitude_db(self) -> np.ndarray:
         """|Z| in dB re 1 Nm s/rad."""
-        return _db(self.Z)
+        return db(self.Z)
 
     @property
     def phase_deg(self) -> np.ndarray:
         """Phase of Z, degrees in (-180, 180]."""
-        return _phase_deg(self.Z)
+        return phase_deg(self.Z)
 
     @property
     def relative_error(self) -> np.ndarray:
@@ -229,25 +213,42 @@ class ImpedanceResponse:
         return plot_impedance(self, band_hz=band_hz)
 
 
-def impedance_response(closed_loop: control.StateSpace, target: ImpedanceTarget, *,
-                       frequency_hz: Any = None) -> ImpedanceResponse:
-    """Rendered impedance of a physical closed loop against the target's Z_d.
+def impedance_response(design: Any, target: ImpedanceTarget | None = None, *,
+                       frequency_hz: Any = None, params: SEAParameters | None = None,
+                       weights: Weights | None = None) -> ImpedanceResponse:
+    """Rendered impedance of a design (or of a physical closed loop) against the target's Z_d.
 
     Parameters
     ----------
-    closed_loop : control.StateSpace
-        From :func:`~sea_impedance.simulation.closed_loop_physical`.
-    target : ImpedanceTarget
+    design : ImpedanceDesign, SynthesisResult or control.StateSpace
+        A design (its physical loop is closed here, on its own actuator unless
+        ``params`` overrides it), a bare controller given with ``params`` and
+        ``target``, or a closed loop from
+        :func:`~sea_impedance.loop.closed_loop_physical` (it has an output
+        ``tau_L``; then ``target`` is required).
+    target : ImpedanceTarget, optional
+        Default the design's own.
     frequency_hz : array_like, optional
         Frequencies, Hz; default 1000 points from 0.01 Hz to 1 kHz.
+    params, weights : optional
+        Overrides of the design's own (see :func:`~sea_impedance.loop.resolve_design`).
 
     References
     ----------
     Yu and Zou (2017), eq. (4), (7) and Fig. 7a.
     """
-    f = _grid_hz(frequency_hz, (1e-2, 1e3), 1000)
+    if isinstance(design, control.StateSpace) and "tau_L" in list(design.output_labels):
+        loop = design
+        if not isinstance(target, ImpedanceTarget):
+            raise InvalidParameterError(
+                "impedance_response of a closed loop needs its target (an ImpedanceTarget); "
+                f"got {type(target).__name__}.")
+    else:
+        built = physical_loop(design, params=params, target=target, weights=weights)
+        loop, target = built.statespace(), built.parts.target
+    f = frequency_grid_hz(frequency_hz, (1e-2, 1e3), 1000)
     w = 2 * np.pi * f
-    return ImpedanceResponse(frequency_hz=f, Z=rendered_impedance(closed_loop, w),
+    return ImpedanceResponse(frequency_hz=f, Z=rendered_impedance(loop, w),
                              Z_d=desired_impedance(target, w))
 
 
@@ -374,7 +375,7 @@ def passivity(impedance: Any, *, f_max_hz: float = RELAXED_PASSIVITY_BAND_HZ,
     ----------
     impedance : control.StateSpace, TransferFunction or callable
         One of: a closed loop with input ``phi_L`` and output ``tau_L`` (from
-        :func:`~sea_impedance.simulation.closed_loop_physical`; Z is
+        :func:`~sea_impedance.loop.closed_loop_physical`; Z is
         ``tau_L/(-s phi_L)`` and stability comes from its poles); a SISO LTI
         model of Z(s) itself (stable unless it has a pole in the open right
         half plane; poles on the imaginary axis, like the spring's at s = 0,
@@ -548,18 +549,19 @@ class SensitivityResponse:
         return plot_sensitivity(self, gamma_e=gamma_e)
 
 
-def sensitivity_response(params: SEAParameters, target: ImpedanceTarget,
-                         weights: Weights | None, controller: Any, *,
+def sensitivity_response(design: Any, *, params: SEAParameters | None = None,
+                         target: ImpedanceTarget | None = None, weights: Weights | None = None,
                          frequency_hz: Any = None) -> SensitivityResponse:
     """Sensitivity ``S = e / e_open`` of the matching error to the controller (see
     :class:`SensitivityResponse` for the definition).
 
     Parameters
     ----------
-    params, target : SEAParameters, ImpedanceTarget
-    weights : Weights or None
-        Supplies W_e and W_phi; None means the paper's weights.
-    controller : control.StateSpace or SynthesisResult
+    design : ImpedanceDesign, SynthesisResult or control.StateSpace
+        The design, or a bare controller given with ``params``, ``target``
+        and ``weights`` (W_e and W_phi are used).
+    params, target, weights : optional
+        Overrides of the design's own (see :func:`~sea_impedance.loop.resolve_design`).
     frequency_hz : array_like, optional
         Default 1000 points from 0.01 Hz to 1 kHz.
 
@@ -567,157 +569,17 @@ def sensitivity_response(params: SEAParameters, target: ImpedanceTarget,
     ----------
     Yu and Zou (2017), eq. (15)-(18) and Fig. 5.
     """
-    if weights is None and isinstance(params, SEAParameters) \
-            and isinstance(target, ImpedanceTarget):
-        weights = _paper_weights(params, target)
-    K = _as_controller(controller)
-    f = _grid_hz(frequency_hz, (1e-2, 1e3), 1000)
+    parts = resolve_design(design, params=params, target=target, weights=weights)
+    W = parts.require_weights("the sensitivity plot (W_e)")
+    f = frequency_grid_hz(frequency_hz, (1e-2, 1e3), 1000)
     w = 2 * np.pi * f
     off = control.ss(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), np.zeros((1, 2)))
     responses = []
-    for k in (K, off):
-        loop = _physical_loop(params, target, weights, k)
-        e_row = PHYSICAL_OUTPUTS.index("e")
+    e_row = PHYSICAL_OUTPUTS.index("e")
+    for k in (parts.controller, off):
+        loop = physical_loop(k, params=parts.params, target=parts.target, weights=W)
         responses.append(_response(loop.A, loop.B[:, 0], loop.C[e_row], loop.D[e_row, 0], w))
     e_closed, e_open = responses
-    assert weights is not None
-    W_e = _siso_response(weights.W_e, w)
+    W_e = _siso_response(W.W_e, w)
     return SensitivityResponse(frequency_hz=f, S=e_closed / e_open, e_closed=e_closed,
                                e_open=e_open, W_e=W_e)
-
-
-# --------------------------------------------------------------------------- plotting
-
-
-def _new_axes(rows: int, cols: int, size: tuple[float, float], sharex: bool = True) -> Any:
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=size, layout="constrained")
-    return fig, fig.subplots(rows, cols, sharex=sharex, squeeze=False)
-
-
-def _bode_axes(axes: Sequence[Axes] | None) -> tuple[Figure, Axes, Axes]:
-    """(figure, magnitude axes, phase axes): new ones, or those given."""
-    if axes is None:
-        fig, ax = _new_axes(2, 1, (7.0, 6.0))
-        return fig, ax[0, 0], ax[1, 0]
-    ax_mag, ax_ph = axes
-    return _root_figure(ax_mag), ax_mag, ax_ph
-
-
-def _bode(ax_mag: Axes, ax_ph: Axes, f: np.ndarray,
-          curves: Sequence[tuple[str, np.ndarray, dict[str, Any]]],
-          band_hz: tuple[float, float] | None) -> None:
-    for label, Z, style in curves:
-        ax_mag.semilogx(f, _db(Z), label=label, **style)
-        ax_ph.semilogx(f, _phase_deg(Z), label=label, **style)
-    for y in (90, -90):
-        ax_ph.axhline(y, color="tab:red", ls=":", lw=1.0,
-                      label="passivity limit ±90°" if y == -90 else None)
-    if band_hz is not None:
-        lo = max(band_hz[0], float(f[0]))
-        for ax in (ax_mag, ax_ph):
-            ax.axvspan(lo, band_hz[1], color="tab:green", alpha=0.08, zorder=0,
-                       label=f"band {band_hz[0]:g}–{band_hz[1]:g} Hz" if ax is ax_mag else None)
-    ax_mag.set_ylabel("|Z| (dB re 1 Nm·s/rad)")
-    ax_ph.set_ylabel("phase of Z (deg)")
-    ax_ph.set_xlabel("frequency (Hz)")
-    ax_ph.set_yticks([-180, -135, -90, -45, 0, 45, 90])
-    ax_ph.set_ylim(-185, 100)
-    for ax in (ax_mag, ax_ph):
-        ax.grid(True, which="both", alpha=0.3)
-        ax.set_xlim(float(f[0]), float(f[-1]))
-    ax_mag.legend(fontsize=8, loc="best")
-
-
-def plot_impedance(response: ImpedanceResponse, *,
-                   band_hz: tuple[float, float] | None = (0.0, RELAXED_PASSIVITY_BAND_HZ),
-                   axes: Sequence[Axes] | None = None, title: str | None = None,
-                   labels: tuple[str, str] = ("desired $Z_d$", "actual $Z_a$")) -> Figure:
-    """Bode plot of the rendered against the desired impedance (paper Fig. 7a).
-
-    Magnitude in dB re 1 Nm s/rad and phase in degrees over frequency in Hz,
-    the relaxed-passivity band shaded and the +-90 degree limits dotted.
-
-    Parameters
-    ----------
-    response : ImpedanceResponse
-    band_hz : (float, float) or None
-        Band to shade, Hz; default the paper's 0-5 Hz.
-    axes : pair of Axes, optional
-        (magnitude, phase) to draw into.
-    title : str, optional
-    labels : (str, str)
-        Legend entries for Z_d and Z_a.
-    """
-    fig, ax_mag, ax_ph = _bode_axes(axes)
-    _bode(ax_mag, ax_ph, response.frequency_hz,
-          [(labels[0], response.Z_d, {"ls": "--", "lw": 2.0, "color": "tab:blue"}),
-           (labels[1], response.Z, {"lw": 1.4, "color": "tab:orange"})], band_hz)
-    if title:
-        ax_mag.set_title(title)
-    return fig
-
-
-def plot_weight_influence(target: ImpedanceTarget, W_phi: Any, *, frequency_hz: Any = None,
-                          band_hz: tuple[float, float] | None = (0.0, RELAXED_PASSIVITY_BAND_HZ),
-                          axes: Sequence[Axes] | None = None, title: str | None = None) -> Figure:
-    """Bode plot of ``Z_1 = Z_d`` and ``Z_2 = W_phi Z_d`` (paper Fig. 7b).
-
-    Parameters
-    ----------
-    target : ImpedanceTarget
-        The paper uses K_d = 0.9 K_s, B_d = 0.5 b_f, M_d = 0.1 J_A.
-    W_phi : number, TransferFunction or StateSpace
-        The paper's low-pass (500/(s+500))^2.
-    frequency_hz : array_like, optional
-        Default 1000 points from 0.01 Hz to 1 kHz.
-    """
-    f = _grid_hz(frequency_hz, (1e-2, 1e3), 1000)
-    w = 2 * np.pi * f
-    fig, ax_mag, ax_ph = _bode_axes(axes)
-    _bode(ax_mag, ax_ph, f,
-          [(r"$Z_1 = Z_d$", desired_impedance(target, w),
-            {"ls": "--", "lw": 2.0, "color": "tab:blue"}),
-           (r"$Z_2 = W_\varphi Z_d$", desired_impedance(target, w, W_phi=W_phi),
-            {"lw": 1.4, "color": "tab:orange"})], band_hz)
-    if title:
-        ax_mag.set_title(title)
-    return fig
-
-
-def plot_sensitivity(response: SensitivityResponse, *, gamma_e: float | None = None,
-                     ax: Axes | None = None, title: str | None = None) -> Figure:
-    """|S| against 1/|W_e| in dB over frequency in Hz (paper Fig. 5).
-
-    Parameters
-    ----------
-    response : SensitivityResponse
-    gamma_e : float, optional
-        Also draw the design bound ``gamma_e / |W_e e_open|`` (valid for
-        stiffness targets with W_phi = 1).
-    ax : Axes, optional
-    title : str, optional
-    """
-    if ax is None:
-        fig, axs = _new_axes(1, 1, (7.0, 4.2))
-        ax = axs[0, 0]
-    else:
-        fig = _root_figure(ax)
-    f = response.frequency_hz
-    ax.semilogx(f, _db(1.0 / response.W_e), "--", lw=2.0, color="tab:blue",
-                label=r"$1/|W_e|$")
-    ax.semilogx(f, _db(response.S), lw=1.4, color="tab:orange",
-                label=r"$|S| = |e/e_{open}|$")
-    if gamma_e is not None:
-        ax.semilogx(f, _db(response.design_bound(gamma_e)), ":", lw=1.4, color="0.3",
-                    label=r"bound $\gamma_e/|W_e\,e_{open}|$")
-    ax.axhline(0.0, color="0.6", lw=0.8)
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("magnitude (dB)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.set_xlim(float(f[0]), float(f[-1]))
-    ax.legend(fontsize=8, loc="lower right")
-    if title:
-        ax.set_title(title)
-    return fig

@@ -166,7 +166,7 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
     except SolverError as exc:
         raise SolverError(_paper_names(str(exc))) from exc
     realized = weights if weights is not None else Weights.paper(params, target)
-    metrics = design_metrics(params, target, realized, result.controller)
+    metrics = design_metrics(result.controller, params=params, target=target, weights=realized)
     base = {f.name: getattr(result, f.name) for f in dataclasses.fields(SynthesisResult)}
     return ImpedanceDesign(**dict(base, metrics=metrics), params=params, target=target,
                            weights=realized)

@@ -104,7 +104,7 @@ def feedthrough_floor(params: SEAParameters, target: ImpedanceTarget,
     weights = weights if weights is not None else Weights.paper(params, target)
     plant = build_impedance_plant(params, target, weights)
     b = plant.blocks()
-    floor = hinf_floor(b.D11, b.D12, b.Dyw, strictly_proper=True)
+    floor = hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw, strictly_proper=True)
     we_inf = _dc(weights.W_e)
     w_phi = weights.W_phi
     A, B, C, D = (np.asarray(m, dtype=float) for m in (w_phi.A, w_phi.B, w_phi.C, w_phi.D))
@@ -114,8 +114,8 @@ def feedthrough_floor(params: SEAParameters, target: ImpedanceTarget,
     g2_inf = -params.K_s * float(D.reshape(-1)[0]) + 0.0  # (G2 W_phi)(inf)
     return FloorReport(
         floor=float(floor),
-        from_hand_motion=float(abs(b.D11[0, 0])),
-        from_noise=float(abs(b.D11[0, 2])),
+        from_hand_motion=float(abs(b.Dinf_w[0, 0])),
+        from_noise=float(abs(b.Dinf_w[0, 2])),
         desired_torque_feedthrough=pd_inf,
         spring_feedthrough=g2_inf,
         error_weight_at_infinity=we_inf,

@@ -14,29 +14,36 @@ from typing import NamedTuple
 import control
 import numpy as np
 
-from .errors import DimensionError, InvalidParameterError, WeightError
+from .errors import DimensionError, InvalidParameterError
 from .parameters import ImpedanceTarget, SEAParameters
 from .plant import sea_state_space
+from .reference import shaped_reference
 from .weights import Weights
 
-__all__ = ["GeneralizedPlant", "PlantBlocks", "build_impedance_plant", "desired_torque_filter"]
+__all__ = ["GeneralizedPlant", "PlantBlocks", "build_impedance_plant"]
 
 
 class PlantBlocks(NamedTuple):
-    """State-space blocks of a generalized plant with outputs [z_inf; z_2; y]."""
+    """State-space blocks of a generalized plant ``[w; u] -> [z_inf; z_2; y]``.
+
+    Each block is named by its output and input channel, so that nothing reads
+    as the textbook two-port ``[z; y]`` (where ``C2``, ``D21`` belong to ``y``):
+    ``Cinf, Dinf_w, Dinf_u`` give ``z_inf``, ``Ch2, Dh2_w, Dh2_u`` give ``z_2``
+    and ``Cy, Dyw, Dyu`` give ``y``.
+    """
 
     A: np.ndarray
-    B1: np.ndarray   # from w
-    B2: np.ndarray   # from u
-    C1: np.ndarray   # z_inf
-    D11: np.ndarray
-    D12: np.ndarray
-    C2: np.ndarray   # z_2
-    D21: np.ndarray
-    D22: np.ndarray
-    Cy: np.ndarray   # y
-    Dyw: np.ndarray
-    Dyu: np.ndarray
+    Bw: np.ndarray       # x' from w
+    Bu: np.ndarray       # x' from u
+    Cinf: np.ndarray     # z_inf from x
+    Dinf_w: np.ndarray   # z_inf from w
+    Dinf_u: np.ndarray   # z_inf from u
+    Ch2: np.ndarray      # z_2 from x
+    Dh2_w: np.ndarray    # z_2 from w
+    Dh2_u: np.ndarray    # z_2 from u
+    Cy: np.ndarray       # y from x
+    Dyw: np.ndarray      # y from w
+    Dyu: np.ndarray      # y from u
 
 
 @dataclass(frozen=True)
@@ -123,8 +130,8 @@ class GeneralizedPlant:
         A, B, C, D = (np.asarray(m, dtype=float) for m in (self.sys.A, self.sys.B, self.sys.C,
                                                             self.sys.D))
         w, z1, z2 = self.n_w, self.n_zinf, self.n_zinf + self.n_z2
-        return PlantBlocks(A=A, B1=B[:, :w], B2=B[:, w:], C1=C[:z1], D11=D[:z1, :w],
-                           D12=D[:z1, w:], C2=C[z1:z2], D21=D[z1:z2, :w], D22=D[z1:z2, w:],
+        return PlantBlocks(A=A, Bw=B[:, :w], Bu=B[:, w:], Cinf=C[:z1], Dinf_w=D[:z1, :w],
+                           Dinf_u=D[:z1, w:], Ch2=C[z1:z2], Dh2_w=D[z1:z2, :w], Dh2_u=D[z1:z2, w:],
                            Cy=C[z2:], Dyw=D[z2:, :w], Dyu=D[z2:, w:])
 
     @property
@@ -189,42 +196,6 @@ class _Assembly:
 
 
 
-def desired_torque_filter(target: ImpedanceTarget, w_phi: control.StateSpace) -> control.StateSpace:
-    """A realization with two outputs, ``[W_phi, P_d W_phi]``, driven by phi_L.
-
-    ``P_d W_phi`` is realized on the states of ``W_phi`` (derivatives of its
-    output through ``C A`` and ``C A^2``), so the desired torque
-    ``tau_d = -P_d W_phi phi_L`` needs no states of its own.
-
-    Raises
-    ------
-    WeightError
-        When ``P_d W_phi`` is improper (a damping target needs W_phi of
-        relative degree 1, an inertia target of relative degree 2).
-    """
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (w_phi.A, w_phi.B, w_phi.C, w_phi.D))
-    need = target.relative_degree_needed
-    markov0 = float(D[0, 0])
-    markov1 = float((C @ B)[0, 0]) if A.size else 0.0
-    scale = max(1.0, abs(markov0), float(np.abs(C).max(initial=0.0)) * float(np.abs(B).max(initial=0.0)))
-    bad = (need >= 1 and abs(markov0) > 1e-12 * scale) or (need >= 2 and abs(markov1) > 1e-12 * scale)
-    if bad:
-        raise WeightError(
-            f"P_d W_phi is improper: the target (M_d={target.M_d}, B_d={target.B_d}) needs W_phi "
-            f"of relative degree {need}, but the given W_phi has a lower one. Use "
-            f"W_phi = lowpass(cutoff, order={need}) with a cutoff well above the interaction band."
-        )
-    c_pd = target.K_d * C
-    d_pd = target.K_d * D
-    if target.B_d:
-        c_pd = c_pd + target.B_d * (C @ A)
-        d_pd = d_pd + target.B_d * (C @ B)
-    if target.M_d:
-        c_pd = c_pd + target.M_d * (C @ A @ A)
-        d_pd = d_pd + target.M_d * (C @ A @ B)
-    return control.ss(A, B, np.vstack([C, c_pd]), np.vstack([D, d_pd]))
-
-
 def build_impedance_plant(params: SEAParameters, target: ImpedanceTarget,
                           weights: Weights | None = None) -> GeneralizedPlant:
     """Build the paper's impedance-matching generalized plant.
@@ -259,7 +230,7 @@ def build_impedance_plant(params: SEAParameters, target: ImpedanceTarget,
 
     asm = _Assembly(n_inputs=4)  # phi_L, d, n, omega_d
     phi_L, d, n, u = (asm.external(i) for i in range(4))
-    phi_f, pd_phi = asm.add(desired_torque_filter(target, weights.W_phi), [phi_L])
+    phi_f, pd_phi = asm.add(shaped_reference(target, weights.W_phi), [phi_L])
     (d_f,) = asm.add(weights.W_d, [d])
     (n_f,) = asm.add(weights.W_n, [n])
     v = asm.combine([(1.0, u), (1.0, d_f)])

@@ -145,8 +145,8 @@ def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights
             notes += (f"the controller does not meet {name}={bound:.6g} (verified "
                       f"{value:.6g})",)
     b = plant.blocks()
-    floor = hinf_floor(b.D11, b.D12, b.Dyw)
-    metrics = design_metrics(params, target, weights, K)
+    floor = hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw)
+    metrics = design_metrics(K, params=params, target=target, weights=weights)
     return ImpedanceDesign(
         controller=K, closed_loop=cl, method="mixed", gamma_inf=gamma_e, gamma_2=gamma_u,
         certified_hinf=certified_hinf, certified_h2=certified_h2, hinf_norm=float(hinf),

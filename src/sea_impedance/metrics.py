@@ -31,9 +31,9 @@ from scipy.optimize import minimize_scalar
 from ._validation import finite_float
 from .analysis import DEFAULT_PASSIVITY_TOLERANCE_DEG, frequency_response, passivity
 from .errors import InvalidParameterError
+from .loop import physical_loop
 from .paper import HAND_MOTION_AMPLITUDE, HAND_MOTION_FREQUENCY, RELAXED_PASSIVITY_BAND_HZ
 from .parameters import ImpedanceTarget, SEAParameters
-from .simulation import closed_loop_physical
 from .weights import Weights
 
 __all__ = ["DesignMetrics", "design_metrics", "MAX_FREQUENCY_HZ", "STABILITY_TOLERANCE"]
@@ -348,22 +348,23 @@ def _passivity_margin(loop: control.StateSpace, poles: np.ndarray,
     return report.band_worst_margin_deg, report.band_worst_frequency_hz
 
 
-def design_metrics(params: SEAParameters, target: ImpedanceTarget, weights: Weights | None,
-                   controller: Any, *, amplitude_rad: float = HAND_MOTION_AMPLITUDE,
+def design_metrics(design: Any, *, params: SEAParameters | None = None,
+                   target: ImpedanceTarget | None = None, weights: Weights | None = None,
+                   amplitude_rad: float = HAND_MOTION_AMPLITUDE,
                    frequency_hz: float = HAND_MOTION_FREQUENCY, band_hz: float = 5.0,
                    passivity_band_hz: tuple[float, float] | None = None) -> DesignMetrics:
     """Steady-state tracking error, velocity demand and passivity of a design.
 
     Parameters
     ----------
-    params : SEAParameters
-        The actuator; supplies the velocity limit.
-    target : ImpedanceTarget
-    weights : Weights or None
-        Only ``W_phi`` is used (it shapes ``tau_d``); None means
-        :meth:`Weights.paper` for this target, as in the design function.
-    controller : control.StateSpace or SynthesisResult
-        ``[tau_L, e] -> omega_d``.
+    design : ImpedanceDesign, SynthesisResult or control.StateSpace
+        The design, or a bare controller ``[tau_L, e] -> omega_d`` given with
+        ``params`` and ``target`` (and ``weights`` unless the target is a pure
+        stiffness).
+    params, target, weights : optional
+        Overrides of the design's own (see :func:`~sea_impedance.loop.resolve_design`);
+        ``params`` supplies the velocity limit, only ``W_phi`` of the weights
+        is used (it shapes ``tau_d``).
     amplitude_rad : float
         Hand-motion amplitude, rad (> 0); default 2 rad as in the paper.
     frequency_hz : float
@@ -407,7 +408,7 @@ def design_metrics(params: SEAParameters, target: ImpedanceTarget, weights: Weig
     >>> p = si.PAPER_PLATFORM
     >>> target = si.ImpedanceTarget.stiffness(0.6, p)
     >>> r = si.design_impedance_controller(p, target, gamma_e=0.033, gamma_u=29.9)
-    >>> m = design_metrics(p, target, None, r)
+    >>> m = design_metrics(r)
     >>> round(m.tracking_error_Nm, 4), round(m.peak_velocity_rad_s, 2), m.warnings()
     (0.011, 8.84, ())
     """
@@ -421,7 +422,9 @@ def design_metrics(params: SEAParameters, target: ImpedanceTarget, weights: Weig
     frequency_hz = _frequency("frequency_hz", frequency_hz, "hand-motion frequency")
     band_hz = _frequency("band_hz", band_hz, "upper end of the tracking band")
     band = _band(passivity_band_hz)
-    loop = closed_loop_physical(params, target, weights, controller)
+    built = physical_loop(design, params=params, target=target, weights=weights)
+    params = built.parts.params
+    loop = built.statespace()
     A = np.asarray(loop.A, dtype=float)
     poles = np.linalg.eigvals(A) if A.size else np.array([], dtype=complex)
     abscissa = float(poles.real.max()) if poles.size else -math.inf

@@ -31,7 +31,13 @@ import numpy as np
 from .design import ImpedanceDesign, design_impedance_controller
 from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
 from .errors import InfeasibleSpecificationError, SeaImpedanceError
-from .paper import PAPER_CASES, RELAXED_PASSIVITY_BAND_HZ, PaperCase
+from .paper import (
+    HAND_MOTION_AMPLITUDE,
+    HAND_MOTION_FREQUENCY,
+    PAPER_CASES,
+    RELAXED_PASSIVITY_BAND_HZ,
+    PaperCase,
+)
 from .parameters import ImpedanceTarget, SEAParameters
 from .synthesis import SynthesisResult
 from .weights import Weights
@@ -71,7 +77,7 @@ class GeneralCaseDesign:
     cutoff_hz: float
     order: int
     weights: Weights
-    result: SynthesisResult
+    result: ImpedanceDesign
     gamma_u: float
 
 
@@ -103,7 +109,8 @@ def _progress(enabled: bool) -> Callable[[str], None]:
 
 def _sinusoid_metrics(params: SEAParameters, target: ImpedanceTarget, weights: Weights,
                       result: SynthesisResult, *, duration: float = SIM_DURATION_S):
-    from .simulation import Sinusoid, simulate
+    from .motion import Sinusoid
+    from .simulation import simulate
 
     sim = simulate(result, Sinusoid(), params=params, target=target, weights=weights, duration=duration)
     return sim, sim.metrics()
@@ -165,10 +172,10 @@ def _case_outcome(case: PaperCase, params: SEAParameters, target: ImpedanceTarge
                   weights: Weights, result: SynthesisResult, gamma_e: float | None,
                   gamma_u: float | None, band_hz: float, notes: tuple[str, ...] = ()) -> CaseOutcome:
     from .analysis import passivity
-    from .simulation import closed_loop_physical
+    from .loop import closed_loop_physical
 
     sim, metrics = _sinusoid_metrics(params, target, weights, result)
-    loop = closed_loop_physical(params, target, weights, result)
+    loop = closed_loop_physical(result, params=params, target=target, weights=weights)
     pas = passivity(loop, f_max_hz=band_hz)
     return CaseOutcome(case=case, target=target, weights=weights, result=result, simulation=sim,
                        metrics=metrics, passivity=pas, gamma_e=gamma_e, gamma_u=gamma_u,
@@ -182,8 +189,14 @@ def _controller_json(result: SynthesisResult) -> dict[str, Any]:
             "inputs": list(K.input_labels), "outputs": list(K.output_labels)}
 
 
+def _paper_source(case: PaperCase) -> str:
+    """Where the paper's max error and velocity of a case come from."""
+    return "simulation" if case.sim_max_error is not None else "experiment"
+
+
 def _case_json(o: CaseOutcome, band_hz: float) -> dict[str, Any]:
     r, m, p = o.result, o.metrics, o.passivity
+    design_metrics = getattr(r, "metrics", None)
     return {
         "name": o.case.name, "K_d": o.target.K_d, "B_d": o.target.B_d, "M_d": o.target.M_d,
         "gamma_e": o.gamma_e if o.gamma_e is not None else r.hinf_norm,
@@ -202,12 +215,23 @@ def _case_json(o: CaseOutcome, band_hz: float) -> dict[str, Any]:
         "relaxed_passivity_band_hz": band_hz, "passive_in_band": bool(p.relaxed_passive),
         "passive_full_band": bool(p.passive),
         "band_worst_phase_margin_deg": p.band_worst_margin_deg,
+        "passivity": {
+            "stable": bool(p.stable), "f_max_hz": p.f_max_hz,
+            "frequency_range_hz": list(p.frequency_range_hz), "tolerance_deg": p.tolerance_deg,
+            "band_worst_margin_deg": p.band_worst_margin_deg,
+            "band_worst_frequency_hz": p.band_worst_frequency_hz,
+            "full_band_worst_margin_deg": p.worst_margin_deg,
+            "full_band_worst_frequency_hz": p.worst_frequency_hz,
+            "failing_bands_hz": [list(b) for b in p.failing_bands_hz],
+        },
+        "design_metrics": design_metrics.to_dict() if design_metrics is not None else None,
         "paper": {"gamma_e": o.case.gamma_e, "gamma_u": o.case.gamma_u,
                   "sim_max_error_Nm": o.case.sim_max_error,
                   "sim_max_velocity_rad_s": o.case.sim_max_velocity,
                   "exp_max_torque_Nm": o.case.exp_max_torque,
                   "exp_max_velocity_rad_s": o.case.exp_max_velocity,
-                  "exp_max_error_Nm": o.case.exp_max_error},
+                  "exp_max_error_Nm": o.case.exp_max_error,
+                  "source": _paper_source(o.case)},
         "notes": list(o.notes),
         "controller": _controller_json(r),
     }
@@ -217,10 +241,20 @@ def _fmt(x: float | None, spec: str = ".4g") -> str:
     return "-" if x is None else format(x, spec)
 
 
-def format_table(outcomes: list[CaseOutcome]) -> str:
-    """The side-by-side table: this project's figures against the paper's."""
-    head = (f"{'case':<15}{'gamma_e ask/got':>20}{'gamma_u ask/got':>20}"
-            f"{'max err Nm ours/paper':>26}{'max vel rad/s ours/paper':>28}{'passive 0-5Hz':>15}")
+def format_table(outcomes: list[CaseOutcome], *,
+                 band_hz: float = RELAXED_PASSIVITY_BAND_HZ) -> str:
+    """The side-by-side table: this project's figures against the paper's.
+
+    Ours are the steady state of the simulated hand motion (2 rad at 2 Hz);
+    the paper's are its simulation (stiffness cases, Section 4.1) or, where
+    it did not simulate, its experiment (the general case, Section 4.3), as
+    the ``paper from`` column says. ``passive 0-f_max`` is the paper's
+    relaxed passivity (phase of Z within +-90 deg below ``band_hz``),
+    ``full band`` the same at every frequency.
+    """
+    head = (f"{'case':<15}{'gamma_e asked/verified':>24}{'gamma_u asked/verified':>24}"
+            f"{'max err Nm ours/paper':>24}{'max vel rad/s ours/paper':>26}{'paper from':>12}"
+            f"{'passive 0-f_max':>17}{'full band':>11}")
     lines = [head, "-" * len(head)]
     for o in outcomes:
         r, m = o.result, o.metrics
@@ -229,10 +263,19 @@ def format_table(outcomes: list[CaseOutcome]) -> str:
         err = f"{m.max_tracking_error:.4g}/{_fmt(o.case.sim_max_error or o.case.exp_max_error)}"
         vel = (f"{m.max_velocity_command:.4g}/"
                f"{_fmt(o.case.sim_max_velocity or o.case.exp_max_velocity)}")
-        lines.append(f"{o.case.name:<15}{ge:>20}{gu:>20}{err:>26}{vel:>28}"
-                     f"{str(o.passivity.relaxed_passive):>15}")
-    lines.append("paper figures: simulation (stiffness cases) or experiment (general case, "
-                 "which the paper did not simulate).")
+        source = "sim" if _paper_source(o.case) == "simulation" else "exp"
+        lines.append(f"{o.case.name:<15}{ge:>24}{gu:>24}{err:>24}{vel:>26}{source:>12}"
+                     f"{str(o.passivity.relaxed_passive):>17}{str(o.passivity.passive):>11}")
+    lines += [
+        "ours: steady state of the simulated hand motion 2 sin(2 pi 2 t) rad. paper from: sim = "
+        "the paper's simulation (Section 4.1),",
+        "  exp = its experiment (Section 4.3; the general case, which the paper did not "
+        "simulate).",
+        f"passive 0-f_max: phase of the rendered impedance within +-90 deg for f <= f_max = "
+        f"{band_hz:g} Hz (the paper's relaxed",
+        "  passivity, Section 4.2); full band: at every frequency (False: not passive somewhere "
+        "above f_max).",
+    ]
     return "\n".join(lines)
 
 
@@ -274,15 +317,39 @@ def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
             f"{outcome.passivity.relaxed_passive}")
         outcomes.append(outcome)
 
-    table = format_table(outcomes)
+    table = format_table(outcomes, band_hz=band_hz)
     print(table)
     if general is not None:
         print()
         print(general.floor_with_paper_weights.explain())
+    payload = _payload(outcomes, general, params, band_hz)
+    if figures:
+        say("figures")
+        payload["figures"], payload["figure_captions"] = _write_figures(outcomes, general,
+                                                                        params, out)
+    (out / "results.json").write_text(json.dumps(payload, indent=2), encoding="utf-8")
+    say("report")
+    from .report.html import write_report
+
+    write_report(out / "report.html", table=table, payload=payload,
+                 figure_files=payload["figures"])
+    say(f"wrote {out / 'results.json'}, {out / 'report.html'} and {len(payload['figures'])} "
+        "figures")
+    return payload
+
+
+def _payload(outcomes: list[CaseOutcome], general: GeneralCaseDesign | None,
+             params: SEAParameters, band_hz: float) -> dict[str, Any]:
+    """The content of ``results.json`` before the figures (``figures`` empty)."""
     payload: dict[str, Any] = {
         "paper": "Yu and Zou, Assembly Automation 37(3), 2017",
         "params": params.to_dict(),
+        "relaxed_passivity_band_hz": band_hz,
+        "hand_motion": {"amplitude_rad": HAND_MOTION_AMPLITUDE,
+                        "frequency_hz": HAND_MOTION_FREQUENCY,
+                        "simulated_s": SIM_DURATION_S},
         "cases": [_case_json(o, band_hz) for o in outcomes],
+        "figures": [], "figure_captions": {},
     }
     if general is not None:
         payload["general_case"] = {
@@ -292,43 +359,97 @@ def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
             "we_rolloff_cutoff_hz": general.cutoff_hz, "we_rolloff_order": general.order,
             "sweep": [vars(p) for p in general.sweep],
         }
-    figure_files: list[str] = []
-    if figures:
-        say("figures")
-        figure_files = _write_figures(outcomes, general, params, out)
-    payload["figures"] = figure_files
-    (out / "results.json").write_text(json.dumps(payload, indent=2), encoding="utf-8")
-    say("report")
-    from .report.html import write_report
-
-    write_report(out / "report.html", table=table, payload=payload, figure_files=figure_files)
-    say(f"wrote {out / 'results.json'}, {out / 'report.html'} and {len(figure_files)} figures")
     return payload
 
 
 def _write_figures(outcomes: list[CaseOutcome], general: GeneralCaseDesign | None,
-                   params: SEAParameters, out: Path) -> list[str]:
+                   params: SEAParameters, out: Path) -> tuple[list[str], dict[str, str]]:
+    """Write the figures; returns their file names and a caption for each.
+
+    Every figure's titles name its case (K_d, B_d, M_d, gamma_e and gamma_u
+    asked and verified); each caption says what the figure shows and how to
+    read it.
+    """
     from .report import figures as F
 
     stiff = [o for o in outcomes if o.case.is_stiffness]
     by_name = {o.case.name: o for o in outcomes}
     mid, stiffest = by_name["stiffness-0.6"], by_name["stiffness-0.9"]
     general_target = by_name["general"].target if "general" in by_name else None
-    jobs: list[tuple[str, Callable[[], Any]]] = [
+    f_max = stiffest.passivity.f_max_hz
+    periods = F.STEADY_STATE_PERIODS
+    motion = (f"phi_L = {HAND_MOTION_AMPLITUDE:g} sin(2 pi {HAND_MOTION_FREQUENCY:g} t) rad")
+
+    def title(o: CaseOutcome) -> str:
+        return F.case_title(o.result, params, o.target, name=o.case.name)
+
+    cases = [(o.case.name, o.result) for o in outcomes]
+    jobs: list[tuple[str, Callable[[], Any], str]] = [
         ("figure5_we_sensitivity.png",
-         lambda: F.figure5(mid.result, params, mid.target, mid.weights)),
+         lambda: F.figure5(mid.result, params, mid.target, mid.weights),
+         "Paper Fig. 5 for K_d = 0.6 K_s: the inverse performance weight 1/|W_e| (dashed) and "
+         "the sensitivity |S| = |e/e_open| of the torque-matching error to the controller "
+         "(solid), in dB over frequency. Below 0 dB the error is smaller than with the "
+         "controller switched off (omega_d = 0); |S| staying under the dotted bound "
+         "gamma_e/|W_e e_open| is what the H-infinity constraint (eq. 13) guarantees, so the gap "
+         "between the two is the margin left in the design."),
         ("figure6_stiffness_simulations.png",
-         lambda: F.figure6([(o.case.name, o.simulation) for o in stiff])),
+         lambda: F.figure6([(title(o), o.simulation) for o in stiff]),
+         f"Paper Fig. 6: the last {periods:g} periods of a {SIM_DURATION_S:g} s simulation of the "
+         f"hand motion {motion}, one row per stiffness case (titled with K_d and the bounds). "
+         "Left: desired torque tau_d (dashed), actual tau_L and the error tau_d - tau_L, whose "
+         "peak is the 'max error' of the table. Right: the velocity command omega_d and the "
+         "motor velocity omega_A; the peak of omega_d is the paper's 'max control input', to "
+         f"compare with the {params.velocity_limit:g} rad/s motor limit."),
         ("figure7_impedance_bode.png",
          lambda: F.figure7(stiffest.result, params, stiffest.target, stiffest.weights,
-                           general_target=general_target)),
+                           general_target=general_target),
+         "Paper Fig. 7. (a) Bode plot of the desired impedance Z_d = K_d/s (dashed) and the "
+         "rendered Z_a = tau_L/(-s phi_L) (eq. 4) for K_d = 0.9 K_s: the closer the magnitudes, "
+         "the more accurate the rendering; passivity needs the phase within the dotted +-90 deg "
+         f"lines, which the paper asks only in the shaded band 0-f_max = {f_max:g} Hz (relaxed "
+         "passivity). (b) Z_1 = Z_d and Z_2 = W_phi Z_d for the general target, without any "
+         "controller: the low-pass W_phi changes Z_d little inside the band."),
+        ("velocity_channel.png",
+         lambda: F.velocity_channel_figure(cases, band_hz=f_max),
+         "The velocity channel of every case: |omega_d/phi_L|, the velocity command the "
+         "controller asks per rad of hand motion, over frequency (log-log). The dashed line is "
+         f"the motor limit {params.velocity_limit:g} rad/s divided by the paper's "
+         f"{HAND_MOTION_AMPLITUDE:g} rad amplitude; a curve above it means a "
+         f"{HAND_MOTION_AMPLITUDE:g} rad motion at that frequency would saturate the motor. The "
+         f"dot marks {HAND_MOTION_FREQUENCY:g} Hz, the paper's motion: read its peak velocity "
+         "command in rad/s on the right axis."),
+        ("controller_bode.png",
+         lambda: F.controller_bode_figure(cases, band_hz=f_max),
+         "The controllers' own Bode plots, one panel per case: the gain and phase from each of "
+         "K's inputs, the measured torque tau_L and the matching error e = tau_d - tau_L (Nm), "
+         "to the velocity command omega_d (rad/s), in dB re 1 (rad/s)/Nm over frequency. A "
+         "high gain from e inside the shaded band is what keeps the tracking error small there; "
+         "its roll-off at high frequency limits the motor effort (the H2 bound gamma_u) and the "
+         "amplification of measurement noise."),
     ]
     if general is not None and "general" in by_name:
         g = by_name["general"]
-        jobs.append(("general_case_simulation.png",
-                     lambda: F.figure6([("general (W_e rolled off)", g.simulation)])))
-    written = []
-    for name, make in jobs:
+        jobs += [
+            ("general_case_impedance.png",
+             lambda: F.impedance_figure(g.result, name="general", band_hz=f_max),
+             "The general case (K_d = 0.9 K_s, B_d = 0.5 b_f, M_d = 0.1 J_A, W_e rolled off at "
+             f"{general.cutoff_hz:g} Hz): the rendered impedance Z_a beside the desired "
+             "Z_d = M_d s + B_d + K_d/s, which the paper shows only as Z_d and W_phi Z_d (Fig. 7b). "
+             "Within the shaded band the phase must stay inside +-90 deg (relaxed passivity) and "
+             "the magnitudes should agree; above the band, where W_e is rolled off, the rendered "
+             "impedance no longer follows the inertia term M_d s and may leave +-90 deg."),
+            ("general_case_simulation.png",
+             lambda: F.figure6([(title(g), g.simulation)]),
+             f"The general case simulated (the paper reports it only from experiment, Fig. 8d): "
+             f"the last {periods:g} periods of the {motion} steady state. Left: desired torque "
+             "-P_d W_phi phi_L (dashed), actual torque and their error; right: the velocity "
+             f"command and the motor velocity against the {params.velocity_limit:g} rad/s "
+             "limit."),
+        ]
+    written, captions = [], {}
+    for name, make, caption in jobs:
         make().savefig(out / name, dpi=120)
         written.append(name)
-    return written
+        captions[name] = caption
+    return written, captions

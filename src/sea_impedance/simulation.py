@@ -1,16 +1,8 @@
-"""Closed-loop simulation of an SEA impedance controller: scenarios, runs, metrics.
+"""Time simulation of the physical closed loop: runs, their histories and metrics.
 
-The *physical* closed loop differs from the design model of
-:func:`~sea_impedance.build_impedance_plant` in one place only: the real hand
-position ``phi_L`` drives the spring directly, whereas the design model lets
-the spring see ``W_phi phi_L``. The controller still receives the error
-against the implementable desired torque ``tau_d = -P_d W_phi phi_L`` (it
-cannot differentiate ``phi_L`` twice), so for a stiffness target with
-``W_phi = 1`` the physical loop and the design model coincide. The
-disturbance ``d`` (rad/s, added to the velocity command) and the noise ``n``
-(rad, subtracted from ``phi_L`` where it enters the spring, as in the paper's
-eq. 1) are in physical units: the design model's normalized inputs are
-``d / W_d`` and ``n / W_n``.
+The loop is that of :func:`~sea_impedance.loop.closed_loop_physical` (the
+hand drives the spring; the controller tracks ``tau_d = -P_d W_phi phi_L``),
+driven by a hand motion of :mod:`~sea_impedance.motion`.
 
 The linear simulation is exact for the linear model: the closed loop is
 discretized by the matrix exponential with a first-order hold (inputs linear
@@ -28,610 +20,31 @@ and the reported maximum tracking error and control input).
 
 from __future__ import annotations
 
-import csv
-import functools
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
-import control
 import numpy as np
+import scipy.linalg as la
 
 from ._validation import finite_float
 from .errors import DimensionError, InvalidParameterError
-from .generalized import desired_torque_filter
+from .loop import PhysicalLoop, physical_loop
+from .motion import Scenario, ideal_desired_torque
 from .parameters import ImpedanceTarget, SEAParameters
-from .plant import sea_state_space
-from .synthesis import SynthesisResult
+from .plots import plot_simulation
 from .weights import Weights
 
+__all__ = ["simulate", "SimulationResult", "SimulationMetrics"]
+
 if TYPE_CHECKING:
-    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
-
-__all__ = [
-    "Scenario",
-    "Sinusoid",
-    "Multisine",
-    "Chirp",
-    "RecordedMotion",
-    "closed_loop_physical",
-    "ideal_desired_torque",
-    "simulate",
-    "SimulationResult",
-    "SimulationMetrics",
-    "plot_simulation",
-    "PHYSICAL_INPUTS",
-    "PHYSICAL_OUTPUTS",
-]
-
-PHYSICAL_INPUTS = ("phi_L", "d", "n")
-PHYSICAL_OUTPUTS = ("tau_L", "tau_d", "e", "omega_d", "omega_A")
 
 Signal = float | np.ndarray | Callable[[np.ndarray], Any] | None
 
 
-# --------------------------------------------------------------------------- scenarios
-
-
-@runtime_checkable
-class Scenario(Protocol):
-    """A hand motion: anything with ``phi_L(t)`` and ``derivatives(t)``.
-
-    ``phi_L(t)`` returns the handle position in rad at the times ``t`` (s);
-    ``derivatives(t)`` returns ``(phi_L, dphi_L/dt, d2phi_L/dt2)`` in rad,
-    rad/s and rad/s^2, or None when they are not known exactly (a recording).
-    """
-
-    def phi_L(self, t: np.ndarray) -> np.ndarray: ...
-
-    def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None: ...
-
-
-@dataclass(frozen=True)
-class Sinusoid:
-    """Sinusoidal hand motion ``phi_L = A sin(2 pi f t + phase)``.
-
-    The defaults are the paper's simulated hand motion, 2 rad at 2 Hz
-    (Section 4.1).
-
-    Attributes
-    ----------
-    amplitude_rad : float
-        Amplitude A, rad (> 0).
-    frequency_hz : float
-        Frequency f, Hz (> 0).
-    phase_rad : float
-        Phase at t = 0, rad.
-    """
-
-    amplitude_rad: float = 2.0
-    frequency_hz: float = 2.0
-    phase_rad: float = 0.0
-
-    def __post_init__(self) -> None:
-        _set(self, "amplitude_rad", finite_float("Sinusoid.amplitude_rad (rad)",
-                                                 self.amplitude_rad, positive=True))
-        _set(self, "frequency_hz", finite_float("Sinusoid.frequency_hz (Hz)", self.frequency_hz,
-                                                positive=True))
-        _set(self, "phase_rad", finite_float("Sinusoid.phase_rad (rad)", self.phase_rad))
-
-    @property
-    def omega(self) -> float:
-        """Angular frequency, rad/s."""
-        return 2.0 * math.pi * self.frequency_hz
-
-    def phi_L(self, t: np.ndarray) -> np.ndarray:
-        """Handle position at the times ``t`` (s), rad."""
-        return self.amplitude_rad * np.sin(self.omega * np.asarray(t, dtype=float)
-                                           + self.phase_rad)
-
-    def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(phi_L, dphi_L/dt, d2phi_L/dt2)`` exactly, rad, rad/s, rad/s^2."""
-        arg = self.omega * np.asarray(t, dtype=float) + self.phase_rad
-        a, w = self.amplitude_rad, self.omega
-        return a * np.sin(arg), a * w * np.cos(arg), -a * w * w * np.sin(arg)
-
-
-@dataclass(frozen=True)
-class Multisine:
-    """A sum of ``n_components`` sines spread evenly over a frequency band.
-
-    The component frequencies are ``f_lo + k (f_hi - f_lo) / n_components``
-    for ``k = 1 .. n_components`` (no DC component), each with amplitude
-    ``amplitude_rad / n_components`` and a phase drawn uniformly from
-    ``[0, 2 pi)`` by ``numpy.random.default_rng(seed)``. Hence
-    ``|phi_L(t)| <= amplitude_rad`` for every t.
-
-    Attributes
-    ----------
-    band_hz : (float, float)
-        Frequency band ``(f_lo, f_hi)``, Hz, ``0 <= f_lo < f_hi``. The default
-        (0, 5) is the paper's human-motion band (Section 4.2).
-    amplitude_rad : float
-        Bound on |phi_L|, rad (> 0).
-    n_components : int
-        Number of sines (>= 1).
-    seed : int
-        Seed of the random phases.
-    """
-
-    band_hz: tuple[float, float] = (0.0, 5.0)
-    amplitude_rad: float = 1.0
-    n_components: int = 10
-    seed: int = 0
-    _freqs: np.ndarray = field(init=False, repr=False, compare=False)
-    _phases: np.ndarray = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        try:
-            lo, hi = self.band_hz
-        except (TypeError, ValueError):
-            raise InvalidParameterError(
-                f"Multisine.band_hz must be a pair (f_lo, f_hi) in Hz, got {self.band_hz!r}."
-            ) from None
-        lo = finite_float("Multisine.band_hz[0] (Hz)", lo, nonnegative=True)
-        hi = finite_float("Multisine.band_hz[1] (Hz)", hi, positive=True)
-        if hi <= lo:
-            raise InvalidParameterError(
-                f"Multisine.band_hz must have f_lo < f_hi, got ({lo}, {hi}) Hz."
-            )
-        _set(self, "band_hz", (lo, hi))
-        _set(self, "amplitude_rad", finite_float("Multisine.amplitude_rad (rad)",
-                                                 self.amplitude_rad, positive=True))
-        for name in ("n_components", "seed"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | np.integer):
-                raise InvalidParameterError(f"Multisine.{name} must be an integer, got {value!r}.")
-        if self.n_components < 1:
-            raise InvalidParameterError(
-                f"Multisine.n_components must be at least 1, got {self.n_components}."
-            )
-        if self.seed < 0:
-            raise InvalidParameterError(f"Multisine.seed must be zero or positive, got {self.seed}.")
-        k = np.arange(1, int(self.n_components) + 1)
-        freqs = lo + k * (hi - lo) / int(self.n_components)
-        phases = np.random.default_rng(int(self.seed)).uniform(0.0, 2 * np.pi, freqs.size)
-        freqs.flags.writeable = False
-        phases.flags.writeable = False
-        _set(self, "_freqs", freqs)
-        _set(self, "_phases", phases)
-
-    @property
-    def frequencies_hz(self) -> np.ndarray:
-        """Component frequencies, Hz (read-only)."""
-        return self._freqs
-
-    @property
-    def phases_rad(self) -> np.ndarray:
-        """Component phases, rad (read-only)."""
-        return self._phases
-
-    def phi_L(self, t: np.ndarray) -> np.ndarray:
-        """Handle position at the times ``t`` (s), rad."""
-        return self.derivatives(t)[0]
-
-    def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(phi_L, dphi_L/dt, d2phi_L/dt2)`` exactly, rad, rad/s, rad/s^2."""
-        t = np.asarray(t, dtype=float)
-        w = 2 * np.pi * self._freqs
-        arg = np.multiply.outer(t, w) + self._phases
-        a = self.amplitude_rad / int(self.n_components)
-        s, c = np.sin(arg), np.cos(arg)
-        return a * s.sum(-1), a * (c * w).sum(-1), -a * (s * w * w).sum(-1)
-
-
-@dataclass(frozen=True)
-class Chirp:
-    """Linear frequency sweep ``phi_L = A sin(theta(t))``.
-
-    The instantaneous frequency rises linearly from ``f0_hz`` at t = 0 to
-    ``f1_hz`` at ``sweep_time_s`` and stays at ``f1_hz`` afterwards (the phase
-    is continuous).
-
-    Attributes
-    ----------
-    f0_hz, f1_hz : float
-        Start and end frequency, Hz (``f0_hz >= 0``, ``f1_hz > 0``).
-    amplitude_rad : float
-        Amplitude A, rad (> 0).
-    sweep_time_s : float
-        Duration of the sweep, s (> 0).
-    """
-
-    f0_hz: float = 0.1
-    f1_hz: float = 5.0
-    amplitude_rad: float = 1.0
-    sweep_time_s: float = 10.0
-
-    def __post_init__(self) -> None:
-        _set(self, "f0_hz", finite_float("Chirp.f0_hz (Hz)", self.f0_hz, nonnegative=True))
-        _set(self, "f1_hz", finite_float("Chirp.f1_hz (Hz)", self.f1_hz, positive=True))
-        _set(self, "amplitude_rad", finite_float("Chirp.amplitude_rad (rad)", self.amplitude_rad,
-                                                 positive=True))
-        _set(self, "sweep_time_s", finite_float("Chirp.sweep_time_s (s)", self.sweep_time_s,
-                                                positive=True))
-
-    def phi_L(self, t: np.ndarray) -> np.ndarray:
-        """Handle position at the times ``t`` (s), rad."""
-        return self.derivatives(t)[0]
-
-    def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(phi_L, dphi_L/dt, d2phi_L/dt2)`` exactly, rad, rad/s, rad/s^2."""
-        t = np.asarray(t, dtype=float)
-        T, f0, f1 = self.sweep_time_s, self.f0_hz, self.f1_hz
-        rate = (f1 - f0) / T                          # Hz/s
-        ts = np.minimum(t, T)
-        theta = 2 * np.pi * (f0 * ts + 0.5 * rate * ts**2 + f1 * np.maximum(t - T, 0.0))
-        dtheta = 2 * np.pi * np.where(t < T, f0 + rate * ts, f1)
-        ddtheta = np.where(t < T, 2 * np.pi * rate, 0.0)
-        a = self.amplitude_rad
-        s, c = np.sin(theta), np.cos(theta)
-        return a * s, a * c * dtheta, a * (c * ddtheta - s * dtheta**2)
-
-
-@dataclass(frozen=True, eq=False)
-class RecordedMotion:
-    """A recorded hand motion, linearly interpolated between samples.
-
-    Simulation time 0 is the first sample. The arrays are stored read-only.
-
-    Attributes
-    ----------
-    time_s : numpy.ndarray
-        Sample times, s, strictly increasing, at least two.
-    phi_L_rad : numpy.ndarray
-        Handle position at those times, rad, finite.
-    source : str
-        Where the data came from (file name), for messages and reports.
-    """
-
-    time_s: np.ndarray
-    phi_L_rad: np.ndarray
-    source: str = "array"
-
-    def __post_init__(self) -> None:
-        try:
-            t = np.array(self.time_s, dtype=float, copy=True).ravel()
-            x = np.array(self.phi_L_rad, dtype=float, copy=True).ravel()
-        except (TypeError, ValueError):
-            raise InvalidParameterError(
-                "RecordedMotion: time_s and phi_L_rad must be sequences of numbers (s, rad)."
-            ) from None
-        if t.size != x.size:
-            raise DimensionError(
-                f"RecordedMotion: time_s has {t.size} samples but phi_L_rad has {x.size}; "
-                "give one position per time."
-            )
-        _check_motion(t, x, lambda i: f"sample {i}", f"RecordedMotion ({self.source})")
-        t.flags.writeable = False
-        x.flags.writeable = False
-        _set(self, "time_s", t)
-        _set(self, "phi_L_rad", x)
-
-    @classmethod
-    def from_csv(cls, path: str | Path) -> RecordedMotion:
-        """Read a CSV file with a header line naming the columns ``time`` (s) and ``phi_L`` (rad).
-
-        Other columns are ignored; blank lines are skipped. Errors name the
-        file line (the header is line 1).
-
-        Raises
-        ------
-        InvalidParameterError
-            If the file is missing, lacks a column, or holds a value that is not
-            a finite number, or if the times do not strictly increase.
-        """
-        path = Path(path)
-        where = f"motion file {str(path)!r}"
-        try:
-            text = path.read_text(encoding="utf-8-sig")
-        except FileNotFoundError:
-            raise InvalidParameterError(f"{where} does not exist.") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InvalidParameterError(f"{where} cannot be read as UTF-8 text: {exc}.") from None
-        rows = [(n, row) for n, row in enumerate(csv.reader(text.splitlines()), start=1)
-                if any(cell.strip() for cell in row)]
-        if not rows:
-            raise InvalidParameterError(f"{where} is empty; it needs a header 'time,phi_L' "
-                                        "and at least two rows.")
-        header_line, header = rows[0]
-        names = [h.strip() for h in header]
-        missing = [c for c in ("time", "phi_L") if c not in names]
-        if missing:
-            raise InvalidParameterError(
-                f"{where}: the header (line {header_line}) lacks the column(s) {missing}; "
-                f"found {names}. Name the columns 'time' (s) and 'phi_L' (rad)."
-            )
-        it, ix = names.index("time"), names.index("phi_L")
-        lines, times, values = [], [], []
-        for n, row in rows[1:]:
-            if len(row) != len(names):
-                raise InvalidParameterError(
-                    f"{where}, line {n}: {len(row)} field(s) but the header has {len(names)}."
-                )
-            parsed = []
-            for col, idx in (("time", it), ("phi_L", ix)):
-                cell = row[idx].strip()
-                try:
-                    parsed.append(float(cell))
-                except ValueError:
-                    raise InvalidParameterError(
-                        f"{where}, line {n}: {col} is {cell!r}, not a number."
-                    ) from None
-            lines.append(n)
-            times.append(parsed[0])
-            values.append(parsed[1])
-        t, x = np.array(times), np.array(values)
-        _check_motion(t, x, lambda i: f"line {lines[i]}", where)
-        return cls(time_s=t, phi_L_rad=x, source=str(path))
-
-    @property
-    def duration(self) -> float:
-        """Length of the recording, s."""
-        return float(self.time_s[-1] - self.time_s[0])
-
-    def phi_L(self, t: np.ndarray) -> np.ndarray:
-        """Handle position at the times ``t`` (s, from the first sample), rad."""
-        t = np.asarray(t, dtype=float)
-        if t.size and (t.min() < 0.0 or t.max() > self.duration * (1 + 1e-12)):
-            raise InvalidParameterError(
-                f"times from {t.min():.6g} s to {t.max():.6g} s lie outside the recording "
-                f"{self.source!r}, which lasts {self.duration:.6g} s; shorten the duration."
-            )
-        return np.interp(t + self.time_s[0], self.time_s, self.phi_L_rad)
-
-    def derivatives(self, t: np.ndarray) -> None:
-        """None: a recording has no exact derivatives."""
-        return None
-
-
-def _check_motion(t: np.ndarray, x: np.ndarray, where: Callable[[int], str], source: str) -> None:
-    if t.size < 2:
-        raise InvalidParameterError(
-            f"{source}: a recorded motion needs at least two samples, got {t.size}."
-        )
-    for name, arr in (("time", t), ("phi_L", x)):
-        bad = np.flatnonzero(~np.isfinite(arr))
-        if bad.size:
-            i = int(bad[0])
-            raise InvalidParameterError(
-                f"{source}, {where(i)}: {name} is {float(arr[i])!r}; every value must be finite."
-            )
-    steps = np.diff(t)
-    bad = np.flatnonzero(steps <= 0.0)
-    if bad.size:
-        i = int(bad[0]) + 1
-        raise InvalidParameterError(
-            f"{source}, {where(i)}: time {float(t[i])!r} s does not increase from the previous "
-            f"sample's {float(t[i - 1])!r} s; times must be strictly increasing."
-        )
-
-
-def _set(obj: object, name: str, value: Any) -> None:
-    object.__setattr__(obj, name, value)
-
-
-def ideal_desired_torque(target: ImpedanceTarget, scenario: Scenario,
-                         t: np.ndarray) -> np.ndarray | None:
-    """The ideal desired torque ``-P_d phi_L = -(K_d phi_L + B_d phi_L' + M_d phi_L'')``, Nm.
-
-    Unlike the implementable ``-P_d W_phi phi_L`` this needs the derivatives
-    of the motion, which the analytic scenarios provide exactly.
-
-    Returns
-    -------
-    numpy.ndarray or None
-        None when the target has damping or inertia and the scenario has no
-        exact derivatives (a recording).
-
-    References
-    ----------
-    Yu and Zou (2017), eq. (5)-(6).
-    """
-    t = np.asarray(t, dtype=float)
-    if target.is_stiffness:
-        return -target.K_d * np.asarray(scenario.phi_L(t), dtype=float)
-    derivs = scenario.derivatives(t)
-    if derivs is None:
-        return None
-    phi, dphi, ddphi = derivs
-    return -(target.K_d * phi + target.B_d * dphi + target.M_d * ddphi)
-
-
-# --------------------------------------------------------------------------- closed loop
-
-
-def _resolve_design(design: Any, params: SEAParameters | None, target: ImpedanceTarget | None,
-                    weights: Weights | None
-                    ) -> tuple[Any, SEAParameters, ImpedanceTarget, Weights | None]:
-    """The controller, actuator, target and weights of a design, with the overrides given."""
-    from .impedance_design import ImpedanceDesign
-
-    if isinstance(design, ImpedanceDesign):
-        return (design.controller, params if params is not None else design.params,
-                target if target is not None else design.target,
-                weights if weights is not None else design.weights)
-    if params is None or target is None:
-        raise InvalidParameterError(
-            f"a bare controller ({type(design).__name__}) needs params= and target= (and "
-            "weights= for W_phi); or pass the ImpedanceDesign that design_impedance_controller "
-            "or load_design returns, which carries them.")
-    return design, params, target, weights
-
-
-def _as_controller(controller: Any) -> control.StateSpace:
-    if isinstance(controller, SynthesisResult):
-        controller = controller.controller
-    if isinstance(controller, control.TransferFunction):
-        controller = control.ss(controller)
-    if not isinstance(controller, control.StateSpace):
-        raise InvalidParameterError(
-            f"controller must be a control.StateSpace, TransferFunction or SynthesisResult, "
-            f"got {type(controller).__name__}."
-        )
-    if controller.ninputs != 2 or controller.noutputs != 1:
-        raise DimensionError(
-            f"the impedance controller must map [tau_L, e] (2 inputs) to omega_d (1 output), "
-            f"got {controller.ninputs} input(s) and {controller.noutputs} output(s)."
-        )
-    if not controller.isctime():
-        raise InvalidParameterError(
-            f"the controller must be continuous-time (dt=0), got dt={controller.dt}; simulate "
-            "the continuous design, or use the deployment tools for a discrete controller."
-        )
-    return controller
-
-
-@dataclass(frozen=True)
-class _Loop:
-    """Matrices of the physical closed loop and where the velocity command enters."""
-
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    b_v: np.ndarray    # column of dx/dt per unit of applied velocity command
-    states: tuple[str, ...]
-
-
-@functools.lru_cache(maxsize=32)
-def _paper_weights(params: SEAParameters, target: ImpedanceTarget) -> Weights:
-    return Weights.paper(params, target)
-
-
-def _physical_loop(params: SEAParameters, target: ImpedanceTarget, weights: Weights | None,
-                   controller: Any) -> _Loop:
-    if not isinstance(params, SEAParameters):
-        raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
-    if not isinstance(target, ImpedanceTarget):
-        raise InvalidParameterError(
-            f"target must be an ImpedanceTarget, got {type(target).__name__}."
-        )
-    if weights is None:
-        weights = _paper_weights(params, target)
-    if not isinstance(weights, Weights):
-        raise InvalidParameterError(f"weights must be Weights, got {type(weights).__name__}.")
-    K = _as_controller(controller)
-    sea = sea_state_space(params)
-    Ap, Bp, Cp, Dp = (np.asarray(m, dtype=float) for m in (sea.A, sea.B, sea.C, sea.D))
-    F = desired_torque_filter(target, weights.W_phi)
-    Af, Bf, Cf, Df = (np.asarray(m, dtype=float) for m in (F.A, F.B, F.C, F.D))
-    nk = K.nstates
-    Ak = np.asarray(K.A, dtype=float).reshape(nk, nk)
-    Bk = np.asarray(K.B, dtype=float).reshape(nk, 2)
-    Ck = np.asarray(K.C, dtype=float).reshape(1, nk)
-    Dk = np.asarray(K.D, dtype=float).reshape(1, 2)
-    nf = Af.shape[0]
-    n = 3 + nf + nk
-    sp, sf, sk = slice(0, 3), slice(3, 3 + nf), slice(3 + nf, n)
-    # Each signal is a pair (row over the states, row over w = [phi_L, d, n]).
-    phi_s_w = np.array([1.0, 0.0, -1.0])
-    tau_x, tau_w = np.zeros(n), Dp[0, 1] * phi_s_w
-    tau_x[sp] = Cp[0]
-    om_x, om_w = np.zeros(n), np.zeros(3)
-    om_x[sp] = Cp[1]
-    td_x, td_w = np.zeros(n), -Df[1, 0] * np.array([1.0, 0.0, 0.0])
-    td_x[sf] = -Cf[1]
-    e_x, e_w = td_x - tau_x, td_w - tau_w
-    y_x, y_w = np.vstack([tau_x, e_x]), np.vstack([tau_w, e_w])
-    wd_x, wd_w = (Dk @ y_x).ravel(), (Dk @ y_w).ravel()
-    wd_x[sk] += Ck[0]
-    A = np.zeros((n, n))
-    B = np.zeros((n, 3))
-    b_v = np.zeros(n)
-    b_v[sp] = Bp[:, 0]
-    A[sp, sp] = Ap
-    A[sp] += np.outer(Bp[:, 0], wd_x)
-    B[sp] += np.outer(Bp[:, 0], wd_w + np.array([0.0, 1.0, 0.0])) + np.outer(Bp[:, 1], phi_s_w)
-    if nf:
-        A[sf, sf] = Af
-        B[sf, 0] = Bf[:, 0]
-    A[sk, sk] += Ak
-    A[sk] += Bk @ y_x
-    B[sk] += Bk @ y_w
-    C = np.vstack([tau_x, td_x, e_x, wd_x, om_x])
-    D = np.vstack([tau_w, td_w, e_w, wd_w, om_w])
-    states = (("phi_A", "omega_A", "xi") + tuple(f"w_phi[{i}]" for i in range(nf))
-              + tuple(f"k[{i}]" for i in range(nk)))
-    return _Loop(A=A, B=B, C=C, D=D, b_v=b_v, states=states)
-
-
-def closed_loop_physical(params: SEAParameters, target: ImpedanceTarget,
-                         weights: Weights | None, controller: Any) -> control.StateSpace:
-    """The physical closed loop from ``[phi_L, d, n]`` to ``[tau_L, tau_d, e, omega_d, omega_A]``.
-
-    The hand position ``phi_L`` (rad) drives the spring directly; the
-    controller measures ``tau_L`` and ``e = tau_d - tau_L`` with the
-    implementable desired torque ``tau_d = -P_d W_phi phi_L`` (for a stiffness
-    target with ``W_phi = 1`` this is ``-K_d phi_L`` and the loop equals the
-    design model). ``d`` (rad/s) adds to the velocity command, ``n`` (rad) is
-    subtracted from ``phi_L`` where it enters the spring (paper eq. 1); both in
-    physical units, i.e. ``W_d`` and ``W_n`` are not applied.
-
-    Parameters
-    ----------
-    params : SEAParameters
-    target : ImpedanceTarget
-    weights : Weights or None
-        Only ``W_phi`` is used. None means :meth:`Weights.paper` for this
-        target, the default of the design function.
-    controller : control.StateSpace or SynthesisResult
-        Maps ``[tau_L, e]`` to ``omega_d``; a feedthrough is allowed.
-
-    Returns
-    -------
-    control.StateSpace
-        Inputs ``phi_L`` (rad), ``d`` (rad/s), ``n`` (rad); outputs ``tau_L``,
-        ``tau_d``, ``e`` (Nm), ``omega_d``, ``omega_A`` (rad/s). States are the
-        SEA's ``[phi_A, omega_A, xi]``, those of ``W_phi`` and the controller's.
-
-    References
-    ----------
-    Yu and Zou (2017), Fig. 3-4, eq. (1)-(3) and (9)-(10).
-
-    Examples
-    --------
-    >>> import sea_impedance as si
-    >>> p = si.PAPER_PLATFORM
-    >>> target = si.paper_case("stiffness-0.6").target(p)
-    >>> r = si.design_impedance_controller(p, target, gamma_e=0.033, gamma_u=29.9)
-    >>> cl = closed_loop_physical(p, target, None, r)
-    >>> cl.output_labels
-    ['tau_L', 'tau_d', 'e', 'omega_d', 'omega_A']
-    """
-    loop = _physical_loop(params, target, weights, controller)
-    return control.ss(loop.A, loop.B, loop.C, loop.D, inputs=list(PHYSICAL_INPUTS),
-                      outputs=list(PHYSICAL_OUTPUTS), states=list(loop.states),
-                      name="physical_loop")
-
-
 # --------------------------------------------------------------------------- propagation
-
-
-def _expm(M: np.ndarray) -> np.ndarray:
-    """Matrix exponential by scaling and squaring of a degree-18 Taylor polynomial.
-
-    The matrix is scaled to a 1-norm of at most 1/2, where the truncation error
-    is below 0.5**19 / 19! < 1e-22, so the result is as accurate as
-    :func:`scipy.linalg.expm` (the tests compare the two). It exists because on a
-    busy machine scipy's expm of a 13 x 13 matrix was measured at 3-12 ms
-    (threaded BLAS/LAPACK calls contending for cores) against 0.05 ms here with
-    plain numpy products.
-    """
-    norm = float(np.linalg.norm(M, 1))
-    squarings = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
-    X = M / (2.0 ** squarings)
-    E = np.eye(M.shape[0]) + X
-    term = X
-    for k in range(2, 19):
-        term = term @ X / k
-        E = E + term
-    for _ in range(squarings):
-        E = E @ E
-    return E
 
 
 def _discretize(A: np.ndarray, B: np.ndarray, dt: float,
@@ -645,12 +58,12 @@ def _discretize(A: np.ndarray, B: np.ndarray, dt: float,
     if method == "zoh":
         M = np.zeros((n + p, n + p))
         M[:n, :n], M[:n, n:] = A * dt, B * dt
-        E = _expm(M)
+        E = la.expm(M)
         return E[:n, :n], E[:n, n:], np.zeros((n, p))
     M = np.zeros((n + 2 * p, n + 2 * p))
     M[:n, :n], M[:n, n:n + p] = A * dt, B * dt
     M[n:n + p, n + p:] = np.eye(p)
-    E = _expm(M)
+    E = la.expm(M)
     phi, g1, g2 = E[:n, :n], E[:n, n:n + p], E[:n, n + p:]
     return phi, g1 - g2, g2
 
@@ -709,7 +122,7 @@ def _product(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return np.hstack([A @ B[:, i:i + chunk] for i in range(0, B.shape[1], chunk)])
 
 
-def _linear_response(loop: _Loop, w: np.ndarray, dt: float, method: str) -> np.ndarray:
+def _linear_response(loop: PhysicalLoop, w: np.ndarray, dt: float, method: str) -> np.ndarray:
     phi, g0, g1 = _discretize(loop.A, loop.B, dt, method)
     # Standard form with xi = x - G1 u: xi+ = Phi xi + (Phi G1 + G0) u, y = C xi + (D + C G1) u.
     Bd = phi @ g1 + g0
@@ -718,7 +131,7 @@ def _linear_response(loop: _Loop, w: np.ndarray, dt: float, method: str) -> np.n
     return _propagate(phi, Bd, loop.C, Dd, w, xi0)
 
 
-def _saturated_response(loop: _Loop, w: np.ndarray, dt: float, method: str, limit: float,
+def _saturated_response(loop: PhysicalLoop, w: np.ndarray, dt: float, method: str, limit: float,
                         y_lin: np.ndarray, start: int) -> tuple[np.ndarray, np.ndarray]:
     """Step the loop with the velocity command saturated, from sample ``start`` on.
 
@@ -946,7 +359,7 @@ class SimulationResult:
         )
 
     def plot(self, *, window_s: tuple[float, float] | None = None) -> Figure:
-        """Desired vs actual torque and motor velocity; see :func:`plot_simulation`."""
+        """Desired vs actual torque and motor velocity; see :func:`~sea_impedance.plot_simulation`."""
         return plot_simulation(self, window_s=window_s)
 
 
@@ -975,8 +388,8 @@ def simulate(design: Any, scenario: Scenario, *, duration: float,
         design's own). Required with a bare controller.
     weights : Weights, optional
         Supplies ``W_phi`` (the shaping of the desired torque); default the
-        design's. With a bare controller None means the paper's weights for
-        the target.
+        design's. A bare controller on a damping or inertia target needs it;
+        on a pure stiffness target None means ``W_phi = 1``.
     duration : float
         Simulated time, s; samples at ``0, dt, ..., duration``.
     dt : float
@@ -1044,8 +457,8 @@ def simulate(design: Any, scenario: Scenario, *, duration: float,
         )
     if not isinstance(nonlinear, bool):
         raise InvalidParameterError(f"nonlinear must be True or False, got {nonlinear!r}.")
-    controller, params, target, weights = _resolve_design(design, params, target, weights)
-    loop = _physical_loop(params, target, weights, controller)
+    loop = physical_loop(design, params=params, target=target, weights=weights)
+    params, target = loop.parts.params, loop.parts.target
     poles = np.linalg.eigvals(loop.A)
     stable = bool(np.all(poles.real < 0.0))
     n_samples = int(math.floor(duration / dt + 1e-9)) + 1
@@ -1083,91 +496,3 @@ def simulate(design: Any, scenario: Scenario, *, duration: float,
         stable=stable, scenario=scenario,
     )
 
-
-# --------------------------------------------------------------------------- plotting
-
-
-def _root_figure(ax: Axes) -> Figure:
-    """The top-level Figure an Axes belongs to (also through a sub-figure)."""
-    from matplotlib.figure import Figure
-
-    fig = ax.figure
-    root = getattr(fig, "figure", fig)      # a SubFigure knows its root Figure
-    if not isinstance(root, Figure):
-        raise InvalidParameterError("the axes given are not part of a matplotlib Figure.")
-    return root
-
-
-def plot_simulation(result: SimulationResult, *, window_s: tuple[float, float] | None = None,
-                    axes: Sequence[Axes] | None = None, title: str | None = None,
-                    legend: bool = True) -> Figure:
-    """Plot desired vs actual torque (Nm) and the velocities (rad/s) over time (s).
-
-    Parameters
-    ----------
-    result : SimulationResult
-    window_s : (float, float), optional
-        Time window to show, s; default the whole run. The transient before
-        ``result.settle`` is shaded.
-    axes : pair of matplotlib Axes, optional
-        Draw into these (torque, velocity) instead of a new figure.
-    title : str, optional
-        Title above the torque axes.
-    legend : bool
-        Draw a legend in each axes (headroom is left for it).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    if axes is None:
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(8.0, 5.5), layout="constrained")
-        ax_tau, ax_vel = fig.subplots(2, 1, sharex=True)
-    else:
-        ax_tau, ax_vel = axes
-        fig = _root_figure(ax_tau)
-    t = result.t
-    mask = np.ones(t.size, dtype=bool)
-    if window_s is not None:
-        lo, hi = window_s
-        mask = (t >= lo) & (t <= hi)
-        if not np.any(mask):
-            raise InvalidParameterError(
-                f"window_s = {window_s} s contains no samples of the run [0, {t[-1]:.6g}] s."
-            )
-    tt = t[mask]
-    ax_tau.plot(tt, result.tau_d[mask], "--", color="tab:blue", lw=1.6,
-                label=r"desired $\tau_d$")
-    ax_tau.plot(tt, result.tau_L[mask], color="tab:orange", lw=1.2, label=r"actual $\tau_L$")
-    ax_tau.plot(tt, result.e[mask], color="0.45", lw=0.9, label=r"error $\tau_d-\tau_L$")
-    ax_tau.set_ylabel("torque (Nm)")
-    ax_vel.plot(tt, result.omega_d[mask], color="tab:green", lw=1.2,
-                label=r"command $\omega_d$")
-    if result.nonlinear and result.saturated.any():
-        ax_vel.plot(tt, result.omega_command[mask], color="tab:olive", lw=1.0, ls="--",
-                    label="applied (saturated)")
-    ax_vel.plot(tt, result.omega_A[mask], color="tab:purple", lw=0.9, alpha=0.8,
-                label=r"motor $\omega_A$")
-    lim = result.velocity_limit
-    peak = float(np.max(np.abs(result.omega_d[mask]))) if tt.size else 0.0
-    if peak > 0.5 * lim:
-        for sign in (1, -1):
-            ax_vel.axhline(sign * lim, color="tab:red", ls=":", lw=1.0,
-                           label="velocity limit" if sign > 0 else None)
-    ax_vel.set_ylabel("velocity (rad/s)")
-    ax_vel.set_xlabel("time (s)")
-    for ax in (ax_tau, ax_vel):
-        if tt.size and result.settle > tt[0]:
-            ax.axvspan(tt[0], min(result.settle, tt[-1]), color="0.9", zorder=0,
-                       label="transient" if ax is ax_tau else None)
-        ax.grid(True, alpha=0.3)
-        ax.set_xlim(tt[0], tt[-1])
-        if legend:
-            lo, hi = ax.get_ylim()
-            ax.set_ylim(lo, hi + 0.3 * (hi - lo))
-            ax.legend(loc="upper right", fontsize=8, ncol=4)
-    if title:
-        ax_tau.set_title(title)
-    return fig

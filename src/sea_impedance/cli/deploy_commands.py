@@ -63,8 +63,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
     design = design_from_args(args)
     dc = discretize(design.result, args.rate, method=args.method, prewarp_hz=args.prewarp_hz,
                     velocity_limit=design.params.velocity_limit)
-    check = sampled_data_check(dc, design.params, design.target, design.weights, dc.rate_hz,
-                               computation_delay=True)
+    check = sampled_data_check(dc, dc.rate_hz, params=design.params, target=design.target,
+                               weights=design.weights, computation_delay=True)
     if not check.stable:
         raise DiscretizationError(
             f"the sampled-data loop at {dc.rate_hz:g} Hz (with a one-sample computation delay) is "
@@ -91,7 +91,6 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
     from ..deploy.experiment import run_experiments
-    from ..paper import PAPER_CASES
     from ..parameters import SEAParameters
 
     if args.design is not None:
@@ -100,7 +99,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         spec, design = spec_and_design(args)
         report = run_experiments(spec.params, rate_hz=args.rate, duration=args.duration,
                                  seed=args.seed, cases=(), hand_peak=args.hand_peak,
-                                 extra_cases=[("design", spec.target, design, spec.weights)])
+                                 extra_cases=[("design", design)])
         return _write_experiments(report, Path(args.out))
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     extra = []
@@ -110,8 +109,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         print("designing the general impedance case (W_e roll-off sweep) ...", file=sys.stderr,
               flush=True)
         general = design_general_case(params)
-        target = next(c for c in PAPER_CASES if c.name == "general").target(params)
-        extra.append(("general", target, general.result, general.weights))
+        extra.append(("general", general.result))
     report = run_experiments(params, rate_hz=args.rate, duration=args.duration, seed=args.seed,
                              extra_cases=extra, hand_peak=args.hand_peak)
     return _write_experiments(report, Path(args.out))

@@ -6,16 +6,7 @@ by ``sampled_data_check`` (linear, exact sampling) and ``simulate_hardware``
 (nonlinear stand-in), and exercised by ``run_experiments``.
 """
 
-from .discretize import (
-    NYQUIST_MARGIN,
-    DiscreteController,
-    SampledDataCheck,
-    desired_torque_filter,
-    discrete_loop,
-    discretize,
-    minimum_rate_hz,
-    sampled_data_check,
-)
+from .discretize import NYQUIST_MARGIN, DiscreteController, discretize, minimum_rate_hz
 from .experiment import (
     STIFFNESS_CASES,
     ExperimentReport,
@@ -24,7 +15,7 @@ from .experiment import (
     run_experiments,
 )
 from .export_c import CExport, export_c
-from .hardware import HandMotion, HardwareConfig, HardwareRun, simulate_hardware
+from .hardware import HardwareConfig, HardwareRun, simulate_hardware
 from .runtime import (
     DEFAULT_ANTIWINDUP_BANDWIDTH,
     SAFE_OUTPUT,
@@ -34,6 +25,7 @@ from .runtime import (
     runtime_coefficients,
     step_program,
 )
+from .sampled_data import SampledDataCheck, discrete_loop, sampled_data_check
 
 __all__ = [
     "NYQUIST_MARGIN",
@@ -43,7 +35,6 @@ __all__ = [
     "SampledDataCheck",
     "sampled_data_check",
     "discrete_loop",
-    "desired_torque_filter",
     "DEFAULT_ANTIWINDUP_BANDWIDTH",
     "SAFE_OUTPUT",
     "DiscreteImpedanceController",
@@ -53,7 +44,6 @@ __all__ = [
     "step_program",
     "CExport",
     "export_c",
-    "HandMotion",
     "HardwareConfig",
     "HardwareRun",
     "simulate_hardware",

@@ -32,12 +32,14 @@ import numpy as np
 
 from .._validation import finite_float
 from ..errors import InvalidParameterError
+from ..impedance_design import ImpedanceDesign
+from ..motion import Multisine, Scenario, Sinusoid
 from ..paper import PAPER_CASES, PaperCase, paper_case
 from ..parameters import ImpedanceTarget, SEAParameters
 from ..synthesis import SynthesisResult
 from ..weights import Weights
 from .discretize import discretize
-from .hardware import HandMotion, HardwareConfig, HardwareRun, simulate_hardware
+from .hardware import HardwareConfig, HardwareRun, simulate_hardware
 from .runtime import DEFAULT_ANTIWINDUP_BANDWIDTH, DiscreteImpedanceController
 
 __all__ = ["ExperimentRun", "ExperimentReport", "run_experiments", "plot_experiments",
@@ -102,7 +104,7 @@ class ExperimentReport:
         s per run.
     seed : int
         Seed of the hand motion (noise seeds derive from it).
-    hand_motion : HandMotion
+    hand_motion : Scenario
     config : HardwareConfig
     method : str
         Discretization method.
@@ -113,7 +115,7 @@ class ExperimentReport:
     rate_hz: float
     duration: float
     seed: int
-    hand_motion: HandMotion
+    hand_motion: Scenario
     config: HardwareConfig
     method: str
 
@@ -138,8 +140,7 @@ class ExperimentReport:
         peak = float(np.max(np.abs(self.runs[0].run.phi_L))) if self.runs else 0.0
         lines.append(
             f"(loop {self.rate_hz:g} Hz {self.method}, {self.duration:g} s per run, hand motion "
-            f"of {len(self.hand_motion.frequencies_hz)} sine(s) up to "
-            f"{max(self.hand_motion.frequencies_hz):g} Hz, peak {peak:.3g} rad, seed {self.seed}; "
+            f"{_describe(self.hand_motion)}, peak {peak:.3g} rad, seed {self.seed}; "
             "paper: Section 4.3 experiments)"
         )
         return "\n".join(lines)
@@ -152,10 +153,7 @@ class ExperimentReport:
             "method": self.method, "params": self.params.to_dict(),
             "hardware": {k: (None if v is None else (str(v) if v == float("inf") else v))
                          for k, v in cfg.items()},
-            "hand_motion": {"amplitudes_rad": list(self.hand_motion.amplitudes),
-                            "frequencies_hz": list(self.hand_motion.frequencies_hz),
-                            "phases_rad": list(self.hand_motion.phases),
-                            "ramp_s": self.hand_motion.ramp},
+            "hand_motion": _motion_dict(self.hand_motion),
             "runs": [{"name": r.name, "target": r.target.to_dict(),
                       "gamma_e": r.result.gamma_inf, "gamma_u": r.result.gamma_2,
                       "hinf_norm": r.result.hinf_norm, "h2_norm": r.result.h2_norm,
@@ -169,6 +167,29 @@ class ExperimentReport:
         return plot_experiments(self, **kwargs)
 
 
+def _describe(motion: Scenario) -> str:
+    if isinstance(motion, Multisine):
+        return (f"of {motion.n_components} sine(s) up to {motion.band_hz[1]:g} Hz "
+                f"({motion.spectrum} spectrum)")
+    if isinstance(motion, Sinusoid):
+        return f"{motion.amplitude_rad:g} rad at {motion.frequency_hz:g} Hz"
+    return type(motion).__name__
+
+
+def _motion_dict(motion: Scenario) -> dict[str, Any]:
+    if isinstance(motion, Multisine):
+        return {"kind": "Multisine", "amplitudes_rad": motion.amplitudes_rad.tolist(),
+                "frequencies_hz": motion.frequencies_hz.tolist(),
+                "phases_rad": motion.phases_rad.tolist(), "fade_in_s": motion.fade_in_s}
+    return {"kind": type(motion).__name__, "repr": repr(motion)}
+
+
+#: The default hand motion of the experiments: a 1/f multisine over 0.2-5 Hz (the paper's
+#: interaction band), faded in over 0.5 s, scaled to the peak asked for.
+HAND_MOTION_OPTIONS: dict[str, Any] = {"band_hz": (0.2, 5.0), "n_components": 25,
+                                       "spectrum": "1/f", "fade_in_s": 0.5}
+
+
 def _paper_for(name: str) -> PaperCase | None:
     for case in PAPER_CASES:
         if case.name == name:
@@ -179,9 +200,8 @@ def _paper_for(name: str) -> PaperCase | None:
 def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 1000.0,
                     duration: float = 10.0, seed: int = 0,
                     cases: Sequence[str] = STIFFNESS_CASES,
-                    extra_cases: Sequence[tuple[str, ImpedanceTarget, SynthesisResult,
-                                                Weights | None]] = (),
-                    hand_motion: HandMotion | None = None, hand_peak: float = 2.0,
+                    extra_cases: Sequence[tuple[str, ImpedanceDesign]] = (),
+                    hand_motion: Scenario | None = None, hand_peak: float = 2.0,
                     config: HardwareConfig | None = None, method: str = "tustin",
                     antiwindup_bandwidth: float = DEFAULT_ANTIWINDUP_BANDWIDTH
                     ) -> ExperimentReport:
@@ -199,14 +219,15 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
         Seed of the hand motion; the sensor noise of run ``i`` uses ``seed + 1 + i``.
     cases : sequence of str
         Paper stiffness cases to design (at the paper's gamma_e, gamma_u) and run.
-    extra_cases : sequence of (name, target, SynthesisResult, weights)
-        Further designs made elsewhere, e.g. the general impedance case
+    extra_cases : sequence of (name, ImpedanceDesign)
+        Further designs made elsewhere (or loaded with
+        :func:`~sea_impedance.load_design`), e.g. the general impedance case
         (K_d = 0.9 K_s, B_d = 0.5 b_f, M_d = 0.1 J_A) whose weights need
-        adjusting; ``weights`` supplies ``W_phi`` for the desired torque (None:
-        the paper's). Named ``"general"``, its row shows the paper's figures.
-        Skipped when not given.
-    hand_motion : HandMotion, optional
-        Default ``HandMotion.multisine(seed=seed, peak=hand_peak, duration=duration)``.
+        adjusting; each runs on ``params`` with its own target and weights.
+        Named ``"general"``, its row shows the paper's figures.
+    hand_motion : Scenario, optional
+        Default ``Multisine.with_peak(hand_peak, duration, seed=seed,
+        **HAND_MOTION_OPTIONS)``.
     hand_peak : float
         Peak hand excursion of the default motion, rad.
     config : HardwareConfig, optional
@@ -229,8 +250,8 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
     T = finite_float("duration (s)", duration, positive=True)
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
         raise InvalidParameterError(f"seed must be an integer, got {seed!r}.")
-    motion = hand_motion if hand_motion is not None else HandMotion.multisine(
-        seed=int(seed), peak=hand_peak, duration=T)
+    motion = hand_motion if hand_motion is not None else Multisine.with_peak(
+        hand_peak, T, seed=int(seed), **HAND_MOTION_OPTIONS)
     cfg = config if config is not None else HardwareConfig()
 
     designs: list[tuple[str, ImpedanceTarget, SynthesisResult, Weights | None]] = []
@@ -239,7 +260,7 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
         if not case.is_stiffness:
             raise InvalidParameterError(
                 f"case {name!r} is not a stiffness case; its weights need adjusting, so design "
-                "it yourself and pass it in extra_cases=[(name, target, result, weights)]."
+                "it yourself and pass it in extra_cases=[(name, design)]."
             )
         target = case.target(p)
         # The paper's bounds on its platform, bounds derived from the actuator elsewhere.
@@ -247,18 +268,16 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
         designs.append((name, target, design, design.weights))
     for item in extra_cases:
         try:
-            name, target, result, weights = item
+            name, design = item
         except (TypeError, ValueError):
             raise InvalidParameterError(
-                "each extra case must be a tuple (name, target, SynthesisResult, weights); got "
-                f"{item!r}."
+                f"each extra case must be a pair (name, ImpedanceDesign); got {item!r}."
             ) from None
-        if not isinstance(target, ImpedanceTarget) or not isinstance(result, SynthesisResult):
+        if not isinstance(design, ImpedanceDesign):
             raise InvalidParameterError(
-                f"extra case {name!r} needs an ImpedanceTarget and a SynthesisResult, got "
-                f"{type(target).__name__} and {type(result).__name__}."
-            )
-        designs.append((str(name), target, result, weights))
+                f"extra case {name!r} needs an ImpedanceDesign (from design_impedance_controller "
+                f"or load_design), got {type(design).__name__}.")
+        designs.append((str(name), design.target, design, design.weights))
 
     runs = []
     for i, (name, target, result, weights) in enumerate(designs):

@@ -63,103 +63,16 @@ from scipy.signal import cont2discrete
 
 from .._validation import finite_float
 from ..errors import InvalidParameterError
+from ..loop import resolve_design
+from ..motion import Scenario
 from ..parameters import ImpedanceTarget, SEAParameters
+from ..plant import sea_state_space
+from ..reference import desired_torque_filter
 from ..weights import Weights
-from .discretize import DiscreteController, desired_torque_filter
+from .discretize import DiscreteController
 from .runtime import DiscreteImpedanceController
 
-__all__ = ["HandMotion", "HardwareConfig", "HardwareRun", "simulate_hardware"]
-
-
-# ----------------------------------------------------------------------------------------------
-# Hand motion
-# ----------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class HandMotion:
-    """Hand position ``phi_L(t) = r(t) sum_i a_i sin(2 pi f_i t + theta_i)``, rad.
-
-    ``r(t)`` is a raised-cosine fade-in over ``ramp`` seconds (``r = 1`` when
-    ``ramp = 0``), so a random-phase motion starts from rest at ``phi_L = 0``.
-
-    Attributes
-    ----------
-    amplitudes : tuple of float
-        a_i, rad.
-    frequencies_hz : tuple of float
-        f_i, Hz.
-    phases : tuple of float
-        theta_i, rad.
-    ramp : float
-        Fade-in time, s.
-    """
-
-    amplitudes: tuple[float, ...]
-    frequencies_hz: tuple[float, ...]
-    phases: tuple[float, ...]
-    ramp: float = 0.0
-
-    def __post_init__(self) -> None:
-        lengths = {len(self.amplitudes), len(self.frequencies_hz), len(self.phases)}
-        if len(lengths) != 1 or not self.amplitudes:
-            raise InvalidParameterError(
-                "HandMotion needs equally many amplitudes, frequencies and phases (at least one); "
-                f"got {len(self.amplitudes)}, {len(self.frequencies_hz)}, {len(self.phases)}."
-            )
-        object.__setattr__(self, "amplitudes", tuple(
-            finite_float("hand motion amplitude (rad)", a) for a in self.amplitudes))
-        object.__setattr__(self, "frequencies_hz", tuple(
-            finite_float("hand motion frequency (Hz)", f, positive=True)
-            for f in self.frequencies_hz))
-        object.__setattr__(self, "phases", tuple(
-            finite_float("hand motion phase (rad)", p) for p in self.phases))
-        object.__setattr__(self, "ramp", finite_float("hand motion ramp (s)", self.ramp,
-                                                      nonnegative=True))
-
-    @classmethod
-    def sinusoid(cls, amplitude: float = 2.0, frequency_hz: float = 2.0) -> HandMotion:
-        """``amplitude sin(2 pi frequency_hz t)``: the paper's test motion with the defaults."""
-        return cls((amplitude,), (frequency_hz,), (0.0,))
-
-    @classmethod
-    def multisine(cls, *, seed: int, peak: float = 2.0, band_hz: tuple[float, float] = (0.2, 5.0),
-                  components: int = 25, duration: float = 10.0, ramp: float = 0.5
-                  ) -> HandMotion:
-        """A band-limited random multisine, a stand-in for a human hand.
-
-        ``components`` frequencies evenly spaced over ``band_hz`` (Hz) with
-        amplitudes proportional to ``1/f`` (equal velocity per component, so
-        the motion is dominated by slow sweeps as human arm motion is) and
-        phases drawn from ``numpy.random.default_rng(seed)``; scaled so that
-        the largest ``|phi_L|`` over ``[0, duration]`` equals ``peak`` (rad).
-        """
-        low, high = (finite_float("band_hz", b, positive=True) for b in band_hz)
-        if not low < high:
-            raise InvalidParameterError(f"band_hz must be (low, high) with low < high, got {band_hz}.")
-        if isinstance(components, bool) or not isinstance(components, int) or components < 1:
-            raise InvalidParameterError(f"components must be a positive integer, got {components!r}.")
-        pk = finite_float("peak (rad)", peak, positive=True)
-        T = finite_float("duration (s)", duration, positive=True)
-        rng = np.random.default_rng(seed)
-        freqs = np.linspace(low, high, components)
-        phases = rng.uniform(0.0, 2.0 * math.pi, components)
-        raw = cls(tuple(1.0 / freqs), tuple(freqs), tuple(phases), ramp=ramp)
-        t = np.linspace(0.0, T, max(2001, int(T * 40 * high) + 1))
-        scale = pk / float(np.max(np.abs(raw(t))))
-        return replace(raw, amplitudes=tuple(scale / freqs))
-
-    def __call__(self, t: Any) -> np.ndarray:
-        """phi_L at times ``t`` (s), rad."""
-        t = np.asarray(t, dtype=float)
-        a = np.asarray(self.amplitudes)
-        f = np.asarray(self.frequencies_hz)
-        p = np.asarray(self.phases)
-        value = np.sin(2.0 * math.pi * np.multiply.outer(t, f) + p) @ a
-        if self.ramp > 0.0:
-            r = np.clip(t / self.ramp, 0.0, 1.0)
-            value = value * 0.5 * (1.0 - np.cos(math.pi * r))
-        return np.asarray(value)
+__all__ = ["HardwareConfig", "HardwareRun", "simulate_hardware"]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -348,7 +261,7 @@ class _Filter:
 
 def simulate_hardware(controller: DiscreteImpedanceController | DiscreteController,
                       params: SEAParameters, target: ImpedanceTarget,
-                      hand_motion: HandMotion | Callable[[np.ndarray], np.ndarray],
+                      hand_motion: Scenario | Callable[[np.ndarray], np.ndarray],
                       duration: float, *, config: HardwareConfig | None = None,
                       weights: Weights | None = None, seed: int = 0) -> HardwareRun:
     """Run the discrete controller against the nonlinear SEA stand-in.
@@ -365,14 +278,17 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
         Desired impedance; ``tau_d = -(P_d W_phi) phi_L`` is computed at the
         loop rate from the measured hand position (static ``-K_d`` for a
         stiffness target, else discretized like the controller).
-    hand_motion : HandMotion or callable
-        ``phi_L(t)``, rad, vectorized over t (s); the hand is a motion source.
+    hand_motion : Scenario or callable
+        The hand motion (e.g. :class:`~sea_impedance.Sinusoid`,
+        :class:`~sea_impedance.Multisine`), or any ``phi_L(t)``, rad,
+        vectorized over t (s); the hand is a motion source.
     duration : float
         s; ``round(duration * rate)`` samples from t = 0.
     config : HardwareConfig, optional
         Non-idealities; default :class:`HardwareConfig` (typical values).
     weights : Weights, optional
-        Only ``W_phi`` is used (desired-torque filter).
+        Only ``W_phi`` is used (desired-torque filter); required unless the
+        target is a pure stiffness (then ``W_phi = 1``).
     seed : int
         Seed of the sensor-noise generator.
 
@@ -391,8 +307,16 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
         )
     if not isinstance(params, SEAParameters):
         raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
-    if not callable(hand_motion):
-        raise InvalidParameterError("hand_motion must be a HandMotion or a callable phi_L(t).")
+    if isinstance(hand_motion, Scenario):
+        motion: Callable[[np.ndarray], np.ndarray] = hand_motion.phi_L
+    elif callable(hand_motion):
+        motion = hand_motion
+    else:
+        raise InvalidParameterError(
+            "hand_motion must be a Scenario (e.g. Sinusoid(), Multisine()) or a callable "
+            f"phi_L(t), got {type(hand_motion).__name__}.")
+    parts = resolve_design(controller.discrete.source, params=params, target=target,
+                           weights=weights)
     cfg = config if config is not None else HardwareConfig()
     if not isinstance(cfg, HardwareConfig):
         raise InvalidParameterError(f"config must be a HardwareConfig, got {type(cfg).__name__}.")
@@ -406,7 +330,7 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
 
     # Hand motion on the half-substep grid: index 2*(k*m + j) + {0, 1, 2}.
     grid = np.arange(2 * n_samples * m + 1) * (h / 2.0)
-    phi_grid = np.asarray(hand_motion(grid), dtype=float).reshape(-1)
+    phi_grid = np.asarray(motion(grid), dtype=float).reshape(-1)
     if phi_grid.shape != grid.shape or not np.all(np.isfinite(phi_grid)):
         raise InvalidParameterError(
             "hand_motion(t) must return one finite value per time (rad)."
@@ -419,14 +343,20 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
                if cfg.hand_noise_std > 0 else [0.0] * n_samples)
     q = 2.0 * math.pi / cfg.counts_per_revolution if cfg.counts_per_revolution else 0.0
 
-    J, Ks, Kp, Ki = params.J_A, params.K_s, params.K_pv, params.K_iv
+    Ks = params.K_s
     b = params.b_f if cfg.viscous_friction is None else cfg.viscous_friction
+    # The motor-side acceleration of plant.py (with the viscous friction set here); the other
+    # two states obey phi_A' = omega_A and xi' = v - omega_A.
+    sea = sea_state_space(params)
+    inv_J = 1.0 / params.J_A
+    a_p, a_w, a_x = (float(c) for c in np.asarray(sea.A)[1])
+    a_w -= (b - params.b_f) * inv_J
+    b_v, b_phi = (float(c) for c in np.asarray(sea.B)[1])
     tc, wc = cfg.coulomb_friction, cfg.coulomb_velocity
     vlim = params.velocity_limit if cfg.velocity_limit is None else cfg.velocity_limit
-    inv_J = 1.0 / J
     tanh = math.tanh
 
-    ref_sys = desired_torque_filter(target, weights)
+    ref_sys = desired_torque_filter(parts.target, parts.W_phi)
     ref_meas = _Filter(ref_sys, controller.discrete)
     ref_true = _Filter(ref_sys, controller.discrete)
 
@@ -439,7 +369,8 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
 
     def accel(phiA: float, omega: float, xi: float, v: float, phiL: float) -> float:
         friction = tc * tanh(omega / wc) if tc else 0.0
-        return (Kp * (v - omega) + Ki * xi - b * omega - friction - Ks * (phiA - phiL)) * inv_J
+        return (a_p * phiA + a_w * omega + a_x * xi + b_v * v + b_phi * phiL
+                - friction * inv_J)
 
     for k in range(n_samples):
         base = 2 * k * m

@@ -39,10 +39,10 @@ def _uncontrollable_unstable_modes(A: np.ndarray, B: np.ndarray, tol: float) -> 
 
 
 def check_stabilizable_detectable(blk: PlantBlocks, *, tol: float = 1e-12) -> None:
-    """Raise AssumptionError if (A, B2) is not stabilizable or (Cy, A) not detectable."""
+    """Raise AssumptionError if (A, Bu) is not stabilizable or (Cy, A) not detectable."""
     if blk.A.shape[0] == 0:
         return
-    bad = _uncontrollable_unstable_modes(blk.A, blk.B2, tol)
+    bad = _uncontrollable_unstable_modes(blk.A, blk.Bu, tol)
     if bad:
         raise AssumptionError(
             f"the plant is not stabilizable from the control input: mode(s) "
@@ -68,43 +68,43 @@ def _orth_complement(M: np.ndarray, side: str) -> np.ndarray:
     return la.null_space(M) if M.size else np.eye(M.shape[1])
 
 
-def hinf_floor(D11: np.ndarray, D12: np.ndarray, Dyw: np.ndarray, *,
+def hinf_floor(Dinf_w: np.ndarray, Dinf_u: np.ndarray, Dyw: np.ndarray, *,
                strictly_proper: bool = False) -> float:
     """Lowest H-infinity norm any controller can reach because of the feedthrough.
 
-    The closed loop at infinite frequency is ``D11 + D12 D_k D_yw``. By
+    The closed loop at infinite frequency is ``Dinf_w + Dinf_u D_k D_yw``. By
     Parrott's theorem the smallest norm over ``D_k`` is
-    ``max(||U^T D11||, ||D11 V||)`` with U spanning range(D12)^perp and V
-    spanning null(D_yw). For a strictly proper controller it is ``||D11||``.
+    ``max(||U^T Dinf_w||, ||Dinf_w V||)`` with U spanning range(Dinf_u)^perp and V
+    spanning null(D_yw). For a strictly proper controller it is ``||Dinf_w||``.
     """
-    if D11.size == 0:
+    if Dinf_w.size == 0:
         return 0.0
     if strictly_proper:
-        return float(np.linalg.norm(D11, 2))
-    U = _orth_complement(D12, "left")
+        return float(np.linalg.norm(Dinf_w, 2))
+    U = _orth_complement(Dinf_u, "left")
     V = _orth_complement(Dyw, "right")
-    left = float(np.linalg.norm(U.T @ D11, 2)) if U.size else 0.0
-    right = float(np.linalg.norm(D11 @ V, 2)) if V.size else 0.0
+    left = float(np.linalg.norm(U.T @ Dinf_w, 2)) if U.size else 0.0
+    right = float(np.linalg.norm(Dinf_w @ V, 2)) if V.size else 0.0
     return max(left, right)
 
 
-def h2_feedthrough_parametrization(D21: np.ndarray, D22: np.ndarray, Dyw: np.ndarray,
+def h2_feedthrough_parametrization(Dh2_w: np.ndarray, Dh2_u: np.ndarray, Dyw: np.ndarray,
                                    n_u: int, n_y: int) -> tuple[np.ndarray, np.ndarray]:
-    """All D_k with D21 + D22 D_k D_yw = 0, as ``vec(D_k) = d0 + N theta``.
+    """All D_k with Dh2_w + Dh2_u D_k D_yw = 0, as ``vec(D_k) = d0 + N theta``.
 
     Raises AssumptionError when no such D_k exists (the H2 norm would be
     infinite for every controller).
     """
-    if D21.size == 0:
+    if Dh2_w.size == 0:
         return np.zeros(n_u * n_y), np.eye(n_u * n_y)
-    # vec(D22 Dk Dyw) = (Dyw^T kron D22) vec(Dk), column-major vec.
-    K = np.kron(Dyw.T, D22)
-    rhs = -D21.reshape(-1, order="F")
+    # vec(Dh2_u Dk Dyw) = (Dyw^T kron Dh2_u) vec(Dk), column-major vec.
+    K = np.kron(Dyw.T, Dh2_u)
+    rhs = -Dh2_w.reshape(-1, order="F")
     if not np.any(K):
-        if np.allclose(D21, 0.0):
+        if np.allclose(Dh2_w, 0.0):
             return np.zeros(n_u * n_y), np.eye(n_u * n_y)
         raise AssumptionError(
-            f"the H2 channel has direct feedthrough from w (D21 = {np.array2string(D21, precision=4)}) "
+            f"the H2 channel has direct feedthrough from w (D_z2w = {np.array2string(Dh2_w, precision=4)}) "
             "that no controller can cancel, so its H2 norm is infinite. Make the H2-weighted outputs "
             "strictly proper in w, e.g. give the weight a low-pass roll-off."
         )
@@ -112,7 +112,7 @@ def h2_feedthrough_parametrization(D21: np.ndarray, D22: np.ndarray, Dyw: np.nda
     residual = float(np.linalg.norm(K @ sol - rhs))
     if residual > 1e-9 * max(1.0, float(np.linalg.norm(rhs))):
         raise AssumptionError(
-            f"the H2 channel's feedthrough D21 cannot be cancelled by any controller feedthrough "
+            f"the H2 channel's feedthrough Dh2_w cannot be cancelled by any controller feedthrough "
             f"(residual {residual:.3g}); its H2 norm is infinite. Make the H2 outputs strictly "
             "proper in w."
         )

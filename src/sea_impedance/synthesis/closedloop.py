@@ -58,11 +58,11 @@ def closed_loop(plant: GeneralizedPlant, controller: control.StateSpace) -> cont
     Yx = blk.Cy + blk.Dyu @ Ux
     Yk = blk.Dyu @ Uk
     Yw = blk.Dyw + blk.Dyu @ Uw
-    Cz = np.vstack([blk.C1, blk.C2])
-    Dzw = np.vstack([blk.D11, blk.D21])
-    Dzu = np.vstack([blk.D12, blk.D22])
-    A = np.block([[blk.A + blk.B2 @ Ux, blk.B2 @ Uk], [Bk @ Yx, Ak + Bk @ Yk]])
-    B = np.vstack([blk.B1 + blk.B2 @ Uw, Bk @ Yw])
+    Cz = np.vstack([blk.Cinf, blk.Ch2])
+    Dzw = np.vstack([blk.Dinf_w, blk.Dh2_w])
+    Dzu = np.vstack([blk.Dinf_u, blk.Dh2_u])
+    A = np.block([[blk.A + blk.Bu @ Ux, blk.Bu @ Uk], [Bk @ Yx, Ak + Bk @ Yk]])
+    B = np.vstack([blk.Bw + blk.Bu @ Uw, Bk @ Yw])
     C = np.hstack([Cz + Dzu @ Ux, Dzu @ Uk])
     D = Dzw + Dzu @ Uw
     names = plant.output_names[: plant.n_zinf + plant.n_z2]

@@ -5,14 +5,14 @@ closed-loop matrix inequalities into LMIs in ``(X, Y, Ahat, Bhat, Chat, Dhat)``
 sharing one Lyapunov matrix (the common-Lyapunov mixed problem of Scherer
 1995). With ``v`` those variables,
 
-    A(v) = [[A X + B2 Chat, A + B2 Dhat Cy], [Ahat, Y A + Bhat Cy]]
-    B(v) = [[B1 + B2 Dhat Dyw], [Y B1 + Bhat Dyw]]
+    A(v) = [[A X + Bu Chat, A + Bu Dhat Cy], [Ahat, Y A + Bhat Cy]]
+    B(v) = [[Bw + Bu Dhat Dyw], [Y Bw + Bhat Dyw]]
     C(v) = [C X + Dzu Chat, C + Dzu Dhat Cy],   D(v) = Dzw + Dzu Dhat Dyw
     X(v) = [[X, I], [I, Y]]
 
-H-infinity (||T_inf|| < gamma):  [[He A(v), B(v), C1(v)^T], [*, -gamma I, D1(v)^T],
+H-infinity (||T_inf|| < gamma):  [[He A(v), B(v), Cinf(v)^T], [*, -gamma I, D1(v)^T],
 [*, *, -gamma I]] < 0. H2 (||T_2||_2^2 < nu): [[He A(v), B(v)], [*, -I]] < 0,
-[[X(v), C2(v)^T], [*, Q]] > 0, trace Q < nu, D2(v) = 0.
+[[X(v), Ch2(v)^T], [*, Q]] > 0, trace Q < nu, D2(v) = 0.
 
 References
 ----------
@@ -45,14 +45,14 @@ class LMIData:
     """Plant blocks in the coordinates the LMI is solved in (no D_yu)."""
 
     A: np.ndarray
-    B1: np.ndarray
-    B2: np.ndarray
-    C1: np.ndarray
-    D11: np.ndarray
-    D12: np.ndarray
-    C2: np.ndarray
-    D21: np.ndarray
-    D22: np.ndarray
+    Bw: np.ndarray
+    Bu: np.ndarray
+    Cinf: np.ndarray
+    Dinf_w: np.ndarray
+    Dinf_u: np.ndarray
+    Ch2: np.ndarray
+    Dh2_w: np.ndarray
+    Dh2_u: np.ndarray
     Cy: np.ndarray
     Dyw: np.ndarray
     dk_offset: np.ndarray      # vec(Dhat) = dk_offset + dk_basis @ theta (column-major)
@@ -60,14 +60,15 @@ class LMIData:
 
     @property
     def sizes(self) -> tuple[int, int, int, int, int, int]:
-        return (self.A.shape[0], self.B1.shape[1], self.B2.shape[1], self.C1.shape[0],
-                self.C2.shape[0], self.Cy.shape[0])
+        return (self.A.shape[0], self.Bw.shape[1], self.Bu.shape[1], self.Cinf.shape[0],
+                self.Ch2.shape[0], self.Cy.shape[0])
 
     def transformed(self, T: np.ndarray) -> LMIData:
         """The same plant in state coordinates x = T x_new."""
         Ti = np.linalg.inv(T)
-        return LMIData(A=Ti @ self.A @ T, B1=Ti @ self.B1, B2=Ti @ self.B2, C1=self.C1 @ T,
-                       D11=self.D11, D12=self.D12, C2=self.C2 @ T, D21=self.D21, D22=self.D22,
+        return LMIData(A=Ti @ self.A @ T, Bw=Ti @ self.Bw, Bu=Ti @ self.Bu, Cinf=self.Cinf @ T,
+                       Dinf_w=self.Dinf_w, Dinf_u=self.Dinf_u, Ch2=self.Ch2 @ T,
+                       Dh2_w=self.Dh2_w, Dh2_u=self.Dh2_u,
                        Cy=self.Cy @ T, Dyw=self.Dyw, dk_offset=self.dk_offset,
                        dk_basis=self.dk_basis)
 
@@ -116,7 +117,7 @@ class _Template:
         self.Ch = cp.Variable((nu_, n), name="Chat")
         self.theta = cp.Variable(nfree, name="theta") if nfree else None
         X, Y, Ah, Bh, Ch, th = self.X, self.Y, self.Ah, self.Bh, self.Ch, self.theta
-        A, B1, B2 = par("A", (n, n)), par("B1", (n, nw)), par("B2", (n, nu_))
+        A, Bw, Bu = par("A", (n, n)), par("Bw", (n, nw)), par("Bu", (n, nu_))
         Cy, Dyw = par("Cy", (ny, n)), par("Dyw", (ny, nw))
 
         def affine(name: str, shape: tuple[int, int]) -> cp.Expression:
@@ -127,11 +128,11 @@ class _Template:
                 expr = expr + th[i] * par(f"{name}_{i}", shape)
             return expr
 
-        A12 = affine("A12", (n, n))        # A + B2 Dk Cy
-        Bw = affine("Bw", (n, nw))         # B1 + B2 Dk Dyw
-        Av = cp.bmat([[A @ X + B2 @ Ch, A12], [Ah, Y @ A + Bh @ Cy]])
+        A12 = affine("A12", (n, n))        # A + Bu Dk Cy
+        Bcl = affine("Bcl", (n, nw))       # Bw + Bu Dk Dyw
+        Av = cp.bmat([[A @ X + Bu @ Ch, A12], [Ah, Y @ A + Bh @ Cy]])
         HeA = Av + Av.T
-        Bv = cp.vstack([Bw, Y @ B1 + Bh @ Dyw])
+        Bv = cp.vstack([Bcl, Y @ Bw + Bh @ Dyw])
         In = np.eye(n)
         Xv = cp.bmat([[X, In], [In, Y]])
         self.g = par("gamma", ()) if gamma_fixed else cp.Variable(name="gamma")
@@ -139,16 +140,16 @@ class _Template:
         margin = par("margin", ())
         cons = []
         if hinf:
-            C1, D12 = par("C1", (n1, n)), par("D12", (n1, nu_))
-            C1v = cp.hstack([C1 @ X + D12 @ Ch, affine("C1c", (n1, n))])
+            Cinf, Dinf_u = par("Cinf", (n1, n)), par("Dinf_u", (n1, nu_))
+            C1v = cp.hstack([Cinf @ X + Dinf_u @ Ch, affine("C1c", (n1, n))])
             D1v = affine("D1c", (n1, nw))
             M = cp.bmat([[HeA, Bv, C1v.T], [Bv.T, -self.g * np.eye(nw), D1v.T],
                          [C1v, D1v, -self.g * np.eye(n1)]])
             cons.append(M << -margin * np.eye(2 * n + nw + n1))
         if h2:
-            C2, D22 = par("C2", (n2, n)), par("D22", (n2, nu_))
+            Ch2, Dh2_u = par("Ch2", (n2, n)), par("Dh2_u", (n2, nu_))
             Q = cp.Variable((n2, n2), symmetric=True, name="Q")
-            C2v = cp.hstack([C2 @ X + D22 @ Ch, affine("C2c", (n2, n))])
+            C2v = cp.hstack([Ch2 @ X + Dh2_u @ Ch, affine("C2c", (n2, n))])
             cons += [cp.bmat([[HeA, Bv], [Bv.T, -np.eye(nw)]]) << -margin * np.eye(2 * n + nw),
                      cp.bmat([[Xv, C2v.T], [C2v, Q]]) >> margin * np.eye(2 * n + n2),
                      cp.trace(Q) <= self.v]
@@ -174,8 +175,8 @@ class _Template:
         Dk0 = data.dk_offset.reshape((nu_, ny), order="F")
         basis = [data.dk_basis[:, i].reshape((nu_, ny), order="F")
                  for i in range(data.dk_basis.shape[1])]
-        values = {"A": data.A, "B1": data.B1, "B2": data.B2, "Cy": data.Cy, "Dyw": data.Dyw,
-                  "C1": data.C1, "D12": data.D12, "C2": data.C2, "D22": data.D22,
+        values = {"A": data.A, "Bw": data.Bw, "Bu": data.Bu, "Cy": data.Cy, "Dyw": data.Dyw,
+                  "Cinf": data.Cinf, "Dinf_u": data.Dinf_u, "Ch2": data.Ch2, "Dh2_u": data.Dh2_u,
                   "gamma": gamma, "nu": nu, "bound": None if bound is None else 2 * n * bound,
                   "margin": margin}
 
@@ -184,11 +185,11 @@ class _Template:
             for i, Ni in enumerate(basis):
                 values[f"{name}_{i}"] = left @ Ni @ right
 
-        affine("A12", data.A, data.B2, data.Cy)
-        affine("Bw", data.B1, data.B2, data.Dyw)
-        affine("C1c", data.C1, data.D12, data.Cy)
-        affine("D1c", data.D11, data.D12, data.Dyw)
-        affine("C2c", data.C2, data.D22, data.Cy)
+        affine("A12", data.A, data.Bu, data.Cy)
+        affine("Bcl", data.Bw, data.Bu, data.Dyw)
+        affine("C1c", data.Cinf, data.Dinf_u, data.Cy)
+        affine("D1c", data.Dinf_w, data.Dinf_u, data.Dyw)
+        affine("C2c", data.Ch2, data.Dh2_u, data.Cy)
         for name, param in self.params.items():
             param.value = values[name]
         return Dk0
@@ -304,7 +305,7 @@ def recover_controller(data: LMIData, sol: LMISolution):
     Uses M N^T = I - X Y factored by an SVD so that both factors share the
     conditioning of I - X Y.
     """
-    A, B2, Cy = data.A, data.B2, data.Cy
+    A, Bu, Cy = data.A, data.Bu, data.Cy
     X, Y = sol.X, sol.Y
     n = A.shape[0]
     U, s, Vt = la.svd(np.eye(n) - X @ Y)
@@ -318,7 +319,7 @@ def recover_controller(data: LMIData, sol: LMISolution):
     N = Vt.T * root
     Dk = sol.Dhat
     Ck = la.solve(M, (sol.Chat - Dk @ Cy @ X).T).T          # (Chat - Dk Cy X) M^-T
-    Bk = la.solve(N, sol.Bhat - Y @ B2 @ Dk)                 # N^-1 (Bhat - Y B2 Dk)
-    inner = sol.Ahat - Y @ (A + B2 @ Dk @ Cy) @ X - N @ Bk @ Cy @ X - Y @ B2 @ Ck @ M.T
+    Bk = la.solve(N, sol.Bhat - Y @ Bu @ Dk)                 # N^-1 (Bhat - Y Bu Dk)
+    inner = sol.Ahat - Y @ (A + Bu @ Dk @ Cy) @ X - N @ Bk @ Cy @ X - Y @ Bu @ Ck @ M.T
     Ak = la.solve(M, la.solve(N, inner).T).T                 # N^-1 inner M^-T
     return Ak, Bk, Ck, Dk

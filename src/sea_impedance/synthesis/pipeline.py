@@ -44,23 +44,23 @@ _INFEASIBLE = ("infeasible", "infeasible_inaccurate")
 
 def feedthrough_floor(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
                       solver: str = "CLARABEL") -> float:
-    """Lowest ||D11 + D12 D_k D_yw|| over the admissible controller feedthroughs D_k."""
-    n_u, n_y = b.B2.shape[1], b.Cy.shape[0]
-    if b.D11.size == 0:
+    """Lowest ||Dinf_w + Dinf_u D_k D_yw|| over the admissible controller feedthroughs D_k."""
+    n_u, n_y = b.Bu.shape[1], b.Cy.shape[0]
+    if b.Dinf_w.size == 0:
         return 0.0
     if dk_basis.shape[1] == n_u * n_y and not np.any(dk_offset):
-        return hinf_floor(b.D11, b.D12, b.Dyw)
+        return hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw)
     Dk0 = dk_offset.reshape((n_u, n_y), order="F")
-    if dk_basis.shape[1] == 0 or not np.any(b.D12) or not np.any(b.Dyw):
-        return float(np.linalg.norm(b.D11 + b.D12 @ Dk0 @ b.Dyw, 2))
+    if dk_basis.shape[1] == 0 or not np.any(b.Dinf_u) or not np.any(b.Dyw):
+        return float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk0 @ b.Dyw, 2))
     theta = cp.Variable(dk_basis.shape[1])
     Dk = Dk0 + sum(theta[i] * dk_basis[:, i].reshape((n_u, n_y), order="F")
                    for i in range(dk_basis.shape[1]))
-    prob = cp.Problem(cp.Minimize(cp.sigma_max(b.D11 + b.D12 @ Dk @ b.Dyw)))
+    prob = cp.Problem(cp.Minimize(cp.sigma_max(b.Dinf_w + b.Dinf_u @ Dk @ b.Dyw)))
     prob.solve(solver=solver)
     if prob.status not in ("optimal", "optimal_inaccurate") or prob.value is None:
         # The closed form with D_k = 0 (or its offset) is an upper bound; report that.
-        return float(np.linalg.norm(b.D11 + b.D12 @ Dk0 @ b.Dyw, 2))
+        return float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk0 @ b.Dyw, 2))
     return float(prob.value)
 
 
@@ -74,7 +74,7 @@ class LMIProblem:
         self.stages: list[StageInfo] = []
         if self.h2:
             self.dk_offset, self.dk_basis = h2_feedthrough_parametrization(
-                self.blk.D21, self.blk.D22, self.blk.Dyw, gp.n_u, gp.n_y)
+                self.blk.Dh2_w, self.blk.Dh2_u, self.blk.Dyw, gp.n_u, gp.n_y)
         else:
             self.dk_offset = np.zeros(gp.n_u * gp.n_y)
             self.dk_basis = np.eye(gp.n_u * gp.n_y)

@@ -114,7 +114,7 @@ def singular_structure(gp: GeneralizedPlant) -> tuple[str, ...]:
         reasons.append("D_yw has no full row rank (a combination of the measurements is "
                        "noise-free)")
     # The fictitious control penalty goes to the H-infinity channel when there is one.
-    Dzu = b.D12 if gp.n_zinf else b.D22
+    Dzu = b.Dinf_u if gp.n_zinf else b.Dh2_u
     if _rank(Dzu) < Dzu.shape[1]:
         reasons.append("D_zu has no full column rank (a control direction is not weighted at "
                        "high frequency)")
@@ -141,7 +141,7 @@ def regularized_plant(gp: GeneralizedPlant, eps: float, *, states: bool) -> Gene
     """
     b: PlantBlocks = gp.blocks()
     n = b.A.shape[0]
-    n_u, n_y = b.B2.shape[1], b.Cy.shape[0]
+    n_u, n_y = b.Bu.shape[1], b.Cy.shape[0]
     _, (scale, _perm) = la.matrix_balance(b.A, permute=False, separate=True)
     T, Ti = np.diag(scale), np.diag(1.0 / scale)
 
@@ -153,15 +153,16 @@ def regularized_plant(gp: GeneralizedPlant, eps: float, *, states: bool) -> Gene
     ref_y = norm(b.Dyw) or norm(b.Cy @ T)
     extra_w_y = eps * ref_y * N_y                                    # (n_y, k)
     # Control penalty where the performance outputs weigh no control.
-    Dzu = b.D12 if gp.n_zinf else b.D22
+    Dzu = b.Dinf_u if gp.n_zinf else b.Dh2_u
     N_u = _deficient(Dzu, "right")
-    Cz = np.vstack([b.C1, b.C2])
+    Cz = np.vstack([b.Cinf, b.Ch2])
     a_norm = max(norm(Ti @ b.A @ T), 1e-300)
-    ref_u = norm(np.vstack([b.D12, b.D22])) or norm(Cz @ T) * norm(Ti @ b.B2) / a_norm   # static gain u -> z
+    # static gain u -> z
+    ref_u = norm(np.vstack([b.Dinf_u, b.Dh2_u])) or norm(Cz @ T) * norm(Ti @ b.Bu) / a_norm
     extra_z_u = eps * ref_u * N_u.T                                  # (j, n_u)
     # Process noise on every state and a penalty on every state (balanced coordinates).
     if states:
-        extra_w_x = eps * norm(Ti @ b.B1) * T                        # (n, n) in x = T x_b
+        extra_w_x = eps * norm(Ti @ b.Bw) * T                        # (n, n) in x = T x_b
         extra_z_x = eps * norm(Cz @ T) * Ti                          # (n, n)
     else:
         extra_w_x = np.zeros((n, 0))
@@ -169,24 +170,24 @@ def regularized_plant(gp: GeneralizedPlant, eps: float, *, states: bool) -> Gene
     k_y, k_x = extra_w_y.shape[1], extra_w_x.shape[1]
     k_zu, k_zx = extra_z_u.shape[0], extra_z_x.shape[0]
     n_extra_w, n_extra_z = k_y + k_x, k_zu + k_zx
-    B1 = np.hstack([b.B1, np.zeros((n, k_y)), extra_w_x])
+    Bw = np.hstack([b.Bw, np.zeros((n, k_y)), extra_w_x])
     Dyw = np.hstack([b.Dyw, extra_w_y, np.zeros((n_y, k_x))])
     # The extra outputs see only the states and the control, never w.
     C_extra = np.vstack([np.zeros((k_zu, n)), extra_z_x])
     D_extra_u = np.vstack([extra_z_u, np.zeros((k_zx, n_u))])
-    D_extra_w = np.zeros((n_extra_z, b.B1.shape[1] + n_extra_w))
+    D_extra_w = np.zeros((n_extra_z, b.Bw.shape[1] + n_extra_w))
     to_hinf = gp.n_zinf > 0
-    C1, D11, D12 = b.C1, np.hstack([b.D11, np.zeros((b.D11.shape[0], n_extra_w))]), b.D12
-    C2, D21, D22 = b.C2, np.hstack([b.D21, np.zeros((b.D21.shape[0], n_extra_w))]), b.D22
+    Cinf, Dinf_w, Dinf_u = b.Cinf, np.hstack([b.Dinf_w, np.zeros((b.Dinf_w.shape[0], n_extra_w))]), b.Dinf_u
+    Ch2, Dh2_w, Dh2_u = b.Ch2, np.hstack([b.Dh2_w, np.zeros((b.Dh2_w.shape[0], n_extra_w))]), b.Dh2_u
     if to_hinf:
-        C1, D11, D12 = np.vstack([C1, C_extra]), np.vstack([D11, D_extra_w]), \
-            np.vstack([D12, D_extra_u])
+        Cinf, Dinf_w, Dinf_u = np.vstack([Cinf, C_extra]), np.vstack([Dinf_w, D_extra_w]), \
+            np.vstack([Dinf_u, D_extra_u])
     else:
-        C2, D21, D22 = np.vstack([C2, C_extra]), np.vstack([D21, D_extra_w]), \
-            np.vstack([D22, D_extra_u])
-    B = np.hstack([B1, b.B2])
-    C = np.vstack([C1, C2, b.Cy])
-    D = np.block([[D11, D12], [D21, D22], [Dyw, b.Dyu]])
+        Ch2, Dh2_w, Dh2_u = np.vstack([Ch2, C_extra]), np.vstack([Dh2_w, D_extra_w]), \
+            np.vstack([Dh2_u, D_extra_u])
+    B = np.hstack([Bw, b.Bu])
+    C = np.vstack([Cinf, Ch2, b.Cy])
+    D = np.block([[Dinf_w, Dinf_u], [Dh2_w, Dh2_u], [Dyw, b.Dyu]])
     w_names = gp.input_names[:gp.n_w] + [f"w_reg{i}" for i in range(n_extra_w)]
     z1_names = gp.output_names[:gp.n_zinf]
     z2_names = gp.output_names[gp.n_zinf:gp.n_zinf + gp.n_z2]

@@ -43,9 +43,9 @@ def scaled_data(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarra
     # vec(Dk_s) with Dk = Su Dk_s Sy  ->  vec(Dk_s) = (Sy^-T kron Su^-1) vec(Dk)
     Kmap = np.kron(np.linalg.inv(Sy).T, np.linalg.inv(Su))
     return LMIData(
-        A=Ti @ b.A @ sc.T, B1=Ti @ b.B1, B2=Ti @ b.B2 @ Su,
-        C1=sc.c1 * b.C1 @ sc.T, D11=sc.c1 * b.D11, D12=sc.c1 * b.D12 @ Su,
-        C2=sc.c2 * b.C2 @ sc.T, D21=sc.c2 * b.D21, D22=sc.c2 * b.D22 @ Su,
+        A=Ti @ b.A @ sc.T, Bw=Ti @ b.Bw, Bu=Ti @ b.Bu @ Su,
+        Cinf=sc.c1 * b.Cinf @ sc.T, Dinf_w=sc.c1 * b.Dinf_w, Dinf_u=sc.c1 * b.Dinf_u @ Su,
+        Ch2=sc.c2 * b.Ch2 @ sc.T, Dh2_w=sc.c2 * b.Dh2_w, Dh2_u=sc.c2 * b.Dh2_u @ Su,
         Cy=Sy @ b.Cy @ sc.T, Dyw=Sy @ b.Dyw,
         dk_offset=Kmap @ dk_offset, dk_basis=Kmap @ dk_basis,
     )
@@ -60,7 +60,7 @@ def initial_scaling(gp: GeneralizedPlant, c1: float, c2: float) -> Scaling:
         norms = np.where(norms > 0, norms, 1.0)
         return 1.0 / norms
 
-    Su = np.diag(inv_norms(np.vstack([b.B2, b.D12, b.D22]), axis=0))
+    Su = np.diag(inv_norms(np.vstack([b.Bu, b.Dinf_u, b.Dh2_u]), axis=0))
     Sy = np.diag(inv_norms(np.hstack([b.Cy, b.Dyw]), axis=1))
     if n:
         _, (scale, _perm) = la.matrix_balance(b.A, permute=False, separate=True)
@@ -114,19 +114,19 @@ def lqg_start(data: LMIData) -> LQGStart | None:
     n = data.A.shape[0]
     if n == 0:
         return None
-    C = np.vstack([data.C1, data.C2])
-    D = np.vstack([data.D12, data.D22])
+    C = np.vstack([data.Cinf, data.Ch2])
+    D = np.vstack([data.Dinf_u, data.Dh2_u])
     R = D.T @ D
     R = R + (1e-6 * np.trace(R) + 1e-12) * np.eye(R.shape[0])
     S = data.Dyw @ data.Dyw.T
     S = S + (1e-6 * np.trace(S) + 1e-12) * np.eye(S.shape[0])
     try:
         Q = C.T @ C
-        W = data.B1 @ data.B1.T
-        Pc = la.solve_continuous_are(data.A, data.B2, Q + 1e-12 * max(np.trace(Q), 1e-300)
+        W = data.Bw @ data.Bw.T
+        Pc = la.solve_continuous_are(data.A, data.Bu, Q + 1e-12 * max(np.trace(Q), 1e-300)
                                      * np.eye(n), R, s=C.T @ D)
         Pf = la.solve_continuous_are(data.A.T, data.Cy.T, W + 1e-12 * max(np.trace(W), 1e-300)
-                                     * np.eye(n), S, s=data.B1 @ data.Dyw.T)
+                                     * np.eye(n), S, s=data.Bw @ data.Dyw.T)
     except (np.linalg.LinAlgError, ValueError):
         return None
     if not (np.all(np.isfinite(Pc)) and np.all(np.isfinite(Pf))):
@@ -134,18 +134,18 @@ def lqg_start(data: LMIData) -> LQGStart | None:
     Pc, Pf = 0.5 * (Pc + Pc.T), 0.5 * (Pf + Pf.T)
     if min(np.linalg.eigvalsh(Pc).min(), np.linalg.eigvalsh(Pf).min()) <= 0:
         return None
-    F = np.linalg.solve(R, data.B2.T @ Pc + D.T @ C)             # u = -F x_hat
-    L = (Pf @ data.Cy.T + data.B1 @ data.Dyw.T) @ np.linalg.inv(S)  # observer gain
-    Acl = np.block([[data.A, -data.B2 @ F], [L @ data.Cy, data.A - data.B2 @ F - L @ data.Cy]])
-    Bcl = np.vstack([data.B1, L @ data.Dyw])
+    F = np.linalg.solve(R, data.Bu.T @ Pc + D.T @ C)             # u = -F x_hat
+    L = (Pf @ data.Cy.T + data.Bw @ data.Dyw.T) @ np.linalg.inv(S)  # observer gain
+    Acl = np.block([[data.A, -data.Bu @ F], [L @ data.Cy, data.A - data.Bu @ F - L @ data.Cy]])
+    Bcl = np.vstack([data.Bw, L @ data.Dyw])
     hinf_est = h2_est = np.inf
     if np.max(np.linalg.eigvals(Acl).real) < 0:
-        if data.C1.size:
-            C1cl = np.hstack([data.C1, -data.D12 @ F])
-            hinf_est = peak_frequency(control.ss(Acl, Bcl, C1cl, data.D11))[0]
-        if data.C2.size:
-            C2cl = np.hstack([data.C2, -data.D22 @ F])
-            h2_est = h2_norm(control.ss(Acl, Bcl, C2cl, data.D21))
+        if data.Cinf.size:
+            C1cl = np.hstack([data.Cinf, -data.Dinf_u @ F])
+            hinf_est = peak_frequency(control.ss(Acl, Bcl, C1cl, data.Dinf_w))[0]
+        if data.Ch2.size:
+            C2cl = np.hstack([data.Ch2, -data.Dh2_u @ F])
+            h2_est = h2_norm(control.ss(Acl, Bcl, C2cl, data.Dh2_w))
     return LQGStart(T=balancing_transform(Pf, Pc), hinf=float(hinf_est), h2=float(h2_est))
 
 
@@ -154,12 +154,12 @@ def lqg_scaling(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarra
     """LQG-balanced coordinates with channel scalings that do not depend on the realization.
 
     The control and measurement scalings are taken from the column and row
-    norms of B2, Cy in LQG-balanced coordinates (which are unique up to an
+    norms of Bu, Cy in LQG-balanced coordinates (which are unique up to an
     orthogonal change), then the balancing is redone with them, so that two
     realizations of the same plant lead to the same scaled problem.
     """
     b = gp.blocks()
-    unit = Scaling(T=base.T, Su=np.eye(b.B2.shape[1]), Sy=np.eye(b.Cy.shape[0]), c1=base.c1,
+    unit = Scaling(T=base.T, Su=np.eye(b.Bu.shape[1]), Sy=np.eye(b.Cy.shape[0]), c1=base.c1,
                     c2=base.c2)
     first = lqg_start(scaled_data(gp, dk_offset, dk_basis, unit))
     if first is None:
@@ -171,7 +171,7 @@ def lqg_scaling(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarra
         norms = np.linalg.norm(M, axis=axis) if M.size else np.zeros(M.shape[1 - axis])
         return 1.0 / np.where(norms > 0, norms, 1.0)
 
-    Su = np.diag(inv_norms(np.vstack([d1.B2, d1.D12, d1.D22]), axis=0))
+    Su = np.diag(inv_norms(np.vstack([d1.Bu, d1.Dinf_u, d1.Dh2_u]), axis=0))
     Sy = np.diag(inv_norms(np.hstack([d1.Cy, d1.Dyw]), axis=1))
     sc2 = Scaling(T=sc1.T, Su=Su, Sy=Sy, c1=unit.c1, c2=unit.c2)
     second = lqg_start(scaled_data(gp, dk_offset, dk_basis, sc2))

@@ -1,0 +1,455 @@
+"""The sampled-data check: the discrete controller closed around the sampled SEA.
+
+:func:`sampled_data_check` closes the loop around the SEA of ``plant.py``
+discretized exactly (zero-order hold on the velocity command, the hand motion
+kept continuous) and compares the paper's 2 Hz hand-motion test with the
+continuous physical loop of :mod:`~sea_impedance.loop`.
+
+Conventions
+-----------
+The hand motion ``phi_L`` drives the spring directly (``phi_s = phi_L``) and
+the desired torque is computed on the controller side as
+``tau_d = -(P_d W_phi) phi_L`` (:func:`~sea_impedance.reference.desired_torque_filter`);
+the controller input is ``[tau_L, e]`` with ``e = tau_d - tau_L``. For a
+stiffness target (``W_phi = 1``) this is exactly the generalized plant of the
+design; for a general target it differs from it only by ``W_phi`` acting on
+the spring side, i.e. by less than the low-pass's deviation from 1 in the
+interaction band.
+
+References
+----------
+Yu and Zou (2017), Fig. 4 and eq. (9)-(10) (loop), Section 4.1 (hand motion
+``phi_L = 2 sin(2 pi 2 t)`` rad). K. J. Astrom and B. Wittenmark,
+*Computer-Controlled Systems*, 3rd ed., Section 2.3 (zero-order-hold sampling).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import control
+import numpy as np
+import scipy.linalg as la
+from scipy.signal import cont2discrete
+
+from .._validation import finite_float
+from ..errors import DimensionError, InvalidParameterError
+from ..loop import PHYSICAL_OUTPUTS, LoopParts, physical_loop, resolve_design
+from ..parameters import ImpedanceTarget, SEAParameters
+from ..plant import sea_state_space
+from ..reference import desired_torque_filter
+from ..weights import Weights
+from .discretize import NYQUIST_MARGIN, DiscreteController, discretize
+
+__all__ = ["SampledDataCheck", "sampled_data_check", "discrete_loop",
+           "sampled_frequency_response", "sampled_sensitivity", "sampled_spectral_radius"]
+
+
+@dataclass(frozen=True)
+class _Loop:
+    """Linear loop ``s' = F s + G phi_L`` (or ``s[k+1] = ...``) with output rows."""
+
+    F: np.ndarray
+    G: np.ndarray
+    out_C: np.ndarray   # rows: e, omega_d, omega_A, tau_L
+    out_D: np.ndarray
+
+
+def _mats(sys: control.StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    n, m, p = sys.nstates, sys.ninputs, sys.noutputs
+    A = np.asarray(sys.A, dtype=float).reshape(n, n)
+    B = np.asarray(sys.B, dtype=float).reshape(n, m)
+    C = np.asarray(sys.C, dtype=float).reshape(p, n)
+    D = np.asarray(sys.D, dtype=float).reshape(p, m)
+    return A, B, C, D
+
+
+def _compose(plant: tuple[np.ndarray, ...], ref: tuple[np.ndarray, ...],
+             ctrl: tuple[np.ndarray, ...], delay: bool) -> _Loop:
+    """Close ``plant`` (x, inputs [v, phi_L]) with ``ref`` and ``ctrl`` (same time domain).
+
+    plant = (Ax, Bv, Bphi, Ct, Dt, Cw): tau_L = Ct x + Dt phi_L, omega_A = Cw x.
+    ref = (Ar, Br, Cr, Dr): tau_d from phi_L. ctrl = (Ac, Bc, Cc, Dc): u from [tau_L, e].
+    With ``delay`` (discrete only) the command applied is the previous sample's.
+    """
+    Ax, Bv, Bphi, Ct, Dt, Cw = plant
+    Ar, Br, Cr, Dr = ref
+    Ac, Bc, Cc, Dc = ctrl
+    nx, nr, nc = Ax.shape[0], Ar.shape[0], Ac.shape[0]
+    nd = 1 if delay else 0
+    N = nx + nr + nc + nd
+    ix, ir, ic = slice(0, nx), slice(nx, nx + nr), slice(nx + nr, nx + nr + nc)
+    # measurement rows over the loop state and phi_L
+    tau_C = np.zeros((1, N))
+    tau_C[:, ix] = Ct
+    tau_D = Dt.reshape(1, 1)
+    e_C = np.zeros((1, N))
+    e_C[:, ir] = Cr
+    e_C -= tau_C
+    e_D = Dr.reshape(1, 1) - tau_D
+    Y_C = np.vstack([tau_C, e_C])
+    Y_D = np.vstack([tau_D, e_D])
+    u_C = Dc @ Y_C
+    u_C[:, ic] += Cc
+    u_D = Dc @ Y_D
+    if delay:
+        v_C = np.zeros((1, N))
+        v_C[0, N - 1] = 1.0
+        v_D = np.zeros((1, 1))
+    else:
+        v_C, v_D = u_C, u_D
+    F = np.zeros((N, N))
+    G = np.zeros((N, 1))
+    F[ix, ix] = Ax
+    F[ix] += Bv @ v_C
+    G[ix] = Bphi + Bv @ v_D
+    F[ir, ir] = Ar
+    G[ir] = Br
+    F[ic, ic] = Ac
+    F[ic] += Bc @ Y_C
+    G[ic] = Bc @ Y_D
+    if delay:
+        F[N - 1] = u_C[0]
+        G[N - 1] = u_D[0]
+    w_C = np.zeros((1, N))
+    w_C[:, ix] = Cw
+    out_C = np.vstack([e_C, u_C, w_C, tau_C])
+    out_D = np.vstack([e_D, u_D, np.zeros((1, 1)), tau_D])
+    return _Loop(F=F, G=G, out_C=out_C, out_D=out_D)
+
+
+def _sea_matrices(params: SEAParameters) -> tuple[np.ndarray, ...]:
+    """The SEA of ``plant.py`` split as ``(A, B_v, B_phi, C_tau, D_tau, C_omega)``."""
+    A, B, C, D = _mats(sea_state_space(params))
+    return A, B[:, :1], B[:, 1:2], C[:1], D[:1, 1:2], C[1:2]
+
+
+def _sampled_sea(params: SEAParameters, dt: float, omega: float) -> tuple[np.ndarray, ...]:
+    """SEA with ZOH on v and the exact effect of ``phi_L = sin(omega t + theta)``.
+
+    Returns ``(Phi, Gamma_v, Gamma_phase)`` where ``Gamma_phase`` (3 x 2) maps the
+    exosystem state ``q[k] = [sin, cos](omega k dt + theta)`` to ``x[k+1]``.
+    """
+    A, Bv, Bphi, *_ = _sea_matrices(params)
+    S = np.array([[0.0, omega], [-omega, 0.0]])  # q' = S q with q = [sin, cos]
+    E = np.array([[1.0, 0.0]])
+    M = np.zeros((6, 6))
+    M[:3, :3] = A
+    M[:3, 3:5] = Bphi @ E
+    M[3:5, 3:5] = S
+    M[:3, 5:6] = Bv
+    Md = la.expm(M * dt)
+    return Md[:3, :3], Md[:3, 5:6], Md[:3, 3:5]
+
+
+@dataclass(frozen=True)
+class SampledDataCheck:
+    """Outcome of :func:`sampled_data_check`.
+
+    Attributes
+    ----------
+    rate_hz : float
+        Loop rate, Hz.
+    method : str
+        Discretization method of the controller (and the desired-torque filter).
+    computation_delay : bool
+        Whether the command was applied one sample late.
+    stable : bool
+        All eigenvalues of the sampled-data loop strictly inside the unit circle.
+    spectral_radius : float
+        Largest eigenvalue magnitude of the sampled-data loop.
+    continuous_stable : bool
+        The continuous loop (same plant, controller and desired-torque filter) is stable.
+    hand_amplitude, hand_frequency_hz : float
+        The hand motion ``phi_L = a sin(2 pi f t)``: rad and Hz.
+    continuous_max_error, discrete_max_error : float
+        Steady-state peak of the tracking error ``|tau_d - tau_L|``, Nm
+        (continuous: exact peak; discrete: amplitude of the sampled sequence).
+    continuous_max_velocity_command, discrete_max_velocity_command : float
+        Steady-state peak of the velocity command ``|omega_d|``, rad/s (the
+        paper's "max control input").
+    continuous_max_motor_velocity, discrete_max_motor_velocity : float
+        Steady-state peak of the motor velocity ``|omega_A|``, rad/s.
+    """
+
+    rate_hz: float
+    method: str
+    computation_delay: bool
+    stable: bool
+    spectral_radius: float
+    continuous_stable: bool
+    hand_amplitude: float
+    hand_frequency_hz: float
+    continuous_max_error: float
+    discrete_max_error: float
+    continuous_max_velocity_command: float
+    discrete_max_velocity_command: float
+    continuous_max_motor_velocity: float
+    discrete_max_motor_velocity: float
+
+    @property
+    def error_change(self) -> float:
+        """Relative change of the peak tracking error, discrete / continuous - 1."""
+        return self.discrete_max_error / self.continuous_max_error - 1.0
+
+    @property
+    def velocity_command_change(self) -> float:
+        """Relative change of the peak velocity command, discrete / continuous - 1."""
+        return self.discrete_max_velocity_command / self.continuous_max_velocity_command - 1.0
+
+    @property
+    def motor_velocity_change(self) -> float:
+        """Relative change of the peak motor velocity, discrete / continuous - 1."""
+        return self.discrete_max_motor_velocity / self.continuous_max_motor_velocity - 1.0
+
+    def summary(self) -> str:
+        """A short human-readable account."""
+        return "\n".join([
+            f"sampled-data check at {self.rate_hz:g} Hz ({self.method}"
+            f"{', one-sample delay' if self.computation_delay else ''}): "
+            f"{'stable' if self.stable else 'UNSTABLE'}, spectral radius "
+            f"{self.spectral_radius:.6f}",
+            f"  hand motion {self.hand_amplitude:g} sin(2 pi {self.hand_frequency_hz:g} t) rad",
+            f"  max |e|       continuous {self.continuous_max_error:.6g} Nm, discrete "
+            f"{self.discrete_max_error:.6g} Nm ({100 * self.error_change:+.3f} %)",
+            f"  max |omega_d| continuous {self.continuous_max_velocity_command:.6g} rad/s, "
+            f"discrete {self.discrete_max_velocity_command:.6g} rad/s "
+            f"({100 * self.velocity_command_change:+.3f} %)",
+            f"  max |omega_A| continuous {self.continuous_max_motor_velocity:.6g} rad/s, "
+            f"discrete {self.discrete_max_motor_velocity:.6g} rad/s "
+            f"({100 * self.motor_velocity_change:+.3f} %)",
+        ])
+
+
+def _controller_mats(dc: DiscreteController) -> tuple[np.ndarray, ...]:
+    if dc.ninputs != 2 or dc.noutputs != 1:
+        raise DimensionError(
+            f"the SEA loop needs a controller [tau_L, e] -> omega_d (2 inputs, 1 output), got "
+            f"{dc.ninputs} inputs and {dc.noutputs} outputs."
+        )
+    return dc.Ad, dc.Bd, dc.Cd, dc.Dd
+
+
+def discrete_loop(discrete: DiscreteController, *, params: SEAParameters,
+                  target: ImpedanceTarget, weights: Weights | None = None,
+                  hand_frequency_hz: float,
+                  computation_delay: bool = False) -> tuple[np.ndarray, ...]:
+    """Matrices of the sampled-data SEA loop driven by ``phi_L = sin(2 pi f t + theta)``.
+
+    Returns ``(F, Gq, out_C, out_D_q)``: ``s[k+1] = F s[k] + Gq q[k]`` and
+    ``[e, omega_d, omega_A, tau_L][k] = out_C s[k] + out_D_q q[k]`` with
+    ``q[k] = [sin, cos](2 pi f k dt + theta)`` (scale by the amplitude).
+    The loop state is ``[x_SEA (3), x_ref, x_controller, (u_prev)]``. ``weights``
+    supplies ``W_phi`` (required unless the target is a pure stiffness).
+    """
+    parts = resolve_design(discrete.source, params=params, target=target, weights=weights)
+    return _discrete_loop(discrete, parts, hand_frequency_hz, computation_delay)
+
+
+def _discrete_loop(discrete: DiscreteController, parts: LoopParts, hand_frequency_hz: float,
+                   computation_delay: bool) -> tuple[np.ndarray, ...]:
+    ctrl = _controller_mats(discrete)
+    omega = 2.0 * math.pi * hand_frequency_hz
+    Phi, Gv, Gq_x = _sampled_sea(parts.params, discrete.dt, omega)
+    _, _, _, Ct, Dt, Cw = _sea_matrices(parts.params)
+    ref = _discretize_filter(desired_torque_filter(parts.target, parts.W_phi), discrete)
+    # phi_L enters the sampled plant through the exosystem only (Gq_x), and the
+    # measurements through phi_L[k] = q[k][0].
+    loop = _compose((Phi, Gv, np.zeros((3, 1)), Ct, Dt, Cw), ref, ctrl, computation_delay)
+    E = np.array([[1.0, 0.0]])
+    Gq = loop.G @ E
+    Gq[:3] += Gq_x
+    return loop.F, Gq, loop.out_C, loop.out_D @ E
+
+
+def _discretize_filter(sys: control.StateSpace, like: DiscreteController
+                       ) -> tuple[np.ndarray, ...]:
+    A, B, C, D = _mats(sys)
+    if A.shape[0] == 0:
+        return A, B, C, D
+    if like.method == "zoh":
+        Ad, Bd, Cd, Dd, _ = cont2discrete((A, B, C, D), like.dt, method="zoh")
+    else:
+        Ad, Bd, Cd, Dd, _ = cont2discrete((A, B, C, D), like.dt, method="bilinear")
+    return Ad, Bd, Cd, Dd
+
+
+def sampled_data_check(design: Any, rate_hz: float, *, params: SEAParameters | None = None,
+                       target: ImpedanceTarget | None = None, weights: Weights | None = None,
+                       method: str = "tustin", prewarp_hz: float | None = None,
+                       computation_delay: bool = False, hand_amplitude: float = 2.0,
+                       hand_frequency_hz: float = 2.0,
+                       nyquist_margin: float = NYQUIST_MARGIN) -> SampledDataCheck:
+    """Close the loop around the sampled SEA and compare with the continuous design.
+
+    The SEA is discretized exactly: zero-order hold on the velocity command
+    (what a D/A or a velocity set-point does) and the exact effect of the
+    continuous hand motion over each period (augmenting the plant with the
+    sinusoid's generator before taking the matrix exponential). The
+    controller and the desired-torque filter ``-(P_d W_phi)`` run discretized
+    at ``rate_hz``. Stability is judged from the loop's eigenvalues (strictly
+    inside the unit circle); the metrics are the steady-state peaks for the
+    hand motion ``phi_L = hand_amplitude sin(2 pi hand_frequency_hz t)``,
+    obtained from the frequency response (``z = exp(j omega dt)``
+    discrete, ``s = j omega`` continuous), so no transient of the slow
+    controller pole biases them.
+
+    Parameters
+    ----------
+    design : ImpedanceDesign, SynthesisResult, control.StateSpace or DiscreteController
+        The continuous design (discretized here with ``method`` and
+        ``prewarp_hz``), or an already discretized controller (then
+        ``rate_hz`` must equal its rate and ``method`` is taken from it).
+    rate_hz : float
+        Loop rate, Hz.
+    params, target, weights : optional
+        Overrides of the design's own; required with a bare or discrete
+        controller (see :func:`~sea_impedance.loop.resolve_design`). Only
+        ``W_phi`` of the weights is used (desired-torque filter).
+    method, prewarp_hz, nyquist_margin
+        As in :func:`discretize`.
+    computation_delay : bool
+        Apply each command one sample late (a controller that writes its output
+        at the next tick).
+    hand_amplitude : float
+        rad (the paper: 2).
+    hand_frequency_hz : float
+        Hz (the paper: 2); must be below the Nyquist frequency.
+
+    Returns
+    -------
+    SampledDataCheck
+
+    References
+    ----------
+    Yu and Zou (2017), Section 4.1 (test motion and the published maxima).
+    """
+    rate = finite_float("rate_hz (loop rate, Hz)", rate_hz, positive=True)
+    amplitude = finite_float("hand_amplitude (rad)", hand_amplitude, positive=True)
+    freq = finite_float("hand_frequency_hz (Hz)", hand_frequency_hz, positive=True)
+    if freq >= rate / 2.0:
+        raise InvalidParameterError(
+            f"hand_frequency_hz={freq:g} Hz is not below the Nyquist frequency {rate / 2:g} Hz."
+        )
+    if isinstance(design, DiscreteController):
+        dc = design
+        if not math.isclose(dc.rate_hz, rate, rel_tol=1e-12):
+            raise InvalidParameterError(
+                f"the discrete controller runs at {dc.rate_hz:g} Hz but rate_hz={rate:g}; "
+                "pass the continuous design to discretize at another rate."
+            )
+    else:
+        dc = discretize(design, rate, method=method, prewarp_hz=prewarp_hz,
+                        nyquist_margin=nyquist_margin)
+    delay = bool(computation_delay)
+    omega = 2.0 * math.pi * freq
+
+    # Discrete loop: eigenvalues and the steady-state phasor for q = [sin, cos] -> [-j, 1].
+    parts = resolve_design(dc.source if isinstance(design, DiscreteController) else design,
+                           params=params, target=target, weights=weights)
+    F, Gq, Cout, Dq = _discrete_loop(dc, parts, freq, delay)
+    eig = np.linalg.eigvals(F)
+    radius = float(np.max(np.abs(eig))) if eig.size else 0.0
+    q_phasor = amplitude * np.array([-1j, 1.0])
+    z = np.exp(1j * omega * dc.dt)
+    if radius < 1.0:
+        X = np.linalg.solve(z * np.eye(F.shape[0]) - F, Gq @ q_phasor)
+        d_out = np.abs(Cout @ X + Dq @ q_phasor)
+    else:
+        d_out = np.full(4, np.inf)
+
+    # The continuous physical loop (loop.py) with the continuous controller.
+    cloop = physical_loop(dc.source, params=parts.params, target=parts.target,
+                          weights=parts.weights)
+    ceig = np.linalg.eigvals(cloop.A)
+    c_stable = bool(np.all(ceig.real < 0.0))
+    Xc = np.linalg.solve(1j * omega * np.eye(cloop.A.shape[0]) - cloop.A,
+                         cloop.B[:, 0] * amplitude)
+    rows = [PHYSICAL_OUTPUTS.index(name) for name in ("e", "omega_d", "omega_A")]
+    c_out = np.abs(cloop.C[rows] @ Xc + cloop.D[rows, 0] * amplitude)
+    return SampledDataCheck(
+        rate_hz=dc.rate_hz, method=dc.method, computation_delay=delay,
+        stable=bool(radius < 1.0), spectral_radius=radius, continuous_stable=c_stable,
+        hand_amplitude=amplitude, hand_frequency_hz=freq,
+        continuous_max_error=float(c_out[0]), discrete_max_error=float(d_out[0]),
+        continuous_max_velocity_command=float(c_out[1]),
+        discrete_max_velocity_command=float(d_out[1]),
+        continuous_max_motor_velocity=float(c_out[2]),
+        discrete_max_motor_velocity=float(d_out[2]),
+    )
+
+
+def sampled_frequency_response(discrete: DiscreteController, frequency_hz: Any, *,
+                               params: SEAParameters, target: ImpedanceTarget,
+                               weights: Weights | None = None,
+                               computation_delay: bool = False) -> np.ndarray:
+    """Steady-state response of the sampled-data loop to the hand motion, per frequency.
+
+    For ``phi_L(t) = cos(2 pi f t)`` (continuous, driving the spring) returns
+    the complex amplitudes of ``[e, omega_d, omega_A, tau_L]`` at the sample
+    instants, shape ``(len(frequency_hz), 4)``, in Nm and rad/s per rad.
+    Meaningful only for a stable loop (see :func:`sampled_spectral_radius`).
+    The rendered impedance is ``tau_L / (-j omega)`` (paper eq. 4).
+
+    Over one period the continuous motion ``exp(j w t)`` moves the SEA state
+    by ``(j w I - A)^-1 (exp(j w T) I - exp(A T)) B_phi`` per unit phasor, the
+    same as the exosystem of :func:`discrete_loop`, without a matrix
+    exponential per frequency.
+    """
+    parts = resolve_design(discrete.source, params=params, target=target, weights=weights)
+    f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+    nyquist = discrete.rate_hz / 2.0
+    if f.ndim != 1 or np.any(~np.isfinite(f)) or np.any(f <= 0) or np.any(f >= nyquist):
+        raise InvalidParameterError(
+            f"frequency_hz must be positive frequencies below the Nyquist frequency "
+            f"{nyquist:g} Hz, got {frequency_hz!r}.")
+    A, Bv, Bphi, Ct, Dt, Cw = _sea_matrices(parts.params)
+    Phi, Gv, _ = _sampled_sea(parts.params, discrete.dt, 1.0)
+    ref = _discretize_filter(desired_torque_filter(parts.target, parts.W_phi), discrete)
+    loop = _compose((Phi, Gv, np.zeros((3, 1)), Ct, Dt, Cw), ref, _controller_mats(discrete),
+                    bool(computation_delay))
+    N = loop.F.shape[0]
+    w = 2.0 * math.pi * f
+    z = np.exp(1j * w * discrete.dt)
+    eye3 = np.eye(3)
+    step = np.einsum("k,ij->kij", z, eye3) - Phi                       # (e^{jwT} I - Phi)
+    gx = np.linalg.solve(np.einsum("k,ij->kij", 1j * w, eye3) - A, step @ Bphi)[..., 0]
+    rhs = np.broadcast_to(loop.G[:, 0], (f.size, N)).astype(complex)
+    rhs[:, :3] += gx
+    X = np.linalg.solve(np.einsum("k,ij->kij", z, np.eye(N)) - loop.F, rhs[..., None])[..., 0]
+    return X @ loop.out_C.T + loop.out_D[:, 0]
+
+
+def sampled_spectral_radius(discrete: DiscreteController, *, params: SEAParameters,
+                            target: ImpedanceTarget, weights: Weights | None = None,
+                            computation_delay: bool = False) -> float:
+    """Largest eigenvalue magnitude of the sampled-data loop (stable when below 1)."""
+    parts = resolve_design(discrete.source, params=params, target=target, weights=weights)
+    F = _discrete_loop(discrete, parts, 1.0, bool(computation_delay))[0]
+    eig = np.linalg.eigvals(F)
+    return float(np.max(np.abs(eig))) if eig.size else 0.0
+
+
+def sampled_sensitivity(discrete: DiscreteController, frequency_hz: Any, *,
+                        params: SEAParameters, computation_delay: bool = False) -> np.ndarray:
+    """Sensitivity at the plant input of the sampled-data loop, ``1 / (1 + L(z))``.
+
+    ``L(z) = (K_e(z) - K_tau(z)) z^-d G1(z)`` with ``G1(z)`` the zero-order-hold
+    sampling of the SEA from the velocity command to ``tau_L`` (plant.py),
+    ``K(z)`` the discrete controller and ``d = 1`` with a computation delay.
+    """
+    if not isinstance(params, SEAParameters):
+        raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
+    f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+    Phi, Gv, _ = _sampled_sea(params, discrete.dt, 1.0)
+    _, _, _, Ct, _, _ = _sea_matrices(params)
+    Ad, Bd, Cd, Dd = _controller_mats(discrete)
+    z = np.exp(2j * math.pi * f * discrete.dt)
+    g1 = (Ct @ np.linalg.solve(np.einsum("k,ij->kij", z, np.eye(3)) - Phi, Gv))[:, 0, 0]
+    K = np.broadcast_to(Dd, (f.size, *Dd.shape)).astype(complex)
+    if Ad.size:
+        K = K + Cd @ np.linalg.solve(np.einsum("k,ij->kij", z, np.eye(Ad.shape[0])) - Ad, Bd)
+    loop = (K[:, 0, 1] - K[:, 0, 0]) * g1 / (z if computation_delay else 1.0)
+    return 1.0 / (1.0 + loop)
