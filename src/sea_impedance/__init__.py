@@ -46,7 +46,10 @@ if TYPE_CHECKING:
     from .plant import G1, G2, sea_state_space
     from .plots import plot_impedance, plot_sensitivity, plot_simulation
     from .reference import desired_torque_filter
+    from .robust import RobustReport, robust_analysis
     from .simulation import SimulationResult, simulate
+    from .spec import ImpedanceSpec, ParameterUncertainty
+    from .spec_design import design_for_spec
     from .synthesis import (
         SynthesisResult,
         closed_loop,
@@ -87,7 +90,11 @@ __all__ = [
     "load_design",
     "save_design",
     "default_bounds",
-
+    "design_for_spec",
+    "ImpedanceSpec",
+    "ParameterUncertainty",
+    "robust_analysis",
+    "RobustReport",
     "DefaultBounds",
     "DesignMetrics",
     "design_metrics",
@@ -143,7 +150,9 @@ _NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
     ".plant": ("G1", "G2", "sea_state_space"),
     ".plots": ("plot_impedance", "plot_sensitivity", "plot_simulation"),
     ".reference": ("desired_torque_filter",),
-
+    ".robust": ("RobustReport", "robust_analysis"),
+    ".spec": ("ImpedanceSpec", "ParameterUncertainty"),
+    ".spec_design": ("design_for_spec",),
     ".simulation": ("SimulationResult", "simulate"),
     ".synthesis": ("SynthesisResult", "closed_loop", "h2_norm", "h2_synthesis", "hinf_norm",
                    "hinf_synthesis", "mixed_synthesis"),

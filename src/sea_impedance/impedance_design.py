@@ -17,6 +17,7 @@ original design is dropped when the controller is no longer the one designed.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass, field
@@ -29,6 +30,7 @@ from .errors import InvalidParameterError
 from .generalized import GeneralizedPlant, build_impedance_plant
 from .metrics import design_metrics
 from .parameters import ImpedanceTarget, SEAParameters
+from .spec import ImpedanceSpec
 from .synthesis import (
     SolverInfo,
     SynthesisResult,
@@ -79,12 +81,20 @@ class ImpedanceDesign(SynthesisResult):
         The weights of the generalized plant (paper Fig. 4), as realized.
     version : str
         The sea-impedance version that made the design.
+    spec : ImpedanceSpec or None
+        The specification of a design made by
+        :func:`~sea_impedance.design_for_spec` (None for a gamma design).
+    spec_info : SpecDesignInfo or None
+        How that design went (not saved: the parameters chosen, the
+        verification report, the time).
     """
 
     params: SEAParameters = field(kw_only=True)
     target: ImpedanceTarget = field(kw_only=True)
     weights: Weights = field(kw_only=True)
     version: str = field(kw_only=True, default_factory=_package_version)
+    spec: ImpedanceSpec | None = field(kw_only=True, default=None)
+    spec_info: Any = field(kw_only=True, default=None, compare=False)
 
     @property
     def gamma_e(self) -> float | None:
@@ -180,6 +190,7 @@ def design_to_dict(design: ImpedanceDesign) -> dict[str, Any]:
                    "time_s": info.time},
         "notes": list(design.notes),
         "metrics": design.metrics.to_dict() if design.metrics is not None else None,
+        "spec": design.spec.to_dict() if design.spec is not None else None,
         "controller": dict(_matrices(design.controller), **_PORTS),
     }
 
@@ -302,7 +313,8 @@ def design_from_dict(data: Any, *, source: str = "the design") -> ImpedanceDesig
     solver = _field(data, "solver", source)
     stored = _field(data, "verified", source)
     notes = tuple(str(n) for n in _field(data, "notes", source))
-    return make_design(params, target, weights, K,
+    spec = _spec(data, source)
+    design = make_design(params, target, weights, K,
                        gamma_e=_optional(bounds, "gamma_e", source),
                        gamma_u=_optional(bounds, "gamma_u", source),
                        certified_hinf=_optional(certified, "hinf", source),
@@ -313,6 +325,33 @@ def design_from_dict(data: Any, *, source: str = "the design") -> ImpedanceDesig
                        stored_norms=(_optional(stored, "hinf", source),
                                      _optional(stored, "h2", source)),
                        version=str(_field(data, "package_version", source)))
+    if spec is None:
+        return design
+    # The robust figures are recorded, not recomputed (seconds per model): kept only while the
+    # controller is the one they were computed for.
+    robust = (_field(data, "metrics", source) or {}).get("robust")
+    unchanged = not any(n.startswith("the controller is not the one designed")
+                        for n in design.notes)
+    metrics = design.metrics
+    if robust is not None and unchanged and metrics is not None:
+        metrics = dataclasses.replace(metrics, robust=dict(robust))
+    elif robust is not None:
+        design = dataclasses.replace(design, notes=design.notes + (
+            "the recorded robust check no longer applies (the controller changed); run "
+            "robust_analysis again",))
+    return dataclasses.replace(design, spec=spec, metrics=metrics)
+
+
+def _spec(data: Any, source: str) -> ImpedanceSpec | None:
+    value = data.get("spec") if isinstance(data, dict) else None
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise InvalidParameterError(f"{source}: spec must be a table of ImpedanceSpec fields.")
+    try:
+        return ImpedanceSpec.from_dict(value)
+    except TypeError as exc:
+        raise InvalidParameterError(f"{source}: spec is not an ImpedanceSpec ({exc}).") from None
 
 
 def _optional(data: Any, key: str, where: str) -> float | None:

@@ -133,6 +133,7 @@ class DesignMetrics:
     amplitude_rad: float
     frequency_hz: float
     scenario: str
+    robust: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -194,6 +195,15 @@ class DesignMetrics:
                 f"{self.passivity_worst_frequency_hz:.3g} Hz (its phase leaves +-90 deg, the "
                 "actuator injects energy into the hand there)."
             )
+        robust = self.robust or {}
+        if robust and not robust.get("all_stable", True):
+            out.append(f"not stable on every one of the {robust['models']} models of the "
+                       "actuator's uncertainty (robust check).")
+        if robust and not robust.get("all_passive", True):
+            out.append(
+                f"not passive on every model of the uncertainty: the worst passivity margin is "
+                f"{robust['worst_passivity_margin_deg']:.3g} deg over {robust['models']} models "
+                "(robust check).")
         if not self.tracks:
             out.append(
                 f"the design does not track: the tracking error {self.tracking_error_Nm:.4g} Nm "
@@ -212,6 +222,11 @@ class DesignMetrics:
         out: dict[str, Any] = {}
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
+            if f.name == "robust":
+                if value is not None:
+                    out[f.name] = {k: (_finite_or_none(v) if isinstance(v, float) else v)
+                                   for k, v in value.items()}
+                continue
             if isinstance(value, tuple):
                 value = [_finite_or_none(v) for v in value]
             elif isinstance(value, float):
@@ -240,6 +255,14 @@ class DesignMetrics:
             f"  passivity margin      {self.passivity_margin_deg:.3g} deg over {lo:g}-{hi:g} Hz "
             f"(worst at {self.passivity_worst_frequency_hz:.4g} Hz)",
         ]
+        if self.robust:
+            r = self.robust
+            lines.append(
+                f"  robust ({r['models']} models): all stable {r['all_stable']}, all passive "
+                f"{r['all_passive']}; worst error {r['worst_tracking_error_Nm']:.4g} Nm, worst "
+                f"velocity {r['worst_peak_velocity_rad_s']:.4g} rad/s, worst margin "
+                f"{r['worst_passivity_margin_deg']:.3g} deg, worst |S| "
+                f"{r['worst_peak_sensitivity']:.3g}")
         lines += [f"  warning: {w}" for w in self.warnings()]
         return "\n".join(lines)
 

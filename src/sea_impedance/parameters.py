@@ -113,7 +113,11 @@ class SEAParameters:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> SEAParameters:
-        """Read parameters from a TOML file (top level or a ``[sea]`` table)."""
+        """Read parameters from a TOML file (top level or a ``[sea]`` table).
+
+        An ``[uncertainty]`` table, if any, is read by
+        :meth:`~sea_impedance.ParameterUncertainty.from_toml`.
+        """
         path = Path(path)
         try:
             data = tomllib.loads(path.read_text(encoding="utf-8"))
@@ -128,7 +132,7 @@ class SEAParameters:
                 "file.") from None
         except tomllib.TOMLDecodeError as exc:
             raise InvalidParameterError(f"parameter file {str(path)!r} is not valid TOML: {exc}.") from None
-        table: Mapping[str, Any] = data
+        table: Mapping[str, Any] = {k: v for k, v in data.items() if k != "uncertainty"}
         if "sea" in data and isinstance(data["sea"], Mapping):
             table = data["sea"]
         return cls.from_mapping(table)

@@ -9,8 +9,10 @@ from typing import Any
 from .options import (
     add_design_file_option,
     add_design_options,
+    add_spec_options,
     design_from_spec,
     design_spec_from_args,
+    impedance_spec_from_args,
     quality_exit_code,
     spec_and_design,
 )
@@ -19,8 +21,17 @@ __all__ = ["add_design_commands"]
 
 
 def _cmd_design(args: argparse.Namespace) -> int:
+    import sys
+
+    ispec = impedance_spec_from_args(args)
     spec = design_spec_from_args(args)
-    result = design_from_spec(spec)
+    if ispec is not None:
+        from ..spec_design import design_for_spec
+
+        result = design_for_spec(spec.params, spec.target, ispec, weights=spec.weights,
+                                 progress=lambda m: print(m, file=sys.stderr, flush=True))
+    else:
+        result = design_from_spec(spec)
     print(f"design {spec.name}")
     print(result.summary())
     if args.out:
@@ -62,6 +73,7 @@ def add_design_commands(sub: Any, epilog: str) -> None:
                        description="Design a mixed H2/H-infinity impedance controller.",
                        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=epilog)
     add_design_options(p)
+    add_spec_options(p)
     p.add_argument("--out", metavar="FILE.json",
                    help="save the design (actuator, target, weights, controller, norms, metrics) "
                         "as JSON, for analyze/export/experiment --design")

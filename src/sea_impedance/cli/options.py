@@ -19,7 +19,8 @@ if TYPE_CHECKING:  # imported where used, so that --help does not load python-co
     from ..weights import Weights
 
 __all__ = ["DesignSpec", "add_design_options", "add_design_file_option", "design_spec_from_args",
-           "spec_and_design", "quality_exit_code", "design_from_spec"]
+           "spec_and_design", "quality_exit_code", "design_from_spec", "add_spec_options",
+           "impedance_spec_from_args"]
 
 
 @dataclass(frozen=True)
@@ -155,4 +156,68 @@ def quality_exit_code(result: Any, strict: bool) -> int:
         return 3
     return 0
 
+
+# ------------------------------------------------------------------ specification mode
+
+_SPEC_FLAGS = ("robust", "passivity_band", "passivity_margin", "max_velocity", "rate",
+               "max_sensitivity", "max_gain", "verify_samples")
+
+
+def add_spec_options(parser: argparse.ArgumentParser) -> None:
+    """Options of the specification mode (no gamma): design_for_spec."""
+    g = parser.add_argument_group(
+        "specification mode (any of these: design for the specification, no gamma needed)")
+    g.add_argument("--robust", type=float, default=None, metavar="R",
+                   help="+-R relative uncertainty on J_A, b_f, K_s, K_pv and K_iv (unless the "
+                        "--params file has an [uncertainty] table)")
+    g.add_argument("--passivity-band", type=float, nargs=2, default=None, metavar=("LO", "HI"),
+                   help="band where the rendered impedance must be passive on every model, Hz "
+                        "(default 0.1 5)")
+    g.add_argument("--passivity-margin", type=float, default=None, metavar="DEG",
+                   help="phase margin inside +-90 deg kept there (default 0)")
+    g.add_argument("--max-velocity", type=float, default=None, metavar="RAD_S",
+                   help="peak velocity command allowed on the nominal actuator for the 2 rad, "
+                        "2 Hz motion (default the actuator's velocity limit)")
+    g.add_argument("--rate", type=float, default=None, metavar="HZ",
+                   help="loop rate the design must hold at, with one sample of delay "
+                        "(default 1000)")
+    g.add_argument("--max-sensitivity", type=float, default=None, metavar="S",
+                   help="peak |S| at the plant input on every model (default 2)")
+    g.add_argument("--max-gain", type=float, default=None, metavar="G",
+                   help="controller gain bound above 20 Hz, (rad/s)/Nm (default 1e4)")
+    g.add_argument("--verify-samples", type=int, default=None, metavar="N",
+                   help="random models the design is verified on, beside the vertices "
+                        "(default 64)")
+
+
+def impedance_spec_from_args(args: argparse.Namespace) -> Any:
+    """The ImpedanceSpec the specification options describe, or None when none is given."""
+    if all(getattr(args, name, None) is None for name in _SPEC_FLAGS):
+        return None
+    from ..spec import ImpedanceSpec, ParameterUncertainty
+
+    given = [f"--{name.replace('_', '-')}" for name in ("gamma_e", "gamma_u", "we_rolloff_hz")
+             if getattr(args, name, None) is not None]
+    if given:
+        raise InvalidParameterError(
+            f"the specification mode (--robust, --passivity-band, --max-velocity, --rate, ...) "
+            f"chooses the controller itself; drop {', '.join(given)} or the specification "
+            "options.")
+    table = ParameterUncertainty.from_toml(args.params) if args.params else None
+    if table is not None and args.robust is not None:
+        raise InvalidParameterError(
+            f"--params {args.params} has an [uncertainty] table; drop --robust (or the table).")
+    uncertainty = table if table is not None else (
+        ParameterUncertainty.uniform(args.robust) if args.robust is not None
+        else ParameterUncertainty())
+    values: dict[str, Any] = {"uncertainty": uncertainty}
+    for flag, name in (("passivity_band", "passivity_band_hz"),
+                       ("passivity_margin", "passivity_margin_deg"),
+                       ("max_velocity", "max_velocity_rad_s"), ("rate", "rate_hz"),
+                       ("max_sensitivity", "max_sensitivity"), ("max_gain", "max_controller_gain"),
+                       ("verify_samples", "verification_samples")):
+        value = getattr(args, flag, None)
+        if value is not None:
+            values[name] = tuple(value) if flag == "passivity_band" else value
+    return ImpedanceSpec(**values)
 

@@ -1,0 +1,347 @@
+"""Robust analysis: a design checked on every model of the actuator's uncertainty.
+
+Each model (the nominal actuator, the vertices of the uncertainty box and
+random interior points) is closed with the design's controller, in continuous
+time and, when a loop rate is given, in the sampled-data loop at that rate
+with the computation delay (the SEA sampled exactly with a zero-order hold,
+:mod:`~sea_impedance.deploy.sampled_data`). Reported per model and worst case:
+stability (eigenvalues), the band-passivity margin of the rendered impedance,
+the tracking error and velocity command on the hand motion, and the peak
+sensitivity at the plant input.
+
+Nothing here uses the design engine: the checks are those a user would run on
+any controller (an LMI design, a baseline or a file).
+
+References
+----------
+Yu and Zou (2017), Section 4.1 (hand motion, velocity threshold), Section 4.2
+(relaxed passivity below 5 Hz). J. E. Colgate and N. Hogan (1988) (passivity of
+a driving-point impedance). K. J. Astrom and R. M. Murray, *Feedback Systems*,
+Section 12.2 (sensitivity peak as a robustness margin).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from .deploy.discretize import discretize
+from .deploy.sampled_data import (
+    sampled_frequency_response,
+    sampled_sensitivity,
+    sampled_spectral_radius,
+)
+from .errors import InvalidParameterError
+from .loop import as_controller, physical_loop, resolve_design
+from .metrics import design_metrics
+from .parameters import SEAParameters
+from .plant import G1
+from .spec import ImpedanceSpec, ParameterUncertainty
+
+__all__ = ["ModelCheck", "RobustReport", "robust_analysis", "sensitivity_peak"]
+
+_GRID_POINTS = 400
+
+
+@dataclass(frozen=True)
+class ModelCheck:
+    """One model of the uncertainty set, closed with the design's controller.
+
+    Attributes
+    ----------
+    params : SEAParameters
+        The model.
+    kind : str
+        ``"nominal"``, ``"vertex"`` or ``"random"``.
+    stable : bool
+        Continuous loop stable (eigenvalues).
+    tracking_error_Nm, peak_velocity_rad_s : float
+        Steady-state peaks on the hand motion (continuous loop).
+    passivity_margin_deg : float
+        Worst ``90 - |phase Z|`` over the passivity band (continuous loop).
+    peak_sensitivity : float
+        Largest ``|1 / (1 + L)|`` at the plant input (sampled loop when a rate
+        is given, else continuous).
+    sampled_stable : bool or None
+        Sampled-data loop stable; None without a loop rate.
+    sampled_passivity_margin_deg, sampled_tracking_error_Nm, sampled_peak_velocity_rad_s : float or None
+        The same figures for the sampled-data loop; None without a loop rate.
+    """
+
+    params: SEAParameters
+    kind: str
+    stable: bool
+    tracking_error_Nm: float
+    peak_velocity_rad_s: float
+    passivity_margin_deg: float
+    peak_sensitivity: float
+    sampled_stable: bool | None = None
+    sampled_passivity_margin_deg: float | None = None
+    sampled_tracking_error_Nm: float | None = None
+    sampled_peak_velocity_rad_s: float | None = None
+
+    @property
+    def all_stable(self) -> bool:
+        return self.stable and self.sampled_stable is not False
+
+    def worst(self, name: str) -> float:
+        """The worse of the continuous and sampled value of a figure (larger error or
+        velocity, smaller margin)."""
+        pairs = {"tracking_error_Nm": (self.tracking_error_Nm, self.sampled_tracking_error_Nm),
+                 "peak_velocity_rad_s": (self.peak_velocity_rad_s,
+                                         self.sampled_peak_velocity_rad_s),
+                 "passivity_margin_deg": (self.passivity_margin_deg,
+                                          self.sampled_passivity_margin_deg)}
+        a, b = pairs[name]
+        if b is None:
+            return a
+        return min(a, b) if name == "passivity_margin_deg" else max(a, b)
+
+
+@dataclass(frozen=True)
+class RobustReport:
+    """The design on every model: per model and worst case.
+
+    Attributes
+    ----------
+    models : tuple of ModelCheck
+        Nominal first, then the vertices, then the random samples.
+    spec : ImpedanceSpec
+        The hand motion, bands, loop rate and uncertainty used.
+    """
+
+    models: tuple[ModelCheck, ...]
+    spec: ImpedanceSpec
+
+    @property
+    def nominal(self) -> ModelCheck:
+        return self.models[0]
+
+    @property
+    def all_stable(self) -> bool:
+        return all(m.all_stable for m in self.models)
+
+    @property
+    def all_passive(self) -> bool:
+        return all(m.worst("passivity_margin_deg") >= -1e-6 for m in self.models)
+
+    def worst(self, name: str) -> tuple[float, ModelCheck]:
+        """The worst value of a figure over the models, and the model where it occurs."""
+        if name == "peak_sensitivity":
+            m = max(self.models, key=lambda c: c.peak_sensitivity)
+            return m.peak_sensitivity, m
+        if name == "passivity_margin_deg":
+            m = min(self.models, key=lambda c: c.worst(name))
+        else:
+            m = max(self.models, key=lambda c: c.worst(name))
+        return m.worst(name), m
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``"robust"`` block of a design's metrics (JSON-ready)."""
+        err, _ = self.worst("tracking_error_Nm")
+        vel, _ = self.worst("peak_velocity_rad_s")
+        margin, _ = self.worst("passivity_margin_deg")
+        sens, _ = self.worst("peak_sensitivity")
+        return {"models": len(self.models), "all_stable": self.all_stable,
+                "all_passive": self.all_passive, "worst_tracking_error_Nm": err,
+                "worst_peak_velocity_rad_s": vel, "worst_passivity_margin_deg": margin,
+                "worst_peak_sensitivity": sens, "rate_hz": self.spec.rate_hz,
+                "computation_delay": self.spec.computation_delay,
+                "uncertainty": self.spec.uncertainty.to_dict(),
+                "passivity_band_hz": list(self.spec.passivity_band_hz)}
+
+    def summary(self) -> str:
+        """A few lines: how many models, whether all are stable and passive, the worst cases."""
+        s = self.spec
+        kinds = {k: sum(m.kind == k for m in self.models) for k in ("vertex", "random")}
+        where = (f"at {s.rate_hz:g} Hz{' with one sample of delay' if s.computation_delay else ''}"
+                 " and in continuous time" if s.rate_hz else "in continuous time")
+        lines = [f"robust check on {len(self.models)} models (nominal, {kinds['vertex']} "
+                 f"vertices, {kinds['random']} random; uncertainty {s.uncertainty.to_dict()}), "
+                 f"{where}:",
+                 f"  all stable {self.all_stable}, all passive over {s.passivity_band_hz[0]:g}-"
+                 f"{s.passivity_band_hz[1]:g} Hz {self.all_passive}"]
+        for name, label, unit in (("tracking_error_Nm", "tracking error", "Nm"),
+                                  ("peak_velocity_rad_s", "velocity command", "rad/s"),
+                                  ("passivity_margin_deg", "passivity margin", "deg"),
+                                  ("peak_sensitivity", "peak |S|", "")):
+            value, m = self.worst(name)
+            changed = {k: round(getattr(m.params, k) / getattr(self.nominal.params, k), 4)
+                       for k in s.uncertainty.relative}
+            lines.append(f"  worst {label:<17}{value:.4g} {unit} ({m.kind} model {changed})")
+        return "\n".join(lines)
+
+
+def _refined_extremum(fun: Callable[[float], float], grid: np.ndarray, values: np.ndarray, *,
+                      largest: bool) -> float:
+    """Polish the extremum of ``fun`` found on ``grid`` by a bounded search between neighbours."""
+    i = int(np.argmax(values) if largest else np.argmin(values))
+    a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    best = float(values[i])
+    if b > a:
+        sign = -1.0 if largest else 1.0
+        res = minimize_scalar(lambda x: sign * fun(math.exp(x)), bounds=(math.log(a),
+                              math.log(b)), method="bounded", options={"xatol": 1e-6})
+        cand = sign * float(res.fun)
+        best = max(best, cand) if largest else min(best, cand)
+    return best
+
+
+def _response(K: Any, s: np.ndarray) -> np.ndarray:
+    """``K(s)`` of a 1 x m state space at the points ``s``, shape ``(len(s), m)``."""
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
+    n = A.shape[0]
+    if n == 0:
+        return np.broadcast_to(D[0], (s.size, D.shape[1])).astype(complex)
+    X = np.linalg.solve(s[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (s.size, *B.shape)))
+    return (C @ X)[:, 0, :] + D[0]
+
+
+def _margin_deg(Z: np.ndarray) -> np.ndarray:
+    return 90.0 - np.abs(np.degrees(np.angle(Z)))
+
+
+def sensitivity_peak(design: Any, *, params: SEAParameters | None = None,
+                     rate_hz: float | None = None, computation_delay: bool = True) -> float:
+    """Peak of the sensitivity at the plant input, ``max |1 / (1 + L)|``.
+
+    Continuous (``rate_hz`` None): ``L = (K_e - K_tau) G1`` with G1 the SEA from
+    the velocity command to ``tau_L`` (paper eq. 2). Sampled: the loop of
+    :func:`~sea_impedance.deploy.sampled_data.sampled_sensitivity` at ``rate_hz``
+    (Tustin controller), up to the Nyquist frequency.
+    """
+    K = as_controller(design)
+    p = params if params is not None else getattr(design, "params", None)
+    if not isinstance(p, SEAParameters):
+        raise InvalidParameterError(
+            "sensitivity_peak needs the actuator: pass an ImpedanceDesign or params=SEAParameters.")
+    if rate_hz is None:
+        return _continuous_peak(K, p)
+    return _sampled_peak(discretize(K, rate_hz), p, computation_delay)
+
+
+def _continuous_peak(K: Any, p: SEAParameters) -> float:
+    g1 = G1(p)
+    grid = np.logspace(-3, 4, _GRID_POINTS * 2)
+
+    def s_of(f: float | np.ndarray) -> np.ndarray:
+        w = 2j * np.pi * np.atleast_1d(f)
+        k = _response(K, w)
+        return np.abs(1.0 / (1.0 + (k[:, 1] - k[:, 0]) * g1(w)))
+    return _refined_extremum(lambda f: float(s_of(f)[0]), grid, s_of(grid), largest=True)
+
+
+def _sampled_peak(dc: Any, p: SEAParameters, delay: bool) -> float:
+    grid = np.logspace(-3, math.log10(0.999 * dc.rate_hz / 2), _GRID_POINTS * 2)
+
+    def s_of(f: float | np.ndarray) -> np.ndarray:
+        return np.abs(sampled_sensitivity(dc, f, params=p, computation_delay=delay))
+    return _refined_extremum(lambda f: float(s_of(f)[0]), grid, s_of(grid), largest=True)
+
+
+def _check(design: Any, params: SEAParameters, kind: str, spec: ImpedanceSpec,
+           dc: Any) -> ModelCheck:
+    m = design_metrics(design, params=params, amplitude_rad=spec.amplitude_rad,
+                       frequency_hz=spec.frequency_hz, band_hz=spec.tracking_band_hz,
+                       passivity_band_hz=spec.passivity_band_hz)
+    if dc is None:
+        return ModelCheck(params=params, kind=kind, stable=m.stable,
+                          tracking_error_Nm=m.tracking_error_Nm,
+                          peak_velocity_rad_s=m.peak_velocity_rad_s,
+                          passivity_margin_deg=m.passivity_margin_deg,
+                          peak_sensitivity=_continuous_peak(resolve_design(design).controller,
+                                                            params) if m.stable else math.inf)
+    parts = resolve_design(design, params=params)
+    target, weights, delay = parts.target, parts.weights, spec.computation_delay
+    radius = sampled_spectral_radius(dc, params=params, target=target, weights=weights,
+                                     computation_delay=delay)
+    sampled_stable = radius < 1.0
+    if not sampled_stable:
+        return ModelCheck(params=params, kind=kind, stable=m.stable,
+                          tracking_error_Nm=m.tracking_error_Nm,
+                          peak_velocity_rad_s=m.peak_velocity_rad_s,
+                          passivity_margin_deg=m.passivity_margin_deg,
+                          peak_sensitivity=math.inf, sampled_stable=False,
+                          sampled_passivity_margin_deg=-math.inf,
+                          sampled_tracking_error_Nm=math.inf,
+                          sampled_peak_velocity_rad_s=math.inf)
+    lo, hi = spec.passivity_band_hz
+    lo = max(lo, 1e-3)
+    grid = np.logspace(math.log10(lo), math.log10(hi), _GRID_POINTS)
+
+    def margin_of(f: float | np.ndarray) -> np.ndarray:
+        f = np.atleast_1d(f)
+        tau = sampled_frequency_response(dc, f, params=params, target=target, weights=weights,
+                                         computation_delay=delay)[:, 3]
+        return _margin_deg(tau / (-2j * np.pi * f))
+    margins = margin_of(grid)
+    margin = _refined_extremum(lambda f: float(margin_of(f)[0]), grid, margins, largest=False)
+    at = sampled_frequency_response(dc, [spec.frequency_hz], params=params, target=target,
+                                    weights=weights, computation_delay=delay)[0]
+    at = at * spec.amplitude_rad
+    peak_s = _sampled_peak(dc, params, delay)
+    return ModelCheck(params=params, kind=kind, stable=m.stable,
+                      tracking_error_Nm=m.tracking_error_Nm,
+                      peak_velocity_rad_s=m.peak_velocity_rad_s,
+                      passivity_margin_deg=m.passivity_margin_deg, peak_sensitivity=peak_s,
+                      sampled_stable=True, sampled_passivity_margin_deg=margin,
+                      sampled_tracking_error_Nm=float(abs(at[0])),
+                      sampled_peak_velocity_rad_s=float(abs(at[1])))
+
+
+def robust_analysis(design: Any, uncertainty: ParameterUncertainty | None = None, *,
+                    spec: ImpedanceSpec | None = None, samples: int | None = None,
+                    seed: int | None = None,
+                    progress: Callable[[str], None] | None = None) -> RobustReport:
+    """Check a design on the nominal actuator, the uncertainty box's vertices and random points.
+
+    Parameters
+    ----------
+    design : ImpedanceDesign
+        The design (its actuator is the nominal model; its target and weights
+        define the desired torque).
+    uncertainty : ParameterUncertainty, optional
+        Default ``spec.uncertainty``.
+    spec : ImpedanceSpec, optional
+        Hand motion, tracking and passivity bands, loop rate and computation
+        delay; default :class:`ImpedanceSpec` (the paper's 2 rad at 2 Hz,
+        passive 0.1-5 Hz, 1 kHz with one sample of delay).
+    samples, seed : int, optional
+        Random interior models and their seed; default the spec's
+        ``verification_samples`` and ``seed``.
+    progress : callable, optional
+        Called with a line of text every 10 models.
+
+    Returns
+    -------
+    RobustReport
+    """
+    spec = spec if spec is not None else ImpedanceSpec()
+    if not isinstance(spec, ImpedanceSpec):
+        raise InvalidParameterError(f"spec must be an ImpedanceSpec, got {type(spec).__name__}.")
+    if uncertainty is not None:
+        if not isinstance(uncertainty, ParameterUncertainty):
+            raise InvalidParameterError(
+                "uncertainty must be a ParameterUncertainty, e.g. "
+                f"ParameterUncertainty.uniform(0.1); got {type(uncertainty).__name__}.")
+        spec = ImpedanceSpec(**{**{n: getattr(spec, n) for n in spec.__dataclass_fields__},
+                                "uncertainty": uncertainty})
+    parts = resolve_design(design)
+    physical_loop(design)   # refuses a design that cannot be closed before any model is built
+    nominal = parts.params
+    n = spec.verification_samples if samples is None else samples
+    models = ([(nominal, "nominal")] + [(p, "vertex") for p in spec.uncertainty.vertices(nominal)]
+              + [(p, "random") for p in spec.uncertainty.samples(
+                  nominal, n, spec.seed if seed is None else seed)])
+    dc = discretize(parts.controller, spec.rate_hz) if spec.rate_hz is not None else None
+    checks = []
+    for i, (p, kind) in enumerate(models, start=1):
+        checks.append(_check(design, p, kind, spec, dc))
+        if progress is not None and (i % 10 == 0 or i == len(models)):
+            progress(f"robust check: {i}/{len(models)} models")
+    return RobustReport(models=tuple(checks), spec=spec)

@@ -1,0 +1,314 @@
+"""What a user asks of an impedance controller, in physical units: the specification.
+
+A user does not think in gamma bounds on weighted norms. They think in the
+tracking error on a hand motion, the motor's velocity limit, passivity where a
+person touches the device, how well they know their actuator and the loop
+rate of their real-time target. :class:`ImpedanceSpec` says exactly that, with
+defaults derived from the actuator; :class:`ParameterUncertainty` says how
+well the actuator is known and generates the models a robust design and its
+verification are checked on.
+
+References
+----------
+Yu and Zou (2017), Section 4.1 (the hand motion 2 sin(2 pi 2 t) rad and the
+motor velocity threshold), Section 4.2 (the interaction band below 5 Hz and
+the relaxed passivity it asks for). J. E. Colgate and N. Hogan, "Robust
+control of dynamically interacting systems", Int. J. Control 48(1), 1988
+(passivity for safe interaction).
+"""
+
+from __future__ import annotations
+
+import itertools
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._validation import finite_float
+from .errors import InvalidParameterError
+from .parameters import SEAParameters
+
+__all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS"]
+
+#: The fields of :class:`SEAParameters` that enter the SEA dynamics (plant.py); ``r`` and
+#: ``K_g`` do not, and ``velocity_limit`` is a limit, not a model parameter.
+DYNAMIC_FIELDS = ("J_A", "b_f", "K_s", "K_pv", "K_iv")
+
+
+@dataclass(frozen=True)
+class ParameterUncertainty:
+    """Relative uncertainty of the actuator's parameters: each field within ``+-relative``.
+
+    The uncertainty set is the box ``p_i in [p_i (1 - r_i), p_i (1 + r_i)]``.
+    Its models are the nominal actuator, the box vertices (``2^k`` for ``k``
+    uncertain fields) and random interior points.
+
+    Attributes
+    ----------
+    relative : mapping of str to float
+        Field name (one of :data:`DYNAMIC_FIELDS`) to its relative half-width,
+        ``0 <= r < 1`` (e.g. 0.1 for +-10 %).
+
+    Examples
+    --------
+    >>> u = ParameterUncertainty.uniform(0.1)
+    >>> len(u.vertices(SEAParameters.paper()))
+    32
+    """
+
+    relative: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.relative, Mapping):
+            raise InvalidParameterError(
+                "ParameterUncertainty.relative must map field names to relative half-widths, "
+                f"e.g. {{'K_s': 0.1}}; got {type(self.relative).__name__}.")
+        clean: dict[str, float] = {}
+        for name, value in self.relative.items():
+            if name not in DYNAMIC_FIELDS:
+                raise InvalidParameterError(
+                    f"unknown uncertain parameter {name!r}; the parameters that enter the SEA "
+                    f"dynamics are {list(DYNAMIC_FIELDS)}.")
+            r = finite_float(f"uncertainty of {name} (relative)", value, nonnegative=True)
+            if r >= 1.0:
+                raise InvalidParameterError(
+                    f"uncertainty of {name} is +-{r:g} relative, which allows zero or negative "
+                    "values; give a fraction below 1, e.g. 0.1 for +-10 %.")
+            if r > 0.0:
+                clean[name] = r
+        object.__setattr__(self, "relative", dict(sorted(clean.items())))
+
+    @classmethod
+    def uniform(cls, relative: float, fields: tuple[str, ...] = DYNAMIC_FIELDS
+                ) -> ParameterUncertainty:
+        """The same ``+-relative`` on each of ``fields`` (default all dynamic fields)."""
+        return cls({name: relative for name in fields})
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> ParameterUncertainty | None:
+        """The ``[uncertainty]`` table of a parameter file, or None when it has none.
+
+        The table maps field names to relative half-widths, e.g.
+        ``K_s = 0.1`` for +-10 % on the spring stiffness.
+        """
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise InvalidParameterError(
+                f"parameter file {str(path)!r} cannot be read as TOML: {exc}.") from None
+        table = data.get("uncertainty")
+        if table is None:
+            return None
+        if not isinstance(table, Mapping):
+            raise InvalidParameterError(
+                f"{str(path)!r}: [uncertainty] must be a table of name = relative half-width "
+                "pairs, e.g. K_s = 0.1.")
+        return cls(dict(table))
+
+    @property
+    def is_empty(self) -> bool:
+        """No parameter is uncertain: the set is the nominal actuator alone."""
+        return not self.relative
+
+    def vertices(self, params: SEAParameters) -> list[SEAParameters]:
+        """The ``2^k`` corners of the uncertainty box around ``params``."""
+        names = list(self.relative)
+        out = []
+        for signs in itertools.product((-1.0, 1.0), repeat=len(names)):
+            out.append(params.replace(**{n: getattr(params, n) * (1 + s * self.relative[n])
+                                         for n, s in zip(names, signs, strict=True)}))
+        return out if names else []
+
+    def samples(self, params: SEAParameters, n: int, seed: int = 0) -> list[SEAParameters]:
+        """``n`` points drawn uniformly from the box by ``numpy.random.default_rng(seed)``."""
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise InvalidParameterError(f"the number of samples must be an integer >= 0, got {n!r}.")
+        if not self.relative:
+            return []
+        rng = np.random.default_rng(seed)
+        names = list(self.relative)
+        return [params.replace(**{name: getattr(params, name)
+                                  * (1 + self.relative[name] * float(rng.uniform(-1.0, 1.0)))
+                                  for name in names}) for _ in range(n)]
+
+    def to_dict(self) -> dict[str, float]:
+        return dict(self.relative)
+
+
+def _band(name: str, value: Any) -> tuple[float, float]:
+    try:
+        lo, hi = value
+    except (TypeError, ValueError):
+        raise InvalidParameterError(
+            f"{name} must be a pair (lo, hi) in Hz, got {value!r}.") from None
+    lo = finite_float(f"{name}[0] (Hz)", lo, nonnegative=True)
+    hi = finite_float(f"{name}[1] (Hz)", hi, positive=True)
+    if not lo < hi:
+        raise InvalidParameterError(f"{name} must have lo < hi, got ({lo:g}, {hi:g}) Hz.")
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class ImpedanceSpec:
+    """What the controller must do, in physical units.
+
+    Every field has a default; those left as None are derived from the
+    actuator by :meth:`resolved` (never from the paper's platform).
+
+    Attributes
+    ----------
+    amplitude_rad, frequency_hz : float
+        The hand motion on which the tracking error is minimized, rad and Hz;
+        default the paper's 2 rad at 2 Hz (Section 4.1).
+    tracking_band_hz : float
+        Upper end of the band over which the worst tracking error is
+        reported, Hz (default 5, the paper's interaction band).
+    max_velocity_rad_s : float or None
+        Peak velocity command allowed on the nominal actuator for the hand
+        motion, rad/s; default (None) the actuator's ``velocity_limit``. On
+        every model of the uncertainty it never exceeds ``velocity_limit``.
+    passivity_band_hz : (float, float)
+        Band where the rendered impedance must be passive, Hz (default 0.1-5).
+    passivity_margin_deg : float
+        Phase the rendered impedance must keep inside +-90 degrees there, on
+        every model (default 0: passive).
+    uncertainty : ParameterUncertainty
+        How well the actuator is known; default none (the nominal model only).
+    rate_hz : float or None
+        Loop rate of the real-time target, Hz (default 1000); the design must
+        hold in the sampled-data loop there. None designs in continuous time.
+    computation_delay : bool
+        The command is applied one sample late (default True), as when the
+        controller writes its output at the next tick.
+    max_sensitivity : float
+        Peak of the sensitivity at the plant input, ``|1 / (1 + L)|``, on
+        every model (default 2, a modulus margin of 0.5).
+    max_controller_gain : float
+        Largest gain of the controller above ``gain_band_hz``, (rad/s)/Nm
+        (default 1e4): a bound on noise amplification.
+    gain_band_hz : float
+        Frequency above which ``max_controller_gain`` holds, Hz (default 20).
+    verification_samples : int
+        Random interior models (beside the vertices) on which the design is
+        verified, none of them used by the design (default 64).
+    seed : int
+        Seed of those samples.
+    """
+
+    amplitude_rad: float = 2.0
+    frequency_hz: float = 2.0
+    tracking_band_hz: float = 5.0
+    max_velocity_rad_s: float | None = None
+    passivity_band_hz: tuple[float, float] = (0.1, 5.0)
+    passivity_margin_deg: float = 0.0
+    uncertainty: ParameterUncertainty = field(default_factory=ParameterUncertainty)
+    rate_hz: float | None = 1000.0
+    computation_delay: bool = True
+    max_sensitivity: float = 2.0
+    max_controller_gain: float = 1e4
+    gain_band_hz: float = 20.0
+    verification_samples: int = 64
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        pos = {"amplitude_rad": "hand-motion amplitude, rad",
+               "frequency_hz": "hand-motion frequency, Hz",
+               "tracking_band_hz": "tracking band, Hz",
+               "max_controller_gain": "controller gain bound, (rad/s)/Nm",
+               "gain_band_hz": "start of the gain bound, Hz"}
+        for name, what in pos.items():
+            object.__setattr__(self, name, finite_float(f"ImpedanceSpec.{name} ({what})",
+                                                        getattr(self, name), positive=True))
+        if self.max_velocity_rad_s is not None:
+            object.__setattr__(self, "max_velocity_rad_s", finite_float(
+                "ImpedanceSpec.max_velocity_rad_s (rad/s)", self.max_velocity_rad_s,
+                positive=True))
+        object.__setattr__(self, "passivity_band_hz",
+                           _band("ImpedanceSpec.passivity_band_hz", self.passivity_band_hz))
+        margin = finite_float("ImpedanceSpec.passivity_margin_deg (deg)",
+                              self.passivity_margin_deg, nonnegative=True)
+        if margin >= 90.0:
+            raise InvalidParameterError(
+                f"ImpedanceSpec.passivity_margin_deg={margin:g} deg leaves no phase for an "
+                "impedance; give a margin below 90 deg, e.g. 1.")
+        object.__setattr__(self, "passivity_margin_deg", margin)
+        if not isinstance(self.uncertainty, ParameterUncertainty):
+            raise InvalidParameterError(
+                "ImpedanceSpec.uncertainty must be a ParameterUncertainty, e.g. "
+                f"ParameterUncertainty.uniform(0.1); got {type(self.uncertainty).__name__}.")
+        if self.rate_hz is not None:
+            object.__setattr__(self, "rate_hz", finite_float("ImpedanceSpec.rate_hz (Hz)",
+                                                             self.rate_hz, positive=True))
+        if not isinstance(self.computation_delay, bool):
+            raise InvalidParameterError(
+                f"ImpedanceSpec.computation_delay must be True or False, got "
+                f"{self.computation_delay!r}.")
+        s_max = finite_float("ImpedanceSpec.max_sensitivity", self.max_sensitivity,
+                             positive=True)
+        if s_max <= 1.0:
+            raise InvalidParameterError(
+                f"ImpedanceSpec.max_sensitivity={s_max:g}: no feedback loop keeps |S| <= 1 at "
+                "every frequency (Bode's sensitivity integral); give a value above 1, e.g. 2.")
+        object.__setattr__(self, "max_sensitivity", s_max)
+        for name in ("verification_samples", "seed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise InvalidParameterError(
+                    f"ImpedanceSpec.{name} must be an integer >= 0, got {value!r}.")
+        if self.frequency_hz > self.tracking_band_hz:
+            raise InvalidParameterError(
+                f"ImpedanceSpec.frequency_hz={self.frequency_hz:g} Hz lies above the tracking "
+                f"band ({self.tracking_band_hz:g} Hz); raise tracking_band_hz.")
+        if self.rate_hz is not None and self.gain_band_hz >= self.rate_hz / 2:
+            raise InvalidParameterError(
+                f"ImpedanceSpec.gain_band_hz={self.gain_band_hz:g} Hz is not below the Nyquist "
+                f"frequency {self.rate_hz / 2:g} Hz of rate_hz={self.rate_hz:g}.")
+
+    def velocity_cap(self, params: SEAParameters) -> float:
+        """The nominal peak velocity allowed, rad/s (never above the actuator's limit)."""
+        cap = params.velocity_limit if self.max_velocity_rad_s is None else self.max_velocity_rad_s
+        return min(cap, params.velocity_limit)
+
+    @property
+    def delay_s(self) -> float:
+        """The loop's effective dead time for a design model: hold plus computation, s."""
+        if self.rate_hz is None:
+            return 0.0
+        return (0.5 + (1.0 if self.computation_delay else 0.0)) / self.rate_hz
+
+    def to_dict(self) -> dict[str, Any]:
+        out = {name: getattr(self, name) for name in self.__dataclass_fields__}
+        out["uncertainty"] = self.uncertainty.to_dict()
+        out["passivity_band_hz"] = list(self.passivity_band_hz)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> ImpedanceSpec:
+        """Inverse of :meth:`to_dict` (unknown keys are refused)."""
+        names = set(cls.__dataclass_fields__)
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise InvalidParameterError(f"unknown ImpedanceSpec field(s) {unknown}; "
+                                        f"known: {sorted(names)}.")
+        values = dict(data)
+        if "uncertainty" in values:
+            values["uncertainty"] = ParameterUncertainty(dict(values["uncertainty"]))
+        if "passivity_band_hz" in values:
+            values["passivity_band_hz"] = tuple(values["passivity_band_hz"])
+        return cls(**values)
+
+
+def describe_models(n_vertices: int, n_random: int) -> str:
+    """A short phrase for reports: how many models of which kind."""
+    parts = ["the nominal actuator"]
+    if n_vertices:
+        parts.append(f"{n_vertices} vertices")
+    if n_random:
+        parts.append(f"{n_random} random interior points")
+    return ", ".join(parts)
+

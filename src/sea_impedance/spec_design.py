@@ -1,0 +1,479 @@
+"""Design from a specification: a robust two-degree-of-freedom impedance controller.
+
+The controller measures ``tau_L`` and ``e = tau_d - tau_L`` (so it knows the
+desired torque ``tau_d = e + tau_L``) and commands the motor velocity
+
+    omega_d = C_ff tau_d + C_fb (R tau_d - tau_L).
+
+* ``C_ff`` inverts the nominal SEA (paper eq. 2-3): the velocity that makes
+  ``tau_L = R tau_d`` when the hand moves as ``tau_d`` says,
+  ``C_ff = F G1^-1 (1 + (s B(s) + G2) / P_d)`` with ``F`` a phase-compensated
+  low-pass ``(1 + 3 s/w_f) / (1 + s/w_f)^3`` (``F = 1 + O(s^2)``).
+* ``R = F (1 + s B(s) / P_d)`` is the torque the loop tracks: the target plus
+  a small band-pass damping ``B(s) = beta s w_f / ((s + w_b)(s + w_f))``, a
+  positive-real term that keeps the rendered impedance passive against the
+  phase lag of the sampling delay and of the parameter errors (Colgate and
+  Hogan 1988).
+* ``C_fb = k (1 + w_i/s) (1 + s/z)/(1 + s/p) / (1 + s/w_lp)^2`` closes the
+  loop ``L = C_fb G1`` (stability depends on it alone): a PI with a lead at
+  the crossover and a second-order roll-off.
+
+Its seven numbers are chosen by minimizing the worst tracking error on the
+hand motion over the design models (the nominal actuator and the vertices
+of the uncertainty box) subject to the specification's peak sensitivity,
+band-passivity margin, controller-gain bound and velocity cap, each evaluated
+on a frequency grid with the loop's dead time ``exp(-s tau)`` (SLSQP from
+several starts). The controller is then verified by
+:func:`~sea_impedance.robust.robust_analysis` on models the design did not
+use (random interior points of the box) and in the sampled-data loop at the
+loop rate with its computation delay; when a check fails the design margins
+are tightened and the design repeated.
+
+References
+----------
+Yu and Zou (2017), eq. (1)-(3) (SEA), (5)-(7) (desired impedance), Section
+4.1-4.2 (hand motion, interaction band). J. E. Colgate and N. Hogan, Int. J.
+Control 48(1), 1988 (passivity). A. Karimi and C. Kammer, "A data-driven
+approach to robust control of multivariable systems by convex optimization",
+Automatica 85, 2017 (design on the models' frequency responses).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import control
+import numpy as np
+import scipy.linalg as la
+from scipy.optimize import minimize
+from scipy.signal import tf2ss
+
+from .deploy.discretize import NYQUIST_MARGIN
+from .errors import InfeasibleSpecificationError, InvalidParameterError
+from .impedance_design import ImpedanceDesign, make_design
+from .parameters import ImpedanceTarget, SEAParameters
+from .plant import G1, G2
+from .robust import RobustReport, robust_analysis
+from .spec import ImpedanceSpec
+from .weights import Weights
+
+__all__ = ["design_for_spec", "SpecDesignInfo"]
+
+_NAMES = ("crossover_hz", "pi_ratio", "lead_ratio", "rolloff_ratio", "feedforward_hz",
+          "damping", "damping_corner_hz")
+# Bounds of the seven numbers (log of the positive ones), and the starts.
+_BOUNDS = ((math.log(2.0), math.log(60.0)), (math.log(1.5), math.log(50.0)),
+           (0.0, math.log(40.0)), (math.log(1.5), math.log(40.0)),
+           (math.log(5.0), math.log(300.0)), (0.0, 60.0), (math.log(0.2), math.log(50.0)))
+_STARTS = ((20.0, 2.0, 1.5, 2.0, 12.0, 13.0, 3.3), (17.0, 1.5, 1.0, 1.5, 9.0, 20.0, 3.4),
+           (24.0, 3.7, 1.0, 1.5, 15.0, 13.0, 3.35), (15.0, 6.0, 8.0, 6.0, 25.0, 5.0, 5.0),
+           (10.0, 4.0, 6.0, 8.0, 15.0, 3.0, 3.0))
+#: Random interior models added to the nominal and the vertices in the design (passivity is
+#: not decided at the vertices alone); the verification draws others.
+_DESIGN_SAMPLES = 8
+
+
+class _Rational:
+    """A rational function num(s)/den(s), coefficients highest power first."""
+
+    def __init__(self, num: Any, den: Any):
+        self.num = np.atleast_1d(np.asarray(num, dtype=float))
+        self.den = np.atleast_1d(np.asarray(den, dtype=float))
+
+    def __mul__(self, other: _Rational) -> _Rational:
+        return _Rational(np.polymul(self.num, other.num), np.polymul(self.den, other.den))
+
+    def __add__(self, other: _Rational) -> _Rational:
+        return _Rational(np.polyadd(np.polymul(self.num, other.den),
+                                    np.polymul(other.num, self.den)),
+                         np.polymul(self.den, other.den))
+
+    def __call__(self, s: np.ndarray) -> np.ndarray:
+        return np.polyval(self.num, s) / np.polyval(self.den, s)
+
+    def statespace(self, scale: float) -> tuple[np.ndarray, ...]:
+        """A balanced realization (A, B, C, D); ``scale`` (rad/s) normalizes the frequency."""
+        den = np.trim_zeros(self.den, "f")
+        num = np.concatenate([np.zeros(max(den.size - self.num.size, 0)), self.num])
+        if np.any(num[:num.size - den.size] != 0.0):
+            raise InvalidParameterError("internal: an improper controller block")
+        num = num[num.size - den.size:]
+        # H(s) = Hn(s / scale): realize Hn, then A = scale An, B = scale Bn.
+        k = np.arange(den.size - 1, -1, -1)
+        dn = den * scale ** k
+        nn = num * scale ** k
+        nn[np.abs(nn) < 1e-13 * np.abs(nn).max()] = 0.0    # exact cancellations of degree
+        lead = dn[0]
+        A, B, C, D = tf2ss(nn / lead, dn / lead)
+        if A.size:
+            _, (sc, _perm) = la.matrix_balance(A, permute=False, separate=True)
+            A = (A * sc) / sc[:, None]
+            B, C = B / sc[:, None], C * sc
+        return scale * A, scale * B, C, D
+
+
+def _margin(Z: np.ndarray) -> np.ndarray:
+    return 90.0 - np.abs(np.degrees(np.angle(Z)))
+
+
+def _poly(tf: control.TransferFunction) -> _Rational:
+    return _Rational(np.asarray(tf.num[0][0], dtype=float), np.asarray(tf.den[0][0], dtype=float))
+
+
+@dataclass(frozen=True)
+class SpecDesignInfo:
+    """How a specification design went: the numbers chosen, the checks, the time.
+
+    Attributes
+    ----------
+    parameters : dict of str to float
+        The seven numbers of the controller structure (see the module docstring).
+    design_models : int
+        Models the numbers were chosen on (nominal and vertices).
+    attempts : int
+        Design rounds (each failing verification tightens the design margins).
+    robust : RobustReport
+        The verification on models the design did not use, and the sampled loop.
+    time_s : float
+        Wall time, s.
+    """
+
+    parameters: dict[str, float]
+    design_models: int
+    attempts: int
+    robust: RobustReport
+    time_s: float
+
+
+class _Problem:
+    """The structure, the design models' responses on a grid, and the constraint values."""
+
+    def __init__(self, params: SEAParameters, target: ImpedanceTarget, spec: ImpedanceSpec,
+                 models: list[SEAParameters]):
+        self.params, self.target, self.spec = params, target, spec
+        top = 0.45 * spec.rate_hz if spec.rate_hz else 2000.0
+        self.f = np.unique(np.concatenate([
+            np.logspace(-1.5, math.log10(top), 700), [spec.frequency_hz],
+            np.linspace(*spec.passivity_band_hz, 60)[1:]]))
+        self.f = self.f[self.f > 0]
+        self.s = 2j * np.pi * self.f
+        self.delay = np.exp(-self.s * spec.delay_s)
+        self.i_hand = int(np.argmin(np.abs(self.f - spec.frequency_hz)))
+        lo, hi = spec.passivity_band_hz
+        self.band = (self.f >= max(lo, 1e-3)) & (self.f <= hi)
+        self.high = self.f >= spec.gain_band_hz
+        self.g1 = [G1(p)(self.s) for p in models]
+        self.g1_poly = [_poly(G1(p)) for p in models]
+        tau = spec.delay_s
+        self.pade = _Rational([tau**2 / 12, -tau / 2, 1.0], [tau**2 / 12, tau / 2, 1.0]) \
+            if tau > 0 else _Rational([1.0], [1.0])
+        self.g2 = [G2(p)(self.s) for p in models]
+        self.G1n, self.G2n = _poly(G1(params)), _poly(G2(params))
+        self.Pd = _Rational(self._pd_coefficients(target), [1.0])
+        w0 = 2 * math.pi * spec.frequency_hz
+        self.damping_unit = abs(np.polyval(self.Pd.num, 1j * w0)) / w0 * 1e-2
+        self.velocity_cap = spec.velocity_cap(params)
+        # Discretizable at the loop rate: poles below rate / (2 NYQUIST_MARGIN) (discretize.py).
+        self.pole_limit_hz = (0.98 * spec.rate_hz / (2 * NYQUIST_MARGIN) if spec.rate_hz
+                              else 1e4)
+        self.velocity_limits = [p.velocity_limit for p in models]
+
+    @staticmethod
+    def _pd_coefficients(target: ImpedanceTarget) -> list[float]:
+        """P_d = M_d s^2 + B_d s + K_d, with a leak below 0.005 Hz when K_d = 0 (so that
+        the hand motion is recoverable from tau_d) and a little damping for an undamped
+        mass-spring target (whose 1/P_d has imaginary poles)."""
+        M, B, K = target.M_d, target.B_d, target.K_d
+        w_leak = 2 * math.pi * 0.005
+        if K == 0.0:
+            K = B * w_leak + M * w_leak**2
+        if B == 0.0 and M > 0.0:
+            B = 2 * 0.05 * math.sqrt(M * K)
+        return [M, B, K] if M else ([B, K] if B else [K])
+
+    def blocks(self, x: np.ndarray) -> tuple[_Rational, _Rational, _Rational]:
+        """C_fb, C_ff, R for the numbers x (logs of the positive ones)."""
+        fc, ai, r, b, fff = np.exp(x[:5])
+        beta, wb = x[5] * self.damping_unit, 2 * math.pi * math.exp(x[6])
+        wc, wf = 2 * math.pi * fc, 2 * math.pi * fff
+        wi, z, p, wlp = wc / ai, wc / math.sqrt(r), wc * math.sqrt(r), b * wc
+        shape = (_Rational([1.0, wi], [1.0, 0.0]) * _Rational([1.0 / z, 1.0], [1.0 / p, 1.0])
+                 * _Rational([1.0], np.polymul([1.0 / wlp, 1.0], [1.0 / wlp, 1.0])))
+        gain = 1.0 / abs(shape(np.array([1j * wc]))[0] * self.G1n(np.array([1j * wc]))[0])
+        Cfb = _Rational(gain * shape.num, shape.den)
+        F = _Rational([3.0 / wf, 1.0], np.polymul(np.polymul([1.0 / wf, 1.0], [1.0 / wf, 1.0]),
+                                                 [1.0 / wf, 1.0]))
+        sB = _Rational([beta * wf, 0.0, 0.0], np.polymul([1.0, wb], [1.0, wf]))
+        inv_pd = _Rational([1.0], self.Pd.num)
+        one = _Rational([1.0], [1.0])
+        R = F * (one + sB * inv_pd)
+        inv_g1 = _Rational(self.G1n.den, self.G1n.num)
+        Cff = inv_g1 * F * (one + (sB + self.G2n) * inv_pd)
+        return Cfb, Cff, R
+
+    def responses(self, x: np.ndarray, models: range | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, float]:
+        """Per model (error, peak |S|, passivity margin, velocity) and the controller's HF gain."""
+        Cfb, Cff, R = (blk(self.s) for blk in self.blocks(x))
+        Kt, Ke = Cff + Cfb * (R - 1.0), Cff + Cfb * R
+        Kd = -np.polyval(self.Pd.num, self.s)      # tau_d per unit phi_L (W_phi ~ 1 in band)
+        A, i = self.spec.amplitude_rad, self.i_hand
+        rows = []
+        band = self.band
+        for g1, g2 in zip(self.g1, self.g2, strict=True):
+            S = 1.0 / (1.0 + Cfb * g1 * self.delay)
+            tau = (g1 * self.delay * Ke * Kd + g2) * S
+            E = Kd - tau
+            # passive both with the loop's dead time and without it (the continuous design)
+            tau0 = (g1[band] * Ke[band] * Kd[band] + g2[band]) / (1.0 + Cfb[band] * g1[band])
+            margin = float(min(np.min(_margin(tau[band] / (-self.s[band]))),
+                               np.min(_margin(tau0 / (-self.s[band])))))
+            V = Kt * tau + Ke * E
+            rows.append((abs(E[i]) * A, float(np.max(np.abs(S))), margin, abs(V[i]) * A))
+        gain = float(np.max(np.abs(np.vstack([Kt, Ke]))[:, self.high]))
+        return np.array(rows), np.array([gain]), gain
+
+    def fastest_pole_hz(self, x: np.ndarray) -> float:
+        """The fastest pole of the controller structure, Hz."""
+        fc, _ai, r, b, fff = np.exp(x[:5])
+        return float(max(fc * math.sqrt(r), b * fc, fff, math.exp(x[6])))
+
+    def stability(self, x: np.ndarray) -> np.ndarray:
+        """Per model, ``-max Re(pole) / w_c`` of the loop ``C_fb G1`` with the dead time as a
+        second-order Pade approximant: positive when the loop is stable."""
+        Cfb = self.blocks(x)[0]
+        wc = 2 * math.pi * math.exp(x[0])
+        out = []
+        for g1 in self.g1_poly:
+            L = Cfb * g1 * self.pade
+            char = np.polyadd(L.den, L.num)
+            char = np.trim_zeros(char, "f")
+            k = np.arange(char.size - 1, -1, -1)
+            roots = np.roots(char * wc ** k) * wc
+            out.append(-float(np.max(roots.real)) / wc)
+        return np.array(out)
+
+    def constraints(self, y: np.ndarray, margins: dict[str, float]) -> np.ndarray:
+        x, t = y[:-1], y[-1]
+        rows, _, gain = self.responses(x)
+        return np.concatenate([
+            self.stability(x) - 1e-3,
+            [math.log(self.pole_limit_hz / self.fastest_pole_hz(x))],
+            t - np.log(rows[:, 0]),
+            5.0 * (margins["sensitivity"] - rows[:, 1]),
+            rows[:, 2] - margins["passivity_deg"],
+            [math.log(margins["gain"] / gain)],
+            [1.0 - rows[0, 3] / self.velocity_cap],
+            1.0 - rows[:, 3] / np.asarray(self.velocity_limits),
+        ])
+
+    def optimize(self, margins: dict[str, float]) -> tuple[np.ndarray, float] | None:
+        best: tuple[np.ndarray, float] | None = None
+        for start in _STARTS:
+            x0 = np.array([math.log(v) for v in start[:5]] + [start[5], math.log(start[6])])
+            rows, _, _ = self.responses(x0)
+            y0 = np.concatenate([x0, [math.log(float(rows[:, 0].max()))]])
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                res = minimize(lambda y: y[-1], y0, method="SLSQP",
+                               constraints=[{"type": "ineq",
+                                             "fun": lambda y: self.constraints(y, margins)}],
+                               bounds=[*_BOUNDS, (-30.0, 5.0)],
+                               options={"maxiter": 300, "ftol": 1e-7, "eps": 1e-4})
+            if not np.all(np.isfinite(res.x)):
+                continue
+            if np.min(self.constraints(res.x, margins)) >= -1e-6 and (
+                    best is None or res.x[-1] < best[1]):
+                best = (res.x[:-1], float(res.x[-1]))
+        return best
+
+    def controller(self, x: np.ndarray) -> control.StateSpace:
+        """The controller ``[tau_L, e] -> omega_d`` realized from the three blocks."""
+        Cfb, Cff, R = self.blocks(x)
+        scale = 2 * math.pi * math.exp(x[0])
+        Af, Bf, Cf, Df = Cff.statespace(scale)
+        Ar, Br, Cr, Dr = R.statespace(scale)
+        Ab, Bb, Cb, Db = Cfb.statespace(scale)
+        nf, nr, nb = Af.shape[0], Ar.shape[0], Ab.shape[0]
+        n = nf + nr + nb
+        # inputs y = [tau_L, e]; tau_d = tau_L + e; u_fb = R tau_d - tau_L
+        td = np.array([[1.0, 1.0]])
+        A = np.zeros((n, n))
+        B = np.zeros((n, 2))
+        A[:nf, :nf] = Af
+        B[:nf] = Bf @ td
+        A[nf:nf + nr, nf:nf + nr] = Ar
+        B[nf:nf + nr] = Br @ td
+        ufb_x = np.hstack([np.zeros((1, nf)), Cr, np.zeros((1, nb))])
+        ufb_y = Dr @ td - np.array([[1.0, 0.0]])
+        A[nf + nr:, nf + nr:] = Ab
+        A[nf + nr:] += Bb @ ufb_x
+        B[nf + nr:] = Bb @ ufb_y
+        C = np.hstack([Cf, np.zeros((1, nr)), Cb]) + Db @ ufb_x
+        D = Df @ td + Db @ ufb_y
+        K = control.ss(A, B, C, D, inputs=["tau_L", "e"], outputs=["omega_d"], name="K")
+        # The realization must give the rational blocks' response (a check of the algebra).
+        w = self.s[:: max(1, self.s.size // 40)]
+        Kt, Ke = (Cff(w) + Cfb(w) * (R(w) - 1.0)), (Cff(w) + Cfb(w) * R(w))
+        got = np.array([np.asarray(K(x_)).reshape(2) for x_ in w])
+        want = np.column_stack([Kt, Ke])
+        if not np.allclose(got, want, rtol=1e-6, atol=1e-9 * np.abs(want).max()):
+            raise InvalidParameterError("internal: the controller realization does not match "
+                                        "its transfer functions; report this design.")
+        return K
+
+
+def _failures(report: RobustReport, spec: ImpedanceSpec, params: SEAParameters,
+              gain: float) -> list[tuple[str, float, float]]:
+    """The specification's checks that fail: (what, value reached, bound)."""
+    out: list[tuple[str, float, float]] = []
+    if not report.all_stable:
+        out.append(("stability on every model", 0.0, 1.0))
+    margin, _ = report.worst("passivity_margin_deg")
+    if margin < spec.passivity_margin_deg - 1e-6:
+        out.append(("passivity margin on every model (deg)", margin, spec.passivity_margin_deg))
+    sens, _ = report.worst("peak_sensitivity")
+    if sens > spec.max_sensitivity:
+        out.append(("peak sensitivity |S| on every model", sens, spec.max_sensitivity))
+    vel = report.nominal.worst("peak_velocity_rad_s")
+    if vel > spec.velocity_cap(params) * (1 + 1e-6):
+        out.append(("nominal peak velocity (rad/s)", vel, spec.velocity_cap(params)))
+    worst_vel = max(m.worst("peak_velocity_rad_s") / m.params.velocity_limit
+                    for m in report.models)
+    if worst_vel > 1 + 1e-6:
+        out.append(("peak velocity / limit on every model", worst_vel, 1.0))
+    if gain > spec.max_controller_gain * (1 + 1e-6):
+        out.append((f"controller gain above {spec.gain_band_hz:g} Hz ((rad/s)/Nm)", gain,
+                    spec.max_controller_gain))
+    return out
+
+
+def _controller_gain(K: control.StateSpace, spec: ImpedanceSpec) -> float:
+    """Largest gain of K (either input) from gain_band_hz up to the Nyquist frequency (or 10x)."""
+    top = spec.rate_hz / 2 if spec.rate_hz else 10 * spec.gain_band_hz
+    f = np.logspace(math.log10(spec.gain_band_hz), math.log10(top), 400)
+    resp = np.array([np.abs(np.asarray(K(2j * math.pi * fi))).reshape(2) for fi in f])
+    return float(resp.max())
+
+
+def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
+                    spec: ImpedanceSpec | None = None, *, weights: Weights | None = None,
+                    attempts: int = 4,
+                    progress: Callable[[str], None] | None = None) -> ImpedanceDesign:
+    """The controller that minimizes the tracking error subject to a specification.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The nominal actuator.
+    target : ImpedanceTarget
+        The desired impedance P_d = M_d s^2 + B_d s + K_d.
+    spec : ImpedanceSpec, optional
+        Default :class:`ImpedanceSpec` (the paper's hand motion, passive
+        0.1-5 Hz, |S| <= 2, gain <= 1e4 (rad/s)/Nm above 20 Hz, 1 kHz with one
+        sample of delay, the nominal actuator only).
+    weights : Weights, optional
+        ``W_phi`` shapes the desired torque (as in every design); the others
+        only report the paper's norms of the result. Default
+        :meth:`Weights.paper` for this actuator and target.
+    attempts : int
+        Design rounds: each failed verification tightens the design margins.
+    progress : callable, optional
+        Called with a line of text at each stage.
+
+    Returns
+    -------
+    ImpedanceDesign
+        Verified on the nominal actuator, the vertices and
+        ``spec.verification_samples`` random models (not used by the design),
+        in continuous time and in the sampled-data loop; its ``metrics`` carry
+        the robust figures (:attr:`DesignMetrics.robust`).
+
+    Raises
+    ------
+    InfeasibleSpecificationError
+        When no design of the structure passes the checks: the message names
+        the binding constraint and the best value reached.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1),
+    ...                         verification_samples=8)
+    >>> d = si.design_for_spec(p, si.ImpedanceTarget.stiffness(0.6, p), spec)
+    >>> d.metrics.robust["all_passive"], d.metrics.tracking_error_Nm < 2e-3
+    (True, True)
+    """
+    t0 = time.perf_counter()
+    say = progress or (lambda _m: None)
+    spec = spec if spec is not None else ImpedanceSpec()
+    if not isinstance(params, SEAParameters):
+        raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
+    if not isinstance(target, ImpedanceTarget):
+        raise InvalidParameterError(
+            f"target must be an ImpedanceTarget, got {type(target).__name__}.")
+    if not isinstance(spec, ImpedanceSpec):
+        raise InvalidParameterError(f"spec must be an ImpedanceSpec, got {type(spec).__name__}.")
+    if target.K_d == target.B_d == target.M_d == 0.0:
+        raise InvalidParameterError(
+            "the target is zero (transparency); design_for_spec needs a stiffness, damping or "
+            "inertia to render. Use design_impedance_controller for a transparent SEA.")
+    weights = weights if weights is not None else Weights.paper(params, target)
+    models = [params, *spec.uncertainty.vertices(params),
+              *spec.uncertainty.samples(params, _DESIGN_SAMPLES, seed=spec.seed + 7919)]
+    problem = _Problem(params, target, spec, models)
+    margins = {"sensitivity": spec.max_sensitivity * 0.97,
+               "passivity_deg": spec.passivity_margin_deg + 0.02,
+               "gain": spec.max_controller_gain * 0.97}
+    last: list[tuple[str, float, float]] = []
+    for attempt in range(1, attempts + 1):
+        say(f"design round {attempt}: choosing the structure's numbers on {len(models)} models")
+        found = problem.optimize(margins)
+        if found is None:
+            last = last or [("the design constraints on the design models", math.nan, math.nan)]
+            break
+        x, _ = found
+        K = problem.controller(x)
+        design = make_design(params, target, weights, K, solver_name="SLSQP",
+                             solver_status="spec",
+                             notes=("designed from a specification (design_for_spec): "
+                                    "feedforward inversion with a loop-shaped feedback",))
+        say(f"design round {attempt}: verifying on independent models")
+        report = robust_analysis(design, spec=spec, seed=spec.seed + 1000 + attempt)
+        gain = _controller_gain(K, spec)
+        last = _failures(report, spec, params, gain)
+        if not last:
+            info = SpecDesignInfo(parameters=dict(zip(_NAMES, [*np.exp(x[:5]), x[5],
+                                                               math.exp(x[6])], strict=True)),
+                                  design_models=len(models), attempts=attempt, robust=report,
+                                  time_s=time.perf_counter() - t0)
+            return _with_robust(design, report, info, spec)
+        say("  failed: " + "; ".join(f"{w} {v:.4g} (bound {b:.4g})" for w, v, b in last))
+        margins = {"sensitivity": margins["sensitivity"] * 0.95,
+                   "passivity_deg": margins["passivity_deg"] + 0.25,
+                   "gain": margins["gain"] * 0.9}
+    what, value, bound = last[0]
+    raise InfeasibleSpecificationError(
+        f"no controller of the specification design meets every check after {attempts} "
+        f"round(s); the binding constraint is the {what}: best reached {value:.4g}, asked "
+        f"{bound:.4g}. Relax that part of the ImpedanceSpec (or the uncertainty).",
+        quantity=what, best_achievable=None if math.isnan(value) else value)
+
+
+def _with_robust(design: ImpedanceDesign, report: RobustReport, info: SpecDesignInfo,
+                 spec: ImpedanceSpec) -> ImpedanceDesign:
+    import dataclasses
+
+    metrics = dataclasses.replace(design.metrics, robust=report.to_dict())
+    p = info.parameters
+    note = (f"specification design: crossover {p['crossover_hz']:.3g} Hz, feedforward "
+            f"{p['feedforward_hz']:.3g} Hz, verified on {len(report.models)} models "
+            f"({info.design_models} used in the design) in {info.time_s:.1f} s")
+    return dataclasses.replace(design, metrics=metrics, notes=design.notes + (note,),
+                               spec=spec, spec_info=info)

@@ -1,0 +1,108 @@
+"""The specification and the uncertainty set: values, defaults, models and messages."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sea_impedance as si
+from sea_impedance.errors import InvalidParameterError
+
+P = si.PAPER_PLATFORM
+
+
+def test_defaults_are_the_papers_scenario_and_the_actuators_limit():
+    spec = si.ImpedanceSpec()
+    assert (spec.amplitude_rad, spec.frequency_hz, spec.tracking_band_hz) == (2.0, 2.0, 5.0)
+    assert spec.passivity_band_hz == (0.1, 5.0) and spec.passivity_margin_deg == 0.0
+    assert spec.rate_hz == 1000.0 and spec.computation_delay
+    assert (spec.max_sensitivity, spec.max_controller_gain, spec.gain_band_hz) == (2.0, 1e4, 20.0)
+    assert spec.uncertainty.is_empty
+    # the velocity cap comes from the actuator, and never exceeds its limit
+    other = P.replace(velocity_limit=12.0)
+    assert spec.velocity_cap(other) == 12.0
+    assert si.ImpedanceSpec(max_velocity_rad_s=30.0).velocity_cap(other) == 12.0
+    assert si.ImpedanceSpec(max_velocity_rad_s=9.811).velocity_cap(P) == 9.811
+    # hold (half a sample) plus one sample of computation delay at 1 kHz
+    assert spec.delay_s == pytest.approx(1.5e-3)
+    assert si.ImpedanceSpec(rate_hz=None).delay_s == 0.0
+
+
+def test_spec_round_trips_through_a_dict():
+    spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty({"K_s": 0.2, "J_A": 0.1}),
+                            passivity_band_hz=(0.2, 4.0), rate_hz=2000.0, seed=3)
+    assert si.ImpedanceSpec.from_dict(spec.to_dict()) == spec
+    with pytest.raises(InvalidParameterError, match=r"unknown ImpedanceSpec field\(s\) \['gamma'\]"):
+        si.ImpedanceSpec.from_dict({"gamma": 1.0})
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"amplitude_rad": 0.0}, r"ImpedanceSpec.amplitude_rad \(hand-motion amplitude, rad\) must be "
+                             r"positive"),
+    ({"frequency_hz": float("nan")}, r"ImpedanceSpec.frequency_hz .* must be finite"),
+    ({"frequency_hz": 8.0}, r"frequency_hz=8 Hz lies above the tracking band \(5 Hz\); raise "
+                            r"tracking_band_hz"),
+    ({"passivity_band_hz": (5.0, 1.0)}, r"passivity_band_hz must have lo < hi, got \(5, 1\) Hz"),
+    ({"passivity_band_hz": 5.0}, r"passivity_band_hz must be a pair \(lo, hi\) in Hz, got 5.0"),
+    ({"passivity_margin_deg": 95.0}, r"leaves no phase for an impedance; give a margin below 90"),
+    ({"passivity_margin_deg": -1.0}, r"passivity_margin_deg \(deg\) must be zero or positive"),
+    ({"max_sensitivity": 1.0}, r"no feedback loop keeps \|S\| <= 1 at every frequency"),
+    ({"max_velocity_rad_s": -3.0}, r"max_velocity_rad_s \(rad/s\) must be positive"),
+    ({"rate_hz": 0.0}, r"ImpedanceSpec.rate_hz \(Hz\) must be positive"),
+    ({"rate_hz": 30.0}, r"gain_band_hz=20 Hz is not below the Nyquist frequency 15 Hz"),
+    ({"computation_delay": 1}, r"computation_delay must be True or False, got 1"),
+    ({"verification_samples": -1}, r"verification_samples must be an integer >= 0, got -1"),
+    ({"uncertainty": 0.1}, r"uncertainty must be a ParameterUncertainty, e.g. "
+                           r"ParameterUncertainty.uniform\(0.1\); got float"),
+])
+def test_bad_specifications_are_refused_naming_the_value(kwargs, message):
+    with pytest.raises(InvalidParameterError, match=message):
+        si.ImpedanceSpec(**kwargs)
+
+
+def test_uncertainty_models():
+    u = si.ParameterUncertainty.uniform(0.1)
+    vertices = u.vertices(P)
+    assert len(vertices) == 32
+    for name in ("J_A", "b_f", "K_s", "K_pv", "K_iv"):
+        values = sorted({getattr(v, name) for v in vertices})
+        assert values == pytest.approx([0.9 * getattr(P, name), 1.1 * getattr(P, name)])
+    # the fields that do not enter the dynamics are untouched
+    assert {v.velocity_limit for v in vertices} == {P.velocity_limit}
+    samples = u.samples(P, 200, seed=5)
+    ratios = np.array([[getattr(s, n) / getattr(P, n) for n in u.relative] for s in samples])
+    assert np.all(np.abs(ratios - 1.0) <= 0.1 + 1e-12)
+    assert ratios.min() < 0.92 and ratios.max() > 1.08          # they fill the box
+    assert u.samples(P, 3, seed=5) == samples[:3]                 # seeded
+    assert u.samples(P, 3, seed=6) != samples[:3]
+    assert si.ParameterUncertainty().vertices(P) == [] and si.ParameterUncertainty().is_empty
+    # zero entries are dropped: a single uncertain field has two vertices
+    single = si.ParameterUncertainty({"K_s": 0.2, "J_A": 0.0})
+    assert single.relative == {"K_s": 0.2} and len(single.vertices(P)) == 2
+
+
+@pytest.mark.parametrize("relative,message", [
+    ({"velocity_limit": 0.1}, r"unknown uncertain parameter 'velocity_limit'; the parameters "
+                              r"that enter the SEA dynamics are"),
+    ({"K_s": 1.0}, r"uncertainty of K_s is \+-1 relative, which allows zero or negative values"),
+    ({"K_s": -0.1}, r"uncertainty of K_s \(relative\) must be zero or positive"),
+    ({"K_s": "ten"}, r"uncertainty of K_s \(relative\) must be a real number"),
+])
+def test_bad_uncertainties_are_refused(relative, message):
+    with pytest.raises(InvalidParameterError, match=message):
+        si.ParameterUncertainty(relative)
+
+
+def test_uncertainty_table_in_the_parameter_file(tmp_path):
+    path = tmp_path / "sea.toml"
+    lines = [f"{k} = {v!r}" for k, v in P.to_dict().items()]
+    path.write_text("\n".join(lines) + "\n\n[uncertainty]\nK_s = 0.2\nJ_A = 0.05\n")
+    assert si.SEAParameters.from_toml(path) == P        # the table does not disturb the actuator
+    assert si.ParameterUncertainty.from_toml(path).relative == {"J_A": 0.05, "K_s": 0.2}
+    plain = tmp_path / "plain.toml"
+    plain.write_text("\n".join(lines) + "\n")
+    assert si.ParameterUncertainty.from_toml(plain) is None
+    bad = tmp_path / "bad.toml"
+    bad.write_text("\n".join(lines) + "\n\n[uncertainty]\nK_g = 0.1\n")
+    with pytest.raises(InvalidParameterError, match=r"unknown uncertain parameter 'K_g'"):
+        si.ParameterUncertainty.from_toml(bad)
