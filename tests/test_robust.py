@@ -17,8 +17,7 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance.deploy import DiscreteImpedanceController, HardwareConfig, discretize
-from sea_impedance.deploy import simulate_hardware
+from sea_impedance.deploy import DiscreteImpedanceController, HardwareConfig, discretize, simulate_hardware
 from sea_impedance.deploy.sampled_data import (
     sampled_frequency_response,
     sampled_sensitivity,

@@ -284,7 +284,7 @@ class _Problem:
                                constraints=[{"type": "ineq",
                                              "fun": lambda y: self.constraints(y, margins)}],
                                bounds=[*_BOUNDS, (-30.0, 5.0)],
-                               options={"maxiter": 300, "ftol": 1e-7, "eps": 1e-4})
+                               options={"maxiter": 300, "ftol": 1e-7})
             if not np.all(np.isfinite(res.x)):
                 continue
             if np.min(self.constraints(res.x, margins)) >= -1e-6 and (
