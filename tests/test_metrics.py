@@ -306,8 +306,10 @@ def test_to_dict_is_json_and_has_the_required_keys(paper_metrics):
     assert d["passivity_band_hz"] == [0.0, 5.0]
     assert d["tracking_error_Nm"] == m.tracking_error_Nm
     assert d["velocity_ok"] is True and d["warnings"] == []
+    assert d["robust"] is None          # no robust check was made for a gamma design
     for key, value in d.items():
-        assert isinstance(value, float | bool | list | str), (key, value)
+        if key != "robust":
+            assert isinstance(value, float | bool | list | str), (key, value)
 
 
 def test_frozen_and_controller_forms_agree(paper_metrics):

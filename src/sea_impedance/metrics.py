@@ -222,10 +222,10 @@ class DesignMetrics:
         out: dict[str, Any] = {}
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name == "robust":
-                if value is not None:
-                    out[f.name] = {k: (_finite_or_none(v) if isinstance(v, float) else v)
-                                   for k, v in value.items()}
+            if f.name == "robust":     # None unless a robust check was made (design_for_spec)
+                out[f.name] = None if value is None else {
+                    k: (_finite_or_none(v) if isinstance(v, float) else v)
+                    for k, v in value.items()}
                 continue
             if isinstance(value, tuple):
                 value = [_finite_or_none(v) for v in value]

@@ -109,7 +109,9 @@ class _Rational:
         nn = num * scale ** k
         nn[np.abs(nn) < 1e-13 * np.abs(nn).max()] = 0.0    # exact cancellations of degree
         lead = dn[0]
-        A, B, C, D = tf2ss(nn / lead, dn / lead)
+        with warnings.catch_warnings():    # exact cancellations leave tiny leading coefficients
+            warnings.simplefilter("ignore")
+            A, B, C, D = tf2ss(nn / lead, dn / lead)
         if A.size:
             _, (sc, _perm) = la.matrix_balance(A, permute=False, separate=True)
             A = (A * sc) / sc[:, None]
@@ -406,7 +408,7 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
     >>> p = si.PAPER_PLATFORM
     >>> spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1),
     ...                         verification_samples=8)
-    >>> d = si.design_for_spec(p, si.ImpedanceTarget.stiffness(0.6, p), spec)
+    >>> d = si.design_for_spec(p, si.ImpedanceTarget.stiffness(0.3, p), spec)
     >>> d.metrics.robust["all_passive"], d.metrics.tracking_error_Nm < 2e-3
     (True, True)
     """

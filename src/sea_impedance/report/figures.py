@@ -474,6 +474,13 @@ def velocity_response(design: Any, frequency_hz: Any) -> np.ndarray:
     return frequency_response(closed_loop_physical(design), w, output="omega_d", input="phi_L")
 
 
+def _panels(n: int, height: float) -> tuple[Figure, int, int]:
+    """A figure for ``n`` panels, two per row, each 7.5 in wide and ``height`` in tall."""
+    cols = min(2, n)
+    rows = math.ceil(n / cols)
+    return _new_figure((7.5 * cols, height * rows)), rows, cols
+
+
 def controller_bode_figure(cases: Sequence[tuple[str, Any]], *, frequency_hz: Any = None,
                            band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
                            marker_hz: float = HAND_MOTION_FREQUENCY,
@@ -502,9 +509,7 @@ def controller_bode_figure(cases: Sequence[tuple[str, Any]], *, frequency_hz: An
     """
     cases = _cases("controller_bode_figure", cases)
     f = _grid_hz(frequency_hz, marker_hz)
-    cols = min(2, len(cases))
-    rows = math.ceil(len(cases) / cols)
-    fig = _new_figure((7.5 * cols, 6.0 * rows))
+    fig, rows, cols = _panels(len(cases), 6.0)
     subs = fig.subfigures(rows, cols, squeeze=False).ravel()
     for sub, (name, design) in zip(subs, cases, strict=False):
         K = controller_response(design, f)
@@ -550,9 +555,7 @@ def velocity_channel_figure(cases: Sequence[tuple[str, Any]], *, frequency_hz: A
     """
     cases = _cases("velocity_channel_figure", cases)
     f = _grid_hz(frequency_hz, motion_frequency_hz)
-    cols = min(2, len(cases))
-    rows = math.ceil(len(cases) / cols)
-    fig = _new_figure((7.5 * cols, 4.9 * rows))
+    fig, rows, cols = _panels(len(cases), 4.9)
     axes = fig.subplots(rows, cols, squeeze=False, sharey=True).ravel()
     for ax, (name, design) in zip(axes, cases, strict=False):
         limit = resolve_design(design).params.velocity_limit

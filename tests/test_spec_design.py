@@ -1,0 +1,148 @@
+"""design_for_spec on the paper's platform, verified here independently of the package.
+
+The verification models are drawn here (seed 424242, never used by the design), closed with
+the designed controller through loops written out in this module from the paper's G1 and G2
+(eq. 2-3): continuous, and with the loop's dead time exp(-1.5 T s) of a 1 kHz loop with one
+sample of computation delay. The issue's targets for K_d = 0.3 K_s (paper Table 1, +-10 % on
+J_A, b_f, K_s, K_pv, K_iv, passive 0.1-5 Hz, |S| <= 2, gain <= 1e4 above 20 Hz, nominal peak
+velocity <= 16.99 rad/s, the paper's figure for this case): 2 Hz error <= 2.0e-3 Nm nominal
+and <= 4.0e-3 Nm on every model; worst over 0.1-5 Hz below the paper-bound design's 0.045 Nm.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import sea_impedance as si
+from sea_impedance.cli import main
+from sea_impedance.deploy import discretize, sampled_data_check
+
+P = si.PAPER_PLATFORM
+FIELDS = ("J_A", "b_f", "K_s", "K_pv", "K_iv")
+
+
+@pytest.fixture(scope="module")
+def design03():
+    spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1),
+                            max_velocity_rad_s=16.99, verification_samples=16)
+    return si.design_for_spec(P, si.ImpedanceTarget.stiffness(0.3, P), spec)
+
+
+def _own_models(n: int) -> list[si.SEAParameters]:
+    rng = np.random.default_rng(424242)
+    return [P.replace(**{f: getattr(P, f) * (1 + 0.1 * rng.uniform(-1, 1)) for f in FIELDS})
+            for _ in range(n)]
+
+
+def _loop(K, p, Kd, s, delay_s):
+    """tau_L, e and omega_d per unit phi_L, and S, of the loop on model p (stiffness target)."""
+    J, b, Ks, Kp, Ki = p.J_A, p.b_f, p.K_s, p.K_pv, p.K_iv
+    q = J * s**2 + (b + Kp) * s + Ki + Ks
+    g1, g2 = Ks * (Kp * s + Ki) / (s * q), -Ks * (J * s**2 + (b + Kp) * s + Ki) / q
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
+    k = np.array([(C @ np.linalg.solve(x * np.eye(A.shape[0]) - A, B) + D)[0] for x in s])
+    d = np.exp(-s * delay_s)
+    S = 1.0 / (1.0 + g1 * d * (k[:, 1] - k[:, 0]))
+    tau = (g1 * d * k[:, 1] * (-Kd) + g2) * S
+    e = -Kd - tau
+    v = k[:, 0] * tau + k[:, 1] * e
+    return tau, e, v, S
+
+
+def test_targets_of_the_issue_on_models_the_design_did_not_use(design03):
+    K, Kd = design03.controller, design03.target.K_d
+    band = np.logspace(-1, math.log10(5.0), 1500)
+    hand = np.array([2j * np.pi * 2.0])
+    wide = 2j * np.pi * np.logspace(-2, math.log10(499.0), 3000)
+    nominal_error = None
+    for i, p in enumerate([P, *_own_models(12)]):
+        # stable: the eigenvalues of the continuous physical loop (no delay) ...
+        loop = si.closed_loop_physical(K, params=p, target=design03.target)
+        assert np.max(np.linalg.eigvals(np.asarray(loop.A)).real) < 0.0
+        for delay in (0.0, 1.5e-3):
+            tau, e, v, _ = _loop(K, p, Kd, hand, delay)
+            error, velocity = 2.0 * abs(e[0]), 2.0 * abs(v[0])
+            assert error <= 4.0e-3, (i, delay, error)
+            assert velocity <= (16.99 if i == 0 else p.velocity_limit) * 1.001, (i, velocity)
+            if i == 0 and delay == 0.0:
+                nominal_error = error
+            tau_b, *_ = _loop(K, p, Kd, 2j * np.pi * band, delay)
+            Z = tau_b / (-2j * np.pi * band)
+            assert np.min(Z.real) >= -1e-9 * np.max(np.abs(Z)), (i, delay)     # passive in band
+            *_, S = _loop(K, p, Kd, wide, delay)
+            assert np.max(np.abs(S)) <= 2.0 * 1.01, (i, delay, np.max(np.abs(S)))
+    assert nominal_error <= 2.0e-3
+    # ... and the sampled-data loop at 1 kHz with one sample of delay, on the same models
+    dc = discretize(K, 1000.0)
+    for p in [P, *_own_models(12)]:
+        check = sampled_data_check(dc, 1000.0, params=p, target=design03.target,
+                                   computation_delay=True)
+        assert check.stable and check.discrete_max_error <= 4.0e-3
+    # the controller's gain above 20 Hz (both inputs), up to the Nyquist frequency
+    f = np.logspace(math.log10(20.0), math.log10(500.0), 800)
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
+    gains = [np.abs(C @ np.linalg.solve(2j * np.pi * x * np.eye(A.shape[0]) - A, B) + D).max()
+             for x in f]
+    assert max(gains) <= 1e4 * 1.001
+    # worst over 0.1-5 Hz, nominal, below the paper-bound design's 0.045 Nm
+    assert design03.metrics.worst_band_error_Nm <= 0.045
+    # and 10x better than the paper's 0.0233 Nm at 2 Hz
+    assert design03.metrics.tracking_error_Nm <= 0.0233 / 10
+
+
+def test_the_design_carries_its_spec_and_robust_figures(design03, tmp_path):
+    r = design03.metrics.robust
+    assert r["all_stable"] and r["all_passive"] and r["models"] == 1 + 32 + 16
+    assert r["worst_peak_sensitivity"] <= 2.0 and r["rate_hz"] == 1000.0
+    assert design03.spec.max_velocity_rad_s == 16.99
+    assert any("specification design" in n for n in design03.notes)
+    path = design03.save(tmp_path / "K.json")
+    data = json.loads(path.read_text())
+    assert data["spec"]["uncertainty"] == {f: 0.1 for f in sorted(FIELDS)}
+    assert data["metrics"]["robust"]["all_passive"] is True
+    again = si.load_design(path)
+    assert again.spec == design03.spec and again.metrics.robust == design03.metrics.robust
+    np.testing.assert_array_equal(np.asarray(again.controller.A), np.asarray(design03.controller.A))
+    # a hand-edited controller: the recorded robust check no longer applies
+    data["controller"]["D"][0][1] += 1.0
+    path.write_text(json.dumps(data))
+    edited = si.load_design(path)
+    assert edited.metrics.robust is None
+    assert any("recorded robust check no longer applies" in n for n in edited.notes)
+
+
+def test_an_unreachable_spec_names_the_binding_constraint():
+    # the nominal peak velocity for 2 rad at 2 Hz cannot be 1 rad/s at K_d = 0.3 K_s: perfect
+    # tracking alone needs about 16.6 rad/s
+    spec = si.ImpedanceSpec(max_velocity_rad_s=1.0, verification_samples=0)
+    with pytest.raises(si.InfeasibleSpecificationError,
+                       match=r"binding constraint is the .*velocity|design constraints"):
+        si.design_for_spec(P, si.ImpedanceTarget.stiffness(0.3, P), spec, attempts=1)
+
+
+def test_bad_input_is_refused():
+    t = si.ImpedanceTarget.stiffness(0.3, P)
+    with pytest.raises(si.InvalidParameterError, match=r"params must be SEAParameters"):
+        si.design_for_spec("paper", t)  # type: ignore[arg-type]
+    with pytest.raises(si.InvalidParameterError, match=r"spec must be an ImpedanceSpec"):
+        si.design_for_spec(P, t, {"rate_hz": 1000})  # type: ignore[arg-type]
+    with pytest.raises(si.InvalidParameterError, match=r"the target is zero \(transparency\)"):
+        si.design_for_spec(P, si.ImpedanceTarget(K_d=0.0))
+
+
+def test_cli_specification_mode(tmp_path, capsys):
+    out = tmp_path / "K.json"
+    assert main(["design", "--kd-fraction", "0.3", "--robust", "0.1", "--max-velocity", "16.99",
+                 "--verify-samples", "4", "--out", str(out)]) == 0
+    data = json.loads(out.read_text())
+    robust = data["metrics"]["robust"]
+    assert set(robust) >= {"models", "all_stable", "all_passive", "worst_tracking_error_Nm",
+                           "worst_peak_velocity_rad_s", "worst_passivity_margin_deg"}
+    assert robust["models"] == 1 + 32 + 4 and robust["all_passive"]
+    capsys.readouterr()
+    assert main(["design", "--kd-fraction", "0.3", "--robust", "0.1", "--gamma-e", "0.05"]) == 2
+    assert "drop --gamma-e or the specification options" in capsys.readouterr().err
