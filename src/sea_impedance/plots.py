@@ -14,7 +14,7 @@ selected and no global state is touched.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -25,8 +25,57 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .analysis import ImpedanceResponse, SensitivityResponse
-    from .simulation import SimulationResult
+
+# What the drawings read of a result (the result modules import this one, not the reverse).
+class ImpedanceLike(Protocol):
+    """What :func:`plot_impedance` draws (see :class:`sea_impedance.analysis.ImpedanceResponse`)."""
+
+    @property
+    def frequency_hz(self) -> np.ndarray: ...
+    @property
+    def Z(self) -> np.ndarray: ...
+    @property
+    def Z_d(self) -> np.ndarray: ...
+
+
+class SensitivityLike(Protocol):
+    """What :func:`plot_sensitivity` draws (see :class:`sea_impedance.analysis.SensitivityResponse`)."""
+
+    @property
+    def frequency_hz(self) -> np.ndarray: ...
+    @property
+    def S(self) -> np.ndarray: ...
+    @property
+    def W_e(self) -> np.ndarray: ...
+
+    def design_bound(self, gamma_e: float) -> np.ndarray: ...
+
+
+class SimulationLike(Protocol):
+    """What :func:`plot_simulation` draws (see :class:`sea_impedance.simulation.SimulationResult`)."""
+
+    @property
+    def t(self) -> np.ndarray: ...
+    @property
+    def tau_d(self) -> np.ndarray: ...
+    @property
+    def tau_L(self) -> np.ndarray: ...
+    @property
+    def e(self) -> np.ndarray: ...
+    @property
+    def omega_d(self) -> np.ndarray: ...
+    @property
+    def omega_command(self) -> np.ndarray: ...
+    @property
+    def omega_A(self) -> np.ndarray: ...
+    @property
+    def saturated(self) -> np.ndarray: ...
+    @property
+    def nonlinear(self) -> bool: ...
+    @property
+    def velocity_limit(self) -> float: ...
+    @property
+    def settle(self) -> float: ...
 
 __all__ = ["plot_impedance", "plot_sensitivity", "plot_simulation", "plot_controller",
            "plot_velocity_demand", "bode", "bode_axes", "new_axes", "root_figure", "db",
@@ -101,7 +150,7 @@ def bode(ax_mag: Axes, ax_ph: Axes, f: np.ndarray,
     ax_mag.legend(fontsize=8, loc="best")
 
 
-def plot_impedance(response: ImpedanceResponse, *,
+def plot_impedance(response: ImpedanceLike, *,
                    band_hz: tuple[float, float] | None = (0.0, RELAXED_PASSIVITY_BAND_HZ),
                    axes: Sequence[Axes] | None = None, title: str | None = None,
                    labels: tuple[str, str] = ("desired $Z_d$", "actual $Z_a$")) -> Figure:
@@ -112,7 +161,7 @@ def plot_impedance(response: ImpedanceResponse, *,
 
     Parameters
     ----------
-    response : ImpedanceResponse
+    response : ImpedanceLike
     band_hz : (float, float) or None
         Band to shade, Hz; default the paper's 0-5 Hz.
     axes : pair of Axes, optional
@@ -130,13 +179,13 @@ def plot_impedance(response: ImpedanceResponse, *,
     return fig
 
 
-def plot_sensitivity(response: SensitivityResponse, *, gamma_e: float | None = None,
+def plot_sensitivity(response: SensitivityLike, *, gamma_e: float | None = None,
                      ax: Axes | None = None, title: str | None = None) -> Figure:
     """|S| against 1/|W_e| in dB over frequency in Hz (paper Fig. 5).
 
     Parameters
     ----------
-    response : SensitivityResponse
+    response : SensitivityLike
     gamma_e : float, optional
         Also draw the design bound ``gamma_e / |W_e e_open|`` (valid for
         stiffness targets with W_phi = 1).
@@ -167,14 +216,14 @@ def plot_sensitivity(response: SensitivityResponse, *, gamma_e: float | None = N
     return fig
 
 
-def plot_simulation(result: SimulationResult, *, window_s: tuple[float, float] | None = None,
+def plot_simulation(result: SimulationLike, *, window_s: tuple[float, float] | None = None,
                     axes: Sequence[Axes] | None = None, title: str | None = None,
                     legend: bool = True) -> Figure:
     """Plot desired vs actual torque (Nm) and the velocities (rad/s) over time (s).
 
     Parameters
     ----------
-    result : SimulationResult
+    result : SimulationLike
     window_s : (float, float), optional
         Time window to show, s; default the whole run. The transient before
         ``result.settle`` is shaded.
