@@ -55,7 +55,7 @@ if TYPE_CHECKING:
     from .plant import G1, G2, sea_state_space
     from .plots import plot_impedance, plot_impedance_envelope, plot_sensitivity, plot_simulation
     from .reference import desired_torque_filter
-    from .robust import RobustReport, robust_analysis
+    from .robust import RobustReport, loop_rate_needed, robust_analysis
     from .robust_envelope import ImpedanceEnvelope, impedance_envelope
     from .simulation import SimulationResult, simulate
     from .spec import ImpedanceSpec, ParameterUncertainty
@@ -106,6 +106,7 @@ __all__ = [
     "ParameterUncertainty",
     "robust_analysis",
     "RobustReport",
+    "loop_rate_needed",
     "impedance_envelope",
     "ImpedanceEnvelope",
     "coupled_stability",
@@ -174,7 +175,7 @@ _NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
     ".plots": ("plot_impedance", "plot_impedance_envelope", "plot_sensitivity",
                "plot_simulation"),
     ".reference": ("desired_torque_filter",),
-    ".robust": ("RobustReport", "robust_analysis"),
+    ".robust": ("RobustReport", "loop_rate_needed", "robust_analysis"),
     ".robust_envelope": ("ImpedanceEnvelope", "impedance_envelope"),
     ".spec": ("ImpedanceSpec", "ParameterUncertainty"),
     ".spec_design": ("design_for_spec",),

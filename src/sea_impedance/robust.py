@@ -43,9 +43,19 @@ from .parameters import SEAParameters
 from .plant import G1
 from .spec import ImpedanceSpec, ParameterUncertainty
 
-__all__ = ["ModelCheck", "RobustReport", "resolve_spec", "robust_analysis", "sensitivity_peak"]
+__all__ = ["ModelCheck", "RobustReport", "resolve_spec", "robust_analysis", "sensitivity_peak",
+           "loop_rate_needed", "LOOP_RATES_HZ", "RATE_ERROR_TOLERANCE",
+           "RATE_VELOCITY_TOLERANCE"]
 
 _GRID_POINTS = 400
+#: Loop rates, Hz, :func:`loop_rate_needed` tries (those of common motor drives and MCUs).
+LOOP_RATES_HZ = (100.0, 200.0, 250.0, 500.0, 1000.0, 2000.0, 4000.0, 5000.0, 8000.0, 10000.0,
+                 20000.0)
+#: How much more than in continuous time the sampled 2 Hz error may be, as a fraction of the
+#: desired torque amplitude, for :func:`loop_rate_needed`.
+RATE_ERROR_TOLERANCE = 0.01
+#: How much more than in continuous time the sampled peak velocity may be, relative.
+RATE_VELOCITY_TOLERANCE = 0.1
 
 
 @dataclass(frozen=True)
@@ -67,6 +77,9 @@ class ModelCheck:
     peak_sensitivity : float
         Largest ``|1 / (1 + L)|`` at the plant input (sampled loop when a rate
         is given, else continuous).
+    band_error_Nm : float
+        Worst error over the spec's tracking band for the hand amplitude
+        (continuous loop; NaN where the spec has no band).
     sampled_stable : bool or None
         Sampled-data loop stable; None without a loop rate.
     sampled_passivity_margin_deg, sampled_tracking_error_Nm, sampled_peak_velocity_rad_s : float or None
@@ -80,6 +93,7 @@ class ModelCheck:
     peak_velocity_rad_s: float
     passivity_margin_deg: float
     peak_sensitivity: float
+    band_error_Nm: float = math.nan
     sampled_stable: bool | None = None
     sampled_passivity_margin_deg: float | None = None
     sampled_tracking_error_Nm: float | None = None
@@ -97,6 +111,8 @@ class ModelCheck:
                                          self.sampled_peak_velocity_rad_s),
                  "passivity_margin_deg": (self.passivity_margin_deg,
                                           self.sampled_passivity_margin_deg)}
+        if name == "band_error_Nm":
+            return self.band_error_Nm
         a, b = pairs[name]
         if b is None:
             return a
@@ -147,7 +163,8 @@ class RobustReport:
         vel, _ = self.worst("peak_velocity_rad_s")
         margin, _ = self.worst("passivity_margin_deg")
         sens, _ = self.worst("peak_sensitivity")
-        return {"models": len(self.models), "all_stable": self.all_stable,
+        band, _ = self.worst("band_error_Nm")
+        return {"worst_band_error_Nm": band, "models": len(self.models), "all_stable": self.all_stable,
                 "all_passive": self.all_passive, "worst_tracking_error_Nm": err,
                 "worst_peak_velocity_rad_s": vel, "worst_passivity_margin_deg": margin,
                 "worst_peak_sensitivity": sens, "rate_hz": self.spec.rate_hz,
@@ -241,6 +258,7 @@ def _check(design: Any, params: SEAParameters, kind: str, spec: ImpedanceSpec,
                        passivity_band_hz=spec.passivity_band_hz)
     if dc is None:
         return ModelCheck(params=params, kind=kind, stable=m.stable,
+                          band_error_Nm=m.worst_band_error_Nm,
                           tracking_error_Nm=m.tracking_error_Nm,
                           peak_velocity_rad_s=m.peak_velocity_rad_s,
                           passivity_margin_deg=m.passivity_margin_deg,
@@ -253,6 +271,7 @@ def _check(design: Any, params: SEAParameters, kind: str, spec: ImpedanceSpec,
     sampled_stable = radius < 1.0
     if not sampled_stable:
         return ModelCheck(params=params, kind=kind, stable=m.stable,
+                          band_error_Nm=m.worst_band_error_Nm,
                           tracking_error_Nm=m.tracking_error_Nm,
                           peak_velocity_rad_s=m.peak_velocity_rad_s,
                           passivity_margin_deg=m.passivity_margin_deg,
@@ -276,12 +295,91 @@ def _check(design: Any, params: SEAParameters, kind: str, spec: ImpedanceSpec,
     at = at * spec.amplitude_rad
     peak_s = _sampled_peak(dc, params, delay)
     return ModelCheck(params=params, kind=kind, stable=m.stable,
+                      band_error_Nm=m.worst_band_error_Nm,
                       tracking_error_Nm=m.tracking_error_Nm,
                       peak_velocity_rad_s=m.peak_velocity_rad_s,
                       passivity_margin_deg=m.passivity_margin_deg, peak_sensitivity=peak_s,
                       sampled_stable=True, sampled_passivity_margin_deg=margin,
                       sampled_tracking_error_Nm=float(abs(at[0])),
                       sampled_peak_velocity_rad_s=float(abs(at[1])))
+
+
+def loop_rate_needed(design: Any, spec: ImpedanceSpec | None = None, *,
+                     rates_hz: tuple[float, ...] = LOOP_RATES_HZ,
+                     error_tolerance: float = RATE_ERROR_TOLERANCE,
+                     velocity_tolerance: float = RATE_VELOCITY_TOLERANCE) -> float:
+    """The lowest loop rate, Hz, at which the design keeps what it does in continuous time.
+
+    On the nominal actuator, for each rate of ``rates_hz`` in increasing order
+    that :func:`~sea_impedance.deploy.discretize` accepts (Tustin, with the
+    spec's computation delay), the sampled-data loop must be stable, passive
+    over the spec's passivity band wherever the continuous loop is, its 2 Hz
+    tracking error at most ``error_tolerance`` of the desired torque amplitude
+    above the continuous one (20 % above it for a transparent target), and its
+    peak velocity command at most ``1 + velocity_tolerance`` times the
+    continuous one. The error tolerance is absolute so that every controller,
+    accurate or not, is allowed the same loss in Nm.
+
+    Parameters
+    ----------
+    design : ImpedanceDesign
+        Any design (synthesized, baseline or loaded).
+    spec : ImpedanceSpec, optional
+        Hand motion, passivity band and computation delay (its ``rate_hz`` is
+        ignored); default the design's spec, else :class:`ImpedanceSpec`.
+    rates_hz : tuple of float
+        Candidate rates, default :data:`LOOP_RATES_HZ`.
+    error_tolerance, velocity_tolerance : float
+        Allowed losses, default :data:`RATE_ERROR_TOLERANCE` (1 % of the
+        desired torque) and :data:`RATE_VELOCITY_TOLERANCE` (10 %).
+
+    Returns
+    -------
+    float
+        The rate, or ``inf`` when none of ``rates_hz`` suffices.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> d = si.design_impedance_controller(si.PAPER_PLATFORM, si.paper_case("stiffness-0.6")
+    ...                                    .target(si.PAPER_PLATFORM), gamma_e=0.033, gamma_u=29.9)
+    >>> loop_rate_needed(d) <= 1000.0
+    True
+    """
+    from ._validation import finite_float
+    from .deploy.discretize import minimum_rate_hz
+
+    rates = tuple(rates_hz) if isinstance(rates_hz, tuple | list) else ()
+    if not rates:
+        raise InvalidParameterError(
+            f"rates_hz must be a non-empty tuple of loop rates in Hz, e.g. (500.0, 1000.0); "
+            f"got {rates_hz!r}.")
+    rates = tuple(finite_float("rates_hz", r, positive=True) for r in rates)
+    error_tolerance = finite_float("error_tolerance", error_tolerance, nonnegative=True)
+    velocity_tolerance = finite_float("velocity_tolerance", velocity_tolerance, nonnegative=True)
+    spec = resolve_spec(spec, None, design)
+    parts = resolve_design(design)
+    physical_loop(design)
+    desired = design_metrics(design, amplitude_rad=spec.amplitude_rad,
+                             frequency_hz=spec.frequency_hz).desired_torque_Nm
+    fastest = minimum_rate_hz(parts.controller)
+    for rate in sorted(rates):
+        if rate < fastest:
+            continue
+        c = _check(design, parts.params, "nominal", spec, discretize(parts.controller, rate))
+        if not (c.stable and c.sampled_stable):
+            continue
+        assert c.sampled_passivity_margin_deg is not None
+        assert c.sampled_tracking_error_Nm is not None
+        assert c.sampled_peak_velocity_rad_s is not None
+        if c.passivity_margin_deg >= 0.0 and c.sampled_passivity_margin_deg < 0.0:
+            continue
+        allowed = (c.tracking_error_Nm + error_tolerance * desired if desired > 0
+                   else 1.2 * c.tracking_error_Nm)
+        if (c.sampled_tracking_error_Nm <= allowed and c.sampled_peak_velocity_rad_s
+                <= (1 + velocity_tolerance) * c.peak_velocity_rad_s):
+            return rate
+    return math.inf
 
 
 def resolve_spec(spec: ImpedanceSpec | None, uncertainty: ParameterUncertainty | None = None,
