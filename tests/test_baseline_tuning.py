@@ -48,3 +48,16 @@ def test_bad_input_is_refused():
         tune_baseline("lqr", P, TARGET)
     with pytest.raises(si.InvalidParameterError, match=r"spec must be an ImpedanceSpec"):
         tune_baseline("dob", P, TARGET, {"rate_hz": 1000})  # type: ignore[arg-type]
+    with pytest.raises(si.InvalidParameterError, match=r"unknown tuning method 'bfgs'"):
+        tune_baseline("dob", P, TARGET, method="bfgs")
+
+
+def test_the_global_search_is_no_better_than_the_local_one_it_checks(tuned):
+    """The fairness check of the comparison, cut short: differential evolution over the
+    whole box (a few generations) finds no gains more than 5 % better than Nelder-Mead's
+    (benchmarks/bench_tuning_fairness.py runs it to convergence on every case)."""
+    if tuned.kind != "passivity-rule":
+        pytest.skip("two free numbers: the cheapest global search")
+    glob = tune_baseline(tuned.kind, P, TARGET, SPEC, method="global", max_evaluations=4)
+    assert glob.evaluations > 40 + 1
+    assert glob.worst_error_Nm >= 0.95 * tuned.worst_error_Nm or not glob.feasible

@@ -19,7 +19,12 @@ nominal actuator and the vertices of its uncertainty box) subject to what
 The figures are computed from frequency responses on a grid, as in the
 specification design; the search is Nelder-Mead in the logarithms of the
 gains with an exact penalty (``100 x`` the worst relative violation) from
-the practitioner's gains and a few scaled copies of them. The result is then
+the practitioner's gains, a few scaled copies of them and the best two of a
+Sobol screen of the whole search box; when no start reaches the feasible
+region, differential evolution searches the whole box too, and a feasible
+result is preferred to a more accurate infeasible one.
+``benchmarks/bench_tuning_fairness.py`` checks the local search against the
+global one on every comparison case. The result is then
 judged like every controller, by :func:`~sea_impedance.robust_analysis` on
 models the search did not use; the tuning says whether its own constraints
 held.
@@ -34,7 +39,8 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-from scipy.optimize import minimize
+from scipy.optimize import differential_evolution, minimize
+from scipy.stats import qmc
 
 from . import baselines as bl
 from .errors import InvalidParameterError
@@ -182,8 +188,9 @@ def _gains(kind: str, x: np.ndarray) -> dict[str, float]:
 
 def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
                   spec: ImpedanceSpec | None = None, *, weights: Weights | None = None,
-                  scales: Sequence[float] = (1.0, 0.3, 3.0), max_evaluations: int = 150
-                  ) -> TunedBaseline:
+                  scales: Sequence[float] = (1.0, 0.3, 3.0), screen: int = 32,
+                  max_evaluations: int = 150, method: str = "nelder-mead",
+                  seed: int = 0) -> TunedBaseline:
     """The gains of a baseline that minimize the worst 2 Hz error under the specification.
 
     Parameters
@@ -199,8 +206,21 @@ def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
         Its ``W_phi`` shapes the desired torque; default :meth:`Weights.paper`.
     scales : sequence of float
         Starts: the practitioner's gains times each scale.
+    screen : int
+        Also start from the best two of this many gains spread over the whole
+        search box (a scrambled Sobol sequence): the practitioner's gains can
+        sit in the wrong basin (the passivity rule's best ``ki`` is near zero,
+        far from its half-of-the-limit start).
     max_evaluations : int
-        Nelder-Mead evaluations per start.
+        Nelder-Mead evaluations per start (``"nelder-mead"``); generations
+        (``"global"``).
+    method : {"nelder-mead", "global"}
+        Local search from the starts (default, about ten seconds; the global
+        search is added when no start ends feasible), or only differential
+        evolution over the whole search box followed by a Nelder-Mead polish:
+        the check that the local search missed no better gains.
+    seed : int
+        Seed of the global search.
 
     Returns
     -------
@@ -219,6 +239,9 @@ def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
     if kind not in BASELINE_KINDS:
         raise InvalidParameterError(f"unknown baseline kind {kind!r}; choose one of "
                                     f"{sorted(BASELINE_KINDS)}.")
+    if method not in ("nelder-mead", "global"):
+        raise InvalidParameterError(
+            f"unknown tuning method {method!r}; choose 'nelder-mead' or 'global'.")
     spec = spec if spec is not None else ImpedanceSpec()
     if not isinstance(spec, ImpedanceSpec):
         raise InvalidParameterError(f"spec must be an ImpedanceSpec, got {type(spec).__name__}.")
@@ -241,20 +264,40 @@ def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
             return 1e6
         return math.log(worst) + 100.0 * viol
 
-    best: tuple[float, np.ndarray] | None = None
-    for scale in scales:
-        start = x0 + (math.log(scale) if kind != "passivity-rule" else
-                      np.array([math.log(scale), 0.0]))
-        start = np.clip(start, [b[0] for b in box], [b[1] for b in box])
+    def global_search() -> np.ndarray:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            res = minimize(merit, start, method="Nelder-Mead", bounds=box,
-                           options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-4})
-        if best is None or res.fun < best[0]:
-            best = (float(res.fun), np.asarray(res.x))
-    assert best is not None
-    x = best[1]
-    worst, viol = evaluate(x)
+            de = differential_evolution(merit, box, maxiter=max_evaluations, popsize=10,
+                                        seed=seed, tol=1e-4, polish=False, init="sobol")
+            res = minimize(merit, de.x, method="Nelder-Mead", bounds=box,
+                           options={"maxfev": 150, "xatol": 1e-3, "fatol": 1e-4})
+        return np.asarray(res.x)
+
+    lo, hi = np.array([b[0] for b in box]), np.array([b[1] for b in box])
+    candidates: list[np.ndarray] = []
+    if method == "global":
+        candidates.append(global_search())
+    else:
+        starts = [np.clip(x0 + (math.log(scale) if kind != "passivity-rule" else
+                                np.array([math.log(scale), 0.0])), lo, hi) for scale in scales]
+        if screen > 0:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # a count that is not a power of 2 is fine here
+                spread = qmc.scale(qmc.Sobol(len(box), seed=seed).random(screen), lo, hi)
+            starts += sorted(spread, key=merit)[:2]
+        for start in starts:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                res = minimize(merit, start, method="Nelder-Mead", bounds=box,
+                               options={"maxfev": max_evaluations, "xatol": 1e-3,
+                                        "fatol": 1e-4})
+            candidates.append(np.asarray(res.x))
+        if min(evaluate(x)[1] for x in candidates) > 1e-9:
+            # no start reached the feasible region: search the whole box before giving up
+            candidates.append(global_search())
+    scored = [(evaluate(x), x) for x in candidates]
+    (worst, viol), x = min(scored, key=lambda c: (c[0][1] > 1e-9, c[0][1] if c[0][1] > 1e-9
+                                                   else c[0][0]))
     return TunedBaseline(kind=kind, gains=_gains(kind, x), controller=build(x),
                          worst_error_Nm=worst, feasible=viol <= 1e-9, violation=viol,
                          evaluations=count)
