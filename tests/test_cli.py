@@ -10,17 +10,21 @@ from pathlib import Path
 import pytest
 
 from sea_impedance.cli import main
+from sea_impedance.errors import InvalidParameterError
 
 
-def run_cli(*args: str) -> subprocess.CompletedProcess:
+def run_cli(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "sea_impedance.cli", *args], capture_output=True,
-                          text=True, timeout=300, env={"MPLBACKEND": "Agg", "PATH": "/usr/bin:/bin"})
+                          text=True, timeout=timeout,
+                          env={"MPLBACKEND": "Agg", "PATH": "/usr/bin:/bin",
+                               "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
 
 
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
     out = tmp_path_factory.mktemp("results")
-    proc = run_cli("reproduce", "--out", str(out))
+    proc = run_cli("reproduce", "--out", str(out), "--compare", "stiffness-0.6",
+                   "--compare-samples", "0", timeout=900)
     return proc, out
 
 
@@ -95,6 +99,37 @@ def test_report_embeds_figures(reproduced):
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") >= 3
     assert "17.25" in html and "stiffness-0.9" in html
+
+
+def test_reproduce_compares_every_controller_in_its_report(reproduced):
+    """Issue 10: the side-by-side comparison is part of the report (here one target)."""
+    _proc, out = reproduced
+    data = json.loads((out / "results.json").read_text())
+    (entry,) = data["comparison"]
+    assert entry["case"] == "stiffness-0.6" and "velocity cap 9.811 rad/s" in entry["spec"]
+    kinds = [r["kind"] for r in entry["rows"]]
+    assert kinds == ["paper"] + ["baseline"] * 6 + ["synthesis", "limit"]
+    csv_text = (out / "compare" / "stiffness-0.6" / "compare.csv").read_text()
+    assert csv_text.count("\n") == len(kinds) + 1
+    for r in entry["rows"]:
+        if r["kind"] == "limit":
+            continue
+        # every controller has a rate at which it keeps its continuous figures, and a design
+        assert isinstance(r["loop_rate_hz"], float | str), r
+        assert (out / "compare" / "stiffness-0.6" / "designs").is_dir()
+    ours = next(r for r in entry["rows"] if r["kind"] == "synthesis")
+    assert ours["loop_rate_hz"] <= 1000.0 and ours["all_passive"] is True
+    html = (out / "report.html").read_text()
+    section = html[html.index("<h2>Side by side"):]
+    assert section.count("<tr>") >= len(kinds) + 1
+    assert "compare/stiffness-0.6/impedance.png" in section and "base64" in section
+
+
+def test_reproduce_refuses_an_unknown_comparison_case(tmp_path):
+    from sea_impedance.reproduce import reproduce_paper
+
+    with pytest.raises(InvalidParameterError, match=r"unknown cases \['stiff'\]; choose from"):
+        reproduce_paper(tmp_path, progress=False, figures=False, compare=("stiff",))
 
 
 def test_design_writes_controller_json(tmp_path, capsys):

@@ -20,6 +20,9 @@ MODULES = [
     "sea_impedance.baselines",
     "sea_impedance.reduction",
     "sea_impedance.baseline_tuning",
+    "sea_impedance.robust",
+    "sea_impedance.report.compare",
+    "sea_impedance.sweep.outputs",
 ]
 
 

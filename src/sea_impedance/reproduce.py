@@ -30,7 +30,7 @@ import numpy as np
 
 from .design import ImpedanceDesign, design_impedance_controller
 from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
-from .errors import InfeasibleSpecificationError, SeaImpedanceError
+from .errors import InfeasibleSpecificationError, InvalidParameterError, SeaImpedanceError
 from .paper import (
     HAND_MOTION_AMPLITUDE,
     HAND_MOTION_FREQUENCY,
@@ -281,13 +281,39 @@ def format_table(outcomes: list[CaseOutcome], *,
 
 def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
                     progress: bool = True, band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
-                    figures: bool = True) -> dict[str, Any]:
+                    figures: bool = True, compare: tuple[str, ...] | bool = False,
+                    compare_samples: int = 8) -> dict[str, Any]:
     """Run the paper's four cases and write the results to ``out_dir``.
 
-    Returns the dictionary written to ``results.json``.
+    Parameters
+    ----------
+    out_dir : path
+        Where ``results.json``, the figures and ``report.html`` go.
+    params : SEAParameters, optional
+        The actuator; default the paper's Table 1.
+    progress : bool
+        Print a line per step.
+    band_hz : float
+        Upper end of the relaxed passivity band, Hz.
+    figures : bool
+        Write the figures (and embed them in the report).
+    compare : bool or tuple of str
+        Also compare every controller side by side
+        (:func:`~sea_impedance.report.compare.compare_controllers`) on the
+        targets of :func:`~sea_impedance.report.compare.comparison_cases`
+        (True: all five; a tuple: those named), writing
+        ``compare/<case>/`` and a section of the report.
+    compare_samples : int
+        Random models beside the vertices for the comparison.
+
+    Returns
+    -------
+    dict
+        The content of ``results.json``.
     """
     say = _progress(progress)
     params = params if params is not None else SEAParameters.paper()
+    to_compare = _comparison_cases(params, compare, compare_samples)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     outcomes: list[CaseOutcome] = []
@@ -323,6 +349,8 @@ def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
         print()
         print(general.floor_with_paper_weights.explain())
     payload = _payload(outcomes, general, params, band_hz)
+    if to_compare:
+        payload["comparison"] = _compare(params, to_compare, out, say)
     if figures:
         say("figures")
         payload["figures"], payload["figure_captions"] = _write_figures(outcomes, general,
@@ -336,6 +364,44 @@ def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
     say(f"wrote {out / 'results.json'}, {out / 'report.html'} and {len(payload['figures'])} "
         "figures")
     return payload
+
+
+def _comparison_cases(params: SEAParameters, which: tuple[str, ...] | bool,
+                      samples: int) -> list[Any]:
+    """The comparison targets ``which`` names (all for True, none for False), checked."""
+    from .report.compare import comparison_cases
+
+    if which is False:
+        return []
+    cases = comparison_cases(params, samples=samples)
+    if which is True:
+        return cases
+    known = [c.name for c in cases]
+    unknown = [w for w in which if w not in known]
+    if unknown:
+        raise InvalidParameterError(
+            f"compare names unknown cases {unknown}; choose from {known} or pass True.")
+    return [c for c in cases if c.name in which]
+
+
+def _compare(params: SEAParameters, cases: list[Any], out: Path,
+             say: Callable[[str], None]) -> list[dict[str, Any]]:
+    """Run the side-by-side comparison of each case; its ``payload["comparison"]`` entries."""
+    from .report.compare import compare_controllers, row_json
+
+    entries = []
+    for i, c in enumerate(cases, start=1):
+        say(f"comparison {i}/{len(cases)}: {c.name}")
+        rows = compare_controllers(params, c.target, c.spec, out_dir=out / "compare" / c.name,
+                                   progress=lambda m: say(f"  {m}"))
+        box = ", ".join(f"{k} +-{100 * v:g} %" for k, v in c.spec.uncertainty.to_dict().items())
+        cap = c.spec.max_velocity_rad_s
+        spec = (f"{box}; {c.spec.rate_hz:g} Hz with one sample of delay; "
+                + (f"velocity cap {cap:g} rad/s" if cap else "the motor's velocity limit"))
+        entries.append({"case": c.name, "target": c.target.to_dict(), "spec": spec,
+                        "rows": [row_json(r) for r in rows],
+                        "figure": f"compare/{c.name}/impedance.png"})
+    return entries
 
 
 def _payload(outcomes: list[CaseOutcome], general: GeneralCaseDesign | None,

@@ -10,7 +10,7 @@ from .options import (
     add_design_file_option,
     add_design_options,
     add_spec_options,
-    design_from_spec,
+    design_from_args,
     design_spec_from_args,
     impedance_spec_from_args,
     quality_exit_code,
@@ -23,15 +23,8 @@ __all__ = ["add_design_commands"]
 def _cmd_design(args: argparse.Namespace) -> int:
     import sys
 
-    ispec = impedance_spec_from_args(args)
-    spec = design_spec_from_args(args)
-    if ispec is not None:
-        from ..spec_design import design_for_spec
-
-        result = design_for_spec(spec.params, spec.target, ispec, weights=spec.weights,
-                                 progress=lambda m: print(m, file=sys.stderr, flush=True))
-    else:
-        result = design_from_spec(spec)
+    spec, result = design_from_args(
+        args, progress=lambda m: print(m, file=sys.stderr, flush=True))
     print(f"design {spec.name}")
     print(result.summary())
     if args.out:
@@ -81,18 +74,29 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ..reproduce import reproduce_paper
 
-    reproduce_paper(Path(args.out), progress=not args.quiet)
+    compare: tuple[str, ...] | bool = (False if args.no_compare else
+                                       tuple(args.compare) if args.compare else True)
+    reproduce_paper(Path(args.out), progress=not args.quiet, compare=compare,
+                    compare_samples=args.compare_samples)
     return 0
-
 
 
 def add_design_commands(sub: Any, epilog: str) -> None:
     """Register ``reproduce``, ``design`` and ``analyze`` on the main parser's subparsers."""
 
     p = sub.add_parser("reproduce", help="reproduce the paper's four cases: table, figures, report",
-                       description="Design, simulate and analyze the paper's four cases and write "
-                                   "results.json, PNG figures and report.html to --out.")
+                       description="Design, simulate and analyze the paper's four cases, compare "
+                                   "every controller side by side on five targets (compare/), "
+                                   "and write results.json, PNG figures and report.html to "
+                                   "--out.")
     p.add_argument("--out", default="results", help="output folder (default: results/)")
+    p.add_argument("--no-compare", action="store_true",
+                   help="skip the side-by-side comparison (about 4 of the 6 minutes)")
+    p.add_argument("--compare", nargs="+", metavar="CASE",
+                   help="compare only these targets (stiffness-0.3, stiffness-0.6, "
+                        "stiffness-0.9, damping-1.0bf, general; default all)")
+    p.add_argument("--compare-samples", type=int, default=8, metavar="N",
+                   help="random models beside the vertices in the comparison (default 8)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_cmd_reproduce)
 

@@ -43,16 +43,25 @@ from ..errors import DiscretizationError, InfeasibleSpecificationError, InvalidP
 from ..parameters import ImpedanceTarget, SEAParameters
 from ..spec import ImpedanceSpec
 
-__all__ = ["ComparisonRow", "compare_controllers", "CSV_COLUMNS"]
+__all__ = ["ComparisonCase", "ComparisonRow", "comparison_cases", "compare_controllers",
+           "row_json", "CSV_COLUMNS"]
 
 CSV_COLUMNS = ("controller", "kind", "tracking_error_Nm", "worst_band_error_Nm",
                "peak_velocity_rad_s", "passivity_margin_deg", "worst_model_error_Nm",
-               "all_stable", "all_passive", "order", "design_time_s", "design", "note")
+               "worst_model_band_error_Nm", "worst_passivity_margin_deg", "all_stable",
+               "all_passive", "order", "loop_rate_hz", "design_time_s", "design", "note")
 
 
 @dataclass(frozen=True)
 class ComparisonRow:
-    """One controller of the comparison (NaN where a figure does not apply)."""
+    """One controller of the comparison (NaN where a figure does not apply).
+
+    The first figures are the nominal actuator's (:class:`~sea_impedance.metrics.DesignMetrics`);
+    ``worst_model_*``, ``worst_passivity_margin_deg``, ``all_stable`` and ``all_passive`` are
+    over the models of the spec's uncertainty (:func:`~sea_impedance.robust_analysis`; the 2 Hz
+    error and the margin also sampled at the loop rate, the band error in continuous time);
+    ``loop_rate_hz`` is :func:`~sea_impedance.loop_rate_needed` (``inf`` above 20 kHz).
+    """
 
     controller: str
     kind: str
@@ -61,12 +70,71 @@ class ComparisonRow:
     peak_velocity_rad_s: float = math.nan
     passivity_margin_deg: float = math.nan
     worst_model_error_Nm: float = math.nan
+    worst_model_band_error_Nm: float = math.nan
+    worst_passivity_margin_deg: float = math.nan
     all_stable: bool | None = None
     all_passive: bool | None = None
     order: int | None = None
+    loop_rate_hz: float = math.nan
     design_time_s: float = math.nan
     design: str = ""
     note: str = ""
+
+
+@dataclass(frozen=True)
+class ComparisonCase:
+    """One target of the standard comparison: its name, the target and the spec it is judged on."""
+
+    name: str
+    target: ImpedanceTarget
+    spec: ImpedanceSpec
+
+
+def comparison_cases(params: SEAParameters, *, robust: float = 0.1,
+                     samples: int = 8) -> list[ComparisonCase]:
+    """The paper's three stiffness cases and two damping targets, each with its spec.
+
+    The stiffness cases (K_d = 0.3, 0.6, 0.9 K_s) cap the velocity command at the
+    paper's simulated peak for that case (Table 2 of Yu and Zou 2017); the damping
+    targets are B_d = b_f at 0.6 K_s and the paper's general case (0.9 K_s,
+    0.5 b_f, 0.1 J_A), with the motor's own limit. Every spec has
+    ``+-robust`` on J_A, b_f, K_s, K_pv, K_iv, 1 kHz with one sample of delay and
+    ``samples`` random models beside the vertices.
+
+    Examples
+    --------
+    >>> [c.name for c in comparison_cases(SEAParameters.paper())]
+    ['stiffness-0.3', 'stiffness-0.6', 'stiffness-0.9', 'damping-1.0bf', 'general']
+    """
+    from ..paper import PAPER_CASES, paper_case
+    from ..spec import ParameterUncertainty
+
+    uncertainty = ParameterUncertainty.uniform(robust)
+
+    def spec(cap: float | None) -> ImpedanceSpec:
+        return ImpedanceSpec(uncertainty=uncertainty, max_velocity_rad_s=cap,
+                             verification_samples=samples)
+    cases = [ComparisonCase(c.name, c.target(params), spec(c.sim_max_velocity))
+             for c in PAPER_CASES if c.is_stiffness]
+    cases.append(ComparisonCase(
+        "damping-1.0bf", ImpedanceTarget(K_d=0.6 * params.K_s, B_d=params.b_f), spec(None)))
+    cases.append(ComparisonCase("general", paper_case("general").target(params), spec(None)))
+    return cases
+
+
+def row_json(row: ComparisonRow) -> dict[str, Any]:
+    """A row as JSON-ready values: NaN as None, a loop rate above every candidate as
+    ``"> 20000"``."""
+    from ..robust import LOOP_RATES_HZ
+
+    out: dict[str, Any] = {}
+    for k, v in asdict(row).items():
+        if k == "loop_rate_hz" and v == math.inf:
+            v = f"> {max(LOOP_RATES_HZ):g}"
+        elif isinstance(v, float) and not math.isfinite(v):
+            v = None
+        out[k] = v
+    return out
 
 
 def _baselines(params: SEAParameters, target: ImpedanceTarget
@@ -88,7 +156,7 @@ def _baselines(params: SEAParameters, target: ImpedanceTarget
 
 def _row(name: str, kind: str, design: Any, spec: ImpedanceSpec, seconds: float,
          path: Path | None) -> ComparisonRow:
-    from ..robust import robust_analysis
+    from ..robust import loop_rate_needed, robust_analysis
 
     m = design.metrics
     note = ""
@@ -103,8 +171,11 @@ def _row(name: str, kind: str, design: Any, spec: ImpedanceSpec, seconds: float,
         note=note, controller=name, kind=kind, tracking_error_Nm=m.tracking_error_Nm,
         worst_band_error_Nm=m.worst_band_error_Nm, peak_velocity_rad_s=m.peak_velocity_rad_s,
         passivity_margin_deg=m.passivity_margin_deg, worst_model_error_Nm=worst,
+        worst_model_band_error_Nm=report.worst("band_error_Nm")[0],
+        worst_passivity_margin_deg=report.worst("passivity_margin_deg")[0],
         all_stable=report.all_stable, all_passive=report.all_passive,
-        order=int(design.controller.nstates), design_time_s=seconds,
+        order=int(design.controller.nstates), loop_rate_hz=loop_rate_needed(design, spec),
+        design_time_s=seconds,
         design=str(path) if path is not None else "")
 
 

@@ -217,6 +217,56 @@ def _robust_section(cases: list[dict[str, Any]]) -> str:
     return "\n".join(parts)
 
 
+def _comparison_section(path: Path, comparisons: list[dict[str, Any]]) -> str:
+    """Every controller side by side per target (``payload["comparison"]``, written by
+    :func:`~sea_impedance.reproduce.reproduce_paper` from
+    :func:`~sea_impedance.report.compare.compare_controllers`); empty without it."""
+    if not comparisons:
+        return ""
+    parts = [
+        "<h2>Side by side: the paper's design, today's baselines, the specification design</h2>",
+        "<p>For each target, every controller judged the same way: the 2 Hz error of the 2 rad "
+        "hand motion on the nominal actuator and on the worst model of the uncertainty "
+        "(continuous and sampled at the loop rate with its delay), the worst error over the "
+        "tracking band (nominal, and worst model in continuous time), the peak velocity command, "
+        "the smallest passivity margin over the models, the controller's order, the lowest loop "
+        "rate at which it keeps its continuous figures (stable, passive, error and velocity "
+        "within 20 %) and the time to design it. The limit row is the best feedforward for the "
+        "specification design's feedback: no controller with that feedback does better on the "
+        "worst model.</p>"]
+    cols = ["controller", "kind", "2 Hz error (Nm)", "worst model (Nm)", "0-5 Hz error (Nm)",
+            "0-5 Hz, worst model (Nm)", "peak velocity (rad/s)", "worst passivity margin (deg)",
+            "passive on every model", "order", "loop rate needed (Hz)", "design time (s)"]
+    keys = ["tracking_error_Nm", "worst_model_error_Nm", "worst_band_error_Nm",
+            "worst_model_band_error_Nm", "peak_velocity_rad_s", "worst_passivity_margin_deg",
+            "all_passive", "order", "loop_rate_hz", "design_time_s"]
+    for c in comparisons:
+        t = c["target"]
+        parts.append(f"<h3>{html.escape(c['case'])}: K<sub>d</sub> = {t['K_d']:.4g} Nm/rad, "
+                     f"B<sub>d</sub> = {t['B_d']:.4g} Nm s/rad, M<sub>d</sub> = {t['M_d']:.4g} "
+                     f"kg m&sup2;; {html.escape(c['spec'])}</h3>")
+        rows = [_row(cols, "th")]
+        for r in c["rows"]:
+            rows.append(_row([html.escape(r["controller"]), html.escape(r["kind"])]
+                             + [html.escape(r[k]) if isinstance(r[k], str) else _num(r[k])
+                                for k in keys]))
+        parts.append("<table>" + "\n".join(rows) + "</table>")
+        notes = [f"{html.escape(r['controller'])}: {html.escape(r['note'])}"
+                 for r in c["rows"] if r.get("note")]
+        if notes:
+            parts.append("<ul>" + "".join(f"<li>{n}</li>" for n in notes) + "</ul>")
+        data = base64.b64encode((path.parent / c["figure"]).read_bytes()).decode("ascii")
+        parts.append(
+            f"<figure><img alt='{html.escape(c['figure'])}' src='data:image/png;base64,{data}'>"
+            f"<figcaption><b>{html.escape(c['figure'])}.</b> The impedance every controller "
+            f"renders for {html.escape(c['case'])} on the nominal actuator (solid) against the "
+            "desired Z<sub>d</sub> (dashed): magnitude and phase over frequency; the shaded band "
+            "is the passivity band, where the phase must stay within &plusmn;90&deg;. The "
+            f"controllers' designs are in <code>{html.escape(str(Path(c['figure']).parent))}"
+            "/designs/</code>.</figcaption></figure>")
+    return "\n".join(parts)
+
+
 def _full_band_note(cases: list[dict[str, Any]], f_max: float) -> str:
     failing = [c for c in cases if not c["passive_full_band"]]
     if not failing:
@@ -260,8 +310,11 @@ def write_report(path: Path, *, table: str, payload: dict[str, Any],
         ``design_metrics``, whose ``robust`` block and an optional
         ``coupled_stability`` (:meth:`CoupledStabilityReport.to_dict`) add a
         section on robustness), optionally ``general_case``,
-        ``relaxed_passivity_band_hz`` and ``figure_captions`` (file name to
-        caption).
+        ``relaxed_passivity_band_hz``, ``figure_captions`` (file name to
+        caption) and ``comparison`` (per target: ``case``, ``target``, ``spec``,
+        ``rows`` of :class:`~sea_impedance.report.compare.ComparisonRow` as dicts
+        and ``figure``, the path of its impedance plot relative to ``path``'s
+        folder), which adds the side-by-side section.
     figure_files : list of str
         PNG files in ``path``'s folder, embedded in this order.
 
@@ -305,6 +358,7 @@ def write_report(path: Path, *, table: str, payload: dict[str, Any],
         "the relaxed band.</p>",
         _metrics_table(cases),
         _robust_section(cases),
+        _comparison_section(path, list(payload.get("comparison", []))),
     ]
     general = payload.get("general_case")
     if general:
