@@ -198,12 +198,16 @@ def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
 
+def design_json(design: ImpedanceDesign) -> str:
+    """The text :func:`save_design` writes: the design as JSON (schema version 1)."""
+    return json.dumps(design_to_dict(design), indent=1, allow_nan=False) + "\n"
+
+
 def save_design(design: ImpedanceDesign, path: str | Path) -> Path:
     """Write ``design`` to ``path`` as JSON (schema version 1); returns the path."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(design_to_dict(design), indent=1, allow_nan=False) + "\n",
-                   encoding="utf-8")
+    out.write_text(design_json(design), encoding="utf-8")
     return out
 
 

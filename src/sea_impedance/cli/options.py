@@ -20,7 +20,7 @@ if TYPE_CHECKING:  # imported where used, so that --help does not load python-co
 
 __all__ = ["DesignSpec", "add_design_options", "add_design_file_option", "design_spec_from_args",
            "spec_and_design", "quality_exit_code", "design_from_spec", "add_spec_options",
-           "impedance_spec_from_args"]
+           "impedance_spec_from_args", "design_from_args", "design_option_actions"]
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,16 @@ def add_design_options(parser: argparse.ArgumentParser, *, default_kd: float = 0
                    help="cutoff of the low-pass W_phi used when B_d or M_d > 0, rad/s")
 
 
+def design_option_actions() -> dict[str, argparse.Action]:
+    """The options of ``sea-impedance design`` that choose a design (actuator file, target,
+    bounds, weights, specification), by their underscored names, with their argparse
+    actions (type, nargs, choices): what a sweep grid may set."""
+    parser = argparse.ArgumentParser(add_help=False)
+    add_design_options(parser)
+    add_spec_options(parser)
+    return {a.dest: a for a in parser._actions if a.option_strings}  # noqa: SLF001
+
+
 def design_spec_from_args(args: argparse.Namespace, *, default_kd: float = 0.6) -> DesignSpec:
     """Turn parsed design options into validated values (raises SeaImpedanceError)."""
     from ..parameters import ImpedanceTarget, SEAParameters
@@ -102,6 +112,20 @@ def design_spec_from_args(args: argparse.Namespace, *, default_kd: float = 0.6) 
     gamma_e, gamma_u = args.gamma_e, args.gamma_u
     return DesignSpec(params=params, target=target, weights=weights, gamma_e=gamma_e,
                       gamma_u=gamma_u, name=name)
+
+
+def design_from_args(args: argparse.Namespace, progress: Any = None) -> tuple[DesignSpec, Any]:
+    """The design the ``design`` command makes from its parsed options: by
+    :func:`~sea_impedance.design_for_spec` when a specification option is given, else the
+    mixed H2/H-infinity design; ``progress`` (a callable) follows the specification design."""
+    ispec = impedance_spec_from_args(args)
+    spec = design_spec_from_args(args)
+    if ispec is None:
+        return spec, design_from_spec(spec)
+    from ..spec_design import design_for_spec
+
+    return spec, design_for_spec(spec.params, spec.target, ispec, weights=spec.weights,
+                                 progress=progress)
 
 
 def design_from_spec(spec: DesignSpec) -> Any:
