@@ -1,4 +1,5 @@
-"""Command-line interface: ``sea-impedance reproduce | design | analyze | export | experiment``.
+"""Command-line interface: ``sea-impedance reproduce | design | analyze | compare | export |
+experiment | sweep``.
 
 Bad input ends with a one-line message on stderr and exit code 2; no traceback.
 The commands live in ``design_commands`` and ``deploy_commands``; the design
@@ -14,6 +15,7 @@ from collections.abc import Sequence
 from ..errors import SeaImpedanceError
 from .deploy_commands import add_deploy_commands
 from .design_commands import add_design_commands
+from .sweep_commands import add_sweep_commands
 
 __all__ = ["main", "build_parser"]
 
@@ -42,6 +44,7 @@ examples:
   sea-impedance design --params my_sea.toml --kd-fraction 0.5 --gamma-e 0.05 --out K.json
   sea-impedance analyze --kd-fraction 0.9 --gamma-e 0.0222 --gamma-u 0.685 --out analysis/
   sea-impedance export --format c --rate 1000 --out build/
+  sea-impedance sweep grid.toml --out sweep/
 """
 
 
@@ -58,6 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     add_design_commands(sub, _EPILOG)
     add_deploy_commands(sub)
+    add_sweep_commands(sub)
     return parser
 
 

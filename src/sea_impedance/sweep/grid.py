@@ -1,0 +1,194 @@
+"""The grid of a design sweep: ``design`` options, each a value or a list, and their product.
+
+A grid file is TOML. Every key but ``params`` is a long option of
+``sea-impedance design`` written with underscores (``kd_fraction``,
+``bd_fraction``, ``gamma_e``, ``gamma_u``, ``robust``, ``max_velocity``,
+``rate``, ...); its value is one value or a list of values, and the points are
+the Cartesian product of the lists, in the order the keys appear (the last key
+varies fastest). ``params = "my_sea.toml"`` selects the actuator (a path
+relative to the grid file); without it, the paper's platform::
+
+    params = "my_sea.toml"
+    kd_fraction = [0.3, 0.45, 0.6, 0.75, 0.9]
+    gamma_e = [0.03, 0.05]
+
+Each point is the ``design`` command line it stands for
+(:meth:`SweepPoint.argv`), so that a sweep designs, verifies and measures
+every point exactly as ``sea-impedance design`` does. A point's ``id`` is a
+hash of its options, which is how ``--resume`` knows a point is done even
+after the grid grew.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import InvalidParameterError
+
+__all__ = ["SweepGrid", "SweepPoint", "load_grid", "grid_options"]
+
+def grid_options() -> dict[str, Any]:
+    """The ``design`` options a grid may set: underscored name -> its argparse action
+    (``params`` is the grid's own key)."""
+    from ..cli.options import design_option_actions
+
+    return {k: v for k, v in design_option_actions().items() if k != "params"}
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One point of a sweep: its options (name -> value) in grid order.
+
+    Attributes
+    ----------
+    index : int
+        Position in the grid's product.
+    options : tuple of (str, value)
+        The ``design`` options of this point.
+    """
+
+    index: int
+    options: tuple[tuple[str, Any], ...]
+
+    @property
+    def id(self) -> str:
+        """A hash of the options (order-independent): the point's name on disk."""
+        text = json.dumps(sorted(self.options), separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+    def argv(self, params_file: str | None = None) -> list[str]:
+        """The ``sea-impedance design`` arguments of this point."""
+        out = ["design"]
+        if params_file is not None:
+            out += ["--params", params_file]
+        for name, value in self.options:
+            flag = "--" + name.replace("_", "-")
+            if isinstance(value, bool):
+                if value:
+                    out.append(flag)
+            elif isinstance(value, list):
+                out += [flag, *(repr(v) if isinstance(v, float) else str(v) for v in value)]
+            else:
+                out += [flag, repr(value) if isinstance(value, float) else str(value)]
+        return out
+
+
+@dataclass(frozen=True)
+class SweepGrid:
+    """A parsed grid: the swept options, the fixed ones and the actuator file.
+
+    Attributes
+    ----------
+    axes : tuple of (str, tuple)
+        Every option with its values (one value for a fixed option).
+    params_file : Path or None
+        The actuator's TOML file, resolved against the grid file's folder.
+    source : str
+        Where the grid came from (for messages).
+    """
+
+    axes: tuple[tuple[str, tuple[Any, ...]], ...]
+    params_file: Path | None = None
+    source: str = "the grid"
+
+    @property
+    def swept(self) -> tuple[str, ...]:
+        """The options with more than one value."""
+        return tuple(name for name, values in self.axes if len(values) > 1)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(name for name, _ in self.axes)
+
+    def points(self) -> list[SweepPoint]:
+        """The Cartesian product of the axes, the last axis varying fastest."""
+        names = self.names
+        return [SweepPoint(i, tuple(zip(names, combo, strict=True)))
+                for i, combo in enumerate(itertools.product(*(v for _, v in self.axes)))]
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, base: Path | None = None,
+                  source: str = "the grid") -> SweepGrid:
+        """Check a grid's keys and values against the ``design`` options."""
+        if not isinstance(data, dict) or not data:
+            raise InvalidParameterError(
+                f"{source} is empty; give at least one design option, e.g. "
+                "kd_fraction = [0.3, 0.6, 0.9].")
+        known = grid_options()
+        params_file = None
+        axes = []
+        for key, raw in data.items():
+            if key == "params":
+                if not isinstance(raw, str) or not raw:
+                    raise InvalidParameterError(
+                        f"{source}: params must be the path of an actuator TOML file, got "
+                        f"{raw!r}.")
+                params_file = (base / raw) if base is not None else Path(raw)
+                if not params_file.is_file():
+                    raise InvalidParameterError(
+                        f"{source}: params file {str(params_file)!r} does not exist (paths are "
+                        "relative to the grid file).")
+                continue
+            if key not in known:
+                close = difflib.get_close_matches(key, list(known), n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                raise InvalidParameterError(
+                    f"{source}: {key!r} is not an option of sea-impedance design{hint} "
+                    f"Options: {', '.join(sorted(known))}.")
+            values = tuple(raw) if isinstance(raw, list) and known[key].nargs is None else (raw,)
+            if not values:
+                raise InvalidParameterError(f"{source}: {key} = [] has no value; give one or "
+                                            "more.")
+            for v in values:
+                _check_value(key, v, known[key], source)
+            axes.append((key, values))
+        if not axes:
+            raise InvalidParameterError(
+                f"{source} sets only params; give at least one design option, e.g. "
+                "kd_fraction = [0.3, 0.6, 0.9].")
+        return cls(axes=tuple(axes), params_file=params_file, source=source)
+
+
+def _check_value(key: str, value: Any, action: Any, source: str) -> None:
+    if action.nargs == 0:                      # a flag such as --strict
+        if not isinstance(value, bool):
+            raise InvalidParameterError(f"{source}: {key} is a switch; give true or false, got "
+                                        f"{value!r}.")
+        return
+    items = value if isinstance(value, list) else [value]
+    if isinstance(action.nargs, int) and len(items) != action.nargs:
+        raise InvalidParameterError(
+            f"{source}: {key} takes {action.nargs} numbers (a list of lists sweeps it), got "
+            f"{value!r}.")
+    kind = action.type
+    for item in items:
+        if kind in (float, int):
+            if isinstance(item, bool) or not isinstance(item, int | float):
+                raise InvalidParameterError(f"{source}: {key} = {item!r} is not a number.")
+            if kind is int and not isinstance(item, int):
+                raise InvalidParameterError(f"{source}: {key} = {item!r} must be an integer.")
+            if not math.isfinite(float(item)):
+                raise InvalidParameterError(f"{source}: {key} = {item!r} must be finite.")
+        elif action.choices is not None and item not in action.choices:
+            raise InvalidParameterError(
+                f"{source}: {key} = {item!r}; choose one of {sorted(action.choices)}.")
+
+
+def load_grid(path: str | Path) -> SweepGrid:
+    """Read a grid TOML file (see the module docstring)."""
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidParameterError(f"grid file {str(path)!r} does not exist.")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameterError(f"grid file {str(path)!r} is not valid TOML: {exc}") from exc
+    return SweepGrid.from_dict(data, base=path.parent, source=f"grid file {str(path)!r}")

@@ -1,0 +1,94 @@
+"""One point of a sweep, designed where it runs (a Dask worker or this process).
+
+:func:`design_point` takes the ``design`` command line of a point and the
+actuator file's text (so that a worker on another machine needs no shared
+folder), designs it exactly as ``sea-impedance design`` does
+(:func:`~sea_impedance.cli.options.design_from_args`), and returns its row of
+``results.csv`` and its design JSON. A point that cannot be designed (an
+unreachable bound, an infeasible specification, bad values) returns its error
+class and message instead; nothing is raised, so one point never stops a sweep.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import time
+from typing import Any
+
+__all__ = ["design_point", "METRIC_COLUMNS"]
+
+#: The figures of each point, after the grid's own columns.
+METRIC_COLUMNS = ("status", "error", "hinf_norm", "h2_norm", "tracking_error_Nm",
+                  "worst_band_error_Nm", "peak_velocity_rad_s", "passivity_margin_deg",
+                  "seconds", "design")
+
+
+def _number(x: Any) -> float | None:
+    return float(x) if x is not None and math.isfinite(float(x)) else None
+
+
+def design_point(argv: list[str], params_text: str | None = None) -> dict[str, Any]:
+    """Design one point; returns ``{"row": {...}, "json": text or None}``.
+
+    Parameters
+    ----------
+    argv : list of str
+        The ``design`` arguments (:meth:`~sea_impedance.sweep.grid.SweepPoint.argv`),
+        without ``--params``.
+    params_text : str, optional
+        The actuator TOML file's content; default the paper's platform.
+    """
+    from ..cli.options import design_from_args
+    from ..errors import SeaImpedanceError
+    from ..impedance_design import design_json
+
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {k: None for k in METRIC_COLUMNS}
+    path = None
+    try:
+        if params_text is not None:
+            fd, path = tempfile.mkstemp(suffix=".toml", prefix="sea-params-")
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(params_text)
+            argv = [*argv, "--params", path]
+        args = _parse(argv)
+        _, design = design_from_args(args)
+        m = design.metrics
+        row.update(status="ok", error="", hinf_norm=_number(design.hinf_norm),
+                   h2_norm=_number(design.h2_norm),
+                   tracking_error_Nm=_number(m.tracking_error_Nm),
+                   worst_band_error_Nm=_number(m.worst_band_error_Nm),
+                   peak_velocity_rad_s=_number(m.peak_velocity_rad_s),
+                   passivity_margin_deg=_number(m.passivity_margin_deg))
+        text: str | None = design_json(design)
+    except SeaImpedanceError as exc:
+        row.update(status=type(exc).__name__, error=str(exc))
+        text = None
+    finally:
+        if path is not None:
+            os.unlink(path)
+    row["seconds"] = time.perf_counter() - t0
+    return {"row": row, "json": text}
+
+
+def _parse(argv: list[str]) -> Any:
+    """``argv`` (``design`` and its options) as the design command's parsed namespace."""
+    import argparse
+
+    from ..cli.options import add_design_options, add_spec_options
+    from ..errors import InvalidParameterError
+
+    parser = argparse.ArgumentParser(prog="sea-impedance design", exit_on_error=False,
+                                     add_help=False)
+    add_design_options(parser)
+    add_spec_options(parser)
+    try:
+        args, extra = parser.parse_known_args(argv[1:])
+    except argparse.ArgumentError as exc:
+        raise InvalidParameterError(f"bad design option: {exc}") from exc
+    if extra:
+        raise InvalidParameterError(f"unknown design options {extra}; see sea-impedance design "
+                                    "--help.")
+    return args

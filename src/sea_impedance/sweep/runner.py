@@ -1,0 +1,271 @@
+"""Running a sweep: every point designed on Dask (or here), written as it completes.
+
+:func:`run_sweep` sends each point of a :class:`~sea_impedance.sweep.grid.SweepGrid`
+to a Dask cluster: a ``LocalCluster`` of worker processes on this machine
+(listening on 127.0.0.1 only) or an existing scheduler (``tcp://`` or
+``tls://``; for TLS the certificates come from the user's Dask configuration,
+``distributed.comm.tls``). Each finished point is appended to
+``DIR/results.csv`` at once (flushed to disk) with its design JSON in
+``DIR/designs/<id>.json``, so an interrupted sweep loses no finished point and
+``resume=True`` designs only the points whose id is not yet in the file (also
+after the grid grew). When every point is in, the file is rewritten in grid
+order, ``results.parquet``, the figures and ``report.html`` are written
+(:mod:`~sea_impedance.sweep.outputs`).
+
+``workers=0`` designs the points one after the other in this process: the
+serial run the cluster's results are identical to.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import sys
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import InvalidParameterError
+from .grid import SweepGrid, SweepPoint
+from .point import METRIC_COLUMNS, design_point
+
+__all__ = ["SweepResult", "run_sweep", "read_results"]
+
+_EXTRA = "pip install 'sea-impedance[sweep]' (dask[distributed], pyarrow, tqdm)"
+#: The environment of every LocalCluster worker: single-threaded BLAS (the designs are many
+#: small matrices, and two threads per worker on a 2-core machine only contend).
+WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+              "MPLBACKEND": "Agg"}
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """A finished sweep.
+
+    Attributes
+    ----------
+    out_dir : Path
+        Its folder.
+    rows : list of dict
+        One per point, in grid order (the content of ``results.csv``).
+    designed : int
+        Points designed by this call (the others were already in the folder).
+    files : tuple of Path
+        Everything written besides the designs.
+    """
+
+    out_dir: Path
+    rows: list[dict[str, Any]]
+    designed: int
+    files: tuple[Path, ...]
+
+    @property
+    def failed(self) -> list[dict[str, Any]]:
+        return [r for r in self.rows if r["status"] != "ok"]
+
+
+def _columns(grid: SweepGrid) -> list[str]:
+    return ["point", *grid.names, *METRIC_COLUMNS]
+
+
+def _cell(value: Any) -> Any:
+    """A grid value as a CSV/Parquet cell (a list, such as a band, as JSON)."""
+    return json.dumps(value) if isinstance(value, list) else value
+
+
+_NUMBERS = ("hinf_norm", "h2_norm", "tracking_error_Nm", "worst_band_error_Nm",
+            "peak_velocity_rad_s", "passivity_margin_deg", "seconds")
+
+
+def _typed(row: dict[str, str], point: SweepPoint | None) -> dict[str, Any]:
+    """A row read back from ``results.csv`` with the types a fresh row has."""
+    out: dict[str, Any] = {}
+    for k, v in row.items():
+        if k in _NUMBERS:
+            out[k] = float(v) if v not in ("", None) else None
+        elif k == "design":
+            out[k] = v or None
+        else:
+            out[k] = v
+    if point is not None:
+        out.update({k: _cell(v) for k, v in point.options})
+    return out
+
+
+def read_results(out_dir: str | Path) -> list[dict[str, str]]:
+    """The rows of ``DIR/results.csv`` as written (strings); empty when there is none."""
+    path = Path(out_dir) / "results.csv"
+    if not path.is_file():
+        return []
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+class _Writer:
+    """``results.csv`` appended row by row, each flushed to disk."""
+
+    def __init__(self, path: Path, columns: list[str], old: list[dict[str, Any]]):
+        self.path, self.columns = path, columns
+        existing = None
+        if path.is_file():
+            with open(path, newline="", encoding="utf-8") as fh:
+                existing = next(csv.reader(fh), None)
+        if existing != columns:          # new sweep, or a grid that grew new options
+            self._rewrite(old)
+        self.fh = open(path, "a", newline="", encoding="utf-8")  # noqa: SIM115
+        self.csv = csv.DictWriter(self.fh, fieldnames=columns, extrasaction="ignore")
+
+    def _rewrite(self, rows: list[dict[str, Any]]) -> None:
+        tmp = self.path.with_suffix(".csv.tmp")
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=self.columns, extrasaction="ignore")
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in self.columns})
+        os.replace(tmp, self.path)
+
+    def add(self, row: dict[str, Any]) -> None:
+        self.csv.writerow({k: ("" if row.get(k) is None else row[k]) for k in self.columns})
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+
+    def close(self, rows: list[dict[str, Any]]) -> None:
+        self.fh.close()
+        self._rewrite(rows)
+
+
+def _serial(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None
+            ) -> Iterator[tuple[SweepPoint, dict[str, Any]]]:
+    for point, argv in jobs:
+        yield point, design_point(argv, params_text)
+
+
+def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
+             workers: int | None, scheduler: str | None
+             ) -> Iterator[tuple[SweepPoint, dict[str, Any]]]:
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError as exc:  # pragma: no cover - the test extra installs it
+        raise InvalidParameterError(f"running a sweep on Dask needs distributed: {_EXTRA}.") \
+            from exc
+    cluster = None
+    if scheduler is None:
+        n = workers if workers is not None else (os.cpu_count() or 1)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None,
+                               worker_dashboard_address=None, env=dict(WORKER_ENV))
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)       # TLS settings from the Dask configuration
+    try:
+        futures = {client.submit(design_point, argv, params_text, pure=False,
+                                 key=f"sea-sweep-{point.id}"): point for point, argv in jobs}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = None,
+              scheduler: str | None = None, resume: bool = False, progress: bool = True,
+              on_point: Callable[[dict[str, Any]], None] | None = None) -> SweepResult:
+    """Design every point of ``grid`` and write the sweep to ``out_dir``.
+
+    Parameters
+    ----------
+    grid : SweepGrid
+        The points (:func:`~sea_impedance.sweep.grid.load_grid`).
+    out_dir : path
+        The sweep's folder.
+    workers : int, optional
+        Worker processes of the LocalCluster (default the number of cores);
+        0 designs in this process, one point after the other.
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``tcp://host:port``,
+        ``tls://host:port``) instead of a LocalCluster.
+    resume : bool
+        Continue the sweep in ``out_dir``: design only the points not yet in
+        its ``results.csv``. Without it, a folder that holds a sweep is refused.
+    progress : bool
+        A progress bar with the ETA on stderr.
+    on_point : callable, optional
+        Called with each finished row (after it is on disk).
+
+    Returns
+    -------
+    SweepResult
+    """
+    if not isinstance(grid, SweepGrid):
+        raise InvalidParameterError(f"grid must be a SweepGrid (load_grid), got "
+                                    f"{type(grid).__name__}.")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 0):
+        raise InvalidParameterError(f"workers must be an integer >= 0, got {workers!r}.")
+    if workers is not None and scheduler is not None:
+        raise InvalidParameterError("give workers (a LocalCluster here) or scheduler (an "
+                                    "existing cluster), not both.")
+    out = Path(out_dir)
+    old = read_results(out)
+    if old and not resume:
+        raise InvalidParameterError(
+            f"{out} already holds a sweep ({len(old)} points in results.csv); resume it "
+            "(--resume) or choose another folder.")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "designs").mkdir(exist_ok=True)
+    points = grid.points()
+    done = {r["point"] for r in old}
+    todo = [p for p in points if p.id not in done]
+    params_text = grid.params_file.read_text(encoding="utf-8") if grid.params_file else None
+    known = {p.id: p for p in points}
+    by_id: dict[str, dict[str, Any]] = {r["point"]: _typed(r, known.get(r["point"]))
+                                        for r in old}
+    writer = _Writer(out / "results.csv", _columns(grid), list(by_id.values()))
+    jobs = [(p, p.argv()) for p in todo]
+    source = (_serial(jobs, params_text) if workers == 0 else
+              _on_dask(jobs, params_text, workers, scheduler))
+    bar = _bar(len(points), len(points) - len(todo), progress)
+    try:
+        for point, outcome in source:
+            row = {"point": point.id, **{k: _cell(v) for k, v in point.options},
+                   **outcome["row"]}
+            if outcome["json"] is not None:
+                rel = f"designs/{point.id}.json"
+                (out / rel).write_text(outcome["json"], encoding="utf-8")
+                row["design"] = rel
+            writer.add(row)
+            by_id[point.id] = row
+            bar.update(1)
+            if on_point is not None:
+                on_point(row)
+    finally:
+        bar.close()
+    # grid order; points of an earlier grid that this one no longer has stay, at the end
+    ordered = [by_id[p.id] for p in points if p.id in by_id]
+    ordered += [r for i, r in by_id.items() if i not in known]
+    writer.close(ordered)
+    from .outputs import write_outputs
+
+    files = write_outputs(out, grid, ordered)
+    return SweepResult(out_dir=out, rows=ordered, designed=len(todo),
+                       files=(out / "results.csv", *files))
+
+
+def _bar(total: int, initial: int, enabled: bool) -> Any:
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - the test extra installs it
+        enabled = False
+    if not enabled:
+        class _Quiet:
+            def update(self, n: int) -> None:
+                pass
+
+            def close(self) -> None:
+                pass
+        return _Quiet()
+    return tqdm(total=total, initial=initial, desc="sweep", unit="design", file=sys.stderr,
+                dynamic_ncols=True)

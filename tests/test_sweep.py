@@ -1,0 +1,204 @@
+"""Design sweeps: grid files, Dask (a LocalCluster and a scheduler on 127.0.0.1), resume,
+outputs. Every point is a real design; the reference is the serial run in this process."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+
+import sea_impedance as si
+from sea_impedance.cli import main
+from sea_impedance.errors import InvalidParameterError
+from sea_impedance.sweep import load_grid, read_results, run_sweep
+from sea_impedance.sweep.grid import SweepGrid
+from sea_impedance.sweep.outputs import pareto_front, write_outputs
+
+# 0.6 K_s at gamma_e = 0.01 is infeasible: the z_inf feedthrough alone gives 0.019955
+# (tests/test_cli.py pins that message); the other three points design.
+GRID = "kd_fraction = [0.6, 0.9]\ngamma_e = [0.033, 0.01]\n"
+
+
+def _grid(tmp_path, text=GRID, name="grid.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return load_grid(path)
+
+
+def _figures(rows):
+    """Every column but the time taken (which differs from run to run)."""
+    return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sweep")
+    (d / "grid.toml").write_text(GRID)
+    result = run_sweep(load_grid(d / "grid.toml"), d / "serial", workers=0, progress=False)
+    return d, result
+
+
+def test_the_grid_is_the_product_in_file_order(tmp_path):
+    grid = _grid(tmp_path, "kd_fraction = [0.3, 0.6]\nrobust = 0.1\ngamma_e = [1, 2, 3]\n")
+    points = grid.points()
+    assert len(points) == 6 and grid.swept == ("kd_fraction", "gamma_e")
+    assert [dict(p.options)["gamma_e"] for p in points[:3]] == [1, 2, 3]
+    assert points[0].argv() == ["design", "--kd-fraction", "0.3", "--robust", "0.1",
+                                "--gamma-e", "1"]
+    # the id names the options, not the position: a grown grid keeps the old ids
+    grown = _grid(tmp_path, "kd_fraction = [0.3, 0.45, 0.6]\nrobust = 0.1\n"
+                            "gamma_e = [1, 2, 3]\n", "grown.toml")
+    assert {p.id for p in points} <= {p.id for p in grown.points()}
+    assert len({p.id for p in grown.points()}) == 9
+
+
+@pytest.mark.parametrize("text, message", [
+    ("kd_fractoin = [0.3]\n", r"'kd_fractoin' is not an option of sea-impedance design; did "
+                              r"you mean 'kd_fraction'\?"),
+    ("gamma_e = 'big'\n", r"gamma_e = 'big' is not a number"),
+    ("gamma_e = [0.1, nan]\n", r"gamma_e = nan must be finite"),
+    ("kd_fraction = []\n", r"kd_fraction = \[\] has no value"),
+    ("verify_samples = 2.5\n", r"verify_samples = 2.5 must be an integer"),
+    ("passivity_band = [0.1, 5, 7]\n", r"passivity_band takes 2 numbers"),
+    ("params = 'missing.toml'\nkd_fraction = 0.3\n", r"params file .*missing.toml.* does not "
+                                                     r"exist \(paths are relative"),
+    ("params = 'sea.toml'\n", r"sets only params"),
+    ("kd_fraction = [0.3\n", r"is not valid TOML"),
+])
+def test_a_bad_grid_is_named(tmp_path, text, message):
+    (tmp_path / "sea.toml").write_text("J_A = 7e-4\n")
+    with pytest.raises(InvalidParameterError, match=message):
+        _grid(tmp_path, text)
+
+
+def test_an_empty_grid_and_a_missing_file_are_refused(tmp_path):
+    with pytest.raises(InvalidParameterError, match=r"is empty; give at least one"):
+        SweepGrid.from_dict({})
+    with pytest.raises(InvalidParameterError, match=r"grid file .*nope.toml' does not exist"):
+        load_grid(tmp_path / "nope.toml")
+
+
+def test_the_serial_sweep_designs_each_point_as_design_does(serial):
+    _d, result = serial
+    rows = result.rows
+    assert [r["status"] for r in rows] == ["ok", "InfeasibleSpecificationError", "ok", "ok"]
+    assert "0.019955" in rows[1]["error"] and rows[1]["design"] is None
+    target = si.ImpedanceTarget.stiffness(0.9, si.PAPER_PLATFORM)
+    direct = si.design_impedance_controller(si.PAPER_PLATFORM, target, gamma_e=0.01)
+    assert rows[3]["hinf_norm"] == pytest.approx(direct.hinf_norm, rel=1e-9)
+    assert rows[3]["h2_norm"] == pytest.approx(direct.h2_norm, rel=1e-9)
+    assert rows[3]["tracking_error_Nm"] == pytest.approx(direct.metrics.tracking_error_Nm,
+                                                         rel=1e-9)
+    for r in rows:
+        if r["status"] == "ok":
+            d = si.load_design(result.out_dir / r["design"])
+            assert d.hinf_norm == pytest.approx(r["hinf_norm"], rel=1e-12)
+            assert d.hinf_norm <= r["gamma_e"] * (1 + 1e-9)
+
+
+def test_a_local_cluster_gives_the_serial_results(serial):
+    d, result = serial
+    on_dask = run_sweep(load_grid(d / "grid.toml"), d / "dask", workers=2, progress=False)
+    assert _figures(on_dask.rows) == _figures(result.rows)
+    assert _figures(read_results(d / "dask")) == _figures(read_results(d / "serial"))
+
+
+def test_a_scheduler_started_here_gives_the_serial_results(serial):
+    from distributed import LocalCluster
+
+    d, result = serial
+    with LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        remote = run_sweep(load_grid(d / "grid.toml"), d / "remote",
+                           scheduler=cluster.scheduler_address, progress=False)
+    assert _figures(remote.rows) == _figures(result.rows)
+
+
+def test_an_interrupted_sweep_resumes_without_redesigning(serial, tmp_path):
+    d, result = serial
+    grid = load_grid(d / "grid.toml")
+    seen = []
+
+    def stop_after_two(row):
+        seen.append(row["point"])
+        if len(seen) == 2:
+            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(grid, tmp_path / "s", workers=0, progress=False, on_point=stop_after_two)
+    assert [r["point"] for r in read_results(tmp_path / "s")] == seen     # both on disk
+    with pytest.raises(InvalidParameterError, match=r"already holds a sweep \(2 points"):
+        run_sweep(grid, tmp_path / "s", workers=0, progress=False)
+    resumed = run_sweep(grid, tmp_path / "s", workers=0, progress=False, resume=True)
+    assert resumed.designed == 2
+    assert _figures(read_results(tmp_path / "s")) == _figures(read_results(d / "serial"))
+    grown = _grid(tmp_path, "kd_fraction = [0.6, 0.9, 0.3]\ngamma_e = [0.033, 0.01]\n",
+                  "grown.toml")
+    again = run_sweep(grown, tmp_path / "s", workers=0, progress=False, resume=True)
+    assert again.designed == 2 and len(again.rows) == 6
+    assert [r["kd_fraction"] for r in again.rows] == [0.6, 0.6, 0.9, 0.9, 0.3, 0.3]
+
+
+def test_the_outputs_hold_the_same_rows(serial):
+    import pyarrow.parquet as pq
+
+    d, result = serial
+    table = pq.read_table(d / "serial" / "results.parquet").to_pylist()
+    for a, b in zip(table, result.rows, strict=True):
+        for k, v in b.items():
+            if isinstance(v, float):
+                assert a[k] == pytest.approx(v, rel=1e-15)
+            else:
+                assert a[k] == v or (a[k] is None and v in (None, ""))
+    assert (d / "serial" / "pareto.png").stat().st_size > 10_000
+    assert not (d / "serial" / "zwidth.png").exists()        # B_d was not swept
+    page = (d / "serial" / "report.html").read_text()
+    assert "4 points, 3 designed" in page and "InfeasibleSpecificationError" in page
+    assert page.count("data:image/png;base64,") == 1
+
+
+def test_the_pareto_front_by_brute_force():
+    rng = np.random.default_rng(7)
+    x, y = rng.random(60), rng.random(60)
+    front = set(pareto_front(x, y).tolist())
+    for i in range(60):
+        beaten = any(x[j] <= x[i] and y[j] <= y[i] and (x[j], y[j]) != (x[i], y[i])
+                     for j in range(60))
+        assert (i in front) is (not beaten)
+
+
+def test_a_zwidth_map_when_stiffness_and_damping_are_swept(tmp_path):
+    """The figure from rows (the design is tested above): the region and its boundary."""
+    grid = _grid(tmp_path, "kd_fraction = [0.2, 0.5, 0.8]\nbd_fraction = [0.0, 0.5, 1.0]\n")
+    rows = []
+    for p in grid.points():
+        o = dict(p.options)
+        margin = 5.0 - 10.0 * o["kd_fraction"] + 4.0 * o["bd_fraction"]
+        rows.append({"point": p.id, **o, "status": "ok", "error": "", "hinf_norm": 1.0,
+                     "h2_norm": 1.0, "tracking_error_Nm": 1e-3 * (1 + o["kd_fraction"]),
+                     "worst_band_error_Nm": 1e-2, "peak_velocity_rad_s": 10 * o["bd_fraction"],
+                     "passivity_margin_deg": margin, "seconds": 1.0, "design": None})
+    files = write_outputs(tmp_path, grid, rows)
+    assert tmp_path / "zwidth.png" in files and (tmp_path / "zwidth.png").stat().st_size > 10_000
+
+
+def test_the_command_line(serial, tmp_path, capsys):
+    d, _ = serial
+    out = tmp_path / "cli"
+    assert main(["sweep", str(d / "grid.toml"), "--out", str(out), "--workers", "0",
+                 "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "4 points (4 designed now), 3 ok, 1 failed" in text
+    with open(out / "results.csv", newline="") as fh:
+        header = next(csv.reader(fh))
+    assert header == ["point", "kd_fraction", "gamma_e", "status", "error", "hinf_norm",
+                      "h2_norm", "tracking_error_Nm", "worst_band_error_Nm",
+                      "peak_velocity_rad_s", "passivity_margin_deg", "seconds", "design"]
+    assert main(["sweep", str(d / "grid.toml"), "--out", str(out), "--workers", "0"]) == 2
+    assert "already holds a sweep" in capsys.readouterr().err
+    assert main(["sweep", str(d / "grid.toml"), "--out", str(out), "--resume",
+                 "--workers", "0", "--quiet"]) == 0
+    assert "(0 designed now)" in capsys.readouterr().out
+    assert math.isfinite(float(read_results(out)[0]["hinf_norm"]))
