@@ -86,3 +86,43 @@ def test_a_controller_too_fast_for_the_loop_rate_is_judged_in_continuous_time():
     row = compare._row("fast", "baseline", design, spec, 0.0, None)
     assert row.note.startswith("judged in continuous time only: loop rate 1000 Hz is too low")
     assert row.all_stable is True and math.isfinite(row.worst_model_error_Nm)
+
+
+def _readme_rows() -> dict[str, list[str]]:
+    """The README's every-figure table for K_d = 0.6 K_s, by controller."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    section = text.split("Every figure for K_d = 0.6 K_s", 1)[1].split("\n\n", 2)[1]
+    rows = {}
+    for line in section.splitlines()[2:]:
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        rows[cells[0]] = cells[1:]
+    return rows
+
+
+def test_the_readme_table_is_what_compare_computes(compared):
+    """The README's nominal figures for 0.6 K_s (from benchmarks/bench_compare.py) to 2 %:
+    the paper's design and the baselines, practitioner's and tuned, do not depend on the
+    number of random verification models, so this run (with none) must give them."""
+    _, _, rows = compared
+    readme = _readme_rows()
+    names = {"mixed H2/Hinf (paper's method)": "mixed H2/H∞ (paper's method)",
+             "PI cascade + feedforward": "PI cascade + feedforward",
+             "PI cascade, passivity-rule gains": "PI cascade, passivity-rule gains",
+             "DOB torque control": "DOB torque control",
+             "PI cascade + feedforward, tuned for the spec": "PI cascade + feedforward, tuned",
+             "PI cascade, passivity-rule gains, tuned for the spec":
+                 "PI cascade, passivity rule, tuned",
+             "DOB torque control, tuned for the spec": "DOB torque control, tuned"}
+    checked = 0
+    for r in rows:
+        if r["controller"] not in names:
+            continue
+        cells = readme[names[r["controller"]]]
+        assert float(cells[0]) == pytest.approx(float(r["tracking_error_Nm"]), rel=0.02), r
+        assert float(cells[2]) == pytest.approx(float(r["worst_band_error_Nm"]), rel=0.02), r
+        assert float(cells[4]) == pytest.approx(float(r["peak_velocity_rad_s"]), rel=0.02), r
+        assert int(cells[6]) == int(r["order"]) and float(cells[7]) == float(r["loop_rate_hz"])
+        checked += 1
+    assert checked == len(names)
