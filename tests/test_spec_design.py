@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -129,8 +130,24 @@ def test_an_unreachable_spec_names_the_binding_constraint():
     # tracking alone needs about 16.6 rad/s
     spec = si.ImpedanceSpec(max_velocity_rad_s=1.0, verification_samples=0)
     with pytest.raises(si.InfeasibleSpecificationError,
-                       match=r"binding constraint is the .*velocity|design constraints"):
+                       match=r"binding constraint is the nominal velocity command \(rad/s\): "
+                             r"best reached 1[0-9]\.\d+, asked 1\b") as info:
         si.design_for_spec(P, si.ImpedanceTarget.stiffness(0.3, P), spec, attempts=1)
+    assert not re.search(r"\bnan\b", str(info.value)) and info.value.best_achievable > 10.0
+
+
+def test_a_damping_beyond_the_motor_names_its_velocity_limit():
+    """B_d = 2 b_f at 2 rad, 2 Hz asks the motor for more than its 44 rad/s on the models
+    (a sweep over B_d found this edge): the message names that, not a NaN."""
+    t = si.ImpedanceTarget(K_d=0.6 * P.K_s, B_d=2.0 * P.b_f)
+    spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1),
+                            verification_samples=0)
+    with pytest.raises(si.InfeasibleSpecificationError,
+                       match=r"after 1 round\(s\); the binding constraint is the velocity "
+                             r"command on a design model, as a fraction of its velocity limit: "
+                             r"best reached 1\.\d+, asked 1\. No numbers of the design's "
+                             r"structure meet every constraint on the \d+ design models"):
+        si.design_for_spec(P, t, spec)
 
 
 def test_bad_input_is_refused():

@@ -200,6 +200,7 @@ class _Problem:
                  models: list[SEAParameters]):
         self.params, self.target, self.spec = params, target, spec
         self.order = FEEDFORWARD_ORDERS[-1]
+        self.closest = np.zeros(0)     # the least infeasible numbers when optimize finds none
         top = 0.45 * spec.rate_hz if spec.rate_hz else 2000.0
         self.f = np.unique(np.concatenate([
             np.logspace(-1.5, math.log10(top), 400), [spec.frequency_hz],
@@ -378,9 +379,42 @@ class _Problem:
                     and (best is None or y[-1] < best[1])):
                 best = (y[:-1], float(y[-1]), order)
         if best is None:
+            self.order = screened[0][1]
+            self.closest = screened[0][2]
             return None
         self.order = best[2]
         return best[0], best[1]
+
+    def binding(self, y: np.ndarray, margins: dict[str, float]) -> tuple[str, float, float]:
+        """The most violated design constraint at ``y`` (the smallest of
+        :meth:`constraints`' groups, as the optimizer sees them): (what, value, bound)."""
+        x = y[:-1]
+        rows, gain, band_error = self.responses(x, margins["passivity_buffer_deg"])
+        spec = self.spec
+        stable = float(np.min(self.stability(x)))
+        v0, ratio = float(rows[0, 3]), float(np.max(rows[:, 3] / self.velocity_limits))
+        checks = [
+            ("closed-loop stability on a design model (a stability margin)", stable, 1e-3,
+             stable - 1e-3),
+            ("fastest controller pole (Hz)", self.fastest_pole_hz(x), self.pole_limit_hz,
+             math.log(self.pole_limit_hz / self.fastest_pole_hz(x))),
+            ("peak sensitivity |S| on a design model", float(rows[:, 1].max()),
+             spec.max_sensitivity, 5.0 * (margins["sensitivity"] - float(rows[:, 1].max()))),
+            ("passivity margin over the passivity band on a design model (deg)",
+             float(rows[:, 2].min()) + spec.passivity_margin_deg, spec.passivity_margin_deg,
+             float(rows[:, 2].min())),
+            ("controller gain above the gain band ((rad/s)/Nm)", gain,
+             spec.max_controller_gain, math.log(margins["gain"] / gain)),
+            ("nominal velocity command (rad/s)", v0, self.velocity_cap,
+             1.0 - v0 / (margins["velocity"] * self.velocity_cap)),
+            ("velocity command on a design model, as a fraction of its velocity limit", ratio,
+             1.0, 1.0 - ratio / margins["velocity"]),
+        ]
+        if spec.max_band_error_Nm is not None:
+            checks.append(("nominal band error (Nm)", band_error, spec.max_band_error_Nm,
+                           1.0 - band_error / (margins["band_error"] * spec.max_band_error_Nm)))
+        what, value, bound, _ = min(checks, key=lambda c: c[3])
+        return what, value, bound
 
     def controller(self, x: np.ndarray) -> control.StateSpace:
         """The controller ``[tau_L, e] -> omega_d`` realized from the three blocks."""
@@ -541,12 +575,16 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
                "gain": spec.max_controller_gain * 0.97}
     last: list[tuple[str, str, float, float]] = []
     reduced: ReducedController | None = None
+    where = ""
     for attempt in range(1, attempts + 1):
         say(f"design round {attempt}: choosing the structure's numbers on {len(models)} models")
         found = problem.optimize(margins)
         if found is None:
-            last = last or [("", "the design constraints on the design models", math.nan,
-                             math.nan)]
+            what, value, bound = problem.binding(problem.closest, margins)
+            last = [("", what, value, bound)]
+            where = (f" No numbers of the design's structure meet every constraint on the "
+                     f"{len(models)} design models (round {attempt}); this one is the furthest "
+                     "from its bound.")
             break
         x, _ = found
         reduced = reduce_controller(problem.controller(x), spec.max_order)
@@ -579,9 +617,10 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
                  if spec.max_order is not None and reduced is not None
                  and reduced.minimal_order > spec.max_order else "")
     raise InfeasibleSpecificationError(
-        f"no controller of the specification design meets every check after {attempts} "
+        f"no controller of the specification design meets every check after {attempt} "
         f"round(s); the binding constraint is the {what}: best reached {value:.4g}, asked "
-        f"{bound:.4g}. Relax that part of the ImpedanceSpec (or the uncertainty).{truncated}",
+        f"{bound:.4g}.{where} Relax that part of the ImpedanceSpec (or the uncertainty)."
+        f"{truncated}",
         quantity=what, best_achievable=None if math.isnan(value) else value)
 
 
