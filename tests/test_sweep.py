@@ -139,6 +139,13 @@ def test_an_interrupted_sweep_resumes_without_redesigning(serial, tmp_path):
     again = run_sweep(grown, tmp_path / "s", workers=0, progress=False, resume=True)
     assert again.designed == 2 and len(again.rows) == 6
     assert [r["kd_fraction"] for r in again.rows] == [0.6, 0.6, 0.9, 0.9, 0.3, 0.3]
+    failed = {r["point"] for r in again.rows if r["status"] != "ok"}
+    retried = run_sweep(grown, tmp_path / "s", workers=0, progress=False, resume=True,
+                        retry_failed=True)
+    assert retried.designed == len(failed) >= 1
+    assert len(read_results(tmp_path / "s")) == 6           # each point once
+    with pytest.raises(InvalidParameterError, match=r"give resume=True too"):
+        run_sweep(grown, tmp_path / "s", workers=0, progress=False, retry_failed=True)
 
 
 def test_the_outputs_hold_the_same_rows(serial):
@@ -202,3 +209,11 @@ def test_the_command_line(serial, tmp_path, capsys):
                  "--workers", "0", "--quiet"]) == 0
     assert "(0 designed now)" in capsys.readouterr().out
     assert math.isfinite(float(read_results(out)[0]["hinf_norm"]))
+
+
+@pytest.mark.parametrize("name", ["zwidth.toml", "pareto.toml"])
+def test_the_example_grids_are_valid(name):
+    from pathlib import Path
+
+    grid = load_grid(Path(__file__).resolve().parents[1] / "examples" / name)
+    assert len(grid.points()) >= 10 and grid.swept

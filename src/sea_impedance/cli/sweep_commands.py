@@ -30,7 +30,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     grid = load_grid(args.grid)
     result = run_sweep(grid, Path(args.out), workers=args.workers, scheduler=args.scheduler,
-                       resume=args.resume, progress=not args.quiet)
+                       resume=args.resume or args.retry_failed,
+                       retry_failed=args.retry_failed, progress=not args.quiet)
     ok = len(result.rows) - len(result.failed)
     print(f"sweep {args.grid}: {len(result.rows)} points ({result.designed} designed now), "
           f"{ok} ok, {len(result.failed)} failed")
@@ -62,5 +63,7 @@ def add_sweep_commands(sub: Any) -> None:
     p.add_argument("--resume", action="store_true",
                    help="continue the sweep in --out: design only the points not yet in its "
                         "results.csv (also after the grid grew)")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="resume, and design again the points that failed")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_sweep)

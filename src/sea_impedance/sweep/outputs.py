@@ -112,6 +112,19 @@ def _pareto_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Pa
     return path
 
 
+_REASONS = (("velocity", "velocity limit"), ("gain", "controller gain"),
+            ("pole", "controller too fast"), ("passivity", "passivity"),
+            ("sensitivity", "sensitivity |S|"), ("stability", "stability"),
+            ("band error", "band error"))
+
+
+def _reason(error: str) -> str:
+    """Two words on why a point failed: its binding constraint when the message names one."""
+    key = "the binding constraint is the "
+    text = error.split(key, 1)[1].split(":", 1)[0] if key in error else error
+    return next((short for word, short in _REASONS if word in text), "error")
+
+
 def _zwidth_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Path | None:
     kd = next((k for k in ("kd_fraction", "kd") if k in grid.swept), None)
     if kd is None or "bd_fraction" not in grid.swept:
@@ -126,7 +139,7 @@ def _zwidth_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Pa
     margin = np.array([_float(r["passivity_margin_deg"]) for r in rows])
     ok = np.array([r["status"] == "ok" for r in rows])
     meets = ok & (margin >= 0.0)
-    fig, ax = plt.subplots(figsize=(6.5, 5))
+    fig, ax = plt.subplots(figsize=(8.5, 5))
     ax.scatter(x[meets], y[meets], marker="o", color="C2", s=40, label="designed, passive")
     ax.scatter(x[ok & ~meets], y[ok & ~meets], marker="s", color="C1", s=40,
                label="designed, not passive over the band")
@@ -139,12 +152,26 @@ def _zwidth_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Pa
             ax.clabel(cs, fmt="margin 0 deg", fontsize=7)
         except (ValueError, RuntimeError):     # a degenerate triangulation: no contour
             pass
+    if meets.any() and not meets.all() and len(set(x)) > 1 and len(set(y)) > 1:
+        try:   # the edge of the region that meets the spec, between its grid points
+            edge = ax.tricontour(x, y, meets.astype(float), levels=[0.5], colors="C2")
+            ax.clabel(edge, fmt="edge", fontsize=7)
+        except (ValueError, RuntimeError):
+            pass
+    for xi, yi, r in zip(x, y, rows, strict=True):
+        label = (f"{1e3 * _float(r['tracking_error_Nm']):.2g} mNm" if r["status"] == "ok"
+                 else _reason(str(r["error"])))
+        ax.annotate(label, (xi, yi), textcoords="offset points", xytext=(0, 7), fontsize=6,
+                    ha="center", color="C3" if r["status"] != "ok" else "0.25")
+    for axis, v in ((ax.set_xlim, x), (ax.set_ylim, y)):
+        span = float(np.nanmax(v) - np.nanmin(v)) or 1.0
+        axis(float(np.nanmin(v)) - 0.1 * span, float(np.nanmax(v)) + 0.12 * span)
     ax.set_xlabel("K_d / K_s" if kd == "kd_fraction" else "K_d (Nm/rad)")
     ax.set_ylabel("B_d / b_f")
-    ax.set_title("Z-width: the targets the actuator renders passively (dashed: zero passivity "
-                 "margin)", fontsize=9)
+    ax.set_title("Z-width: the targets designed for the spec (labels: 2 Hz error, or why not;\n"
+                 "green line: edge of the region; dashed: zero passivity margin)", fontsize=9)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     path = out / "zwidth.png"
     fig.savefig(path, dpi=110)

@@ -171,8 +171,8 @@ def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
 
 
 def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = None,
-              scheduler: str | None = None, resume: bool = False, progress: bool = True,
-              on_point: Callable[[dict[str, Any]], None] | None = None) -> SweepResult:
+              scheduler: str | None = None, resume: bool = False, retry_failed: bool = False,
+              progress: bool = True, on_point: Callable[[dict[str, Any]], None] | None = None) -> SweepResult:
     """Design every point of ``grid`` and write the sweep to ``out_dir``.
 
     Parameters
@@ -190,6 +190,9 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
     resume : bool
         Continue the sweep in ``out_dir``: design only the points not yet in
         its ``results.csv``. Without it, a folder that holds a sweep is refused.
+    retry_failed : bool
+        With ``resume``, also design again the points that failed (after a fix, or
+        with more time).
     progress : bool
         A progress bar with the ETA on stderr.
     on_point : callable, optional
@@ -208,6 +211,9 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
     if workers is not None and scheduler is not None:
         raise InvalidParameterError("give workers (a LocalCluster here) or scheduler (an "
                                     "existing cluster), not both.")
+    if retry_failed and not resume:
+        raise InvalidParameterError("retry_failed continues a sweep; give resume=True too "
+                                    "(--resume --retry-failed).")
     out = Path(out_dir)
     old = read_results(out)
     if old and not resume:
@@ -217,7 +223,7 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
     out.mkdir(parents=True, exist_ok=True)
     (out / "designs").mkdir(exist_ok=True)
     points = grid.points()
-    done = {r["point"] for r in old}
+    done = {r["point"] for r in old if not (retry_failed and r["status"] != "ok")}
     todo = [p for p in points if p.id not in done]
     params_text = grid.params_file.read_text(encoding="utf-8") if grid.params_file else None
     known = {p.id: p for p in points}

@@ -1,0 +1,50 @@
+"""Benchmark: a 100-point stiffness sweep on Dask, 1 and 2 workers, cluster start included.
+
+The grid is K_d = 0.1 ... 1.0 K_s in 100 steps at fixed bounds (gamma_e = 0.07, gamma_u = 50:
+the paper's mixed H2/H-infinity design, no bisection), designed by ``run_sweep`` on a
+LocalCluster of 1 and then 2 worker processes (127.0.0.1), each run timed from before the
+cluster starts to the last file written, and once serially in this process. Prints the
+times, the scaling from 1 to 2 workers and checks that every run gives the same rows.
+
+Run: ``.venv/bin/python benchmarks/bench_sweep.py [--points N]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sea_impedance.sweep import SweepGrid, run_sweep
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", type=int, default=100)
+    args = ap.parse_args()
+    grid = SweepGrid.from_dict({"kd_fraction": [round(float(v), 6) for v in
+                                                np.linspace(0.1, 1.0, args.points)],
+                                "gamma_e": 0.07, "gamma_u": 50.0})
+    runs = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, workers in (("serial", 0), ("1 worker", 1), ("2 workers", 2)):
+            t0 = time.perf_counter()
+            result = run_sweep(grid, Path(tmp) / label, workers=workers, progress=False)
+            runs[label] = (time.perf_counter() - t0, result.rows)
+            ok = sum(r["status"] == "ok" for r in result.rows)
+            print(f"{label:<10} {runs[label][0]:7.1f} s  ({ok}/{len(result.rows)} designed, "
+                  f"median design {np.median([r['seconds'] for r in result.rows]):.2f} s)",
+                  flush=True)
+
+    def figures(rows):
+        return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+    same = all(figures(rows) == figures(runs["serial"][1]) for _, rows in runs.values())
+    print(f"scaling 1 -> 2 workers: {runs['1 worker'][0] / runs['2 workers'][0]:.2f}x; "
+          f"every run gives the serial rows: {same}")
+
+
+if __name__ == "__main__":
+    main()
