@@ -60,6 +60,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
     if args.format != "c":  # argparse restricts the choices; keep the check for API callers
         raise InvalidParameterError(f"unknown export format {args.format!r}; use --format c.")
+    if args.schedule is not None:
+        return _export_schedule(args)
     design = design_from_args(args)
     dc = discretize(design.result, args.rate, method=args.method, prewarp_hz=args.prewarp_hz,
                     velocity_limit=design.params.velocity_limit)
@@ -86,6 +88,29 @@ def _cmd_export(args: argparse.Namespace) -> int:
     print(check.summary())
     print(f"wrote {files.header}")
     print(f"wrote {files.source}")
+    return 0
+
+
+def _export_schedule(args: argparse.Namespace) -> int:
+    from ..deploy.export_schedule import export_schedule_c
+    from ..deploy.schedule import schedule_from_sweep
+
+    sched = schedule_from_sweep(args.schedule, args.rate)
+    checks = sched.check()
+    unstable = [f"{r['K_d']:.4g}" for r in checks if not r["stable"]]
+    if unstable:
+        raise DiscretizationError(
+            f"the sampled-data loop at {args.rate:g} Hz (one-sample delay) is unstable for the "
+            f"designs at K_d = {', '.join(unstable)} Nm/rad. Raise --rate.")
+    prefix = "sea_schedule" if args.prefix == "sea_controller" else args.prefix
+    files = export_schedule_c(sched, args.out, prefix=prefix)
+    print(f"schedule of {len(sched.K_d)} designs from {args.schedule}: K_d = "
+          f"{', '.join(f'{k:.4g}' for k in sched.K_d)} Nm/rad at {args.rate:g} Hz")
+    for row in checks:
+        print(f"  K_d {row['K_d']:.4g}: sampled loop with one-sample delay "
+              f"{'stable' if row['stable'] else 'UNSTABLE'} (spectral radius "
+              f"{row['spectral_radius']:.6f}), 2 Hz max |e| {row['max_error_Nm']:.4g} Nm")
+    print(f"wrote {files.header}, {files.source} and {len(files.members)} designs' .h/.c")
     return 0
 
 
@@ -166,7 +191,11 @@ def add_deploy_commands(subparsers: Any,
                    help="Tustin pre-warp frequency, Hz")
     g.add_argument("--antiwindup-bandwidth", type=float, default=10.0, metavar="RAD_S",
                    help="anti-windup: slow controller modes are moved to this, rad/s (default 10)")
-    g.add_argument("--prefix", default="sea_controller", help="C prefix (default sea_controller)")
+    g.add_argument("--prefix", default="sea_controller", help="C prefix (default sea_controller; "
+                   "sea_schedule with --schedule)")
+    g.add_argument("--schedule", metavar="DIR", type=Path, default=None,
+                   help="export the gain schedule of a sweep over kd_fraction (its designed "
+                        "points): one controller per K_d and a step taking the commanded K_d")
     g.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.set_defaults(func=_cmd_export)
 

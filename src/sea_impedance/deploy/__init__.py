@@ -3,7 +3,9 @@
 The data flow is ``SynthesisResult -> discretize -> DiscreteController ->
 DiscreteImpedanceController`` (Python runtime) or ``export_c`` (C99), checked
 by ``sampled_data_check`` (linear, exact sampling) and ``simulate_hardware``
-(nonlinear stand-in), and exercised by ``run_experiments``.
+(nonlinear stand-in), and exercised by ``run_experiments``. A family of
+stiffness designs (a sweep over K_d) runs as one gain-scheduled controller,
+``ScheduledImpedanceController`` / ``export_schedule_c``.
 """
 
 from .discretize import NYQUIST_MARGIN, DiscreteController, discretize, minimum_rate_hz
@@ -15,6 +17,7 @@ from .experiment import (
     run_experiments,
 )
 from .export_c import CExport, export_c
+from .export_schedule import ScheduleExport, export_schedule_c
 from .hardware import HardwareConfig, HardwareRun, simulate_hardware
 from .runtime import (
     DEFAULT_ANTIWINDUP_BANDWIDTH,
@@ -26,6 +29,7 @@ from .runtime import (
     step_program,
 )
 from .sampled_data import SampledDataCheck, discrete_loop, sampled_data_check
+from .schedule import ScheduledImpedanceController, schedule_from_sweep
 
 __all__ = [
     "NYQUIST_MARGIN",
@@ -44,6 +48,10 @@ __all__ = [
     "step_program",
     "CExport",
     "export_c",
+    "ScheduleExport",
+    "export_schedule_c",
+    "ScheduledImpedanceController",
+    "schedule_from_sweep",
     "HardwareConfig",
     "HardwareRun",
     "simulate_hardware",

@@ -40,7 +40,7 @@ from .runtime import (
 
 __all__ = ["export_c", "CExport", "c_number"]
 
-_IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+C_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
 def c_number(value: float) -> str:
@@ -237,7 +237,7 @@ def export_c(discrete_controller: DiscreteController | DiscreteImpedanceControll
     -------
     CExport
     """
-    if not isinstance(prefix, str) or not _IDENT.match(prefix):
+    if not isinstance(prefix, str) or not C_IDENTIFIER.match(prefix):
         raise InvalidParameterError(
             f"prefix must be a C identifier (letters, digits, underscores, not starting with a "
             f"digit), got {prefix!r}."

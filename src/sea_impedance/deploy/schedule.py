@@ -1,0 +1,250 @@
+"""Gain-scheduled impedance: a family of designs over K_d, switched without a bump.
+
+A therapist turns the stiffness up and down while the device runs. The family
+is a set of designs for stiffness targets ``K_d,1 < ... < K_d,N`` (same
+actuator, B_d and M_d; typically a sweep over ``kd_fraction``), each
+discretized at the loop rate and run by its own
+:class:`~sea_impedance.deploy.runtime.DiscreteImpedanceController`. Each
+sample the step takes the commanded ``K_d`` with the measurements:
+
+* **Selection with hysteresis.** The active design is the one nearest to
+  the commanded ``K_d``; it changes to an adjacent one only once the command
+  is nearer to that one by ``hysteresis`` times their spacing (default a
+  quarter), so a command resting near a midpoint does not chatter. A jump
+  of more than one neighbour goes straight to the nearest design.
+* **Bumpless transfer (conditioning by tracking).** Every design runs each
+  sample. The inactive ones run in their anti-windup form with the command
+  actually applied, ``z <- A z + B y + L (omega_applied - C z - D y)``
+  (Hanus, Kinnaert and Henrotte 1987), so their states stay consistent with
+  the loop instead of winding up open loop. At a change, the new design's
+  state gets the smallest correction that makes its output, for the current
+  measurement, equal the command applied at the previous sample:
+  ``z <- z + C^T (omega_prev - C z - D y) / |C|^2``. The velocity command
+  does not jump at the switch and the controller takes over from a state
+  near the one it would have had; the torque, the spring's deflection, is
+  continuous anyway. The cost is N controllers per sample.
+* The desired torque is the caller's: ``e = -K_d(t) phi_L - tau_L`` with the
+  commanded ``K_d`` (each design was made for a stiffness target, W_phi = 1).
+
+What is guaranteed: every design of the family is stable and passive on its
+own (each was verified when designed; :meth:`ScheduledImpedanceController.check`
+re-checks each in the sampled-data loop at the rate with one sample of
+delay). What is not: stability for arbitrarily fast switching, which no
+frozen-K_d check implies. It is checked, not proved, by simulating K_d ramps
+and steps during the hand motion (``tests/test_schedule.py``, which pins the
+largest sample-to-sample torque change at a switch); the hysteresis bounds
+how often a slowly varying command can switch.
+
+References
+----------
+Yu and Zou (2017), Section 4 (stiffness cases). W. J. Rugh and J. S. Shamma,
+"Research on gain scheduling", Automatica 36 (2000) (frozen-parameter
+designs and their limits). R. Hanus, M. Kinnaert and J.-L. Henrotte,
+"Conditioning technique, a general anti-windup and bumpless transfer
+method", Automatica 23 (1987).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._validation import finite_float
+from ..errors import InvalidParameterError
+from .discretize import discretize
+from .runtime import SAFE_OUTPUT, DiscreteImpedanceController
+
+__all__ = ["ScheduledImpedanceController", "schedule_from_sweep", "DEFAULT_HYSTERESIS"]
+
+#: Fraction of the spacing of two adjacent designs by which the command must be nearer the
+#: new one before the schedule switches.
+DEFAULT_HYSTERESIS = 0.25
+
+
+class ScheduledImpedanceController:
+    """A family of stiffness designs run as one controller: ``step(K_d, tau_L, e)``.
+
+    Parameters
+    ----------
+    designs : sequence of ImpedanceDesign
+        At least two, for stiffness targets with distinct K_d on one actuator
+        (the same ``params``, B_d = M_d = 0).
+    rate_hz : float
+        Loop rate, Hz (each design is discretized by Tustin at it).
+    hysteresis : float
+        See the module docstring; in [0, 0.5).
+
+    Attributes
+    ----------
+    K_d : numpy.ndarray
+        The family's stiffnesses, Nm/rad, increasing.
+    members : tuple of DiscreteImpedanceController
+        Their runtime controllers, in the same order.
+    active : int
+        Index of the design in use.
+    switches : int
+        Changes of design since :meth:`reset`.
+    """
+
+    def __init__(self, designs: Sequence[Any], rate_hz: float, *,
+                 hysteresis: float = DEFAULT_HYSTERESIS):
+        rate = finite_float("rate_hz", rate_hz, positive=True)
+        h = finite_float("hysteresis", hysteresis, nonnegative=True)
+        if h >= 0.5:
+            raise InvalidParameterError(
+                f"hysteresis={h:g} must be below 0.5 (a fraction of the spacing of two designs; "
+                "0.5 would never switch).")
+        designs = list(designs)
+        if len(designs) < 2:
+            raise InvalidParameterError(
+                f"a schedule needs at least two designs, got {len(designs)}; sweep kd_fraction "
+                "over two or more values.")
+        params = designs[0].params
+        for d in designs:
+            if d.target.B_d != 0.0 or d.target.M_d != 0.0:
+                raise InvalidParameterError(
+                    f"the schedule is over stiffness targets; a design has B_d={d.target.B_d:g}, "
+                    f"M_d={d.target.M_d:g}.")
+            if d.params != params:
+                raise InvalidParameterError(
+                    "every design of a schedule must be for the same actuator (params differ).")
+        order = sorted(range(len(designs)), key=lambda i: designs[i].target.K_d)
+        kd = np.array([designs[i].target.K_d for i in order])
+        if np.any(np.diff(kd) <= 0.0):
+            raise InvalidParameterError(
+                f"the designs' K_d must be distinct, got {sorted(kd.tolist())} Nm/rad.")
+        self.designs = tuple(designs[i] for i in order)
+        self.K_d = kd
+        self.rate_hz = rate
+        self.hysteresis = h
+        self.params = params
+        self.members = tuple(DiscreteImpedanceController(discretize(d, rate),
+                                                         velocity_limit=params.velocity_limit)
+                             for d in self.designs)
+        self.active = 0
+        self.switches = 0
+        self._last = 0.0
+        self._fault = False
+
+    @property
+    def dt(self) -> float:
+        return 1.0 / self.rate_hz
+
+    @property
+    def fault(self) -> bool:
+        """True once a non-finite command or measurement was seen (latched until reset)."""
+        return self._fault or self.members[self.active].fault
+
+    def nearest(self, K_d: float) -> int:
+        """The index of the design nearest to ``K_d``."""
+        return int(np.argmin(np.abs(self.K_d - K_d)))
+
+    def select(self, K_d: float) -> int:
+        """The design to use for the command ``K_d`` from the active one (with hysteresis)."""
+        i, j = self.active, self.nearest(K_d)
+        if j == i:
+            return i
+        if abs(j - i) == 1:
+            gap = abs(self.K_d[j] - self.K_d[i])
+            if abs(K_d - self.K_d[i]) - abs(K_d - self.K_d[j]) <= self.hysteresis * gap:
+                return i
+        return j
+
+    def reset(self, K_d: float | None = None) -> None:
+        """Zero every design's state, clear the faults, start with the design nearest K_d."""
+        for m in self.members:
+            m.reset()
+        self.active = 0 if K_d is None else self.nearest(finite_float("K_d", K_d))
+        self.switches = 0
+        self._last = 0.0
+        self._fault = False
+
+    def transfer_state(self, index: int, output: float, tau_L: float, e: float
+                       ) -> np.ndarray:
+        """The runtime state of design ``index`` nearest to its tracking state whose output for
+        ``(tau_L, e)`` is ``output``: what a switch to it sets."""
+        c = self.members[index].coefficients
+        C, D = np.asarray(c.C, dtype=float)[0], np.asarray(c.D, dtype=float)[0]
+        z = np.array(self.members[index].runtime_state, dtype=float)
+        rhs = output - float(C @ z) - float(D @ np.array([tau_L, e]))
+        norm2 = float(C @ C)
+        return z + C * (rhs / norm2) if norm2 > 0.0 else z
+
+    def _track(self, index: int, tau_L: float, e: float, applied: float) -> None:
+        """An inactive design follows the loop: ``z <- A z + B y + L (applied - C z - D y)``,
+        its anti-windup form with the command actually applied."""
+        m = self.members[index]
+        c = m.coefficients
+        if not c.nstates:
+            return
+        z = np.array(m.runtime_state, dtype=float)
+        y = np.array([tau_L, e])
+        u = float(np.asarray(c.C)[0] @ z + np.asarray(c.D)[0] @ y)
+        nxt = np.asarray(c.A) @ z + np.asarray(c.B) @ y + np.asarray(c.L).reshape(-1) * (applied - u)
+        m.reset(state=c.T @ nxt)
+
+    def step(self, K_d: float, tau_L: float, e: float) -> float:
+        """One sample: commanded stiffness (Nm/rad), measured torque and error (Nm) ->
+        velocity command (rad/s). A non-finite input returns 0 rad/s and latches the fault."""
+        if self.fault or not (math.isfinite(K_d) and math.isfinite(tau_L) and math.isfinite(e)):
+            self._fault = True
+            return SAFE_OUTPUT
+        j = self.select(K_d)
+        if j != self.active:
+            z = self.transfer_state(j, self._last, tau_L, e)
+            member = self.members[j]
+            member.reset(state=member.coefficients.T @ z if z.size else z)
+            self.active = j
+            self.switches += 1
+        u = self.members[j].step(tau_L, e)
+        for i in range(len(self.members)):
+            if i != j:
+                self._track(i, tau_L, e, u)
+        self._last = u
+        return u
+
+    def check(self) -> list[dict[str, Any]]:
+        """Each design on its own in the sampled-data loop at the rate with one sample of
+        delay (:func:`~sea_impedance.deploy.sampled_data.sampled_data_check`): K_d, stable,
+        spectral radius, peak error and velocity command for the paper's hand motion."""
+        from .sampled_data import sampled_data_check
+
+        out = []
+        for kd, d in zip(self.K_d, self.designs, strict=True):
+            c = sampled_data_check(d, self.rate_hz, computation_delay=True)
+            out.append({"K_d": float(kd), "stable": c.stable, "spectral_radius": c.spectral_radius,
+                        "max_error_Nm": c.discrete_max_error,
+                        "max_velocity_command_rad_s": c.discrete_max_velocity_command})
+        return out
+
+
+def schedule_from_sweep(sweep_dir: str | Path, rate_hz: float, *,
+                        hysteresis: float = DEFAULT_HYSTERESIS) -> ScheduledImpedanceController:
+    """The schedule of the designed points of a sweep over ``kd_fraction`` (or ``kd``).
+
+    Every other option of the sweep must have one value among the designed points (a
+    schedule is one-dimensional in K_d).
+    """
+    from ..impedance_design import load_design
+    from ..sweep import METRIC_COLUMNS, read_results
+
+    root = Path(sweep_dir)
+    rows = [r for r in read_results(root) if r["status"] == "ok" and r["design"]]
+    if not rows:
+        raise InvalidParameterError(
+            f"{root} has no designed points (results.csv with status ok); run "
+            "sea-impedance sweep over kd_fraction first.")
+    others = [k for k in rows[0]
+              if k not in (*METRIC_COLUMNS, "point", "kd_fraction", "kd")]
+    varying = [k for k in others if len({r[k] for r in rows}) > 1]
+    if varying:
+        raise InvalidParameterError(
+            f"the sweep in {root} also varies {varying}; a schedule is over K_d only. Sweep "
+            "kd_fraction alone, or copy the points of one value of the others to a folder.")
+    designs = [load_design(root / r["design"]) for r in rows]
+    return ScheduledImpedanceController(designs, rate_hz, hysteresis=hysteresis)
+
