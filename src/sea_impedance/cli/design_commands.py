@@ -91,7 +91,7 @@ def add_design_commands(sub: Any, epilog: str) -> None:
                                    "--out.")
     p.add_argument("--out", default="results", help="output folder (default: results/)")
     p.add_argument("--no-compare", action="store_true",
-                   help="skip the side-by-side comparison (about 4 of the 6 minutes)")
+                   help="skip the side-by-side comparison (most of the run time)")
     p.add_argument("--compare", nargs="+", metavar="CASE",
                    help="compare only these targets (stiffness-0.3, stiffness-0.6, "
                         "stiffness-0.9, damping-1.0bf, general; default all)")
