@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance.cli.deploy_commands import add_deploy_commands, design_from_args
-from sea_impedance.cli.options import add_design_options
+from sea_impedance.cli.deploy_commands import add_deploy_commands, deploy_design
 from sea_impedance.deploy import DiscreteImpedanceController, discretize, export_c
 from sea_impedance.deploy.export_c import c_number
+from sea_impedance.design_options import add_design_options
 from sea_impedance.errors import DiscretizationError, InvalidParameterError
 
 CC = shutil.which("cc")
@@ -216,10 +216,10 @@ def test_export_command_errors(tmp_path):
         parser.parse_args(["export", "--format", "verilog", "--out", str(tmp_path)])
 
 
-def test_design_from_args_with_explicit_bounds():
+def test_deploy_design_with_explicit_bounds():
     args = _parser().parse_args(["export", "--kd-fraction", "0.9", "--gamma-e", "0.0222",
                                  "--gamma-u", "0.685", "--out", "unused"])
-    design = design_from_args(args)
+    design = deploy_design(args)
     assert design.target.K_d == pytest.approx(0.9 * si.PAPER_PLATFORM.K_s)
     assert design.result.stable and design.result.hinf_norm <= 0.0222 * (1 + 1e-6)
 

@@ -20,8 +20,9 @@ import pytest
 import sea_impedance as si
 from sea_impedance.deploy.export_schedule import export_schedule_c
 from sea_impedance.deploy.runtime import DiscreteImpedanceController
-from sea_impedance.deploy.schedule import ScheduledImpedanceController, schedule_from_sweep
+from sea_impedance.deploy.schedule import ScheduledImpedanceController
 from sea_impedance.errors import InvalidParameterError
+from sea_impedance.sweep import schedule_from_sweep
 
 P = si.PAPER_PLATFORM
 RATE = 1000.0

@@ -22,13 +22,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..design_options import DesignSpec, add_design_file_option, add_design_options
 from ..errors import DiscretizationError, InvalidParameterError
-from .options import DesignSpec, add_design_file_option, add_design_options
 
 if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
     from ..synthesis import SynthesisResult
 
-__all__ = ["add_deploy_commands", "design_from_args", "DeployDesign"]
+__all__ = ["add_deploy_commands", "deploy_design", "DeployDesign"]
 
 
 @dataclass(frozen=True)
@@ -38,13 +38,13 @@ class DeployDesign(DesignSpec):
     result: SynthesisResult
 
 
-def design_from_args(args: argparse.Namespace) -> DeployDesign:
+def deploy_design(args: argparse.Namespace) -> DeployDesign:
     """The design of ``args``: loaded from ``--design FILE.json``, else designed from the options.
 
     Without bounds, the design function chooses them (the paper's for its
     stiffness cases on its platform, else derived from the actuator).
     """
-    from .options import spec_and_design
+    from ..design_options import spec_and_design
 
     spec, result = spec_and_design(args)
     fields = {f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)}
@@ -62,7 +62,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"unknown export format {args.format!r}; use --format c.")
     if args.schedule is not None:
         return _export_schedule(args)
-    design = design_from_args(args)
+    design = deploy_design(args)
     dc = discretize(design.result, args.rate, method=args.method, prewarp_hz=args.prewarp_hz,
                     velocity_limit=design.params.velocity_limit)
     check = sampled_data_check(dc, dc.rate_hz, params=design.params, target=design.target,
@@ -93,7 +93,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _export_schedule(args: argparse.Namespace) -> int:
     from ..deploy.export_schedule import export_schedule_c
-    from ..deploy.schedule import schedule_from_sweep
+    from ..sweep import schedule_from_sweep
 
     sched = schedule_from_sweep(args.schedule, args.rate)
     checks = sched.check()
@@ -119,7 +119,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     from ..parameters import SEAParameters
 
     if args.design is not None:
-        from .options import spec_and_design
+        from ..design_options import spec_and_design
 
         spec, design = spec_and_design(args)
         report = run_experiments(spec.params, rate_hz=args.rate, duration=args.duration,

@@ -3,7 +3,7 @@ experiment | sweep``.
 
 Bad input ends with a one-line message on stderr and exit code 2; no traceback.
 The commands live in ``design_commands`` and ``deploy_commands``; the design
-options they share, in ``options``.
+options they share, in :mod:`sea_impedance.design_options`.
 """
 
 from __future__ import annotations

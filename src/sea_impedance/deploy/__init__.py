@@ -29,7 +29,7 @@ from .runtime import (
     step_program,
 )
 from .sampled_data import SampledDataCheck, discrete_loop, sampled_data_check
-from .schedule import ScheduledImpedanceController, schedule_from_sweep
+from .schedule import ScheduledImpedanceController
 
 __all__ = [
     "NYQUIST_MARGIN",
@@ -51,7 +51,6 @@ __all__ = [
     "ScheduleExport",
     "export_schedule_c",
     "ScheduledImpedanceController",
-    "schedule_from_sweep",
     "HardwareConfig",
     "HardwareRun",
     "simulate_hardware",

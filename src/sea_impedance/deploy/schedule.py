@@ -48,7 +48,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -58,7 +57,7 @@ from ..errors import InvalidParameterError
 from .discretize import discretize
 from .runtime import SAFE_OUTPUT, DiscreteImpedanceController
 
-__all__ = ["ScheduledImpedanceController", "schedule_from_sweep", "DEFAULT_HYSTERESIS"]
+__all__ = ["ScheduledImpedanceController", "DEFAULT_HYSTERESIS"]
 
 #: Fraction of the spacing of two adjacent designs by which the command must be nearer the
 #: new one before the schedule switches.
@@ -220,31 +219,4 @@ class ScheduledImpedanceController:
                         "max_error_Nm": c.discrete_max_error,
                         "max_velocity_command_rad_s": c.discrete_max_velocity_command})
         return out
-
-
-def schedule_from_sweep(sweep_dir: str | Path, rate_hz: float, *,
-                        hysteresis: float = DEFAULT_HYSTERESIS) -> ScheduledImpedanceController:
-    """The schedule of the designed points of a sweep over ``kd_fraction`` (or ``kd``).
-
-    Every other option of the sweep must have one value among the designed points (a
-    schedule is one-dimensional in K_d).
-    """
-    from ..impedance_design import load_design
-    from ..sweep import METRIC_COLUMNS, read_results
-
-    root = Path(sweep_dir)
-    rows = [r for r in read_results(root) if r["status"] == "ok" and r["design"]]
-    if not rows:
-        raise InvalidParameterError(
-            f"{root} has no designed points (results.csv with status ok); run "
-            "sea-impedance sweep over kd_fraction first.")
-    others = [k for k in rows[0]
-              if k not in (*METRIC_COLUMNS, "point", "kd_fraction", "kd")]
-    varying = [k for k in others if len({r[k] for r in rows}) > 1]
-    if varying:
-        raise InvalidParameterError(
-            f"the sweep in {root} also varies {varying}; a schedule is over K_d only. Sweep "
-            "kd_fraction alone, or copy the points of one value of the others to a folder.")
-    designs = [load_design(root / r["design"]) for r in rows]
-    return ScheduledImpedanceController(designs, rate_hz, hysteresis=hysteresis)
 

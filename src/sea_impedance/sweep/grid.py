@@ -38,7 +38,7 @@ __all__ = ["SweepGrid", "SweepPoint", "load_grid", "grid_options"]
 def grid_options() -> dict[str, Any]:
     """The ``design`` options a grid may set: underscored name -> its argparse action
     (``params`` is the grid's own key)."""
-    from ..cli.options import design_option_actions
+    from ..design_options import design_option_actions
 
     return {k: v for k, v in design_option_actions().items() if k != "params"}
 

@@ -3,7 +3,7 @@
 :func:`design_point` takes the ``design`` command line of a point and the
 actuator file's text (so that a worker on another machine needs no shared
 folder), designs it exactly as ``sea-impedance design`` does
-(:func:`~sea_impedance.cli.options.design_from_args`), and returns its row of
+(:func:`~sea_impedance.design_options.design_from_args`), and returns its row of
 ``results.csv`` and its design JSON. A point that cannot be designed (an
 unreachable bound, an infeasible specification, bad values) returns its error
 class and message instead; nothing is raised, so one point never stops a sweep.
@@ -40,7 +40,7 @@ def design_point(argv: list[str], params_text: str | None = None) -> dict[str, A
     params_text : str, optional
         The actuator TOML file's content; default the paper's platform.
     """
-    from ..cli.options import design_from_args
+    from ..design_options import design_from_args
     from ..errors import SeaImpedanceError
     from ..impedance_design import design_json
 
@@ -77,7 +77,7 @@ def _parse(argv: list[str]) -> Any:
     """``argv`` (``design`` and its options) as the design command's parsed namespace."""
     import argparse
 
-    from ..cli.options import add_design_options, add_spec_options
+    from ..design_options import add_design_options, add_spec_options
     from ..errors import InvalidParameterError
 
     parser = argparse.ArgumentParser(prog="sea-impedance design", exit_on_error=False,
