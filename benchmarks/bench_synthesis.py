@@ -1,5 +1,9 @@
 """Benchmark: one full design of each paper stiffness case (build, solve, verify).
 
+Two problems per case: the H2 norm minimized under the paper's gamma_e (an optimization:
+the result must be confirmed, else the regularized plants are solved too), and both of the
+paper's bounds given (eq. 13-14: a feasibility problem, what a sweep at fixed bounds does).
+
 Reported as the median over several runs, next to python-control's ``hinfsyn``
 (SLICOT sb10ad) on the same generalized plant in the same run, as a ratio.
 ``hinfsyn`` solves a different (pure H-infinity, Riccati) problem and does not
@@ -32,15 +36,20 @@ def main() -> None:
                        gamma_inf=first.gamma_e)
     print(f"first design in this process (compiles the LMI templates): "
           f"{(time.perf_counter() - t0) * 1e3:.1f} ms")
-    print(f"{'case':<16}{'design (ms)':>12}{'hinfsyn (ms)':>14}{'ratio':>8}")
+    print(f"{'case':<16}{'problem':<22}{'design (ms)':>12}{'hinfsyn (ms)':>14}{'ratio':>8}")
+    jobs = []
     for case in si.PAPER_CASES:
         if case.gamma_e is None:
             continue
+        jobs.append((case, "min H2 | gamma_e", {"gamma_inf": case.gamma_e}))
+        jobs.append((case, "gamma_e and gamma_u", {"gamma_inf": case.gamma_e,
+                                                    "gamma_2": case.gamma_u}))
+    for case, label, bounds in jobs:
         target = case.target(params)
 
-        def design(target=target, case=case):
+        def design(target=target, bounds=bounds):
             plant = si.build_impedance_plant(params, target)
-            return si.mixed_synthesis(plant, gamma_inf=case.gamma_e)
+            return si.mixed_synthesis(plant, **bounds)
 
         plant = si.build_impedance_plant(params, target)
 
@@ -55,7 +64,7 @@ def main() -> None:
         except Exception as exc:  # noqa: BLE001 - report the peer's failure, keep going
             peer_text, ratio = f"{'failed':>14}", f"{'-':>8}"
             print(f"  hinfsyn failed: {exc}")
-        print(f"{case.name:<16}{t_design * 1e3:12.1f}{peer_text}{ratio}")
+        print(f"{case.name:<16}{label:<22}{t_design * 1e3:12.1f}{peer_text}{ratio}")
 
 
 if __name__ == "__main__":
