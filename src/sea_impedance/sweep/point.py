@@ -5,8 +5,9 @@ actuator file's text (so that a worker on another machine needs no shared
 folder), designs it exactly as ``sea-impedance design`` does
 (:func:`~sea_impedance.design_options.design_from_args`), and returns its row of
 ``results.csv`` and its design JSON. A point that cannot be designed (an
-unreachable bound, an infeasible specification, bad values) returns its error
-class and message instead; nothing is raised, so one point never stops a sweep.
+unreachable bound, an infeasible specification, bad values, or any other
+exception of the design) returns its error class and message instead; nothing
+is raised, so one point never stops a sweep.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import tempfile
 import time
 from typing import Any
 
-__all__ = ["design_point", "METRIC_COLUMNS"]
+__all__ = ["design_point", "failed_point", "METRIC_COLUMNS"]
 
 #: The figures of each point, after the grid's own columns.
 METRIC_COLUMNS = ("status", "error", "hinf_norm", "h2_norm", "tracking_error_Nm",
@@ -27,6 +28,13 @@ METRIC_COLUMNS = ("status", "error", "hinf_norm", "h2_norm", "tracking_error_Nm"
 
 def _number(x: Any) -> float | None:
     return float(x) if x is not None and math.isfinite(float(x)) else None
+
+
+def failed_point(exc: BaseException, seconds: float = 0.0) -> dict[str, Any]:
+    """The outcome of a point that could not be designed (its row says why)."""
+    row: dict[str, Any] = {k: None for k in METRIC_COLUMNS}
+    row.update(status=type(exc).__name__, error=str(exc), seconds=seconds)
+    return {"row": row, "json": None}
 
 
 def design_point(argv: list[str], params_text: str | None = None) -> dict[str, Any]:
@@ -41,7 +49,6 @@ def design_point(argv: list[str], params_text: str | None = None) -> dict[str, A
         The actuator TOML file's content; default the paper's platform.
     """
     from ..design_options import design_from_args
-    from ..errors import SeaImpedanceError
     from ..impedance_design import design_json
 
     t0 = time.perf_counter()
@@ -62,10 +69,9 @@ def design_point(argv: list[str], params_text: str | None = None) -> dict[str, A
                    worst_band_error_Nm=_number(m.worst_band_error_Nm),
                    peak_velocity_rad_s=_number(m.peak_velocity_rad_s),
                    passivity_margin_deg=_number(m.passivity_margin_deg))
-        text: str | None = design_json(design)
-    except SeaImpedanceError as exc:
-        row.update(status=type(exc).__name__, error=str(exc))
-        text = None
+        text = design_json(design)
+    except Exception as exc:  # noqa: BLE001 - recorded in the point's row, the sweep goes on
+        return failed_point(exc, time.perf_counter() - t0)
     finally:
         if path is not None:
             os.unlink(path)

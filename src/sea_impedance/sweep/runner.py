@@ -22,14 +22,14 @@ import csv
 import json
 import os
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidParameterError
 from .grid import SweepGrid, SweepPoint
-from .point import METRIC_COLUMNS, design_point
+from .point import METRIC_COLUMNS, design_point, failed_point
 
 __all__ = ["SweepResult", "run_sweep", "read_results"]
 
@@ -137,14 +137,14 @@ class _Writer:
 
 
 def _serial(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None
-            ) -> Iterator[tuple[SweepPoint, dict[str, Any]]]:
+            ) -> Generator[tuple[SweepPoint, dict[str, Any]], None, None]:
     for point, argv in jobs:
         yield point, design_point(argv, params_text)
 
 
 def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
              workers: int | None, scheduler: str | None
-             ) -> Iterator[tuple[SweepPoint, dict[str, Any]]]:
+             ) -> Generator[tuple[SweepPoint, dict[str, Any]], None, None]:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError as exc:  # pragma: no cover - the test extra installs it
@@ -163,7 +163,11 @@ def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
         futures = {client.submit(design_point, argv, params_text, pure=False,
                                  key=f"sea-sweep-{point.id}"): point for point, argv in jobs}
         for future in as_completed(futures):
-            yield futures[future], future.result()
+            try:
+                outcome = future.result()
+            except Exception as exc:  # noqa: BLE001 - a lost worker fails its point only
+                outcome = failed_point(exc)
+            yield futures[future], outcome
     finally:
         client.close()
         if cluster is not None:
