@@ -162,6 +162,13 @@ def test_every_design_is_checked_at_the_rate(schedule):
     assert all(r["stable"] and r["spectral_radius"] < 1.0 for r in rows)
 
 
+def test_an_overflow_latches_a_fault_instead_of_raising(schedule):
+    schedule.reset(schedule.K_d[0])
+    for _ in range(3):       # inputs that overflow a state: a latched fault, no exception
+        out = schedule.step(schedule.K_d[0], 1.7e308, -1.7e308)
+    assert out == 0.0 and schedule.fault
+
+
 def test_a_non_finite_command_latches_a_fault(schedule):
     schedule.reset(schedule.K_d[0])
     assert schedule.step(math.nan, 0.0, 0.0) == 0.0 and schedule.fault

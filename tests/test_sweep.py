@@ -44,9 +44,9 @@ def test_the_grid_is_the_product_in_file_order(tmp_path):
     grid = _grid(tmp_path, "kd_fraction = [0.3, 0.6]\nrobust = 0.1\ngamma_e = [1, 2, 3]\n")
     points = grid.points()
     assert len(points) == 6 and grid.swept == ("kd_fraction", "gamma_e")
-    assert [dict(p.options)["gamma_e"] for p in points[:3]] == [1, 2, 3]
-    assert points[0].argv() == ["design", "--kd-fraction", "0.3", "--robust", "0.1",
-                                "--gamma-e", "1"]
+    assert points[0].argv() == ["design", "--kd-fraction=0.3", "--robust=0.1",
+                                "--gamma-e=1.0"]
+    assert [dict(p.options)["gamma_e"] for p in points[:3]] == [1.0, 2.0, 3.0]
     # the id names the options, not the position: a grown grid keeps the old ids
     grown = _grid(tmp_path, "kd_fraction = [0.3, 0.45, 0.6]\nrobust = 0.1\n"
                             "gamma_e = [1, 2, 3]\n", "grown.toml")
@@ -71,6 +71,32 @@ def test_a_bad_grid_is_named(tmp_path, text, message):
     (tmp_path / "sea.toml").write_text("J_A = 7e-4\n")
     with pytest.raises(InvalidParameterError, match=message):
         _grid(tmp_path, text)
+
+
+def test_grid_values_the_command_line_could_misread(tmp_path):
+    # a list of lists sweeps a two-number option; one list is one value
+    swept = _grid(tmp_path, "passivity_band = [[0.1, 5], [0.2, 10]]\nrobust = 0.1\n")
+    assert [dict(p.options)["passivity_band"] for p in swept.points()] == [[0.1, 5.0],
+                                                                           [0.2, 10.0]]
+    assert swept.points()[1].argv()[1:4] == ["--passivity-band", "0.2", "10.0"]
+    fixed = _grid(tmp_path, "passivity_band = [0.1, 5]\nkd_fraction = [0.3, 0.6]\n", "f.toml")
+    assert fixed.swept == ("kd_fraction",)
+    # a small negative value is not read as a flag; 1 and 1.0 are one point
+    neg = _grid(tmp_path, "passivity_margin = -0.00001\n", "n.toml").points()[0]
+    assert neg.argv() == ["design", "--passivity-margin=-1e-05"]
+    one = _grid(tmp_path, "kd_fraction = 1\n", "i.toml").points()[0]
+    assert one.id == _grid(tmp_path, "kd_fraction = 1.0\n", "j.toml").points()[0].id
+    with pytest.raises(InvalidParameterError, match=r"kd_fraction = \[0.3, 0.3, 0.6\] repeats"):
+        _grid(tmp_path, "kd_fraction = [0.3, 0.3, 0.6]\n", "d.toml")
+
+
+def test_the_actuator_is_part_of_a_points_id(tmp_path):
+    (tmp_path / "a.toml").write_text("J_A = 7e-4\n")
+    a = _grid(tmp_path, "params = 'a.toml'\nkd_fraction = 0.3\n", "ga.toml").points()[0]
+    (tmp_path / "a.toml").write_text("J_A = 8e-4\n")
+    b = _grid(tmp_path, "params = 'a.toml'\nkd_fraction = 0.3\n", "gb.toml").points()[0]
+    paper = _grid(tmp_path, "kd_fraction = 0.3\n", "gc.toml").points()[0]
+    assert len({a.id, b.id, paper.id}) == 3
 
 
 def test_an_empty_grid_and_a_missing_file_are_refused(tmp_path):
@@ -146,6 +172,18 @@ def test_an_interrupted_sweep_resumes_without_redesigning(serial, tmp_path):
     assert len(read_results(tmp_path / "s")) == 6           # each point once
     with pytest.raises(InvalidParameterError, match=r"give resume=True too"):
         run_sweep(grown, tmp_path / "s", workers=0, progress=False, retry_failed=True)
+    # a grid that loses an option keeps its values in the file; the result is the new grid's
+    fewer = _grid(tmp_path, "kd_fraction = [0.6, 0.9]\ngamma_e = 0.033\n", "fewer.toml")
+    last = run_sweep(fewer, tmp_path / "s", workers=0, progress=False, resume=True)
+    assert last.designed == 0 and len(last.rows) == 2
+    kept = read_results(tmp_path / "s")
+    assert len(kept) == 6 and {r["gamma_e"] for r in kept} == {"0.033", "0.01"}
+    # and one that gains an axis designs its new points; figures and report are its own
+    more = _grid(tmp_path, "kd_fraction = [0.6, 0.9]\ngamma_e = 0.033\ngamma_u = [30.0]\n",
+                 "more.toml")
+    gained = run_sweep(more, tmp_path / "s", workers=0, progress=False, resume=True)
+    assert gained.designed == 2 and len(gained.rows) == 2
+    assert "2 points, 2 designed" in (tmp_path / "s" / "report.html").read_text()
 
 
 def test_the_outputs_hold_the_same_rows(serial):

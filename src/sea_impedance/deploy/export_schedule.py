@@ -131,8 +131,10 @@ double {prefix}_step({prefix}_state *s, double K_d, double tau_L, double e);
         f"        case {i}: transfer(s->m{i}.x, C{i}, D{i}, {m.nstates}, s->last, tau_L, e); "
         "break;" for i, m in enumerate(members))
     tracks = "\n".join(
-        f"    if (s->active != {i}) {{\n"
-        f"        track(s->m{i}.x, A{i}, B{i}, L{i}, C{i}, D{i}, {m.nstates}, tau_L, e, u);\n"
+        f"    if (s->active != {i} && !track(s->m{i}.x, A{i}, B{i}, L{i}, C{i}, D{i}, "
+        f"{m.nstates}, tau_L, e, u)) {{\n"
+        "        s->fault = 1;\n"
+        f"        return {c_number(SAFE_OUTPUT)};\n"
         "    }" for i, m in enumerate(members))
     source = out / f"{prefix}.c"
     source.write_text(f"""\
@@ -185,10 +187,11 @@ static void transfer(double *x, const double *C, const double *D, int n, double 
     }}
 }}
 
-/* An inactive design follows the loop: x <- A x + B y + L (applied - C x - D y). */
-static void track(double *x, const double *A, const double *B, const double *L,
-                  const double *C, const double *D, int n, double tau_L, double e,
-                  double applied)
+/* An inactive design follows the loop: x <- A x + B y + L (applied - C x - D y).
+   Returns 0, leaving x as it was, when the result is not finite. */
+static int track(double *x, const double *A, const double *B, const double *L,
+                 const double *C, const double *D, int n, double tau_L, double e,
+                 double applied)
 {{
     int r, k;
     double u = D[0] * tau_L + D[1] * e, next[{nmax}];
@@ -200,11 +203,15 @@ static void track(double *x, const double *A, const double *B, const double *L,
         for (k = 0; k < n; ++k) {{
             acc += A[r * n + k] * x[k];
         }}
+        if (!isfinite(acc)) {{
+            return 0;
+        }}
         next[r] = acc;
     }}
     for (r = 0; r < n; ++r) {{
         x[r] = next[r];
     }}
+    return 1;
 }}
 
 void {prefix}_init({prefix}_state *s, double K_d)
@@ -242,6 +249,9 @@ double {prefix}_step({prefix}_state *s, double K_d, double tau_L, double e)
         s->switches += 1;
     }}
     u = member_step(s, tau_L, e);
+    if ({faults}) {{
+        return {c_number(SAFE_OUTPUT)};
+    }}
 {tracks}
     s->last = u;
     return u;

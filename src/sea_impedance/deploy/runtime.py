@@ -512,6 +512,18 @@ class DiscreteImpedanceController:
         self._z[:] = [float(v) for v in z]
         self._fault[0] = False
 
+    def set_runtime_state(self, z: Sequence[float] | np.ndarray) -> None:
+        """Set the state in the runtime (modal) coordinates, as the step and the C code hold
+        it (:attr:`runtime_state`); the fault flag is left as it is."""
+        arr = np.asarray(z, dtype=float).reshape(-1)
+        if arr.size != self._coeffs.nstates:
+            raise DimensionError(
+                f"the controller has {self._coeffs.nstates} states; got a state of size "
+                f"{arr.size}.")
+        if not np.all(np.isfinite(arr)):
+            raise InvalidParameterError(f"the state must be finite, got {arr.tolist()}.")
+        self._z[:] = [float(v) for v in arr]
+
     def bumpless_state(self, output: float, measurement: tuple[float, float] = (0.0, 0.0)
                        ) -> np.ndarray:
         """Minimum-norm state ``x0`` (source coordinates) with ``C x0 + D y0 = output``."""

@@ -124,6 +124,13 @@ class ScheduledImpedanceController:
         self.members = tuple(DiscreteImpedanceController(discretize(d, rate),
                                                          velocity_limit=params.velocity_limit)
                              for d in self.designs)
+        # each design's runtime A, B, C, D, L as Python floats, for the tracking and transfer
+        self._tables = tuple(
+            (np.asarray(c.A, dtype=float).tolist(), np.asarray(c.B, dtype=float).tolist(),
+             np.asarray(c.C, dtype=float).reshape(-1).tolist(),
+             np.asarray(c.D, dtype=float).reshape(-1).tolist(),
+             np.asarray(c.L, dtype=float).reshape(-1).tolist())
+            for c in (m.coefficients for m in self.members))
         self.active = 0
         self.switches = 0
         self._last = 0.0
@@ -163,46 +170,64 @@ class ScheduledImpedanceController:
         self._fault = False
 
     def transfer_state(self, index: int, output: float, tau_L: float, e: float
-                       ) -> np.ndarray:
-        """The runtime state of design ``index`` nearest to its tracking state whose output for
-        ``(tau_L, e)`` is ``output``: what a switch to it sets."""
-        c = self.members[index].coefficients
-        C, D = np.asarray(c.C, dtype=float)[0], np.asarray(c.D, dtype=float)[0]
-        z = np.array(self.members[index].runtime_state, dtype=float)
-        rhs = output - float(C @ z) - float(D @ np.array([tau_L, e]))
-        norm2 = float(C @ C)
-        return z + C * (rhs / norm2) if norm2 > 0.0 else z
+                       ) -> list[float]:
+        """The runtime state of design ``index`` nearest to its tracking state whose output
+        for ``(tau_L, e)`` is ``output``: ``z + C^T (output - C z - D y) / |C|^2``, what a
+        switch to it sets (the arithmetic of the C code, in its order)."""
+        A, B, C, D, L = self._tables[index]
+        z = list(self.members[index].runtime_state)
+        norm2 = cz = 0.0
+        for c, x in zip(C, z, strict=True):
+            norm2 += c * c
+            cz += c * x
+        rhs = output - cz - (D[0] * tau_L + D[1] * e)
+        return [x + c * (rhs / norm2) if norm2 > 0.0 else x for c, x in zip(C, z, strict=True)]
 
-    def _track(self, index: int, tau_L: float, e: float, applied: float) -> None:
+    def _track(self, index: int, tau_L: float, e: float, applied: float) -> bool:
         """An inactive design follows the loop: ``z <- A z + B y + L (applied - C z - D y)``,
-        its anti-windup form with the command actually applied."""
-        m = self.members[index]
-        c = m.coefficients
-        if not c.nstates:
-            return
-        z = np.array(m.runtime_state, dtype=float)
-        y = np.array([tau_L, e])
-        u = float(np.asarray(c.C)[0] @ z + np.asarray(c.D)[0] @ y)
-        nxt = np.asarray(c.A) @ z + np.asarray(c.B) @ y + np.asarray(c.L).reshape(-1) * (applied - u)
-        m.reset(state=c.T @ nxt)
+        its anti-windup form with the command actually applied (the arithmetic of the C code,
+        in its order). False, and the state untouched, when the result is not finite."""
+        A, B, C, D, L = self._tables[index]
+        z = self.members[index].runtime_state
+        u = D[0] * tau_L + D[1] * e
+        for c, x in zip(C, z, strict=True):
+            u += c * x
+        nxt = []
+        for row, b, gain in zip(A, B, L, strict=True):
+            acc = b[0] * tau_L + b[1] * e + gain * (applied - u)
+            for a, x in zip(row, z, strict=True):
+                acc += a * x
+            nxt.append(acc)
+        if not all(math.isfinite(v) for v in nxt):
+            return False
+        if nxt:
+            self.members[index].set_runtime_state(nxt)
+        return True
 
     def step(self, K_d: float, tau_L: float, e: float) -> float:
         """One sample: commanded stiffness (Nm/rad), measured torque and error (Nm) ->
-        velocity command (rad/s). A non-finite input returns 0 rad/s and latches the fault."""
+        velocity command (rad/s). A non-finite input, or a non-finite state of a tracking
+        design, returns 0 rad/s and latches the fault."""
         if self.fault or not (math.isfinite(K_d) and math.isfinite(tau_L) and math.isfinite(e)):
             self._fault = True
             return SAFE_OUTPUT
         j = self.select(K_d)
         if j != self.active:
             z = self.transfer_state(j, self._last, tau_L, e)
-            member = self.members[j]
-            member.reset(state=member.coefficients.T @ z if z.size else z)
+            if not all(math.isfinite(v) for v in z):
+                self._fault = True
+                return SAFE_OUTPUT
+            if z:
+                self.members[j].set_runtime_state(z)
             self.active = j
             self.switches += 1
         u = self.members[j].step(tau_L, e)
+        if self.members[j].fault:
+            return SAFE_OUTPUT
         for i in range(len(self.members)):
-            if i != j:
-                self._track(i, tau_L, e, u)
+            if i != j and not self._track(i, tau_L, e, u):
+                self._fault = True
+                return SAFE_OUTPUT
         self._last = u
         return u
 

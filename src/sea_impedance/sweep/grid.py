@@ -57,11 +57,13 @@ class SweepPoint:
 
     index: int
     options: tuple[tuple[str, Any], ...]
+    actuator: str = ""
 
     @property
     def id(self) -> str:
-        """A hash of the options (order-independent): the point's name on disk."""
-        text = json.dumps(sorted(self.options), separators=(",", ":"))
+        """A hash of the options (order-independent) and of the actuator file's text: the
+        point's name on disk, so that a resumed sweep of another actuator designs anew."""
+        text = json.dumps([sorted(self.options), self.actuator], separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
     def argv(self, params_file: str | None = None) -> list[str]:
@@ -76,8 +78,8 @@ class SweepPoint:
                     out.append(flag)
             elif isinstance(value, list):
                 out += [flag, *(repr(v) if isinstance(v, float) else str(v) for v in value)]
-            else:
-                out += [flag, repr(value) if isinstance(value, float) else str(value)]
+            else:   # --flag=value: a negative value such as -1e-05 is not read as a flag
+                out.append(f"{flag}={repr(value) if isinstance(value, float) else value}")
         return out
 
 
@@ -108,10 +110,15 @@ class SweepGrid:
     def names(self) -> tuple[str, ...]:
         return tuple(name for name, _ in self.axes)
 
+    @property
+    def actuator(self) -> str:
+        """The actuator file's text (empty for the paper's platform)."""
+        return self.params_file.read_text(encoding="utf-8") if self.params_file else ""
+
     def points(self) -> list[SweepPoint]:
         """The Cartesian product of the axes, the last axis varying fastest."""
-        names = self.names
-        return [SweepPoint(i, tuple(zip(names, combo, strict=True)))
+        names, actuator = self.names, self.actuator
+        return [SweepPoint(i, tuple(zip(names, combo, strict=True)), actuator)
                 for i, combo in enumerate(itertools.product(*(v for _, v in self.axes)))]
 
     @classmethod
@@ -143,12 +150,24 @@ class SweepGrid:
                 raise InvalidParameterError(
                     f"{source}: {key!r} is not an option of sea-impedance design{hint} "
                     f"Options: {', '.join(sorted(known))}.")
-            values = tuple(raw) if isinstance(raw, list) and known[key].nargs is None else (raw,)
+            action = known[key]
+            if action.nargs is None:           # one number: a list sweeps it
+                values = tuple(raw) if isinstance(raw, list) else (raw,)
+            elif isinstance(raw, list) and raw and all(isinstance(v, list) for v in raw):
+                values = tuple(raw)            # several numbers: a list of lists sweeps it
+            else:
+                values = (raw,)
             if not values:
                 raise InvalidParameterError(f"{source}: {key} = [] has no value; give one or "
                                             "more.")
             for v in values:
-                _check_value(key, v, known[key], source)
+                _check_value(key, v, action, source)
+            if action.type is float:           # 1 and 1.0 are one design, one id
+                values = tuple([float(x) for x in v] if isinstance(v, list) else
+                               v if isinstance(v, bool) else float(v) for v in values)
+            if len(set(map(json.dumps, values))) < len(values):
+                raise InvalidParameterError(
+                    f"{source}: {key} = {list(values)} repeats a value; give each value once.")
             axes.append((key, values))
         if not axes:
             raise InvalidParameterError(

@@ -28,6 +28,11 @@ from .grid import SweepGrid
 __all__ = ["write_outputs", "pareto_front"]
 
 
+def _keys(rows: list[dict[str, Any]]) -> list[str]:
+    """Every column of the rows, in first-seen order."""
+    return list(dict.fromkeys(k for r in rows for k in r))
+
+
 def _float(x: Any) -> float:
     try:
         return float(x)
@@ -63,7 +68,7 @@ def _parquet(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Path:
                      if all(isinstance(v, int | float) and not isinstance(v, bool)
                             for v in values)}
     table: dict[str, list[Any]] = {}
-    for k in rows[0]:
+    for k in _keys(rows):
         col = [r.get(k) for r in rows]
         if k in numeric or k in swept_numbers:
             col = [None if v in (None, "") else float(v) for v in col]
@@ -92,8 +97,8 @@ def _pareto_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Pa
     if both:
         panels.append(("h2_norm", "hinf_norm", "verified H2 norm", "verified H-infinity norm"))
     for ax, (kx, ky, lx, ly) in zip(axes[0], panels, strict=True):
-        x = np.array([_float(r[kx]) for r in ok])
-        y = np.array([_float(r[ky]) for r in ok])
+        x = np.array([_float(r.get(kx)) for r in ok])
+        y = np.array([_float(r.get(ky)) for r in ok])
         front = pareto_front(x, y)
         ax.scatter(x, y, s=18, color="0.6", label="designed points")
         ax.plot(x[front], y[front], "o-", color="C3", ms=6, label="non-dominated")
@@ -134,8 +139,8 @@ def _zwidth_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Pa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    x = np.array([_float(r[kd]) for r in rows])
-    y = np.array([_float(r["bd_fraction"]) for r in rows])
+    x = np.array([_float(r.get(kd)) for r in rows])
+    y = np.array([_float(r.get("bd_fraction")) for r in rows])
     margin = np.array([_float(r["passivity_margin_deg"]) for r in rows])
     ok = np.array([r["status"] == "ok" for r in rows])
     meets = ok & (margin >= 0.0)
@@ -181,7 +186,7 @@ def _zwidth_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Pa
 
 def _report(out: Path, grid: SweepGrid, rows: list[dict[str, Any]],
             figures: list[Path]) -> Path:
-    cols = [c for c in rows[0] if c not in ("error",)]
+    cols = [c for c in _keys(rows) if c != "error"]
 
     def cell(v: Any) -> str:
         f = _float(v)

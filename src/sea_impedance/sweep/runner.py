@@ -66,8 +66,13 @@ class SweepResult:
         return [r for r in self.rows if r["status"] != "ok"]
 
 
-def _columns(grid: SweepGrid) -> list[str]:
-    return ["point", *grid.names, *METRIC_COLUMNS]
+def _columns(grid: SweepGrid, old: list[dict[str, Any]]) -> list[str]:
+    """The grid's options, then those only earlier rows have (a grid that lost an option keeps
+    its values in the file), then the figures."""
+    names = list(grid.names)
+    for r in old:
+        names += [k for k in r if k not in names and k != "point" and k not in METRIC_COLUMNS]
+    return ["point", *names, *METRIC_COLUMNS]
 
 
 def _cell(value: Any) -> Any:
@@ -95,12 +100,14 @@ def _typed(row: dict[str, str], point: SweepPoint | None) -> dict[str, Any]:
 
 
 def read_results(out_dir: str | Path) -> list[dict[str, str]]:
-    """The rows of ``DIR/results.csv`` as written (strings); empty when there is none."""
+    """The rows of ``DIR/results.csv`` (strings), one per point (the last written, after an
+    interrupted retry of failed points); empty when there is none."""
     path = Path(out_dir) / "results.csv"
     if not path.is_file():
         return []
     with open(path, newline="", encoding="utf-8") as fh:
-        return list(csv.DictReader(fh))
+        rows = {r["point"]: r for r in csv.DictReader(fh)}
+    return list(rows.values())
 
 
 class _Writer:
@@ -233,7 +240,7 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
     known = {p.id: p for p in points}
     by_id: dict[str, dict[str, Any]] = {r["point"]: _typed(r, known.get(r["point"]))
                                         for r in old}
-    writer = _Writer(out / "results.csv", _columns(grid), list(by_id.values()))
+    writer = _Writer(out / "results.csv", _columns(grid, old), list(by_id.values()))
     jobs = [(p, p.argv()) for p in todo]
     source = (_serial(jobs, params_text) if workers == 0 else
               _on_dask(jobs, params_text, workers, scheduler))
@@ -253,10 +260,10 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
                 on_point(row)
     finally:
         bar.close()
-    # grid order; points of an earlier grid that this one no longer has stay, at the end
+    # grid order; points of an earlier grid that this one no longer has stay in the file, at
+    # the end, but the figures, the report and the result are this grid's
     ordered = [by_id[p.id] for p in points if p.id in by_id]
-    ordered += [r for i, r in by_id.items() if i not in known]
-    writer.close(ordered)
+    writer.close(ordered + [r for i, r in by_id.items() if i not in known])
     from .outputs import write_outputs
 
     files = write_outputs(out, grid, ordered)
