@@ -260,6 +260,8 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
                 on_point(row)
     finally:
         bar.close()
+        source.close()        # shuts a LocalCluster down at once, also when interrupted
+        writer.fh.close()
     # grid order; points of an earlier grid that this one no longer has stay in the file, at
     # the end, but the figures, the report and the result are this grid's
     ordered = [by_id[p.id] for p in points if p.id in by_id]
