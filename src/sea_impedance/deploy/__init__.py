@@ -18,7 +18,13 @@ from .experiment import (
 )
 from .export_c import CExport, export_c
 from .export_schedule import ScheduleExport, export_schedule_c
-from .hardware import HardwareConfig, HardwareRun, simulate_hardware
+from .hardware import (
+    HardwareConfig,
+    HardwareRun,
+    OpenLoopRun,
+    simulate_hardware,
+    simulate_open_loop,
+)
 from .runtime import (
     DEFAULT_ANTIWINDUP_BANDWIDTH,
     SAFE_OUTPUT,
@@ -54,6 +60,8 @@ __all__ = [
     "HardwareConfig",
     "HardwareRun",
     "simulate_hardware",
+    "OpenLoopRun",
+    "simulate_open_loop",
     "STIFFNESS_CASES",
     "ExperimentReport",
     "ExperimentRun",

@@ -72,7 +72,7 @@ from ..weights import Weights
 from .discretize import DiscreteController
 from .runtime import DiscreteImpedanceController
 
-__all__ = ["HardwareConfig", "HardwareRun", "simulate_hardware"]
+__all__ = ["HardwareConfig", "HardwareRun", "OpenLoopRun", "simulate_hardware", "simulate_open_loop"]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -259,6 +259,62 @@ class _Filter:
         return y
 
 
+class _SeaPhysics:
+    """The SEA's continuous motion over one sample period (RK4 substeps).
+
+    The motor-side acceleration is that of :func:`~sea_impedance.plant.sea_state_space`
+    with the stand-in's viscous friction, Coulomb friction and velocity
+    set-point saturation; ``phi_A' = omega_A`` and ``xi' = v - omega_A``. The
+    hand position comes on the half-substep grid ``phi_list[base + i]``,
+    ``i = 0 .. 2 m``.
+    """
+
+    def __init__(self, params: SEAParameters, cfg: HardwareConfig, h: float, m: int):
+        b = params.b_f if cfg.viscous_friction is None else cfg.viscous_friction
+        sea = sea_state_space(params)
+        self.inv_J = 1.0 / params.J_A
+        a_p, a_w, a_x = (float(c) for c in np.asarray(sea.A)[1])
+        self.a = (a_p, a_w - (b - params.b_f) * self.inv_J, a_x)
+        self.b_v, self.b_phi = (float(c) for c in np.asarray(sea.B)[1])
+        self.tc, self.wc = cfg.coulomb_friction, cfg.coulomb_velocity
+        self.vlim = params.velocity_limit if cfg.velocity_limit is None else cfg.velocity_limit
+        self.h, self.m = h, m
+        self.phiA = self.omega = self.xi = 0.0
+
+    def advance(self, v_cmd: float, phi_list: list[float], base: int) -> None:
+        """Integrate one period with the set-point ``v_cmd`` (saturated here)."""
+        vlim, h = self.vlim, self.h
+        v = vlim if v_cmd > vlim else (-vlim if v_cmd < -vlim else v_cmd)
+        a_p, a_w, a_x = self.a
+        b_v, b_phi, tc, wc, inv_J = self.b_v, self.b_phi, self.tc, self.wc, self.inv_J
+        tanh = math.tanh
+
+        def accel(phiA: float, omega: float, xi: float, phiL: float) -> float:
+            friction = tc * tanh(omega / wc) if tc else 0.0
+            return (a_p * phiA + a_w * omega + a_x * xi + b_v * v + b_phi * phiL
+                    - friction * inv_J)
+
+        phiA, omega, xi = self.phiA, self.omega, self.xi
+        for j in range(self.m):
+            i = base + 2 * j
+            p0, p1, p2 = phi_list[i], phi_list[i + 1], phi_list[i + 2]
+            a1 = accel(phiA, omega, xi, p0)
+            k1p, k1w, k1x = omega, a1, v - omega
+            w2 = omega + 0.5 * h * k1w
+            a2 = accel(phiA + 0.5 * h * k1p, w2, xi + 0.5 * h * k1x, p1)
+            k2p, k2w, k2x = w2, a2, v - w2
+            w3 = omega + 0.5 * h * k2w
+            a3 = accel(phiA + 0.5 * h * k2p, w3, xi + 0.5 * h * k2x, p1)
+            k3p, k3w, k3x = w3, a3, v - w3
+            w4 = omega + h * k3w
+            a4 = accel(phiA + h * k3p, w4, xi + h * k3x, p2)
+            k4p, k4w, k4x = w4, a4, v - w4
+            phiA += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p)
+            omega += h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w)
+            xi += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+        self.phiA, self.omega, self.xi = phiA, omega, xi
+
+
 def simulate_hardware(controller: DiscreteImpedanceController | DiscreteController,
                       params: SEAParameters, target: ImpedanceTarget,
                       hand_motion: Scenario | Callable[[np.ndarray], np.ndarray],
@@ -344,17 +400,7 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
     q = 2.0 * math.pi / cfg.counts_per_revolution if cfg.counts_per_revolution else 0.0
 
     Ks = params.K_s
-    b = params.b_f if cfg.viscous_friction is None else cfg.viscous_friction
-    # The motor-side acceleration of plant.py (with the viscous friction set here); the other
-    # two states obey phi_A' = omega_A and xi' = v - omega_A.
-    sea = sea_state_space(params)
-    inv_J = 1.0 / params.J_A
-    a_p, a_w, a_x = (float(c) for c in np.asarray(sea.A)[1])
-    a_w -= (b - params.b_f) * inv_J
-    b_v, b_phi = (float(c) for c in np.asarray(sea.B)[1])
-    tc, wc = cfg.coulomb_friction, cfg.coulomb_velocity
-    vlim = params.velocity_limit if cfg.velocity_limit is None else cfg.velocity_limit
-    tanh = math.tanh
+    sea = _SeaPhysics(params, cfg, h, m)
 
     ref_sys = desired_torque_filter(parts.target, parts.W_phi)
     ref_meas = _Filter(ref_sys, controller.discrete)
@@ -364,18 +410,12 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
     step = controller.step
     rows: list[tuple[float, ...]] = []
     record = rows.append
-    phiA = omega = xi = 0.0
     pending = 0.0  # command applied during the current period (delay: last sample's)
-
-    def accel(phiA: float, omega: float, xi: float, v: float, phiL: float) -> float:
-        friction = tc * tanh(omega / wc) if tc else 0.0
-        return (a_p * phiA + a_w * omega + a_x * xi + b_v * v + b_phi * phiL
-                - friction * inv_J)
 
     for k in range(n_samples):
         base = 2 * k * m
         phiL = phi_list[base]
-        deflection = phiA - phiL
+        deflection = sea.phiA - phiL
         d_meas = (q * round(deflection / q) if q else deflection) + noise_d[k]
         h_meas = (q * round(phiL / q) if q else phiL) + noise_h[k]
         tau_meas = Ks * d_meas
@@ -384,29 +424,12 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
         u = step(tau_meas, e)
         tau_true = Ks * deflection
         record((phiL, h_meas, tau_true, tau_meas, tau_d, e, ref_true(phiL) - tau_true,
-                     u, omega, 1.0 if controller.fault else 0.0))
+                     u, sea.omega, 1.0 if controller.fault else 0.0))
         if cfg.computation_delay:
             v_cmd, pending = pending, u
         else:
             v_cmd = u
-        v = vlim if v_cmd > vlim else (-vlim if v_cmd < -vlim else v_cmd)
-        for j in range(m):
-            i = base + 2 * j
-            p0, p1, p2 = phi_list[i], phi_list[i + 1], phi_list[i + 2]
-            a1 = accel(phiA, omega, xi, v, p0)
-            k1p, k1w, k1x = omega, a1, v - omega
-            w2 = omega + 0.5 * h * k1w
-            a2 = accel(phiA + 0.5 * h * k1p, w2, xi + 0.5 * h * k1x, v, p1)
-            k2p, k2w, k2x = w2, a2, v - w2
-            w3 = omega + 0.5 * h * k2w
-            a3 = accel(phiA + 0.5 * h * k2p, w3, xi + 0.5 * h * k2x, v, p1)
-            k3p, k3w, k3x = w3, a3, v - w3
-            w4 = omega + h * k3w
-            a4 = accel(phiA + h * k3p, w4, xi + h * k3x, v, p2)
-            k4p, k4w, k4x = w4, a4, v - w4
-            phiA += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p)
-            omega += h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w)
-            xi += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+        sea.advance(v_cmd, phi_list, base)
 
     t = np.arange(n_samples) * dt
     out = np.array(rows).T
@@ -414,3 +437,130 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
                        tau_L_measured=out[3], tau_d=out[4], error=out[5], error_true=out[6],
                        omega_d=out[7], omega_A=out[8], fault=out[9].astype(bool), config=cfg,
                        rate_hz=1.0 / dt)
+
+
+@dataclass(frozen=True, eq=False)
+class OpenLoopRun:
+    """The stand-in driven by a recorded velocity command (no controller): a rig log.
+
+    The physics is integrated once; :meth:`measured` draws the sensors
+    (encoder quantization and noise of :class:`HardwareConfig`) for a seed, so
+    repeated noisy logs of one run cost no new integration, and are what the
+    rig would give, since in open loop the sensor noise does not act on the
+    motion.
+
+    Attributes
+    ----------
+    t, omega_d : numpy.ndarray
+        Sample times (s) and the velocity command logged at each (rad/s); with
+        ``computation_delay`` it reaches the servo one sample later.
+    phi_L, phi_A, tau_L, omega_A : numpy.ndarray
+        True hand and motor-side positions (rad), spring torque
+        ``K_s (phi_A - phi_L)`` (Nm) and motor velocity (rad/s) at each sample.
+    link_clamped : bool
+        True when no hand motion was given (``phi_L = 0``).
+    params : SEAParameters
+    config : HardwareConfig
+    """
+
+    t: np.ndarray
+    omega_d: np.ndarray
+    phi_L: np.ndarray
+    phi_A: np.ndarray
+    tau_L: np.ndarray
+    omega_A: np.ndarray
+    link_clamped: bool
+    params: SEAParameters = field(repr=False)
+    config: HardwareConfig = field(repr=False)
+
+    def measured(self, seed: int = 0) -> dict[str, np.ndarray]:
+        """The logged columns ``t, omega_d, tau_L, phi_A`` (and ``phi_L`` unless clamped).
+
+        ``tau_L`` is ``K_s`` times the quantized, noisy spring deflection (as
+        in :func:`simulate_hardware`); ``phi_A`` and ``phi_L`` are quantized
+        and carry ``hand_noise_std`` of noise. Each encoder's zero is a random
+        fraction of a count (as after any power-up), so the quantization error
+        differs from one seed to the next, as between two runs on a rig.
+        """
+        cfg = self.config
+        rng = np.random.default_rng(seed)
+        n = self.t.size
+        q = 2.0 * math.pi / cfg.counts_per_revolution if cfg.counts_per_revolution else 0.0
+
+        def sensor(x: np.ndarray, std: float) -> np.ndarray:
+            zero = float(rng.uniform(0.0, q)) if q else 0.0
+            noise = rng.normal(0.0, std, n) if std > 0 else np.zeros(n)
+            return (q * np.round((x + zero) / q) if q else x) + noise
+
+        out = {"t": self.t.copy(), "omega_d": self.omega_d.copy(),
+               "tau_L": self.params.K_s * sensor(self.phi_A - self.phi_L,
+                                                 cfg.deflection_noise_std),
+               "phi_A": sensor(self.phi_A, cfg.hand_noise_std)}
+        if not self.link_clamped:
+            out["phi_L"] = sensor(self.phi_L, cfg.hand_noise_std)
+        return out
+
+
+def simulate_open_loop(params: SEAParameters, omega_d: np.ndarray, rate_hz: float, *,
+                       hand_motion: Scenario | Callable[[np.ndarray], np.ndarray] | None = None,
+                       config: HardwareConfig | None = None) -> OpenLoopRun:
+    """Play a velocity command on the stand-in, as an identification experiment would.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The (true) actuator.
+    omega_d : array_like
+        Velocity command, one value per sample at ``rate_hz``, rad/s (e.g.
+        :func:`sea_impedance.identify.excitation`'s ``omega_d``).
+    rate_hz : float
+        Rate at which the command is sent, Hz.
+    hand_motion : Scenario or callable, optional
+        The link's motion ``phi_L(t)`` in rad; None clamps the link (``phi_L = 0``).
+    config : HardwareConfig, optional
+        Non-idealities (saturation, friction, delay, sensors); default
+        :class:`HardwareConfig`.
+
+    Returns
+    -------
+    OpenLoopRun
+    """
+    if not isinstance(params, SEAParameters):
+        raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
+    rate = finite_float("rate_hz (Hz)", rate_hz, positive=True)
+    cmd = np.asarray(omega_d, dtype=float).reshape(-1)
+    if cmd.size < 1 or not np.all(np.isfinite(cmd)):
+        raise InvalidParameterError(
+            "omega_d must hold one finite velocity command (rad/s) per sample; got "
+            f"{cmd.size} values, {int(np.sum(~np.isfinite(cmd)))} not finite.")
+    cfg = config if config is not None else HardwareConfig()
+    if not isinstance(cfg, HardwareConfig):
+        raise InvalidParameterError(f"config must be a HardwareConfig, got {type(cfg).__name__}.")
+    n, m = cmd.size, cfg.substeps
+    dt = 1.0 / rate
+    h = dt / m
+    if hand_motion is None:
+        phi_list = [0.0] * (2 * n * m + 1)
+    else:
+        motion = hand_motion.phi_L if isinstance(hand_motion, Scenario) else hand_motion
+        grid = np.arange(2 * n * m + 1) * (h / 2.0)
+        phi_grid = np.asarray(motion(grid), dtype=float).reshape(-1)
+        if phi_grid.shape != grid.shape or not np.all(np.isfinite(phi_grid)):
+            raise InvalidParameterError(
+                "hand_motion(t) must return one finite value per time (rad).")
+        phi_list = phi_grid.tolist()
+    sea = _SeaPhysics(params, cfg, h, m)
+    rows: list[tuple[float, float, float]] = []
+    pending = 0.0
+    for k, u in enumerate(cmd.tolist()):
+        base = 2 * k * m
+        rows.append((phi_list[base], sea.phiA, sea.omega))
+        if cfg.computation_delay:
+            v_cmd, pending = pending, u
+        else:
+            v_cmd = u
+        sea.advance(v_cmd, phi_list, base)
+    out = np.array(rows).T
+    return OpenLoopRun(t=np.arange(n) * dt, omega_d=cmd, phi_L=out[0], phi_A=out[1],
+                       tau_L=params.K_s * (out[1] - out[0]), omega_A=out[2],
+                       link_clamped=hand_motion is None, params=params, config=cfg)
