@@ -23,6 +23,7 @@ MODULES = [
     "sea_impedance.robust",
     "sea_impedance.report.compare",
     "sea_impedance.sweep.outputs",
+    "sea_impedance.identify.excitation",
 ]
 
 
