@@ -224,10 +224,20 @@ def add_spec_options(parser: argparse.ArgumentParser) -> None:
 
 
 def impedance_spec_from_args(args: argparse.Namespace) -> Any:
-    """The ImpedanceSpec the specification options describe, or None when none is given."""
-    if all(getattr(args, name, None) is None for name in _SPEC_FLAGS):
-        return None
+    """The ImpedanceSpec the specification options describe, or None when none is given.
+
+    A ``--params`` file with an ``[uncertainty]`` table (as ``identify`` writes)
+    asks for the specification mode by itself, robust to that table, unless
+    bounds (``--gamma-e``, ``--gamma-u``) are given.
+    """
     from .spec import ImpedanceSpec, ParameterUncertainty
+
+    params_file = getattr(args, "params", None)
+    if all(getattr(args, name, None) is None for name in _SPEC_FLAGS):
+        bounds = any(getattr(args, name, None) is not None
+                     for name in ("gamma_e", "gamma_u", "we_rolloff_hz"))
+        if bounds or not params_file or ParameterUncertainty.from_toml(params_file) is None:
+            return None
 
     given = [f"--{name.replace('_', '-')}" for name in ("gamma_e", "gamma_u", "we_rolloff_hz")
              if getattr(args, name, None) is not None]

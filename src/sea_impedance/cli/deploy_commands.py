@@ -118,6 +118,11 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     from ..deploy.experiment import run_experiments
     from ..parameters import SEAParameters
 
+    if (args.excite is None) != (args.log is None):
+        raise InvalidParameterError("--excite and --log go together: the stand-in plays the "
+                                    "command of --excite and writes the rig log to --log.")
+    if args.excite is not None:
+        return _play_excitation(args)
     if args.design is not None:
         from ..design_options import spec_and_design
 
@@ -138,6 +143,44 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     report = run_experiments(params, rate_hz=args.rate, duration=args.duration, seed=args.seed,
                              extra_cases=extra, hand_peak=args.hand_peak)
     return _write_experiments(report, Path(args.out))
+
+
+def _play_excitation(args: argparse.Namespace) -> int:
+    """``experiment --excite FILE --log LOG``: the stand-in as the rig of an identification."""
+    import numpy as np
+
+    from ..deploy.hardware import simulate_open_loop
+    from ..motion import Multisine
+    from ..parameters import SEAParameters
+
+    params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
+    path = Path(args.excite)
+    try:
+        with path.open(encoding="utf-8") as f:
+            header = f.readline().strip()
+        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except (OSError, ValueError) as exc:
+        raise InvalidParameterError(f"--excite {str(path)!r} is not a t,omega_d CSV written by "
+                                    f"sea-impedance excite: {exc}") from None
+    if header.replace(" ", "") != "t,omega_d" or table.shape[1] != 2 or table.shape[0] < 2:
+        raise InvalidParameterError(
+            f"--excite {str(path)!r} must have the header t,omega_d and one row per sample "
+            f"(as sea-impedance excite writes it); got the header {header!r}.")
+    steps = np.diff(table[:, 0])
+    rate = 1.0 / float(np.median(steps))
+    motion = (Multisine(band_hz=(0.05, 1.0), amplitude_rad=args.hand_peak, seed=args.seed)
+              if args.link == "moving" else None)
+    run = simulate_open_loop(params, table[:, 1], rate, hand_motion=motion)
+    columns = run.measured(seed=args.seed)
+    names = [c for c in ("t", "omega_d", "tau_L", "phi_L", "phi_A") if c in columns]
+    out = Path(args.log)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    np.savetxt(out, np.column_stack([columns[c] for c in names]), fmt="%.17g", delimiter=",",
+               header=",".join(names), comments="")
+    print(f"played {path} ({table.shape[0]} samples at {rate:g} Hz) on the stand-in "
+          f"({'link clamped' if motion is None else 'link moved by a hand'}; noise, "
+          f"quantization, friction and a one-sample delay); wrote {out} ({', '.join(names)})")
+    return 0
 
 
 def _write_experiments(report: Any, out: Path) -> int:
@@ -218,5 +261,14 @@ def add_deploy_commands(subparsers: Any,
                         "amplitude; its experimental torques suggest about 3 rad)")
     p.add_argument("--no-general", action="store_true",
                    help="skip the general impedance case (its design runs a weight sweep)")
+    g = p.add_argument_group("identification run (no controller)")
+    g.add_argument("--excite", metavar="EXCITE.csv", default=None,
+                   help="play this velocity command (from sea-impedance excite) open loop on "
+                        "the stand-in, with --params as the true actuator, and write --log")
+    g.add_argument("--log", metavar="LOG.csv", default=None,
+                   help="the rig log to write: t, omega_d, tau_L, phi_A (and phi_L)")
+    g.add_argument("--link", choices=["clamped", "moving"], default="clamped",
+                   help="clamp the link (default) or let a hand move it (--hand-peak, slow "
+                        "multisine) during the identification run")
     add_design_file_option(p)
     p.set_defaults(func=_cmd_experiment)

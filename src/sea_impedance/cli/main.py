@@ -1,8 +1,9 @@
 """Command-line interface: ``sea-impedance reproduce | design | analyze | compare | export |
-experiment | sweep``.
+experiment | sweep | excite | identify``.
 
 Bad input ends with a one-line message on stderr and exit code 2; no traceback.
-The commands live in ``design_commands`` and ``deploy_commands``; the design
+The commands live in ``design_commands``, ``deploy_commands``, ``sweep_commands``
+and ``identify_commands``; the design
 options they share, in :mod:`sea_impedance.design_options`.
 """
 
@@ -15,6 +16,7 @@ from collections.abc import Sequence
 from ..errors import SeaImpedanceError
 from .deploy_commands import add_deploy_commands
 from .design_commands import add_design_commands
+from .identify_commands import add_identify_commands
 from .sweep_commands import add_sweep_commands
 
 __all__ = ["main", "build_parser"]
@@ -45,6 +47,9 @@ examples:
   sea-impedance analyze --kd-fraction 0.9 --gamma-e 0.0222 --gamma-u 0.685 --out analysis/
   sea-impedance export --format c --rate 1000 --out build/
   sea-impedance sweep grid.toml --out sweep/
+  sea-impedance excite --out excite.csv
+  sea-impedance identify log.csv --known K_pv=0.0457 K_iv=1.3455 r=0.00725 K_g=14 \
+      velocity_limit=44 --out my_sea.toml
 """
 
 
@@ -62,6 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_design_commands(sub, _EPILOG)
     add_deploy_commands(sub)
     add_sweep_commands(sub)
+    add_identify_commands(sub)
     return parser
 
 

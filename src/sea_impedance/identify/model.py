@@ -1,0 +1,246 @@
+"""What a rig log can determine, and the sampled model it is fitted with.
+
+The log's columns decide which parameters are identifiable (paper, eqs. 2-3).
+With the link clamped, ``omega_d -> tau_L`` is G1,
+
+    G1(s) = (K_s K_pv s + K_s K_iv) / (J_A s^3 + (b_f + K_pv) s^2 + (K_iv + K_s) s),
+
+which, normalized by ``J_A``, fixes four numbers (``K_s K_pv / J_A``,
+``K_s K_iv / J_A``, ``(b_f + K_pv) / J_A``, ``(K_iv + K_s) / J_A``) of the five
+unknowns: one parameter must be known. A motor-side position ``phi_A`` (or
+velocity ``omega_A``) adds ``K_s`` (``tau_L = K_s (phi_A - phi_L)``); a moving
+link adds G2's ``K_s`` and ``K_iv / J_A``. :func:`undetermined` finds, from the
+rank of these invariants' Jacobian, whether the asked parameters are determined
+and, if not, which ones to fix.
+
+The model fitted to the samples is the one of :func:`~sea_impedance.plant.sea_state_space`
+sampled exactly as the rig runs it: the command is held over each period (zero-
+order hold) and reaches the servo ``delay`` samples after it was logged; the
+link position, measured at the samples, is interpolated linearly between them
+(first-order hold). Each output channel also gets a constant offset (torque
+sensor zero, encoder zero), estimated in closed form.
+
+References
+----------
+Yu and Zou (2017), Fig. 3, eqs. (1)-(3). L. Ljung, *System Identification:
+Theory for the User*, 2nd ed., 1999, sec. 4.5 (sampling) and 7.3 (output error).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from scipy.fft import next_fast_len
+from scipy.signal import cont2discrete
+
+from ..parameters import SEAParameters
+from ..plant import sea_state_space
+
+__all__ = ["DYNAMIC", "STATIC", "FRICTION_OVERSAMPLE", "Inputs", "invariants", "undetermined",
+           "simulate", "motor_velocity", "friction_shape", "friction_response"]
+
+#: The parameters that enter the SEA's dynamics (and so a log).
+DYNAMIC = ("J_A", "b_f", "K_s", "K_pv", "K_iv")
+#: The parameters no log of these signals can determine: they must be known.
+STATIC = ("r", "K_g", "velocity_limit")
+
+# A generic point for the structural rank (not special in any way).
+_GENERIC = {"J_A": 7.3e-4, "b_f": 6.1e-3, "K_s": 0.053, "K_pv": 0.043, "K_iv": 1.27}
+
+
+def invariants(values: Mapping[str, float], *, motor_side: bool, link_moves: bool
+               ) -> np.ndarray:
+    """The numbers the log's transfer functions fix, for parameter ``values``.
+
+    Parameters
+    ----------
+    values : mapping
+        ``J_A, b_f, K_s, K_pv, K_iv``.
+    motor_side : bool
+        ``phi_A`` or ``omega_A`` is logged.
+    link_moves : bool
+        ``phi_L`` is logged (the link is not clamped).
+    """
+    J, b, Ks, Kp, Ki = (values[n] for n in DYNAMIC)
+    out = [Ks * Kp / J, Ks * Ki / J, (b + Kp) / J, (Ki + Ks) / J]
+    if motor_side or link_moves:
+        out.append(Ks)
+    if link_moves:
+        out.append(Ki / J)
+    return np.array(out)
+
+
+def _rank(unknown: Sequence[str], motor_side: bool, link_moves: bool) -> int:
+    if not unknown:
+        return 0
+    base = invariants(_GENERIC, motor_side=motor_side, link_moves=link_moves)
+    cols = []
+    for name in unknown:
+        moved = dict(_GENERIC)
+        moved[name] *= 1.0 + 1e-6
+        cols.append((invariants(moved, motor_side=motor_side, link_moves=link_moves) - base)
+                    / (base * 1e-6))
+    return int(np.linalg.matrix_rank(np.array(cols).T, tol=1e-6))
+
+
+def undetermined(unknown: Sequence[str], *, motor_side: bool, link_moves: bool
+                 ) -> list[tuple[str, ...]] | None:
+    """None when the log determines every ``unknown``, else the smallest sets to fix.
+
+    Each returned tuple is a smallest set of the unknowns which, once known,
+    makes the rest determined.
+    """
+    unknown = list(unknown)
+    rank = _rank(unknown, motor_side, link_moves)
+    deficit = len(unknown) - rank
+    if deficit == 0:
+        return None
+    options = [combo for combo in itertools.combinations(unknown, deficit)
+               if _rank([u for u in unknown if u not in combo], motor_side, link_moves)
+               == len(unknown) - deficit]
+    return options
+
+
+class Inputs:
+    """The inputs of a log, transformed once, for many responses (one per parameter set).
+
+    Parameters
+    ----------
+    dt : float
+        Sample period, s.
+    omega_d : numpy.ndarray or None
+        Logged command, rad/s; sample ``k`` acts over ``[t_{k+delay}, t_{k+delay+1})``
+        (zero-order hold). None: no command.
+    phi_L : numpy.ndarray or None
+        Measured link position, rad (first-order hold); None for a clamped link.
+    delay : int
+        Samples between logging a command and its reaching the servo.
+    torque : numpy.ndarray, optional
+        A torque acting on the motor side, Nm (first-order hold), e.g. friction.
+
+    Notes
+    -----
+    Each response is the convolution of an input with the sampled model's
+    impulse response, by FFT; the inputs' transforms are kept, so a response
+    costs one transform per output and input pair.
+    """
+
+    def __init__(self, dt: float, omega_d: np.ndarray | None, phi_L: np.ndarray | None = None,
+                 delay: int = 0, torque: np.ndarray | None = None):
+        self.n = next(len(x) for x in (omega_d, phi_L, torque) if x is not None)
+        self.dt = dt
+        self.nfft = next_fast_len(2 * self.n - 1, real=True)
+        self.inputs: list[tuple[int, str, np.ndarray]] = []
+        if omega_d is not None:
+            v = np.concatenate([np.zeros(delay), omega_d[:self.n - delay]]) if delay else omega_d
+            self.inputs.append((0, "zoh", np.fft.rfft(v, self.nfft)))
+        if phi_L is not None:
+            self.inputs.append((1, "foh", np.fft.rfft(phi_L, self.nfft)))
+        if torque is not None:
+            self.inputs.append((2, "foh", np.fft.rfft(torque, self.nfft)))
+
+    def response(self, params: SEAParameters, outputs: Sequence[str] = ("tau_L",)
+                 ) -> dict[str, np.ndarray]:
+        """Each of ``outputs`` (``"tau_L"`` Nm, ``"phi_A"`` rad, ``"omega_A"`` rad/s), from rest."""
+        sea = sea_state_space(params)
+        A, C = np.asarray(sea.A, dtype=float), np.asarray(sea.C, dtype=float)
+        B = np.column_stack([np.asarray(sea.B, dtype=float), [0.0, 1.0 / params.J_A, 0.0]])
+        D = np.column_stack([np.asarray(sea.D, dtype=float), np.zeros(3)])
+        rows = [{"tau_L": 0, "omega_A": 1, "phi_A": 2}[name] for name in outputs]
+        n = self.n
+        spectra = {name: np.zeros(self.nfft // 2 + 1, dtype=complex) for name in outputs}
+        for j, method, U in self.inputs:
+            Ad, Bd, Cd, Dd, _ = cont2discrete((A, B[:, j:j + 1], C, D[:, j:j + 1]), self.dt,
+                                              method=method)
+            states = _impulse_states(Ad, Bd[:, 0], n - 1)
+            for name, i in zip(outputs, rows, strict=True):
+                h = np.concatenate([[Dd[i, 0]], Cd[i] @ states])
+                spectra[name] += U * np.fft.rfft(h, self.nfft)
+        return {name: np.fft.irfft(spectra[name], self.nfft)[:n] for name in outputs}
+
+
+def simulate(params: SEAParameters, omega_d: np.ndarray | None, phi_L: np.ndarray | None,
+             dt: float, delay: int, *, outputs: Sequence[str] = ("tau_L",),
+             torque: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """Sampled response of the linear SEA to a logged command, from rest.
+
+    The arguments are those of :class:`Inputs` and :meth:`Inputs.response`.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Each output at the samples.
+    """
+    return Inputs(dt, omega_d, phi_L, delay, torque).response(params, outputs)
+
+
+def _impulse_states(Ad: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
+    """``[b, Ad b, Ad^2 b, ...]`` (``n`` columns) by doubling: ``log2 n`` matrix products.
+
+    A transfer-function filter (``ss2tf`` then ``lfilter``) of the same system
+    loses about six digits to the cancellation in its numerator when a pole is
+    near ``z = 1``, as the SEA's integrator is; the fit's finite differences
+    then see noise. These products keep full precision.
+    """
+    states = np.empty((Ad.shape[0], n))
+    if n == 0:
+        return states
+    states[:, 0] = b
+    filled, power = 1, Ad
+    while filled < n:
+        take = min(filled, n - filled)
+        states[:, filled:filled + take] = power @ states[:, :take]
+        filled += take
+        power = power @ power
+    return states
+
+
+#: Sub-steps per sample at which the friction's direction is resolved.
+FRICTION_OVERSAMPLE = 10
+
+
+def _fine(log_dt: float, omega_d: np.ndarray, phi_L: np.ndarray | None, f: int
+          ) -> tuple[np.ndarray, np.ndarray | None, float]:
+    n = omega_d.size
+    fine_t = np.arange(n * f) / f
+    phi = None if phi_L is None else np.interp(fine_t, np.arange(n), phi_L)
+    return np.repeat(omega_d, f), phi, log_dt / f
+
+
+def motor_velocity(params: SEAParameters, omega_d: np.ndarray, phi_L: np.ndarray | None,
+                   dt: float, delay: int, *, tau_c: float = 0.0, omega_c: float = 0.0,
+                   oversample: int = FRICTION_OVERSAMPLE) -> np.ndarray:
+    """The motor velocity on a grid ``oversample`` times finer than the samples, rad/s.
+
+    It is the linear model's response plus, when ``tau_c`` is given, the
+    response to the friction ``tau_c`` :func:`friction_shape` of that response
+    (one fixed-point pass: near a reversal the friction shifts the moment the
+    motor turns). The fine grid places each reversal to a fraction of a
+    sample; at the samples alone the sampled friction torque is off by up to a
+    sample at every reversal, a model error that biases the fit.
+    """
+    cmd, phi, h = _fine(dt, omega_d, phi_L, oversample)
+    omega = simulate(params, cmd, phi, h, delay * oversample,
+                     outputs=("omega_A",))["omega_A"]
+    if tau_c:
+        omega = omega + simulate(params, None, None, h, 0, outputs=("omega_A",),
+                                 torque=tau_c * friction_shape(omega, omega_c))["omega_A"]
+    return omega
+
+
+def friction_shape(omega: np.ndarray, omega_c: float) -> np.ndarray:
+    """Direction of a unit Coulomb friction: ``-tanh(omega / omega_c)``, ``-sign`` at 0."""
+    return -np.tanh(omega / omega_c) if omega_c > 0 else -np.sign(omega)
+
+
+def friction_response(params: SEAParameters, push: np.ndarray, dt: float,
+                      outputs: Sequence[str], *, oversample: int = FRICTION_OVERSAMPLE
+                      ) -> dict[str, np.ndarray]:
+    """The outputs at the samples for a Coulomb torque ``push`` (Nm per Nm of ``tau_c``).
+
+    ``push`` is on the fine grid of :func:`motor_velocity` (same ``oversample``).
+    """
+    fine = simulate(params, None, None, dt / oversample, 0, outputs=outputs, torque=push)
+    return {name: y[::oversample] for name, y in fine.items()}

@@ -1,0 +1,327 @@
+"""Identification from rig logs: the model, the estimates, their intervals, the round trip.
+
+The logs come from the hardware stand-in (``simulate_open_loop``: RK4 physics
+with sensor noise, encoder quantization, Coulomb friction ``tanh`` and a
+one-sample delay, none of which the fit is told about) for actuators that are
+not the paper's. The truth is what the stand-in was given.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pytest
+
+from sea_impedance import SEAParameters
+from sea_impedance.deploy import HardwareConfig, simulate_open_loop
+from sea_impedance.errors import InvalidParameterError
+from sea_impedance.identify import (
+    RigLog,
+    excitation,
+    frequency_response,
+    identify,
+    read_log,
+    undetermined,
+)
+from sea_impedance.identify.model import invariants, simulate
+from sea_impedance.motion import Multisine
+from sea_impedance.plant import G1
+from sea_impedance.spec import ParameterUncertainty
+
+# Two actuators unlike the paper's Table 1 (heavier and stiffer; lighter, softer, other drive).
+HEAVY = SEAParameters.paper().replace(J_A=1.1e-3, b_f=0.01, K_s=0.08)
+LIGHT = SEAParameters.paper().replace(J_A=4.2e-4, b_f=0.003, K_s=0.031, K_pv=0.06, K_iv=2.0,
+                                      velocity_limit=30.0)
+DYNAMIC = ("J_A", "b_f", "K_s", "K_pv", "K_iv")
+
+
+def static(p: SEAParameters) -> dict[str, float]:
+    return {"r": p.r, "K_g": p.K_g, "velocity_limit": p.velocity_limit}
+
+
+def drive(p: SEAParameters) -> dict[str, float]:
+    return {"K_pv": p.K_pv, "K_iv": p.K_iv, **static(p)}
+
+
+def log_of(run, seed: int, columns: tuple[str, ...]) -> RigLog:
+    m = run.measured(seed=seed)
+    return RigLog.from_arrays(**{c: m[c] for c in columns})
+
+
+@pytest.fixture(scope="module")
+def heavy_run():
+    ex = excitation(duration=20, band_hz=(0.2, 40.0), params=HEAVY)
+    return simulate_open_loop(HEAVY, ex.omega_d, ex.rate_hz)
+
+
+@pytest.fixture(scope="module")
+def light_runs():
+    ex = excitation(duration=20, band_hz=(0.2, 40.0), params=LIGHT)
+    clamped = simulate_open_loop(LIGHT, ex.omega_d, ex.rate_hz)
+    moving = simulate_open_loop(LIGHT, ex.omega_d, ex.rate_hz,
+                                hand_motion=Multisine(band_hz=(0.05, 1.0), amplitude_rad=2.0))
+    return clamped, moving
+
+
+# ---------------------------------------------------------------- what a log determines
+
+
+def test_invariants_are_the_coefficients_of_G1():
+    # Reference: the paper's eq. (2), built independently by plant.G1.
+    p = LIGHT
+    num, den = (np.ravel(c) for c in G1(p).num[0][0:1] + G1(p).den[0][0:1])
+    values = {n: getattr(p, n) for n in DYNAMIC}
+    got = invariants(values, motor_side=False, link_moves=False)
+    expected = [num[0] / den[0], num[1] / den[0], den[1] / den[0], den[2] / den[0]]
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+
+
+def test_clamped_torque_alone_leaves_one_combination_open():
+    # Four invariants of G1 for five unknowns: any one of them, once known, fixes the rest.
+    options = undetermined(DYNAMIC, motor_side=False, link_moves=False)
+    assert sorted(options) == [(n,) for n in sorted(DYNAMIC)]
+    assert undetermined(("J_A", "b_f", "K_s"), motor_side=False, link_moves=False) is None
+    assert undetermined(DYNAMIC, motor_side=True, link_moves=False) is None
+    assert undetermined(DYNAMIC, motor_side=False, link_moves=True) is None
+
+
+def test_identify_refuses_to_invent_what_the_columns_do_not_determine(heavy_run):
+    log = log_of(heavy_run, 0, ("t", "omega_d", "tau_L"))
+    with pytest.raises(InvalidParameterError,
+                       match=r"link clamped .*no phi_A.* determines only some combinations"
+                             r".*fix J_A or b_f or K_s or K_pv or K_iv with --known"):
+        identify(log, static(HEAVY))
+
+
+@pytest.mark.parametrize("known, match", [
+    ({"K_pv": 0.05}, r"cannot determine \['r', 'K_g', 'velocity_limit'\].*--known r=\.\.\."),
+    ({"K_pv": 0.05, "Kpv": 1.0, "r": 0.007, "K_g": 14, "velocity_limit": 44},
+     r"unknown parameter\(s\) \['Kpv'\]"),
+    ({**{n: 0.05 for n in DYNAMIC}, "r": 0.007, "K_g": 14, "velocity_limit": 44},
+     r"leave at least one of"),
+    ({"K_pv": -0.05, "r": 0.007, "K_g": 14, "velocity_limit": 44}, r"K_pv .* positive"),
+])
+def test_known_values_are_checked(heavy_run, known, match):
+    log = log_of(heavy_run, 0, ("t", "omega_d", "tau_L"))
+    with pytest.raises(InvalidParameterError, match=match):
+        identify(log, known)
+
+
+# ---------------------------------------------------------------- the sampled model
+
+
+def test_sampled_model_is_the_ideal_stand_in():
+    # Reference: the stand-in's RK4 integration (10 substeps) with every non-ideality off but
+    # the one-sample delay; zero-order hold on the command is exact, first-order hold on a
+    # smooth hand motion is not (measured: 1.1e-4 of the peak torque, against the stand-in's
+    # sensor noise of 2e-4).
+    ex = excitation(duration=10, band_hz=(0.5, 40.0), params=LIGHT)
+    ideal = HardwareConfig.ideal(computation_delay=True)
+    run = simulate_open_loop(LIGHT, ex.omega_d, 1000.0, config=ideal)
+    y = simulate(LIGHT, ex.omega_d, None, 1e-3, 1, outputs=("tau_L", "phi_A", "omega_A"))
+    for c in ("tau_L", "phi_A", "omega_A"):
+        scale = np.max(np.abs(getattr(run, c)))
+        assert np.max(np.abs(y[c] - getattr(run, c))) < 1e-9 * scale, c
+    hand = Multisine(band_hz=(0.05, 1.0), amplitude_rad=2.0)
+    run = simulate_open_loop(LIGHT, ex.omega_d, 1000.0, hand_motion=hand, config=ideal)
+    y = simulate(LIGHT, ex.omega_d, run.phi_L, 1e-3, 1)
+    assert np.max(np.abs(y["tau_L"] - run.tau_L)) < 3e-4 * np.max(np.abs(run.tau_L))
+
+
+def test_frequency_response_of_a_known_filter():
+    # Reference: y = 0.5 u + 0.5 u(k-1) has H = 0.5 (1 + e^{-jw dt}); with white output noise of
+    # SNR s the coherence is s / (1 + s) (Bendat & Piersol, eq. 9.57).
+    rng = np.random.default_rng(5)
+    u = rng.normal(size=200_000)
+    y = 0.5 * u + 0.5 * np.concatenate([[0.0], u[:-1]])
+    fr = frequency_response(u, y, 1000.0, resolution_hz=1.0)
+    expected = 0.5 * (1 + np.exp(-2j * np.pi * fr.f / 1000.0))
+    band = fr.f < 300
+    np.testing.assert_allclose(fr.H[band], expected[band], atol=0.03)
+    assert np.all(fr.coherence[band] > 0.99)
+    noisy = frequency_response(u, y + rng.normal(size=u.size), 1000.0, resolution_hz=1.0)
+    snr = np.abs(expected) ** 2  # input and noise both unit variance
+    low = noisy.f < 100
+    np.testing.assert_allclose(noisy.coherence[low], (snr / (1 + snr))[low], atol=0.06)
+
+
+# ---------------------------------------------------------------- estimates
+
+
+CASES = {
+    # name: (columns, known fields besides r, K_g, velocity_limit)
+    "heavy, link clamped, tau_L only, drive gains known": ("heavy", "clamped",
+                                                           ("t", "omega_d", "tau_L"), True),
+    "light, link clamped, tau_L and phi_A, nothing known": ("light", "clamped",
+                                                            ("t", "omega_d", "tau_L", "phi_A"),
+                                                            False),
+    "light, link moving, tau_L and phi_L, nothing known": ("light", "moving",
+                                                           ("t", "omega_d", "tau_L", "phi_L"),
+                                                           False),
+}
+# Tolerance of each estimate on these 20 s logs (measured: at most 0.4 %, for b_f on the
+# moving link, where the hand's motion and the friction are hardest to tell apart).
+TOLERANCE = 0.01
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_estimates_on_stand_in_logs(case, heavy_run, light_runs):
+    which, link, columns, gains_known = CASES[case]
+    truth = HEAVY if which == "heavy" else LIGHT
+    run = heavy_run if which == "heavy" else light_runs[link == "moving"]
+    known = drive(truth) if gains_known else static(truth)
+    result = identify(log_of(run, 11, columns), known)
+    estimated = tuple(n for n in DYNAMIC if n not in known)
+    assert result.estimated == estimated
+    for name in estimated:
+        rel = getattr(result.params, name) / getattr(truth, name) - 1
+        assert abs(rel) < TOLERANCE, (name, rel)
+        assert 0 < result.half_width[name] < 0.05, name
+    for name in known:
+        assert getattr(result.params, name) == known[name]
+    assert result.delay_samples == 1  # the stand-in's computation delay
+    # The stand-in's Coulomb friction is 0.01 Nm (a tanh of omega / 0.01 rad/s).
+    assert result.coulomb_friction == pytest.approx(0.01, rel=0.05)
+    assert all(v > 99.0 for v in result.fit_percent.values()), result.fit_percent
+
+
+def coverage(run, truth, columns, known, seeds):
+    hits, ratios = {}, []
+    for seed in seeds:
+        result = identify(log_of(run, seed, columns), known, validation=0.0)
+        for name in result.estimated:
+            err = abs(getattr(result.params, name) / getattr(truth, name) - 1)
+            hits.setdefault(name, []).append(err <= result.half_width[name])
+            ratios.append(err / result.half_width[name])
+    return {n: float(np.mean(h)) for n, h in hits.items()}, float(np.median(ratios))
+
+
+def test_intervals_cover_the_truth_when_the_model_holds():
+    # Noise, quantization (each run with its own encoder zero) and the delay, no friction:
+    # the model class holds the stand-in. 12 runs x 3 parameters: a 95 % interval misses 1.8 of
+    # the 36 on average, 5 or more with probability 3 %. Measured: 35 of 36 covered.
+    ex = excitation(duration=20, band_hz=(0.2, 40.0), params=HEAVY)
+    config = HardwareConfig().with_changes(coulomb_friction=0.0)
+    run = simulate_open_loop(HEAVY, ex.omega_d, ex.rate_hz, config=config)
+    covered, ratio = coverage(run, HEAVY, ("t", "omega_d", "tau_L"), drive(HEAVY), range(12))
+    assert np.mean(list(covered.values())) >= 32 / 36, covered
+    # Honest, not merely wide: the typical error is a sizeable part of the half-width
+    # (0.34 for exact normal intervals; 0.08 would mean intervals four times too wide).
+    assert ratio > 0.15, ratio
+
+
+def test_intervals_with_the_stand_in_friction(heavy_run):
+    # With the stand-in's smooth friction (tanh) against the fit's Coulomb sign law, J_A and K_s
+    # stay covered; b_f, which trades against the friction, is biased by about -0.05 % of
+    # itself, about its own half-width, so it is covered in most runs only (measured 11 of 16).
+    # The bias is pinned here so that a change making it worse fails.
+    covered, _ = coverage(heavy_run, HEAVY, ("t", "omega_d", "tau_L"), drive(HEAVY), range(8))
+    assert covered["J_A"] >= 7 / 8 and covered["K_s"] >= 6 / 8, covered
+    assert covered["b_f"] >= 4 / 8, covered
+
+
+def test_a_log_that_determines_too_little_is_refused():
+    # A command of 0.05 rad/s is as large as the friction's transition: the log is all friction.
+    ex = excitation(duration=10, band_hz=(0.5, 40.0), params=LIGHT, amplitude=0.05)
+    run = simulate_open_loop(LIGHT, ex.omega_d, ex.rate_hz)
+    with pytest.raises(InvalidParameterError,
+                       match=r"determines \w+ only to \+-.* \(95 % interval\), looser than the "
+                             r"\+-50 % allowed.*coheren.*excite a wider band"):
+        identify(log_of(run, 0, ("t", "omega_d", "tau_L")), drive(LIGHT))
+
+
+def test_validation_fraction_is_checked(heavy_run):
+    with pytest.raises(InvalidParameterError, match="validation must be a fraction from 0 to 0.5"):
+        identify(log_of(heavy_run, 0, ("t", "omega_d", "tau_L")), drive(HEAVY), validation=0.7)
+
+
+# ---------------------------------------------------------------- the parameter file
+
+
+def test_parameter_file_round_trip(heavy_run, tmp_path):
+    result = identify(log_of(heavy_run, 2, ("t", "omega_d", "tau_L")), drive(HEAVY))
+    path = result.to_toml(tmp_path / "my_sea.toml", source="log.csv")
+    assert SEAParameters.from_toml(path) == result.params
+    table = ParameterUncertainty.from_toml(path)
+    assert table is not None and table.relative == pytest.approx(result.half_width, rel=1e-15)
+    data = tomllib.loads(path.read_text())
+    assert set(data["uncertainty"]) == {"J_A", "b_f", "K_s"}
+
+
+# ---------------------------------------------------------------- the commands
+
+
+def run_cli(*args: str, cwd, timeout: float = 600) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sea_impedance.cli", *args], capture_output=True,
+                          text=True, timeout=timeout, cwd=cwd,
+                          env={"MPLBACKEND": "Agg", "PATH": "/usr/bin:/bin",
+                               "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
+
+
+def test_excite_identify_design_round_trip(tmp_path):
+    (tmp_path / "true.toml").write_text(
+        "".join(f"{k} = {v!r}\n" for k, v in LIGHT.to_dict().items()))
+    proc = run_cli("excite", "--duration", "20", "--band", "0.2", "40", "--params", "true.toml",
+                   "--out", "excite.csv", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "peak 7.5 rad/s (25 % of the 30 rad/s limit)" in proc.stdout
+    proc = run_cli("experiment", "--excite", "excite.csv", "--params", "true.toml", "--log",
+                   "log.csv", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    log = read_log(tmp_path / "log.csv", velocity_limit=LIGHT.velocity_limit)
+    assert log.columns == ("t", "omega_d", "tau_L", "phi_A") and log.link_clamped
+    known = [f"{k}={v!r}" for k, v in static(LIGHT).items()]
+    proc = run_cli("identify", "log.csv", "--known", *known, "--out", "my_sea.toml",
+                   "--report", "ident", "--json", "ident.json", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "command delay 1 sample(s)" in proc.stdout
+    data = json.loads((tmp_path / "ident.json").read_text())
+    for name in DYNAMIC:
+        assert data["params"][name] == pytest.approx(getattr(LIGHT, name), rel=TOLERANCE)
+    for name in ("bode.png", "residuals.png", "validation.png", "report.html"):
+        assert (tmp_path / "ident" / name).stat().st_size > 10_000, name
+    page = (tmp_path / "ident" / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == 3 and "95 % interval" in page
+    # The design reads the [uncertainty] table as its uncertainty set (specification mode).
+    proc = run_cli("design", "--params", "my_sea.toml", "--kd-fraction", "0.6", "--out",
+                   "K.json", cwd=tmp_path, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    design = json.loads((tmp_path / "K.json").read_text())
+    spec = design["spec"]["uncertainty"]
+    assert set(spec) == set(DYNAMIC)
+    assert spec == pytest.approx({n: data["half_width_95"][n] for n in DYNAMIC}, rel=1e-12)
+
+
+@pytest.mark.parametrize("args, match", [
+    (("--known", "K_pv"), "is not NAME=VALUE"),
+    (("--known", "K_pv=abc"), "is not a number"),
+    (("--known", "K_pv=1", "K_pv=2"), "gives K_pv twice"),
+])
+def test_identify_command_messages(tmp_path, args, match):
+    (tmp_path / "log.csv").write_text("t,omega_d,tau_L\n0,0,0\n")
+    proc = run_cli("identify", "log.csv", *args, "--out", "x.toml", cwd=tmp_path)
+    assert proc.returncode == 2 and match in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_parameter_file_with_an_uncertainty_table_asks_for_a_robust_design(tmp_path):
+    from sea_impedance.cli.main import build_parser
+    from sea_impedance.design_options import impedance_spec_from_args
+
+    path = tmp_path / "my_sea.toml"
+    path.write_text("".join(f"{k} = {v!r}\n" for k, v in LIGHT.to_dict().items())
+                    + "\n[uncertainty]\nJ_A = 0.02\nK_s = 0.01\n")
+    parser = build_parser()
+    spec = impedance_spec_from_args(parser.parse_args(
+        ["design", "--params", str(path), "--kd-fraction", "0.6"]))
+    assert spec is not None and spec.uncertainty.relative == {"J_A": 0.02, "K_s": 0.01}
+    # Bounds given: the mixed design the user asked for, at those bounds.
+    assert impedance_spec_from_args(parser.parse_args(
+        ["design", "--params", str(path), "--kd-fraction", "0.6", "--gamma-e", "0.05"])) is None
+    plain = tmp_path / "plain.toml"
+    plain.write_text("".join(f"{k} = {v!r}\n" for k, v in LIGHT.to_dict().items()))
+    assert impedance_spec_from_args(parser.parse_args(
+        ["design", "--params", str(plain), "--kd-fraction", "0.6"])) is None
