@@ -189,10 +189,10 @@ def test_estimates_on_stand_in_logs(case, heavy_run, light_runs):
     assert all(v > 99.0 for v in result.fit_percent.values()), result.fit_percent
 
 
-def coverage(run, truth, columns, known, seeds):
+def coverage(run, truth, columns, known, seeds, friction=True):
     hits, ratios = {}, []
     for seed in seeds:
-        result = identify(log_of(run, seed, columns), known, validation=0.0)
+        result = identify(log_of(run, seed, columns), known, validation=0.0, friction=friction)
         for name in result.estimated:
             err = abs(getattr(result.params, name) / getattr(truth, name) - 1)
             hits.setdefault(name, []).append(err <= result.half_width[name])
@@ -201,13 +201,15 @@ def coverage(run, truth, columns, known, seeds):
 
 
 def test_intervals_cover_the_truth_when_the_model_holds():
-    # Noise, quantization (each run with its own encoder zero) and the delay, no friction:
-    # the model class holds the stand-in. 12 runs x 3 parameters: a 95 % interval misses 1.8 of
-    # the 36 on average, 5 or more with probability 3 %. Measured: 35 of 36 covered.
+    # Noise, quantization (each run with its own encoder zero) and the delay, no friction, fitted
+    # without the friction term: the model class holds the stand-in. 12 runs x 3 parameters:
+    # a 95 % interval misses 1.8 of the 36 on average, 5 or more with probability 3 %.
+    # Measured: 35 of 36 covered (b_f 11 of 12), median error / half-width 0.41.
     ex = excitation(duration=20, band_hz=(0.2, 40.0), params=HEAVY)
     config = HardwareConfig().with_changes(coulomb_friction=0.0)
     run = simulate_open_loop(HEAVY, ex.omega_d, ex.rate_hz, config=config)
-    covered, ratio = coverage(run, HEAVY, ("t", "omega_d", "tau_L"), drive(HEAVY), range(12))
+    covered, ratio = coverage(run, HEAVY, ("t", "omega_d", "tau_L"), drive(HEAVY), range(12),
+                              friction=False)
     assert np.mean(list(covered.values())) >= 32 / 36, covered
     # Honest, not merely wide: the typical error is a sizeable part of the half-width
     # (0.34 for exact normal intervals; 0.08 would mean intervals four times too wide).
@@ -215,23 +217,90 @@ def test_intervals_cover_the_truth_when_the_model_holds():
 
 
 def test_intervals_with_the_stand_in_friction(heavy_run):
-    # With the stand-in's smooth friction (tanh) against the fit's Coulomb sign law, J_A and K_s
-    # stay covered; b_f, which trades against the friction, is biased by about -0.05 % of
-    # itself, about its own half-width, so it is covered in most runs only (measured 11 of 16).
-    # The bias is pinned here so that a change making it worse fails.
-    covered, _ = coverage(heavy_run, HEAVY, ("t", "omega_d", "tau_L"), drive(HEAVY), range(8))
-    assert covered["J_A"] >= 7 / 8 and covered["K_s"] >= 6 / 8, covered
-    assert covered["b_f"] >= 4 / 8, covered
+    # The stand-in as it is: its Coulomb friction (tanh of omega / 0.01 rad/s) is in the model
+    # class of the final fit. Measured: 23 of 24 covered (K_s 7 of 8), median error /
+    # half-width 0.46. With the friction only superposed on linear responses (the fit before
+    # its final stage), b_f was biased by about -0.05 %, its own half-width, here, and by
+    # -0.5 % (against +-0.36 %) on an actuator ten times heavier.
+    covered, ratio = coverage(heavy_run, HEAVY, ("t", "omega_d", "tau_L"), drive(HEAVY),
+                              range(8))
+    assert np.mean(list(covered.values())) >= 22 / 24, covered
+    assert ratio > 0.15, ratio
 
 
-def test_a_log_that_determines_too_little_is_refused():
-    # A command of 0.05 rad/s is as large as the friction's transition: the log is all friction.
+def test_a_log_that_holds_too_little_is_refused():
+    # A command of 0.05 rad/s: the motor hardly moves against its friction, the log is all
+    # friction and noise, and J_A is not determined.
     ex = excitation(duration=10, band_hz=(0.5, 40.0), params=LIGHT, amplitude=0.05)
     run = simulate_open_loop(LIGHT, ex.omega_d, ex.rate_hz)
     with pytest.raises(InvalidParameterError,
-                       match=r"determines \w+ only to \+-.* \(95 % interval\), looser than the "
-                             r"\+-50 % allowed.*coheren.*excite a wider band"):
+                       match=r"the log determines J_A only to \+-1000 % or more \(95 % "
+                             r"interval\), looser than the \+-50 % allowed; tau_L is coherent "
+                             r"with omega_d \(coherence >= 0.8\) from .* Hz: excite a wider band"):
         identify(log_of(run, 0, ("t", "omega_d", "tau_L")), drive(LIGHT))
+
+
+def test_a_fit_that_runs_away_is_refused(heavy_run):
+    # A reference 5000 times too light: the estimate, right or not, is more than 1000 times
+    # from it, where the search was never meant to go.
+    far = HEAVY.replace(J_A=HEAVY.J_A / 5000)
+    with pytest.raises(InvalidParameterError,
+                       match=r"the fit ran away: J_A = .* more than 1000 times from the "
+                             r"reference.*give --reference FILE.toml nearer your actuator"):
+        identify(log_of(heavy_run, 0, ("t", "omega_d", "tau_L")), drive(HEAVY), reference=far,
+                 friction=False)
+
+
+def test_a_loose_parameter_is_refused_with_the_coherent_band(heavy_run):
+    # The same log, but a 95 % interval asked to be within +-1e-6 of each estimate.
+    with pytest.raises(InvalidParameterError,
+                       match=r"determines \w+ only to \+-0 % .*\(95 % interval\), looser than "
+                             r"the \+-0 % allowed.*coherent with omega_d .* from .* Hz: excite"):
+        identify(log_of(heavy_run, 0, ("t", "omega_d", "tau_L")), drive(HEAVY),
+                 max_half_width=1e-8, friction=False)
+
+
+def test_the_delay_is_found_up_to_ten_milliseconds_and_refused_beyond(heavy_run):
+    ex = excitation(duration=20, band_hz=(0.2, 40.0), params=HEAVY)
+    for extra, found in ((7, 8), (12, None)):
+        late = np.concatenate([np.zeros(extra), ex.omega_d[:-extra]])
+        run = simulate_open_loop(HEAVY, late, ex.rate_hz)  # plus the stand-in's one sample
+        m = run.measured(seed=1)
+        log = RigLog.from_arrays(t=m["t"], omega_d=ex.omega_d, tau_L=m["tau_L"])
+        if found is None:
+            with pytest.raises(InvalidParameterError,
+                               match=r"delay looks like 10 samples or more \(10 ms at 1000 Hz\)"):
+                identify(log, drive(HEAVY), friction=False)
+        else:
+            result = identify(log, drive(HEAVY), friction=False)
+            assert result.delay_samples == found
+
+
+def test_b_f_of_zero_is_estimated_with_an_interval_from_zero(tmp_path):
+    truth = SEAParameters.paper().replace(b_f=0.0)
+    ex = excitation(duration=20, band_hz=(0.2, 40.0), params=truth)
+    run = simulate_open_loop(truth, ex.omega_d, ex.rate_hz,
+                             config=HardwareConfig().with_changes(coulomb_friction=0.0))
+    result = identify(log_of(run, 0, ("t", "omega_d", "tau_L")), drive(truth), friction=False)
+    lo, hi = result.interval("b_f")
+    assert lo == 0.0 and 0.0 <= result.params.b_f < hi < 1e-3 * truth.K_pv
+    # Its relative half-width is unbounded; the table caps it below 1 and says so.
+    path = result.to_toml(tmp_path / "s.toml")
+    assert ParameterUncertainty.from_toml(path).relative["b_f"] == 0.9
+    assert "b_f = 0.9  # capped" in path.read_text()
+
+
+def test_two_actuators_with_one_transfer_function_are_refused():
+    # With J_A known and the link clamped, G1 holds K_s and K_iv through their sum and product:
+    # (K_s, K_iv, K_pv, b_f) = (1, 0.06, 0.003, 0.05) and a swapped actuator fit equally.
+    truth = SEAParameters.paper().replace(K_s=1.0, K_iv=0.06, K_pv=0.003, b_f=0.05)
+    ex = excitation(duration=20, band_hz=(0.2, 40.0), params=truth)
+    run = simulate_open_loop(truth, ex.omega_d, ex.rate_hz)
+    with pytest.raises(InvalidParameterError,
+                       match=r"the log fits two actuators equally \(.*K_s .* or .*K_iv .* or .*\)"
+                             r".*give one more of them as known"):
+        identify(log_of(run, 0, ("t", "omega_d", "tau_L")), {"J_A": truth.J_A, **static(truth)},
+                 friction=False)
 
 
 def test_validation_fraction_is_checked(heavy_run):
@@ -298,6 +367,7 @@ def test_excite_identify_design_round_trip(tmp_path):
 
 @pytest.mark.parametrize("args, match", [
     (("--known", "K_pv"), "is not NAME=VALUE"),
+    (("--known", "r=1", "log.csv"), "If it is the log, put it before --known"),
     (("--known", "K_pv=abc"), "is not a number"),
     (("--known", "K_pv=1", "K_pv=2"), "gives K_pv twice"),
 ])
@@ -318,10 +388,21 @@ def test_a_parameter_file_with_an_uncertainty_table_asks_for_a_robust_design(tmp
     spec = impedance_spec_from_args(parser.parse_args(
         ["design", "--params", str(path), "--kd-fraction", "0.6"]))
     assert spec is not None and spec.uncertainty.relative == {"J_A": 0.02, "K_s": 0.01}
-    # Bounds given: the mixed design the user asked for, at those bounds.
-    assert impedance_spec_from_args(parser.parse_args(
-        ["design", "--params", str(path), "--kd-fraction", "0.6", "--gamma-e", "0.05"])) is None
+    # Bounds would ignore the table: refused.
+    with pytest.raises(InvalidParameterError, match=r"has an \[uncertainty\] table.*--gamma-e "
+                                                    r"design at fixed bounds and would ignore it"):
+        impedance_spec_from_args(parser.parse_args(
+            ["design", "--params", str(path), "--kd-fraction", "0.6", "--gamma-e", "0.05"]))
     plain = tmp_path / "plain.toml"
     plain.write_text("".join(f"{k} = {v!r}\n" for k, v in LIGHT.to_dict().items()))
     assert impedance_spec_from_args(parser.parse_args(
         ["design", "--params", str(plain), "--kd-fraction", "0.6"])) is None
+
+
+def test_identify_checks_its_outputs_before_fitting(tmp_path):
+    (tmp_path / "log.csv").write_text("t,omega_d,tau_L\n0,0,0\n")
+    (tmp_path / "adir").mkdir()
+    proc = run_cli("identify", "log.csv", "--known", "r=1", "--out", "adir", cwd=tmp_path)
+    assert proc.returncode == 2 and "--out 'adir' is a directory; give a file name" in proc.stderr
+    proc = run_cli("identify", "--known", "r=1", "K_g=2", "--out", "x.toml", cwd=tmp_path)
+    assert proc.returncode == 2 and "give the log first" in proc.stderr

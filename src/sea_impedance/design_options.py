@@ -227,20 +227,23 @@ def impedance_spec_from_args(args: argparse.Namespace) -> Any:
     """The ImpedanceSpec the specification options describe, or None when none is given.
 
     A ``--params`` file with an ``[uncertainty]`` table (as ``identify`` writes)
-    asks for the specification mode by itself, robust to that table, unless
-    bounds (``--gamma-e``, ``--gamma-u``) are given.
+    asks for the specification mode by itself, robust to that table; bounds
+    (``--gamma-e``, ``--gamma-u``) with such a file are refused, since they would
+    ignore the table.
     """
     from .spec import ImpedanceSpec, ParameterUncertainty
 
     params_file = getattr(args, "params", None)
-    if all(getattr(args, name, None) is None for name in _SPEC_FLAGS):
-        bounds = any(getattr(args, name, None) is not None
-                     for name in ("gamma_e", "gamma_u", "we_rolloff_hz"))
-        if bounds or not params_file or ParameterUncertainty.from_toml(params_file) is None:
-            return None
-
     given = [f"--{name.replace('_', '-')}" for name in ("gamma_e", "gamma_u", "we_rolloff_hz")
              if getattr(args, name, None) is not None]
+    if all(getattr(args, name, None) is None for name in _SPEC_FLAGS):
+        if not params_file or ParameterUncertainty.from_toml(params_file) is None:
+            return None
+        if given:
+            raise InvalidParameterError(
+                f"--params {params_file} has an [uncertainty] table, which asks for a design "
+                f"robust to it (the specification mode); {', '.join(given)} design at fixed "
+                "bounds and would ignore it: drop them, or remove the table from the file.")
     if given:
         raise InvalidParameterError(
             f"the specification mode (--robust, --passivity-band, --max-velocity, --rate, ...) "

@@ -15,12 +15,14 @@ Yu and Zou (2017), Fig. 3 and equations (1)-(3).
 
 from __future__ import annotations
 
+import math
+
 import control
 import numpy as np
 
 from .parameters import SEAParameters
 
-__all__ = ["sea_state_space", "G1", "G2", "STATE_NAMES"]
+__all__ = ["sea_state_space", "sea_matrices", "SeaMotion", "G1", "G2", "STATE_NAMES"]
 
 STATE_NAMES = ("phi_A", "omega_A", "xi")
 
@@ -41,7 +43,19 @@ def sea_state_space(params: SEAParameters) -> control.StateSpace:
         From ``v`` to ``tau_L`` this is G1 (eq. 2), from ``phi_s`` to
         ``tau_L`` it is G2 (eq. 3).
     """
-    J, b, Ks, Kp, Ki = params.J_A, params.b_f, params.K_s, params.K_pv, params.K_iv
+    A, B, C, D = sea_matrices(params.J_A, params.b_f, params.K_s, params.K_pv, params.K_iv)
+    return control.ss(A, B, C, D, inputs=["v", "phi_s"], outputs=["tau_L", "omega_A", "phi_A"],
+                      states=list(STATE_NAMES), name="sea")
+
+
+def sea_matrices(J_A: float, b_f: float, K_s: float, K_pv: float, K_iv: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``A, B, C, D`` of :func:`sea_state_space` from plain numbers (not checked).
+
+    For code that evaluates the model at trial values, e.g. an estimator whose
+    iterate may leave the physical range on the way to its optimum.
+    """
+    J, b, Ks, Kp, Ki = J_A, b_f, K_s, K_pv, K_iv
     A = np.array([
         [0.0, 1.0, 0.0],
         [-Ks / J, -(b + Kp) / J, Ki / J],
@@ -62,8 +76,85 @@ def sea_state_space(params: SEAParameters) -> control.StateSpace:
         [0.0, 0.0],
         [0.0, 0.0],
     ])
-    return control.ss(A, B, C, D, inputs=["v", "phi_s"], outputs=["tau_L", "omega_A", "phi_A"],
-                      states=list(STATE_NAMES), name="sea")
+    return A, B, C, D
+
+
+class SeaMotion:
+    """The SEA's continuous motion over one sample period, by RK4 substeps.
+
+    The motor-side acceleration is that of :func:`sea_state_space` (through
+    :func:`sea_matrices`) plus a Coulomb friction
+    ``-coulomb_friction tanh(omega_A / coulomb_velocity)`` and with the velocity
+    set-point saturated at ``velocity_limit``; ``phi_A' = omega_A`` and
+    ``xi' = v - omega_A``. The hardware stand-in integrates the SEA with it, and
+    the identification fits it when the friction matters.
+
+    Parameters
+    ----------
+    J_A, b_f, K_s, K_pv, K_iv : float
+        The SEA's dynamic parameters (not checked).
+    h : float
+        Substep, s; ``substeps`` of them make a period.
+    substeps : int
+    coulomb_friction, coulomb_velocity : float
+        Nm and rad/s; 0 friction is off.
+    velocity_limit : float
+        rad/s; ``math.inf`` is off.
+
+    Attributes
+    ----------
+    phiA, omega, xi : float
+        The state, from rest.
+    """
+
+    def __init__(self, J_A: float, b_f: float, K_s: float, K_pv: float, K_iv: float, *,
+                 h: float, substeps: int, coulomb_friction: float = 0.0,
+                 coulomb_velocity: float = 0.01, velocity_limit: float = math.inf):
+        A, B, _, _ = sea_matrices(J_A, b_f, K_s, K_pv, K_iv)
+        self.inv_J = 1.0 / J_A
+        self.a = tuple(float(c) for c in A[1])
+        self.b_v, self.b_phi = (float(c) for c in B[1])
+        self.tc, self.wc = float(coulomb_friction), float(coulomb_velocity)
+        self.vlim = float(velocity_limit)
+        self.h, self.m = h, substeps
+        self.phiA = self.omega = self.xi = 0.0
+
+    def advance(self, v_cmd: float, phi_list: list[float], base: int) -> None:
+        """Integrate one period with the set-point ``v_cmd`` (saturated here).
+
+        The hand position comes on the half-substep grid ``phi_list[base + i]``,
+        ``i = 0 .. 2 substeps``.
+        """
+        vlim, h = self.vlim, self.h
+        v = vlim if v_cmd > vlim else (-vlim if v_cmd < -vlim else v_cmd)
+        a_p, a_w, a_x = self.a
+        b_v, b_phi, tc, wc, inv_J = self.b_v, self.b_phi, self.tc, self.wc, self.inv_J
+        tanh = math.tanh
+
+        def accel(phiA: float, omega: float, xi: float, phiL: float) -> float:
+            friction = tc * tanh(omega / wc) if tc else 0.0
+            return (a_p * phiA + a_w * omega + a_x * xi + b_v * v + b_phi * phiL
+                    - friction * inv_J)
+
+        phiA, omega, xi = self.phiA, self.omega, self.xi
+        for j in range(self.m):
+            i = base + 2 * j
+            p0, p1, p2 = phi_list[i], phi_list[i + 1], phi_list[i + 2]
+            a1 = accel(phiA, omega, xi, p0)
+            k1p, k1w, k1x = omega, a1, v - omega
+            w2 = omega + 0.5 * h * k1w
+            a2 = accel(phiA + 0.5 * h * k1p, w2, xi + 0.5 * h * k1x, p1)
+            k2p, k2w, k2x = w2, a2, v - w2
+            w3 = omega + 0.5 * h * k2w
+            a3 = accel(phiA + 0.5 * h * k2p, w3, xi + 0.5 * h * k2x, p1)
+            k3p, k3w, k3x = w3, a3, v - w3
+            w4 = omega + h * k3w
+            a4 = accel(phiA + h * k3p, w4, xi + h * k3x, p2)
+            k4p, k4w, k4x = w4, a4, v - w4
+            phiA += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p)
+            omega += h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w)
+            xi += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+        self.phiA, self.omega, self.xi = phiA, omega, xi
 
 
 def G1(params: SEAParameters) -> control.TransferFunction:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -39,8 +40,11 @@ def parse_known(items: list[str] | None) -> dict[str, float]:
     for item in items or []:
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
+            where = (" If it is the log, put it before --known, which takes every word after "
+                     "it." if item.endswith(".csv") else "")
             raise InvalidParameterError(
-                f"--known {item!r} is not NAME=VALUE; write e.g. --known K_pv=0.0457 K_iv=1.3455.")
+                f"--known {item!r} is not NAME=VALUE; write e.g. --known K_pv=0.0457 "
+                f"K_iv=1.3455.{where}")
         name = name.strip()
         if name in known:
             raise InvalidParameterError(f"--known gives {name} twice; give it once.")
@@ -71,15 +75,34 @@ def _cmd_excite(args: argparse.Namespace) -> int:
     return 0
 
 
+def _writable_file(flag: str, path: Path) -> None:
+    if path.is_dir():
+        raise InvalidParameterError(f"{flag} {str(path)!r} is a directory; give a file name.")
+    if not path.parent.exists() and str(path.parent) not in ("", "."):
+        path.parent.mkdir(parents=True, exist_ok=True)
+
+
 def _cmd_identify(args: argparse.Namespace) -> int:
     from ..identify import identify, read_log
     from ..parameters import SEAParameters
 
     known = parse_known(args.known)
+    if args.log is None:
+        raise InvalidParameterError(
+            "give the log first: sea-impedance identify LOG.csv --known NAME=VALUE ... "
+            "(--known takes every word after it).")
+    # The outputs are checked before the fit, which takes a while.
+    _writable_file("--out", Path(args.out))
+    if args.json is not None:
+        _writable_file("--json", Path(args.json))
+    if args.report is not None and Path(args.report).exists() and not Path(args.report).is_dir():
+        raise InvalidParameterError(f"--report {args.report!r} is a file; give a folder.")
     log = read_log(args.log, velocity_limit=known.get("velocity_limit"))
     reference = SEAParameters.from_toml(args.reference) if args.reference else None
     result = identify(log, known, reference=reference, validation=args.validation,
-                      max_half_width=args.max_half_width, friction=not args.no_friction)
+                      max_half_width=args.max_half_width, friction=not args.no_friction,
+                      progress=lambda line: print(f"identify: {line} ...", file=sys.stderr,
+                                                  flush=True))
     print(f"{args.log}: {log.t.size} samples at {log.rate_hz:g} Hz, columns "
           f"{', '.join(log.columns)}; command delay {result.delay_samples} sample(s)")
     for name in result.estimated:
@@ -137,7 +160,8 @@ def add_identify_commands(sub: Any) -> None:
                                    "table for design --params.",
                        formatter_class=argparse.RawDescriptionHelpFormatter,
                        epilog=_IDENTIFY_EPILOG)
-    p.add_argument("log", metavar="LOG.csv", type=Path, help="the rig log")
+    p.add_argument("log", metavar="LOG.csv", type=Path, nargs="?", default=None,
+                   help="the rig log (before --known)")
     p.add_argument("--known", nargs="+", metavar="NAME=VALUE", default=None,
                    help="fields you know (r, K_g and velocity_limit are required, the drive's "
                         "K_pv and K_iv usual); the other dynamic fields are estimated")

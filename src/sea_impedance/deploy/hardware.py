@@ -66,7 +66,7 @@ from ..errors import InvalidParameterError
 from ..loop import resolve_design
 from ..motion import Scenario
 from ..parameters import ImpedanceTarget, SEAParameters
-from ..plant import sea_state_space
+from ..plant import SeaMotion
 from ..reference import desired_torque_filter
 from ..weights import Weights
 from .discretize import DiscreteController
@@ -259,60 +259,13 @@ class _Filter:
         return y
 
 
-class _SeaPhysics:
-    """The SEA's continuous motion over one sample period (RK4 substeps).
-
-    The motor-side acceleration is that of :func:`~sea_impedance.plant.sea_state_space`
-    with the stand-in's viscous friction, Coulomb friction and velocity
-    set-point saturation; ``phi_A' = omega_A`` and ``xi' = v - omega_A``. The
-    hand position comes on the half-substep grid ``phi_list[base + i]``,
-    ``i = 0 .. 2 m``.
-    """
-
-    def __init__(self, params: SEAParameters, cfg: HardwareConfig, h: float, m: int):
-        b = params.b_f if cfg.viscous_friction is None else cfg.viscous_friction
-        sea = sea_state_space(params)
-        self.inv_J = 1.0 / params.J_A
-        a_p, a_w, a_x = (float(c) for c in np.asarray(sea.A)[1])
-        self.a = (a_p, a_w - (b - params.b_f) * self.inv_J, a_x)
-        self.b_v, self.b_phi = (float(c) for c in np.asarray(sea.B)[1])
-        self.tc, self.wc = cfg.coulomb_friction, cfg.coulomb_velocity
-        self.vlim = params.velocity_limit if cfg.velocity_limit is None else cfg.velocity_limit
-        self.h, self.m = h, m
-        self.phiA = self.omega = self.xi = 0.0
-
-    def advance(self, v_cmd: float, phi_list: list[float], base: int) -> None:
-        """Integrate one period with the set-point ``v_cmd`` (saturated here)."""
-        vlim, h = self.vlim, self.h
-        v = vlim if v_cmd > vlim else (-vlim if v_cmd < -vlim else v_cmd)
-        a_p, a_w, a_x = self.a
-        b_v, b_phi, tc, wc, inv_J = self.b_v, self.b_phi, self.tc, self.wc, self.inv_J
-        tanh = math.tanh
-
-        def accel(phiA: float, omega: float, xi: float, phiL: float) -> float:
-            friction = tc * tanh(omega / wc) if tc else 0.0
-            return (a_p * phiA + a_w * omega + a_x * xi + b_v * v + b_phi * phiL
-                    - friction * inv_J)
-
-        phiA, omega, xi = self.phiA, self.omega, self.xi
-        for j in range(self.m):
-            i = base + 2 * j
-            p0, p1, p2 = phi_list[i], phi_list[i + 1], phi_list[i + 2]
-            a1 = accel(phiA, omega, xi, p0)
-            k1p, k1w, k1x = omega, a1, v - omega
-            w2 = omega + 0.5 * h * k1w
-            a2 = accel(phiA + 0.5 * h * k1p, w2, xi + 0.5 * h * k1x, p1)
-            k2p, k2w, k2x = w2, a2, v - w2
-            w3 = omega + 0.5 * h * k2w
-            a3 = accel(phiA + 0.5 * h * k2p, w3, xi + 0.5 * h * k2x, p1)
-            k3p, k3w, k3x = w3, a3, v - w3
-            w4 = omega + h * k3w
-            a4 = accel(phiA + h * k3p, w4, xi + h * k3x, p2)
-            k4p, k4w, k4x = w4, a4, v - w4
-            phiA += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p)
-            omega += h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w)
-            xi += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
-        self.phiA, self.omega, self.xi = phiA, omega, xi
+def _motion(params: SEAParameters, cfg: HardwareConfig, h: float, m: int) -> SeaMotion:
+    """The stand-in's physics: the linear SEA with the friction and saturation of ``cfg``."""
+    b = params.b_f if cfg.viscous_friction is None else cfg.viscous_friction
+    vlim = params.velocity_limit if cfg.velocity_limit is None else cfg.velocity_limit
+    return SeaMotion(params.J_A, b, params.K_s, params.K_pv, params.K_iv, h=h, substeps=m,
+                     coulomb_friction=cfg.coulomb_friction,
+                     coulomb_velocity=cfg.coulomb_velocity, velocity_limit=vlim)
 
 
 def simulate_hardware(controller: DiscreteImpedanceController | DiscreteController,
@@ -400,7 +353,7 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
     q = 2.0 * math.pi / cfg.counts_per_revolution if cfg.counts_per_revolution else 0.0
 
     Ks = params.K_s
-    sea = _SeaPhysics(params, cfg, h, m)
+    sea = _motion(params, cfg, h, m)
 
     ref_sys = desired_torque_filter(parts.target, parts.W_phi)
     ref_meas = _Filter(ref_sys, controller.discrete)
@@ -549,7 +502,7 @@ def simulate_open_loop(params: SEAParameters, omega_d: np.ndarray, rate_hz: floa
             raise InvalidParameterError(
                 "hand_motion(t) must return one finite value per time (rad).")
         phi_list = phi_grid.tolist()
-    sea = _SeaPhysics(params, cfg, h, m)
+    sea = _motion(params, cfg, h, m)
     rows: list[tuple[float, float, float]] = []
     pending = 0.0
     for k, u in enumerate(cmd.tolist()):

@@ -1,36 +1,41 @@
 """Fit the SEA's parameters to a rig log, with honest 95 % intervals.
 
 The method is output error in the time domain (Ljung 1999, sec. 7.3): the
-sampled linear model of :mod:`.model`, driven by the logged command (and link
+sampled model of :mod:`.model`, driven by the logged command (and link
 position), is fitted to the logged torque (and motor position) by nonlinear
-least squares over the logarithms of the unknown parameters, each channel
-weighted by its residual's standard deviation. A constant offset per channel
-and a Coulomb friction ``-tau_c sign(omega_A)`` on the motor enter linearly and
-are solved for at every step (variable projection); without the friction term a
-rig's dry friction is read as viscous damping (``b_f`` 13 % high on the
-stand-in). The search starts from a Sobol screen of a wide box (1/30 to 30 times
-a reference actuator), and the command's delay is the whole number of samples
-with the smallest residual.
+least squares, each channel weighted by its residual's standard deviation; the
+unknowns are searched on a logarithmic scale (b_f, which may be 0, on a linear
+one), a constant offset per channel is solved for in closed form.
 
-Each 95 % half-width is ``1.96`` standard errors plus a model-error term:
+In three stages:
 
-* the standard errors come from the sandwich (heteroscedasticity- and
-  autocorrelation-consistent) covariance ``H^-1 S H^-1`` with the Newey-West
-  estimate ``S`` of the score's long-run covariance, never below the classical
-  ``sigma^2 (J^T J)^-1``: a rig's residual is not white;
-* noise averages out over a long log but a model error does not: it is the
-  same in every run, and with tens of thousands of samples a residual model
-  error of a few per cent of the noise biases the estimate by more than its
-  standard error. The friction is the model's approximate part, so the fit is
-  made twice, with the friction's direction resolved at the samples and on a
-  grid ten times finer; how far that refinement moves each estimate is added
-  to its half-width (the finer model's error is taken to be at most the
-  refinement's step, as in Richardson's error estimate).
+1. a Sobol screen of a wide box (1/30 to 30 times a reference actuator) and a
+   fit of the linear model with a Coulomb friction added by superposition of
+   linear responses (fast, by FFT);
+2. the command's delay: whole samples, the smallest residual, up to 10 ms
+   (a delay at the end of the search is refused);
+3. the final fit with the friction in the loop (:func:`.model.simulate_friction`:
+   ``-tau_c tanh(omega_A / omega_c)`` with both estimated, integrated with the
+   motion; near a reversal the friction holds the motor, which superposition
+   does not reproduce and which biased b_f by up to 0.5 % on a heavy
+   actuator). It runs on at most ``FRICTION_FIT_S`` of the log.
 
-The coverage of these intervals over repeated noisy stand-in logs is measured
-in ``tests/test_identify.py``. The last ``validation`` fraction of the log is
-kept out of the fit and used to report the fit percentage
-``100 (1 - |y - y_hat| / |y - mean(y)|)`` on data the fit has not seen.
+The 95 % intervals are 1.96 standard errors from the sandwich (heteroscedasticity-
+and autocorrelation-consistent) covariance ``H^-1 S H^-1`` with the Newey-West
+estimate ``S`` of the score's long-run covariance, never below the classical
+``sigma^2 (J^T J)^-1``: a rig's residual is not white. They hold for the model
+class (linear SEA, Coulomb friction, delay, offsets); an effect outside it
+(Stribeck friction, backlash, a cable's own dynamics) biases the estimates by
+what no noise statistic sees, and the held-out fit and residual plot are where
+it shows. Their coverage over repeated noisy stand-in logs is measured in
+``tests/test_identify.py`` and ``benchmarks/bench_identify_coverage.py``.
+
+Estimates are refused when the columns do not determine them (locally, by the
+invariants' rank, or globally: two actuators with the same transfer
+functions), when their interval is wider than ``max_half_width``, when the fit
+ran more than 1000 times from the reference, or when the model explains less
+than 90 % of the held-out part of the log (the last ``validation`` fraction,
+kept out of the fit; the fit percentage is ``100 (1 - |y - y_hat| / |y - mean(y)|)``).
 
 References
 ----------
@@ -44,7 +49,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -62,10 +67,12 @@ from .model import (
     FRICTION_OVERSAMPLE,
     STATIC,
     Inputs,
+    alternatives,
     friction_response,
     friction_shape,
     motor_velocity,
     simulate,
+    simulate_friction,
     undetermined,
 )
 from .rig_log import RigLog
@@ -74,8 +81,19 @@ __all__ = ["Identification", "identify", "Z95", "MAX_DELAY"]
 
 #: Two-sided 95 % normal quantile.
 Z95 = 1.959963984540054
-#: Largest command delay searched, samples.
+#: Largest command delay searched: this many samples, or MAX_DELAY_S if that is more.
 MAX_DELAY = 6
+MAX_DELAY_S = 0.01
+#: The smoothing velocity of the friction is searched within exp(range) of a data scale
+#: (the 1 % quantile of the linear model's |omega_A|); evaluations of the final fit, per
+#: parameter.
+OMEGA_C_RANGE = (-6.0, 4.0)
+FRICTION_EVALUATIONS = 12
+FRICTION_FIT_S = 10.0
+#: An estimate this many times from the reference (either way) means the fit ran away.
+RUNAWAY = 1000.0
+#: Least fit percentage on the held-out part for the estimates to be returned.
+MIN_FIT_PERCENT = 90.0
 #: Largest relative half-width written to the uncertainty table (which needs < 1).
 MAX_TABLE_HALF_WIDTH = 0.9
 #: Passes of the friction direction through the motor's response to the friction.
@@ -97,7 +115,10 @@ class Identification:
         Standard error of each estimate, in its unit.
     half_width : dict of str to float
         Relative half-width of each 95 % interval (``0.05`` is +-5 %):
-        ``1.96`` standard errors plus ``model_error``.
+        ``1.96`` standard errors, on a logarithmic scale (the
+        larger side), on a linear one for b_f (which may be 0: then ``inf``).
+    bounds : dict of str to tuple of float
+        Each 95 % interval, in the field's unit.
     delay_samples : int
         Estimated delay from logging a command to its reaching the servo.
     channels : tuple of str
@@ -112,18 +133,20 @@ class Identification:
         Time (from the log's start) where the held-out part begins.
     coulomb_friction : float
         Estimated Coulomb friction on the motor side, Nm (0 when not estimated).
-    model_error : dict of str to float
-        The part of each half-width that is not statistical: the relative change
-        of the estimate when the friction is resolved on the model's fine grid
-        instead of at the samples (see the module docstring).
+    friction_velocity : float
+        Estimated smoothing velocity of the friction
+        ``-coulomb_friction tanh(omega_A / friction_velocity)``, rad/s.
     covariance : numpy.ndarray
-        Covariance of the logarithms of the estimates, in ``estimated`` order.
+        Covariance of the estimates' search variables (logarithms; b_f over its
+        scale), in ``estimated`` order, then (with friction) of the logarithms of
+        ``tau_c`` and ``omega_c`` over their starting values.
     """
 
     params: SEAParameters
     estimated: tuple[str, ...]
     std: dict[str, float]
     half_width: dict[str, float]
+    bounds: dict[str, tuple[float, float]]
     delay_samples: int
     channels: tuple[str, ...]
     residual_std: dict[str, float]
@@ -131,24 +154,22 @@ class Identification:
     offsets: dict[str, float]
     split_s: float
     coulomb_friction: float
-    model_error: dict[str, float]
+    friction_velocity: float
     covariance: np.ndarray = field(repr=False)
 
     def interval(self, name: str) -> tuple[float, float]:
-        """The 95 % interval of an estimated field, in its unit."""
-        value = getattr(self.params, name)
-        return value * (1 - self.half_width[name]), value * (1 + self.half_width[name])
+        """The 95 % interval of an estimated field, in its unit (asymmetric but for b_f)."""
+        return self.bounds[name]
 
     def predict(self, log: RigLog) -> dict[str, np.ndarray]:
         """The model's channels for ``log``'s command, with the estimated offsets and friction."""
-        out = simulate(self.params, log.omega_d, log.phi_L, log.dt, self.delay_samples,
-                       outputs=self.channels)
         if self.coulomb_friction:
-            omega = motor_velocity(self.params, log.omega_d, log.phi_L, log.dt,
-                                   self.delay_samples, tau_c=self.coulomb_friction)
-            fr = friction_response(self.params, friction_shape(omega, 0.0), log.dt,
-                                   self.channels)
-            out = {c: out[c] + self.coulomb_friction * fr[c] for c in self.channels}
+            out = simulate_friction(self.params, log.omega_d, log.phi_L, log.dt,
+                                    self.delay_samples, tau_c=self.coulomb_friction,
+                                    omega_c=self.friction_velocity, outputs=self.channels)
+        else:
+            out = simulate(self.params, log.omega_d, log.phi_L, log.dt, self.delay_samples,
+                           outputs=self.channels)
         return {c: out[c] + self.offsets[c] for c in self.channels}
 
     def uncertainty(self) -> ParameterUncertainty:
@@ -181,7 +202,8 @@ class Identification:
         lines += ["", "[uncertainty]",
                   "# Relative half-widths of the 95 % intervals of the estimated fields."]
         for name, h in self.uncertainty().relative.items():
-            capped = "  # capped: the interval reaches zero" if h < self.half_width[name] else ""
+            capped = (f"  # capped: the 95 % interval is wider than +-{100 * h:.0f} %"
+                      if h < self.half_width[name] else "")
             lines.append(f"{name} = {h!r}{capped}")
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text("\n".join(lines) + "\n", encoding="utf-8")
@@ -190,10 +212,12 @@ class Identification:
     def to_dict(self) -> dict[str, Any]:
         return {"params": self.params.to_dict(), "estimated": list(self.estimated),
                 "std": self.std, "half_width_95": self.half_width,
+                "interval_95": {n: list(b) for n, b in self.bounds.items()},
                 "delay_samples": self.delay_samples, "channels": list(self.channels),
                 "residual_std": self.residual_std, "fit_percent": self.fit_percent,
                 "offsets": self.offsets, "split_s": self.split_s,
-                "coulomb_friction": self.coulomb_friction, "model_error": self.model_error}
+                "coulomb_friction": self.coulomb_friction,
+                "friction_velocity": self.friction_velocity}
 
 
 def _channels(log: RigLog) -> tuple[str, ...]:
@@ -219,7 +243,8 @@ def _check_known(known: Mapping[str, float]) -> dict[str, float]:
 
 def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameters | None = None,
              validation: float = 0.2, max_half_width: float = 0.5,
-             friction: bool = True) -> Identification:
+             friction: bool = True, progress: Callable[[str], None] | None = None
+             ) -> Identification:
     """Estimate the actuator's unknown parameters from a rig log.
 
     Parameters
@@ -242,6 +267,10 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
     max_half_width : float
         Refuse a result whose 95 % interval on any estimate is wider than this
         relative half-width (the log does not determine it).
+
+    progress : callable, optional
+        Called with a line of text as each stage starts (the fit takes seconds
+        to a minute).
 
     Returns
     -------
@@ -280,62 +309,102 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
                                     f"{validation!r}.")
     ref = reference if reference is not None else SEAParameters.paper()
     ref_values = {n: getattr(ref, n) for n in unknown}
-    ref_values = {n: (v if v > 0 else 1e-3) for n, v in ref_values.items()}
+    if "b_f" in ref_values and ref_values["b_f"] <= 0:
+        ref_values["b_f"] = 0.1 * known.get("K_pv", ref.K_pv)
     n_all = log.t.size
     n_fit = int(round(n_all * (1.0 - validation)))
     fit_log = log if n_fit == n_all else log.segment(0.0, n_fit * log.dt)
     problem = _Problem(fit_log, known, unknown, channels, ref_values, friction)
+    max_delay = max(MAX_DELAY, int(round(MAX_DELAY_S * log.rate_hz)))
 
-    # Screen the box at delay 1 and fit its best three starts there; from the best, fit at
-    # every delay up to MAX_DELAY.
+    say = progress if progress is not None else (lambda line: None)
+    say(f"screening {_SCREEN + 1} starts for {', '.join(unknown)} on {n_fit} samples")
+    # Screen the box at delay 1 and fit its best three starts there.
     sobol = qmc.Sobol(len(unknown), seed=7).random(_SCREEN)
-    starts = [np.zeros(len(unknown))] + [math.log(30.0) * (2 * s - 1) for s in sobol]
+    starts = [problem.start(np.zeros(len(unknown)))] + [
+        problem.start(math.log(30.0) * (2 * s - 1)) for s in sobol]
     scores = sorted((problem.cost(x, 1), i) for i, x in enumerate(starts))
-    first = min((problem.solve(starts[i], 1) for _, i in scores[:3]), key=lambda sol: sol.cost)
-    sols = {d: first if d == 1 else problem.solve(first.x, d) for d in range(MAX_DELAY + 1)}
-    delay = min(sols, key=lambda d: sols[d].cost)
-    # Re-weight each channel by its residual, then solve again from there.
-    problem.reweight(sols[delay].x, delay)
-    x = coarse = problem.solve(sols[delay].x, delay).x
-    if friction:
-        problem.oversample = FRICTION_OVERSAMPLE
-        x = problem.solve(coarse, delay).x
-    # The friction model's own error, gauged by how far its refinement moved the estimate.
-    shift = np.abs(x - coarse)
-    cov_log = problem.covariance(x, delay)
-    values = problem.values(x)
-    std_rel = np.sqrt(np.diag(cov_log))
-    params = SEAParameters.paper().replace(**known, **values)
-    std = {n: float(values[n] * s) for n, s in zip(unknown, std_rel, strict=True)}
-    # The interval on the logarithm mapped back is asymmetric; the half-width reported is
-    # the larger side, so the symmetric box of the uncertainty table contains it.
-    half = {n: float(math.expm1(Z95 * s + d))
-            for n, s, d in zip(unknown, std_rel, shift, strict=True)}
-    model_error = {n: float(math.expm1(d)) for n, d in zip(unknown, shift, strict=True)}
-    loose = {n: h for n, h in half.items() if h > max_half_width}
-    if loose:
-        def width(h: float) -> str:
-            return f"+-{100 * h:.0f} %" if h < 10 else "+-1000 % or more"
-
-        worst = max(loose, key=lambda n: loose[n])
-        band = frequency_response(log.omega_d, log.tau_L, log.rate_hz).coherent_band()
-        seen = (f"tau_L is coherent with omega_d (coherence >= {COHERENT:g}) only from "
-                f"{band[0]:.3g} to {band[1]:.3g} Hz" if band else
-                f"tau_L is nowhere coherent with omega_d (coherence < {COHERENT:g})")
+    x = min((problem.solve(starts[i], 1) for _, i in scores[:3]), key=lambda sol: sol.cost).x
+    # The delay: the best of a scan at the current estimate, refitted there, until the scan
+    # agrees; then its neighbours are fitted too.
+    say(f"choosing the command delay (0 to {max_delay} samples)")
+    delay, fits = 1, {}
+    for _ in range(4):
+        scan = min(range(max_delay + 1), key=lambda d: problem.cost(x, d))
+        fits[scan] = problem.solve(x, scan)
+        x = fits[scan].x
+        if scan == delay:
+            break
+        delay = scan
+    for d in (delay - 1, delay + 1):
+        if 0 <= d <= max_delay and d not in fits:
+            fits[d] = problem.solve(x, d)
+    delay = min(fits, key=lambda d: fits[d].cost)
+    if delay == max_delay:
         raise InvalidParameterError(
-            f"the log determines {worst} only to {width(loose[worst])} (95 % interval), looser "
-            f"than the +-{100 * max_half_width:.0f} % allowed"
-            + (f"; also {', '.join(n for n in loose if n != worst)}" if len(loose) > 1 else "")
-            + f"; {seen}: excite a wider band (0.1 to 40 Hz), longer, or with more amplitude, "
-            "or give it as known.")
+            f"the command's delay looks like {max_delay} samples or more "
+            f"({1e3 * max_delay / log.rate_hz:.3g} ms at {log.rate_hz:g} Hz), the end of the "
+            "search: check that omega_d is the command as sent and t its time, or trim the "
+            "log so that both start together.")
+    # Re-weight each channel by its residual, then solve again from there.
+    problem.reweight(fits[delay].x, delay)
+    x = problem.solve(fits[delay].x, delay).x
+    tau_c = omega_c = 0.0
+    if friction:
+        # The final fit with the friction in the loop, from the linear-superposition estimate.
+        say(f"delay {delay} sample(s); fitting with the friction in the loop")
+        problem.oversample = FRICTION_OVERSAMPLE
+        problem.freeze(x, delay)
+        assert problem.omega is not None
+        tau_c0 = max(float(problem.responses(x, delay)[1][-1]), 1e-6 * float(np.std(log.tau_L)))
+        omega_c0 = max(float(np.quantile(np.abs(problem.omega), 0.01)), 1e-9)
+        # At about 15 us a sample and 60 evaluations this fit is the slow part: it runs on at
+        # most FRICTION_FIT_S of the log (its intervals are those of that part).
+        part = fit_log if fit_log.duration <= FRICTION_FIT_S else fit_log.segment(
+            0.0, FRICTION_FIT_S)
+        problem = _FrictionProblem(problem, part, tau_c0, omega_c0)
+        z = problem.solve(np.append(x, [0.0, 0.0]), delay).x
+        tau_c, omega_c = problem.friction_of(z)
+        x = z
+    values = problem.values(x)
+    far = [n for n, r in zip(unknown, problem.ref, strict=True)
+           if n != "b_f" and not RUNAWAY ** -1 < values[n] / r < RUNAWAY]
+    if far:
+        raise InvalidParameterError(
+            "the fit ran away: " + ", ".join(f"{n} = {values[n]:.3g}" for n in far)
+            + f", more than {RUNAWAY:g} times from the reference; the log does not hold enough "
+            "of the actuator's response (raise the excitation's amplitude, widen its band) or "
+            "the reference is far off (give --reference FILE.toml nearer your actuator).")
+    say("intervals (Newey-West covariance)")
+    cov = problem.covariance(x, delay)
+    sd = np.sqrt(np.diag(cov))
+    bounds, half, std = {}, {}, {}
+    for i, name in enumerate(unknown):
+        v = values[name]
+        if problem.linear[i]:
+            # b_f on a linear scale (it may be 0): an absolute interval.
+            s_abs = problem.scale_b * sd[i]
+            h = Z95 * s_abs
+            bounds[name] = (max(v - h, 0.0), v + h)
+            std[name] = float(s_abs)
+            half[name] = float(h / v) if v > 0 else math.inf
+        else:
+            bounds[name] = (v * math.exp(-Z95 * sd[i]), v * math.exp(Z95 * sd[i]))
+            std[name] = float(v * sd[i])
+            # The larger side, so that the symmetric box of the uncertainty table holds it.
+            half[name] = float(math.expm1(Z95 * sd[i]))
+    if "b_f" in values and values["b_f"] < 0:
+        values["b_f"] = 0.0  # the interval above still starts at 0
+    params = SEAParameters.paper().replace(**known, **values)
+    _refuse_loose(log, params, unknown, bounds, half, max_half_width)
+    _refuse_ambiguous(params, unknown, motor_side, not log.link_clamped)
     _, beta = problem.responses(x, delay)
     offsets = {c: float(beta[i]) for i, c in enumerate(channels)}
-    tau_c = float(beta[-1]) if friction else 0.0
     whole = Identification(params=params, estimated=tuple(unknown), std=std, half_width=half,
-                           delay_samples=delay, channels=channels, residual_std={},
-                           fit_percent={}, offsets=offsets, split_s=n_fit * log.dt,
-                           coulomb_friction=tau_c, model_error=model_error,
-                           covariance=cov_log)
+                           bounds=bounds, delay_samples=delay, channels=channels,
+                           residual_std={}, fit_percent={}, offsets=offsets,
+                           split_s=n_fit * log.dt, coulomb_friction=tau_c,
+                           friction_velocity=omega_c, covariance=cov)
     sim = whole.predict(log)
     resid_std, fit_pct = {}, {}
     for c in channels:
@@ -345,7 +414,66 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
         held = slice(n_fit, None) if n_fit < n_all else slice(0, None)
         spread = np.linalg.norm(y[held] - np.mean(y[held]))
         fit_pct[c] = float(100.0 * (1.0 - np.linalg.norm(r[held]) / spread)) if spread else 0.0
+    poor = {c: v for c, v in fit_pct.items() if v < MIN_FIT_PERCENT}
+    if poor:
+        c = min(poor, key=lambda k: poor[k])
+        raise InvalidParameterError(
+            f"the fitted model explains only {poor[c]:.1f} % of {c} on the held-out part of the "
+            f"log (at least {MIN_FIT_PERCENT:g} % is needed): the log is dominated by what the "
+            "linear model does not hold (noise, friction at low speed, saturation, a moving "
+            "link not logged as phi_L); raise the excitation's amplitude or check the columns.")
     return replace(whole, residual_std=resid_std, fit_percent=fit_pct)
+
+
+def _refuse_loose(log: RigLog, params: SEAParameters, unknown: list[str],
+                  bounds: dict[str, tuple[float, float]], half: dict[str, float],
+                  max_half_width: float) -> None:
+    """Raise when an estimate's interval is wider than ``max_half_width`` of it.
+
+    b_f enters the dynamics only as ``b_f + K_pv``, so its interval is measured
+    against that sum: a b_f near 0 known to a small fraction of the total
+    damping is determined.
+    """
+    loose = {}
+    for name in unknown:
+        lo, hi = bounds[name]
+        size = params.b_f + params.K_pv if name == "b_f" else getattr(params, name)
+        rel = (hi - lo) / 2 / size if name == "b_f" else half[name]
+        if rel > max_half_width:
+            loose[name] = rel
+    if not loose:
+        return
+
+    def width(h: float) -> str:
+        return f"+-{100 * h:.0f} %" if h < 10 else "+-1000 % or more"
+
+    worst = max(loose, key=lambda n: loose[n])
+    of = " of b_f + K_pv" if worst == "b_f" else ""
+    band = frequency_response(log.omega_d, log.tau_L, log.rate_hz).coherent_band()
+    seen = (f"tau_L is coherent with omega_d (coherence >= {COHERENT:g}) from "
+            f"{band[0]:.3g} to {band[1]:.3g} Hz" if band else
+            f"tau_L is nowhere coherent with omega_d (coherence < {COHERENT:g})")
+    raise InvalidParameterError(
+        f"the log determines {worst} only to {width(loose[worst])}{of} (95 % interval), "
+        f"looser than the +-{100 * max_half_width:.0f} % allowed"
+        + (f"; also {', '.join(n for n in loose if n != worst)}" if len(loose) > 1 else "")
+        + f"; {seen}: excite a wider band (0.1 to 40 Hz), longer, or with more amplitude, "
+        "or give it as known.")
+
+
+def _refuse_ambiguous(params: SEAParameters, unknown: list[str], motor_side: bool,
+                      link_moves: bool) -> None:
+    """Raise when another physical actuator has the same transfer functions as the estimate."""
+    values = {n: getattr(params, n) for n in DYNAMIC}
+    others = alternatives(values, unknown, motor_side=motor_side, link_moves=link_moves)
+    if others:
+        other = others[0]
+        shown = ", ".join(f"{n} {values[n]:.4g} or {other[n]:.4g}" for n in unknown
+                          if not math.isclose(values[n], other[n], rel_tol=1e-3))
+        raise InvalidParameterError(
+            f"the log fits two actuators equally ({shown}): these columns with these known "
+            "fields determine each parameter only up to that swap; give one more of them as "
+            "known (the drive's K_pv and K_iv usually are), or log phi_A or a moving phi_L.")
 
 
 class _Problem:
@@ -365,15 +493,25 @@ class _Problem:
         # of the model for the final fit.
         self.oversample = 1
         self.ref = np.array([ref[n] for n in unknown])
+        # b_f may be 0: it is searched on a linear scale, the others on a logarithmic one.
+        self.linear = np.array([n == "b_f" for n in unknown])
+        self.scale_b = float(ref["b_f"]) if "b_f" in ref else 1.0
+        # Smoothing velocity of the friction law (0: the sign law).
+        self.omega_c = 0.0
         self.y = {c: getattr(log, c) for c in channels}
         self.scale = {c: 1.0 / max(float(np.std(self.y[c])), 1e-300) for c in channels}
         self.fixed = {n: v for n, v in known.items() if n in DYNAMIC}
 
-    def values(self, x: np.ndarray) -> dict[str, float]:
-        return {n: float(v) for n, v in zip(self.unknown, self.ref * np.exp(x), strict=True)}
+    def start(self, log_offsets: np.ndarray) -> np.ndarray:
+        """The ``x`` of the reference times ``exp(log_offsets)``."""
+        return np.where(self.linear, np.exp(log_offsets), log_offsets)
 
-    def params(self, x: np.ndarray) -> SEAParameters:
-        return SEAParameters.paper().replace(**self.fixed, **self.values(x))
+    def values(self, x: np.ndarray) -> dict[str, float]:
+        v = np.where(self.linear, self.scale_b * x, self.ref * np.exp(np.where(self.linear, 0, x)))
+        return {n: float(value) for n, value in zip(self.unknown, v, strict=True)}
+
+    def params(self, x: np.ndarray) -> dict[str, float]:
+        return {**self.fixed, **self.values(x)}
 
     def responses(self, x: np.ndarray, delay: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
         """The model's channels for ``x`` and the linear terms' least-squares coefficients.
@@ -395,21 +533,26 @@ class _Problem:
         if self.friction:
             omega = self.omega if self.omega is not None else motor_velocity(
                 p, log.omega_d, log.phi_L, log.dt, delay, oversample=self.oversample)
-            fr = friction_response(p, friction_shape(omega, 0.0), log.dt, self.channels,
-                                   oversample=self.oversample)
+            fr = friction_response(p, friction_shape(omega, self.omega_c), log.dt,
+                                   self.channels, oversample=self.oversample)
             columns[:, nc] = np.concatenate([fr[c] for c in self.channels])
         w = np.concatenate([np.full(n, self.scale[c]) for c in self.channels])
         target = np.concatenate([self.y[c] - sim[c] for c in self.channels])
+        if not (np.all(np.isfinite(columns)) and np.all(np.isfinite(target))):
+            # A trial point where the model is unstable (b_f + K_pv < 0 on the way).
+            return sim, np.full(columns.shape[1], np.nan)
         beta = np.linalg.lstsq(columns * w[:, None], target * w, rcond=None)[0]
         fitted = columns @ beta
         return {c: sim[c] + fitted[i * n:(i + 1) * n]
                 for i, c in enumerate(self.channels)}, beta
 
     def residuals(self, x: np.ndarray, delay: int) -> np.ndarray:
-        if np.any(np.abs(x) > 30):
+        k = len(self.unknown)
+        if np.any(np.abs(np.where(self.linear, 0.0, x[:k])) > 30) or np.any(np.abs(x) > 1e6):
             return np.full(len(self.channels) * self.log.t.size, 1e6)
-        sim, _ = self.responses(x, delay)
-        out = np.concatenate([self.scale[c] * (self.y[c] - sim[c]) for c in self.channels])
+        with np.errstate(all="ignore"):
+            sim, _ = self.responses(x, delay)
+            out = np.concatenate([self.scale[c] * (self.y[c] - sim[c]) for c in self.channels])
         return out if np.all(np.isfinite(out)) else np.full(out.size, 1e6)
 
     def cost(self, x: np.ndarray, delay: int) -> float:
@@ -430,8 +573,9 @@ class _Problem:
         tau_c = 0.0
         for _ in range(FRICTION_ITERATIONS):
             self.omega = motor_velocity(p, log.omega_d, log.phi_L, log.dt, delay, tau_c=tau_c,
-                                        oversample=self.oversample)
-            tau_c = float(self.responses(x, delay)[1][-1])
+                                        omega_c=self.omega_c, oversample=self.oversample)
+            with np.errstate(all="ignore"):
+                tau_c = float(np.nan_to_num(self.responses(x, delay)[1][-1]))
 
     def solve(self, x0: np.ndarray, delay: int) -> Any:
         """Least squares from ``x0``, the motor velocity re-frozen after each pass."""
@@ -488,3 +632,38 @@ class _Problem:
         ratio = np.divide(dc, ds, out=np.ones_like(dc), where=ds > 0)
         scale = np.sqrt(np.maximum(ratio, 1.0))
         return sandwich * np.outer(scale, scale)
+
+
+class _FrictionProblem(_Problem):
+    """The final fit: the Coulomb friction in the loop (:func:`.model.simulate_friction`).
+
+    ``z`` is ``x`` followed by the logarithms of ``tau_c / tau_c0`` and of
+    ``omega_c / omega_c0`` (the friction torque and its smoothing velocity);
+    the channel offsets are solved for in closed form.
+    """
+
+    def __init__(self, base: _Problem, log: RigLog, tau_c0: float, omega_c0: float):
+        self.__dict__.update(base.__dict__)
+        self.log = log
+        self.y = {c: getattr(log, c) for c in self.channels}
+        self.tau_c0, self.omega_c0 = tau_c0, omega_c0
+
+    def friction_of(self, z: np.ndarray) -> tuple[float, float]:
+        return (self.tau_c0 * math.exp(float(np.clip(z[-2], -10, 10))),
+                self.omega_c0 * math.exp(float(np.clip(z[-1], *OMEGA_C_RANGE))))
+
+    def values(self, x: np.ndarray) -> dict[str, float]:
+        return super().values(x[:len(self.unknown)])
+
+    def responses(self, x: np.ndarray, delay: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        tau_c, omega_c = self.friction_of(x)
+        log = self.log
+        sim = simulate_friction(self.params(x), log.omega_d, log.phi_L, log.dt, delay,
+                                tau_c=tau_c, omega_c=omega_c, outputs=self.channels)
+        offsets = np.array([np.mean(self.y[c] - sim[c]) for c in self.channels])
+        return ({c: sim[c] + offsets[i] for i, c in enumerate(self.channels)},
+                np.append(offsets, tau_c))
+
+    def solve(self, x0: np.ndarray, delay: int) -> Any:
+        return least_squares(self.residuals, x0, args=(delay,), method="lm", x_scale=1.0,
+                             diff_step=1e-6, max_nfev=FRICTION_EVALUATIONS * (len(x0) + 1))

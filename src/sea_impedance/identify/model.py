@@ -14,6 +14,7 @@ rank of these invariants' Jacobian, whether the asked parameters are determined
 and, if not, which ones to fix.
 
 The model fitted to the samples is the one of :func:`~sea_impedance.plant.sea_state_space`
+(:func:`~sea_impedance.plant.sea_matrices`)
 sampled exactly as the rig runs it: the command is held over each period (zero-
 order hold) and reaches the servo ``delay`` samples after it was logged; the
 link position, measured at the samples, is interpolated linearly between them
@@ -29,6 +30,7 @@ Theory for the User*, 2nd ed., 1999, sec. 4.5 (sampling) and 7.3 (output error).
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -36,15 +38,25 @@ from scipy.fft import next_fast_len
 from scipy.signal import cont2discrete
 
 from ..parameters import SEAParameters
-from ..plant import sea_state_space
+from ..plant import SeaMotion, sea_matrices
 
 __all__ = ["DYNAMIC", "STATIC", "FRICTION_OVERSAMPLE", "Inputs", "invariants", "undetermined",
-           "simulate", "motor_velocity", "friction_shape", "friction_response"]
+           "alternatives", "simulate", "simulate_friction", "motor_velocity", "friction_shape",
+           "friction_response"]
 
 #: The parameters that enter the SEA's dynamics (and so a log).
 DYNAMIC = ("J_A", "b_f", "K_s", "K_pv", "K_iv")
 #: The parameters no log of these signals can determine: they must be known.
 STATIC = ("r", "K_g", "velocity_limit")
+
+#: The parameters, as ``SEAParameters`` or as a mapping of the dynamic fields to numbers (trial
+#: values of an estimator, not checked: b_f may be slightly negative on the way).
+Values = SEAParameters | Mapping[str, float]
+
+
+def _numbers(params: Values) -> Mapping[str, float]:
+    return params.to_dict() if isinstance(params, SEAParameters) else params
+
 
 # A generic point for the structural rank (not special in any way).
 _GENERIC = {"J_A": 7.3e-4, "b_f": 6.1e-3, "K_s": 0.053, "K_pv": 0.043, "K_iv": 1.27}
@@ -141,13 +153,13 @@ class Inputs:
         if torque is not None:
             self.inputs.append((2, "foh", np.fft.rfft(torque, self.nfft)))
 
-    def response(self, params: SEAParameters, outputs: Sequence[str] = ("tau_L",)
+    def response(self, params: Values, outputs: Sequence[str] = ("tau_L",)
                  ) -> dict[str, np.ndarray]:
         """Each of ``outputs`` (``"tau_L"`` Nm, ``"phi_A"`` rad, ``"omega_A"`` rad/s), from rest."""
-        sea = sea_state_space(params)
-        A, C = np.asarray(sea.A, dtype=float), np.asarray(sea.C, dtype=float)
-        B = np.column_stack([np.asarray(sea.B, dtype=float), [0.0, 1.0 / params.J_A, 0.0]])
-        D = np.column_stack([np.asarray(sea.D, dtype=float), np.zeros(3)])
+        v = _numbers(params)
+        A, B2, C, D2 = sea_matrices(*(v[n] for n in DYNAMIC))
+        B = np.column_stack([B2, [0.0, 1.0 / v["J_A"], 0.0]])
+        D = np.column_stack([D2, np.zeros(3)])
         rows = [{"tau_L": 0, "omega_A": 1, "phi_A": 2}[name] for name in outputs]
         n = self.n
         spectra = {name: np.zeros(self.nfft // 2 + 1, dtype=complex) for name in outputs}
@@ -161,7 +173,61 @@ class Inputs:
         return {name: np.fft.irfft(spectra[name], self.nfft)[:n] for name in outputs}
 
 
-def simulate(params: SEAParameters, omega_d: np.ndarray | None, phi_L: np.ndarray | None,
+def alternatives(values: Mapping[str, float], unknown: Sequence[str], *, motor_side: bool,
+                 link_moves: bool, starts: int = 48, seed: int = 0) -> list[dict[str, float]]:
+    """Other physical parameter sets with exactly the invariants of ``values``.
+
+    :func:`undetermined` tests the rank at one point, which proves the
+    parameters locally determined; a log may still fit two actuators (with only
+    J_A known and the link clamped, K_s and K_iv enter G1 through their sum and
+    product and can swap). This searches, from ``starts`` random points 1/100 to
+    100 times ``values`` in each unknown, for other solutions of
+    ``invariants(...) == invariants(values)``; b_f may be 0, the others positive.
+
+    Returns
+    -------
+    list of dict
+        Each other solution (all dynamic fields), differing from ``values`` by
+        more than 0.1 % in some unknown.
+    """
+    from scipy.optimize import least_squares
+
+    unknown = list(unknown)
+    target = invariants(values, motor_side=motor_side, link_moves=link_moves)
+    base = np.array([values[n] if values[n] > 0 else 1e-3 * values["K_pv"] if n == "b_f"
+                     else values[n] for n in unknown])
+    lin = np.array([n == "b_f" for n in unknown])
+
+    def point(z: np.ndarray) -> dict[str, float]:
+        with np.errstate(over="ignore"):
+            v = np.where(lin, base * z, base * np.exp(np.where(lin, 0.0, np.clip(z, -50, 50))))
+        return {**values, **dict(zip(unknown, map(float, v), strict=True))}
+
+    def residual(z: np.ndarray) -> np.ndarray:
+        with np.errstate(over="ignore", invalid="ignore"):
+            r = invariants(point(z), motor_side=motor_side, link_moves=link_moves) / target - 1
+        return np.where(np.isfinite(r), r, 1e6)
+
+    rng = np.random.default_rng(seed)
+    found: list[dict[str, float]] = []
+    for _ in range(starts):
+        offsets = rng.uniform(-np.log(100.0), np.log(100.0), len(unknown))
+        z0 = np.where(lin, np.exp(offsets), offsets)
+        sol = least_squares(residual, z0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        if np.max(np.abs(sol.fun)) > 1e-9:
+            continue
+        other = point(sol.x)
+        if other.get("b_f", 0.0) < -1e-12 * values["K_pv"]:
+            continue
+        differs = any(abs(other[n] / values[n] - 1) > 1e-3 if values[n] > 0
+                      else abs(other[n]) > 1e-3 * values["K_pv"] for n in unknown)
+        if differs and not any(all(math.isclose(other[n], f[n], rel_tol=1e-3) for n in unknown)
+                               for f in found):
+            found.append(other)
+    return found
+
+
+def simulate(params: Values, omega_d: np.ndarray | None, phi_L: np.ndarray | None,
              dt: float, delay: int, *, outputs: Sequence[str] = ("tau_L",),
              torque: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Sampled response of the linear SEA to a logged command, from rest.
@@ -209,7 +275,7 @@ def _fine(log_dt: float, omega_d: np.ndarray, phi_L: np.ndarray | None, f: int
     return np.repeat(omega_d, f), phi, log_dt / f
 
 
-def motor_velocity(params: SEAParameters, omega_d: np.ndarray, phi_L: np.ndarray | None,
+def motor_velocity(params: Values, omega_d: np.ndarray, phi_L: np.ndarray | None,
                    dt: float, delay: int, *, tau_c: float = 0.0, omega_c: float = 0.0,
                    oversample: int = FRICTION_OVERSAMPLE) -> np.ndarray:
     """The motor velocity on a grid ``oversample`` times finer than the samples, rad/s.
@@ -230,12 +296,41 @@ def motor_velocity(params: SEAParameters, omega_d: np.ndarray, phi_L: np.ndarray
     return omega
 
 
+def simulate_friction(params: Values, omega_d: np.ndarray, phi_L: np.ndarray | None, dt: float,
+                      delay: int, *, tau_c: float, omega_c: float,
+                      outputs: Sequence[str] = ("tau_L",),
+                      substeps: int = FRICTION_OVERSAMPLE) -> dict[str, np.ndarray]:
+    """The sampled response with the Coulomb friction ``-tau_c tanh(omega_A / omega_c)`` in the loop.
+
+    Integrated as the SEA moves (:class:`~sea_impedance.plant.SeaMotion`, RK4
+    with ``substeps`` per sample): near a reversal the friction holds the motor
+    until the loop's torque overcomes it, which no superposition of linear
+    responses reproduces. A pure-Python loop, about 10 microseconds a sample.
+    """
+    v = _numbers(params)
+    n = omega_d.size
+    sea = SeaMotion(*(v[k] for k in DYNAMIC), h=dt / substeps, substeps=substeps,
+                    coulomb_friction=tau_c, coulomb_velocity=max(omega_c, 1e-12))
+    grid = np.arange(2 * n * substeps + 1) / (2.0 * substeps)
+    phi = np.zeros(grid.size) if phi_L is None else np.interp(grid, np.arange(n), phi_L)
+    phi_list = phi.tolist()
+    cmd = np.concatenate([np.zeros(delay), omega_d[:n - delay]]) if delay else omega_d
+    states = np.empty((n, 2))
+    for k, u in enumerate(cmd.tolist()):
+        states[k] = sea.phiA, sea.omega
+        sea.advance(u, phi_list, 2 * k * substeps)
+    phi_s = np.zeros(n) if phi_L is None else phi_L
+    out = {"tau_L": v["K_s"] * (states[:, 0] - phi_s), "phi_A": states[:, 0],
+           "omega_A": states[:, 1]}
+    return {name: out[name] for name in outputs}
+
+
 def friction_shape(omega: np.ndarray, omega_c: float) -> np.ndarray:
     """Direction of a unit Coulomb friction: ``-tanh(omega / omega_c)``, ``-sign`` at 0."""
     return -np.tanh(omega / omega_c) if omega_c > 0 else -np.sign(omega)
 
 
-def friction_response(params: SEAParameters, push: np.ndarray, dt: float,
+def friction_response(params: Values, push: np.ndarray, dt: float,
                       outputs: Sequence[str], *, oversample: int = FRICTION_OVERSAMPLE
                       ) -> dict[str, np.ndarray]:
     """The outputs at the samples for a Coulomb torque ``push`` (Nm per Nm of ``tau_c``).

@@ -99,7 +99,7 @@ def _validation(log: RigLog, result: Identification, model: dict[str, np.ndarray
         ax.plot(log.t[held], getattr(log, c)[held], lw=0.8, color="0.4", label="log")
         ax.plot(log.t[held], model[c][held], lw=0.8, color="C0", ls="--", label="model")
         ax.set_ylabel(f"{c} ({_UNITS[c]})")
-        ax.set_title(f"held-out data: fit {result.fit_percent[c]:.1f} %", fontsize=10)
+        ax.set_title(f"held-out data: fit {result.fit_percent[c]:.2f} %", fontsize=10)
         ax.legend(fontsize=8)
     axes[-1, 0].set_xlabel("t (s)")
     fig.savefig(path, dpi=110)  # type: ignore[attr-defined]
@@ -133,7 +133,7 @@ def write_report(log: RigLog, result: Identification, out: str | Path) -> list[P
         f"<figure><img alt='{p.name}' src='data:image/png;base64,"
         f"{base64.b64encode(p.read_bytes()).decode('ascii')}'><figcaption>{p.name}"
         "</figcaption></figure>" for p in figures)
-    fits = ", ".join(f"{c} {v:.1f} %" for c, v in result.fit_percent.items())
+    fits = ", ".join(f"{c} {v:.2f} %" for c, v in result.fit_percent.items())
     page = ("<!doctype html><html lang='en'><head><meta charset='utf-8'>"
             "<title>sea-impedance identification</title><style>body{font-family:sans-serif;"
             "margin:2em}td,th{padding:2px 8px;border-bottom:1px solid #ddd}img{max-width:100%}"
