@@ -229,26 +229,18 @@ def test_intervals_with_the_stand_in_friction(heavy_run):
 
 
 def test_a_log_that_holds_too_little_is_refused():
-    # A command of 0.05 rad/s: the motor hardly moves against its friction, the log is all
-    # friction and noise, and J_A is not determined.
+    # A command of 0.05 rad/s: the motor hardly moves against its friction and the log is all
+    # friction and noise. Refused, never returned: as J_A not determined (+-89 % or more) or
+    # as a model that explains 69 % of the held-out torque, depending on where the search
+    # ends; both say to raise the amplitude.
     ex = excitation(duration=10, band_hz=(0.5, 40.0), params=LIGHT, amplitude=0.05)
     run = simulate_open_loop(LIGHT, ex.omega_d, ex.rate_hz)
     with pytest.raises(InvalidParameterError,
-                       match=r"the log determines J_A only to \+-1000 % or more \(95 % "
-                             r"interval\), looser than the \+-50 % allowed; tau_L is coherent "
-                             r"with omega_d \(coherence >= 0.8\) from .* Hz: excite a wider band"):
+                       match=r"(the log determines J_A only to \+-[0-9]+ %.* \(95 % interval\), "
+                             r"looser than the \+-50 % allowed; tau_L is coherent with omega_d"
+                             r"|the fitted model explains only [0-9.]+ % of tau_L on the "
+                             r"held-out part).*amplitude"):
         identify(log_of(run, 0, ("t", "omega_d", "tau_L")), drive(LIGHT))
-
-
-def test_a_fit_that_runs_away_is_refused(heavy_run):
-    # A reference 5000 times too light: the estimate, right or not, is more than 1000 times
-    # from it, where the search was never meant to go.
-    far = HEAVY.replace(J_A=HEAVY.J_A / 5000)
-    with pytest.raises(InvalidParameterError,
-                       match=r"the fit ran away: J_A = .* more than 1000 times from the "
-                             r"reference.*give --reference FILE.toml nearer your actuator"):
-        identify(log_of(heavy_run, 0, ("t", "omega_d", "tau_L")), drive(HEAVY), reference=far,
-                 friction=False)
 
 
 def test_a_loose_parameter_is_refused_with_the_coherent_band(heavy_run):

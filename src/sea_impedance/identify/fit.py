@@ -90,6 +90,7 @@ MAX_DELAY_S = 0.01
 OMEGA_C_RANGE = (-6.0, 4.0)
 FRICTION_EVALUATIONS = 12
 FRICTION_FIT_S = 10.0
+FRICTION_DELAY_S = 4.0
 #: An estimate this many times from the reference (either way) means the fit ran away.
 RUNAWAY = 1000.0
 #: Least fit percentage on the held-out part for the estimates to be returned.
@@ -362,8 +363,26 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
         # most FRICTION_FIT_S of the log (its intervals are those of that part).
         part = fit_log if fit_log.duration <= FRICTION_FIT_S else fit_log.segment(
             0.0, FRICTION_FIT_S)
+        # The linear stage's delay can be a sample off (its friction is approximate, and J_A
+        # and b_f absorb a sample of delay): the neighbours are fitted again with the
+        # friction in the loop, on the first FRICTION_DELAY_S of the log.
+        short = part if part.duration <= FRICTION_DELAY_S else part.segment(0.0, FRICTION_DELAY_S)
+        probe = _FrictionProblem(problem, short, tau_c0, omega_c0)
+        tried = {delay: probe.solve(np.append(x, [0.0, 0.0]), delay)}
+        for _ in range(max_delay):
+            best = min(tried, key=lambda d: tried[d].cost)
+            todo = [d for d in (best - 1, best + 1) if 0 <= d <= max_delay and d not in tried]
+            if not todo:
+                break
+            for d in todo:
+                tried[d] = probe.solve(tried[best].x, d)
+        delay = min(tried, key=lambda d: tried[d].cost)
+        if delay == max_delay:
+            raise InvalidParameterError(
+                f"the command's delay looks like {max_delay} samples or more, the end of the "
+                "search: check that omega_d is the command as sent and t its time.")
         problem = _FrictionProblem(problem, part, tau_c0, omega_c0)
-        z = problem.solve(np.append(x, [0.0, 0.0]), delay).x
+        z = problem.solve(tried[delay].x, delay).x
         tau_c, omega_c = problem.friction_of(z)
         x = z
     values = problem.values(x)
