@@ -398,3 +398,10 @@ def test_identify_checks_its_outputs_before_fitting(tmp_path):
     assert proc.returncode == 2 and "--out 'adir' is a directory; give a file name" in proc.stderr
     proc = run_cli("identify", "--known", "r=1", "K_g=2", "--out", "x.toml", cwd=tmp_path)
     assert proc.returncode == 2 and "give the log first" in proc.stderr
+
+
+def test_the_command_line_knows_every_excitation():
+    from sea_impedance.cli.identify_commands import EXCITATION_KINDS
+    from sea_impedance.identify import KINDS
+
+    assert EXCITATION_KINDS == KINDS

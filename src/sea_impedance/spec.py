@@ -96,6 +96,8 @@ class ParameterUncertainty:
         ``K_s = 0.1`` for +-10 % on the spring stiffness.
         """
         path = Path(path)
+        if not path.exists():
+            raise InvalidParameterError(f"parameter file {str(path)!r} does not exist.")
         try:
             data = tomllib.loads(path.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:

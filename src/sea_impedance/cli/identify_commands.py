@@ -19,7 +19,11 @@ from typing import Any
 
 from ..errors import InvalidParameterError
 
-__all__ = ["add_identify_commands", "parse_known"]
+__all__ = ["add_identify_commands", "parse_known", "EXCITATION_KINDS"]
+
+#: ``sea_impedance.identify.KINDS``, written out so that ``--help`` does not import numpy
+#: (tests/test_identify.py checks that the two agree).
+EXCITATION_KINDS = ("multisine", "chirp", "prbs")
 
 _IDENTIFY_EPILOG = """\
 The log is a CSV with a header: t (s), omega_d (rad/s, the command), tau_L (Nm);
@@ -129,14 +133,12 @@ def _cmd_identify(args: argparse.Namespace) -> int:
 
 def add_identify_commands(sub: Any) -> None:
     """Register ``excite`` and ``identify`` on the main parser's subparsers."""
-    from ..identify.excitation import KINDS
-
     p = sub.add_parser("excite", help="write a velocity-command excitation for the rig",
                        description="Write a velocity command t, omega_d (CSV) for identifying "
                                    "the actuator, sized inside its velocity limit.",
                        formatter_class=argparse.RawDescriptionHelpFormatter,
                        epilog=_IDENTIFY_EPILOG)
-    p.add_argument("--type", choices=KINDS, default="multisine",
+    p.add_argument("--type", choices=EXCITATION_KINDS, default="multisine",
                    help="signal (default multisine, crest-factor optimized)")
     p.add_argument("--band", type=float, nargs=2, default=(0.1, 40.0), metavar=("LOW", "HIGH"),
                    help="excited band, Hz (default 0.1 40)")
