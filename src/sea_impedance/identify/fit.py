@@ -515,8 +515,6 @@ class _Problem:
         # b_f may be 0: it is searched on a linear scale, the others on a logarithmic one.
         self.linear = np.array([n == "b_f" for n in unknown])
         self.scale_b = float(ref["b_f"]) if "b_f" in ref else 1.0
-        # Smoothing velocity of the friction law (0: the sign law).
-        self.omega_c = 0.0
         self.y = {c: getattr(log, c) for c in channels}
         self.scale = {c: 1.0 / max(float(np.std(self.y[c])), 1e-300) for c in channels}
         self.fixed = {n: v for n, v in known.items() if n in DYNAMIC}
@@ -552,7 +550,7 @@ class _Problem:
         if self.friction:
             omega = self.omega if self.omega is not None else motor_velocity(
                 p, log.omega_d, log.phi_L, log.dt, delay, oversample=self.oversample)
-            fr = friction_response(p, friction_shape(omega, self.omega_c), log.dt,
+            fr = friction_response(p, friction_shape(omega, 0.0), log.dt,
                                    self.channels, oversample=self.oversample)
             columns[:, nc] = np.concatenate([fr[c] for c in self.channels])
         w = np.concatenate([np.full(n, self.scale[c]) for c in self.channels])
@@ -592,7 +590,7 @@ class _Problem:
         tau_c = 0.0
         for _ in range(FRICTION_ITERATIONS):
             self.omega = motor_velocity(p, log.omega_d, log.phi_L, log.dt, delay, tau_c=tau_c,
-                                        omega_c=self.omega_c, oversample=self.oversample)
+                                        oversample=self.oversample)
             with np.errstate(all="ignore"):
                 tau_c = float(np.nan_to_num(self.responses(x, delay)[1][-1]))
 
