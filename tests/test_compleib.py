@@ -58,6 +58,8 @@ PLANTS: dict[str, dict] = CASES["plants"]
 # progress (loaded machine) AGS 72 s, TG1 51 s, AC7 15 s, the others 0.3-8.4 s.
 # H2: 0.8-2.5 s on 7b913e5 (AC8 11.6 s under load), none marked.
 SLOW = {"AGS", "TG1", "AC7", "BDT1", "DIS1"}
+# The plants SB10AD solves as given (full-rank D12 and D21): "SB10AD bisection" in "how".
+REGULAR = {"AC4", "AC8", "HE5", "EB1"}
 
 
 class Blocks(NamedTuple):
@@ -236,6 +238,19 @@ def test_hinf_synthesis_reaches_compleib_optimum(name):
     detail = f"{name}: ours {res.hinf_norm:.6g}, SLICOT {reference:.6g} ({seconds:.1f} s)"
     assert res.hinf_norm >= reference * (1 - 0.01), f"below the optimum, plant built wrong? {detail}"
     assert res.hinf_norm <= reference * 1.01, detail
+    # Regular plants are answered by the Riccati equations, singular ones by the LMIs.
+    assert res.solver_info.name == ("RICCATI" if name in REGULAR else "CLARABEL"), detail
+
+
+@pytest.mark.parametrize("name", [_param(name) for name in sorted(REGULAR)])
+def test_lmi_route_reaches_compleib_optimum_of_regular_plants(name):
+    """The LMI route, which the regular plants no longer take by default, still reaches them."""
+    b = compleib_blocks(name)
+    reference = PLANTS[name]["hinf_ref"]
+    res = hinf_synthesis(b.statespace(), n_meas=b.n_meas, n_ctrl=b.n_ctrl, algorithm="lmi")
+    check_hinf_result(b, res)
+    assert res.solver_info.name == "CLARABEL"
+    assert reference * (1 - 0.01) <= res.hinf_norm <= reference * 1.01, (name, res.hinf_norm)
 
 
 @pytest.mark.parametrize("name", [pytest.param(name, id=name) for name, case in PLANTS.items()

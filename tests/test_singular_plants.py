@@ -136,9 +136,11 @@ def transformed(b: Blocks, seed: int = 0) -> Blocks:
     return b._replace(A=Ti @ b.A @ T, B1=Ti @ b.B1, B2=Ti @ b.B2, C1=b.C1 @ T, Cy=b.Cy @ T)
 
 
-# Known limitation (open): on AC4 with a slow separate channel in mixed coordinates the
-# controller returned is verified and stable but about 23 % above the optimum; every solve of
-# the plant as given breaks down and the regularized ones stop short (see issue 7's note).
+# Known limitation (open) of the LMI route: on AC4 with a slow separate channel in mixed
+# coordinates the controller returned is verified and stable but about 23 % above the
+# optimum; every solve of the plant as given breaks down and the regularized ones stop
+# short (see issue 7's note). The default route (Riccati, for this regular plant) reaches
+# the optimum: test_riccati_route_reaches_the_optimum_of_augmented_regular_plants.
 _AC4_SHORT = {"AC4-separate_channel-slow-transformed"}
 
 
@@ -166,11 +168,40 @@ def test_hinf_optimum_unchanged_by_added_mode(regular, name, kind, speed, coords
     b = augmented(base, kind, rate, channel_gain=0.5 * reference * rate)  # ||c/(s+rate)|| = ref/2
     if coords == "transformed":
         b = transformed(b)
-    res = hinf_synthesis(b.statespace(), n_meas=b.n_meas, n_ctrl=b.n_ctrl)
+    res = hinf_synthesis(b.statespace(), n_meas=b.n_meas, n_ctrl=b.n_ctrl, algorithm="lmi")
     check_hinf_result(b, res)
     detail = f"{name} + {kind} mode at -{rate} ({coords}): ours {res.hinf_norm:.6g}, ref {reference:.6g}"
     assert res.hinf_norm >= reference * (1 - 0.01), detail
     assert res.hinf_norm <= reference * 1.01, detail
+
+
+def _is_regular(b: Blocks) -> bool:
+    return (np.linalg.matrix_rank(b.D12) == b.n_ctrl and np.linalg.matrix_rank(b.D21) == b.n_meas)
+
+
+def _regular_cases():
+    for case in _cases():
+        name, kind, speed, coords = case.values
+        if _is_regular(augmented(regular_plants()[name][0], kind, 1.0, 1.0)):
+            yield pytest.param(name, kind, speed, coords, id=case.id)
+
+
+@pytest.mark.parametrize("name, kind, speed, coords", list(_regular_cases()))
+def test_riccati_route_reaches_the_optimum_of_augmented_regular_plants(regular, name, kind,
+                                                                       speed, coords):
+    """The default route answers the regular ones by Riccati equations, also where the LMIs
+    stop short (AC4 with a slow separate channel in mixed coordinates)."""
+    base, reference = regular[name]
+    rate = MODE_RATES[speed]
+    b = augmented(base, kind, rate, channel_gain=0.5 * reference * rate)
+    if coords == "transformed":
+        b = transformed(b)
+    res = hinf_synthesis(b.statespace(), n_meas=b.n_meas, n_ctrl=b.n_ctrl)
+    check_hinf_result(b, res)
+    assert res.solver_info.name == "RICCATI"
+    detail = f"{name} + {kind} mode at -{rate} ({coords}): ours {res.hinf_norm:.6g}, ref {reference:.6g}"
+    assert res.hinf_norm >= reference * (1 - 0.01), detail
+    assert res.hinf_norm <= reference * 1.005, detail
 
 
 def _h2_cases():

@@ -39,14 +39,16 @@ from ..errors import (
     VerificationError,
 )
 from ..generalized import GeneralizedPlant
-from .assumptions import check_stabilizable_detectable
+from .assumptions import check_stabilizable_detectable, hinf_floor
 from .pipeline import LMIProblem, lmi_design, verified_result
 from .regularize import minimal_plant, regularized_plant, singular_structure
-from .result import SynthesisResult
+from .result import StageInfo, SynthesisResult
+from .riccati import riccati_hinf
 
 __all__ = ["hinf_synthesis", "h2_synthesis", "mixed_synthesis"]
 
 _SOLVERS = ("CLARABEL", "SCS", "CVXOPT", "MOSEK")
+_ALGORITHMS = ("auto", "riccati", "lmi")
 
 
 def _as_plant(P: Any, n_meas: int | None, n_ctrl: int | None, n_z2: int | None,
@@ -115,6 +117,7 @@ class _Ask:
     solver: str
     tolerance: float
     t_start: float
+    algorithm: str = "lmi"
 
     def optimizes(self, gp: GeneralizedPlant) -> bool:
         """True unless every channel of the plant has a fixed bound (a feasibility problem)."""
@@ -125,7 +128,8 @@ class _Ask:
         return res.hinf_norm if self.gamma_inf is None and res.method != "h2" else res.h2_norm
 
     def with_bounds(self, gamma_inf: float | None, gamma_2: float | None) -> _Ask:
-        return _Ask(self.method, gamma_inf, gamma_2, self.solver, self.tolerance, self.t_start)
+        return _Ask(self.method, gamma_inf, gamma_2, self.solver, self.tolerance, self.t_start,
+                    self.algorithm)
 
 
 def _design(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult:
@@ -146,6 +150,10 @@ def _design(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult:
     if reduced.nstates < gp.nstates:
         notes = (f"designed on the plant's minimal part ({reduced.nstates} of {gp.nstates} "
                  "states: the others are neither excited nor seen), verified on the whole plant",)
+    if ask.algorithm != "lmi":
+        by_riccati = _riccati_design(gp, reduced, ask, notes)
+        if by_riccati is not None:
+            return by_riccati
     singular = singular_structure(reduced)
     optimizing = ask.optimizes(gp)
     best: SynthesisResult | None = None
@@ -192,6 +200,39 @@ def _design(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult:
     raise SolverError(
         f"the LMI solver {ask.solver} found no controller that passes the independent check, "
         "for the plant as given nor regularized (" + " | ".join(failures) + ").")
+
+
+def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: _Ask,
+                    notes: tuple[str, ...]) -> SynthesisResult | None:
+    """The H-infinity optimum by Riccati gamma-iteration, verified on ``gp``; None if unusable.
+
+    Only for a regular plant (see ``riccati.py``); a singular one, or a central
+    controller that fails the independent check, is left to the LMIs (and with
+    ``algorithm="riccati"`` raises).
+    """
+    t0 = time.perf_counter()
+    sol = riccati_hinf(reduced.blocks(), tolerance=ask.tolerance)
+    why = "the plant is singular or has zeros on the imaginary axis"
+    if sol is not None:
+        K = control.ss(sol.Ak, sol.Bk, sol.Ck, sol.Dk, inputs=gp.measurement_names(),
+                       outputs=gp.control_names(), name="K")
+        stage = StageInfo("gamma-iteration, two Riccati equations", "optimal", sol.tests, 0.0,
+                          time.perf_counter() - t0)
+        blk = gp.blocks()
+        try:
+            return verified_result(
+                gp, K, method="hinf", gamma_inf=None, gamma_2=None, cert_hinf=sol.gamma,
+                cert_h2=None, floor=hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw),
+                solver="RICCATI", status="optimal", stages=[stage], t_start=ask.t_start,
+                notes=notes + (f"central controller of the Riccati solution at gamma="
+                               f"{sol.gamma:.6g}; the optimum lies in [{sol.lower:.6g}, "
+                               f"{sol.upper:.6g}] ({sol.tests} Riccati tests)",))
+        except VerificationError as exc:
+            why = str(exc)
+    if ask.algorithm == "riccati":
+        raise SolverError(f"the Riccati route found no verified controller ({why}); "
+                          'use algorithm="lmi" (or "auto"), which regularizes singular plants.')
+    return None
 
 
 def _confirmed(res: SynthesisResult) -> bool:
@@ -372,8 +413,9 @@ class _Met(Exception):
 
 
 def _synthesize(gp: GeneralizedPlant, *, method: str, gamma_inf: float | None,
-                gamma_2: float | None, solver: str, tolerance: float) -> SynthesisResult:
-    ask = _Ask(method, gamma_inf, gamma_2, solver, tolerance, time.perf_counter())
+                gamma_2: float | None, solver: str, tolerance: float,
+                algorithm: str = "lmi") -> SynthesisResult:
+    ask = _Ask(method, gamma_inf, gamma_2, solver, tolerance, time.perf_counter(), algorithm)
     if gp.nstates == 0:
         raise DimensionError(
             "the plant has no states: its closed loop is static, so there is nothing for a "
@@ -415,8 +457,9 @@ def _options(solver: str, tolerance: float) -> tuple[str, float]:
 
 
 def hinf_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None, *,
-                   solver: str = "CLARABEL", tolerance: float = 0.002) -> SynthesisResult:
-    """Near-optimal H-infinity output-feedback controller by LMI.
+                   solver: str = "CLARABEL", tolerance: float = 0.002,
+                   algorithm: str = "auto") -> SynthesisResult:
+    """Near-optimal H-infinity output-feedback controller, by Riccati equations or LMI.
 
     Parameters
     ----------
@@ -430,11 +473,19 @@ def hinf_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None,
         Relative back-off of the optimized bound before the final, centering
         solve (the default 0.002 returns a controller within 0.2 % of the
         optimum found by the LMI).
+    algorithm : {"auto", "riccati", "lmi"}
+        ``"riccati"``: gamma-iteration on the two Riccati equations of Glover and
+        Doyle (1988), for regular plants (``D_zu`` of full column rank, ``D_yw``
+        of full row rank, no imaginary-axis zeros); ``solver`` is then unused.
+        ``"lmi"``: the LMIs, which also handle singular plants (regularized).
+        ``"auto"`` (default) tries the Riccati route and falls back to the LMIs
+        when the plant is singular or its controller fails the check.
 
     Returns
     -------
     SynthesisResult
         ``certified_hinf`` is the gamma reached; ``hinf_norm`` is the verified norm.
+        ``solver_info.name`` is ``"RICCATI"`` when the Riccati route answered.
 
     Examples
     --------
@@ -445,9 +496,13 @@ def hinf_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None,
     True
     """
     solver, tol = _options(solver, tolerance)
+    if algorithm not in _ALGORITHMS:
+        raise InvalidParameterError(
+            f"unknown algorithm {algorithm!r}; choose one of {list(_ALGORITHMS)} (\"auto\" "
+            "tries the Riccati equations and falls back to the LMIs).")
     gp = _as_plant(P, n_meas, n_ctrl, None, "hinf")
     return _synthesize(gp, method="hinf", gamma_inf=None, gamma_2=None, solver=solver,
-                       tolerance=tol)
+                       tolerance=tol, algorithm=algorithm)
 
 
 def h2_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None, *,

@@ -1,0 +1,287 @@
+"""H-infinity synthesis by two Riccati equations and gamma-iteration (regular plants).
+
+For a *regular* plant (``D_zu`` of full column rank, ``D_yw`` of full row rank,
+no zeros of ``[A - jwI, B_u; C_z, D_zu]`` or ``[A - jwI, B_w; C_y, D_yw]`` on
+the imaginary axis), the H-infinity problem has the state-space solution of
+Glover and Doyle (1988): a level gamma is achievable if and only if gamma is
+above the feedthrough floor, the Hamiltonians ``H_inf`` and ``J_inf`` have
+stabilizing solutions ``X >= 0`` and ``Y >= 0`` and ``rho(X Y) < gamma^2``.
+Each test is two ordered Schur decompositions of size ``2n``, so the optimum
+is bisected in milliseconds where the LMI route needs several interior-point
+solves. The central controller at the final level is returned; the caller
+verifies it independently, as every controller.
+
+The plant is brought to the normalized form ``D12 = [0; I]``, ``D21 = [0, I]``
+by orthogonal changes of ``z`` and ``w`` (which keep every norm) and scalings of
+``u`` and ``y``, and ``D22`` is shifted out of the loop (``K = K~ (I + D22 K~)^-1``).
+Singular plants are left to the LMI route, which regularizes them.
+
+References
+----------
+K. Glover, J. C. Doyle, "State-space formulae for all stabilizing controllers
+that satisfy an H-infinity norm bound and relations to risk sensitivity",
+Systems & Control Letters 11, 1988; K. Zhou, J. C. Doyle, K. Glover, *Robust
+and Optimal Control*, Prentice Hall 1996, Section 17.2 (the general case), whose
+symbols are used here; M. G. Safonov, D. J. N. Limebeer, R. Y. Chiang,
+"Simplifying the H-infinity theory via loop-shifting", IJC 50(6), 1989.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..generalized import PlantBlocks
+
+__all__ = ["RiccatiSolution", "riccati_hinf", "regular"]
+
+# Relative rank threshold for D12 and D21: below it the plant is treated as singular.
+_RANK_RTOL = 1e-7
+
+
+@dataclass(frozen=True)
+class RiccatiSolution:
+    """The central controller at level ``gamma`` and the bracket of the optimum.
+
+    ``lower`` is the highest level found infeasible (or the feedthrough floor),
+    ``upper`` the lowest found feasible; ``gamma >= upper`` is the level of the
+    controller returned. ``tests`` counts the Riccati feasibility tests.
+    """
+
+    Ak: np.ndarray
+    Bk: np.ndarray
+    Ck: np.ndarray
+    Dk: np.ndarray
+    gamma: float
+    lower: float
+    upper: float
+    tests: int
+
+
+@dataclass(frozen=True)
+class _Normalized:
+    """The plant in the form D12 = [0; I], D21 = [0, I], D22 = 0, and the way back."""
+
+    A: np.ndarray
+    B1: np.ndarray
+    B2: np.ndarray
+    C1: np.ndarray
+    C2: np.ndarray
+    D11: np.ndarray
+    D22: np.ndarray     # of the scaled plant, shifted out of the loop
+    u_of: np.ndarray    # u = u_of @ u~
+    y_of: np.ndarray    # y~ = y_of @ y
+
+
+def regular(blk: PlantBlocks) -> bool:
+    """Whether ``D_zu`` has full column rank and ``D_yw`` full row rank (relative 1e-7).
+
+    Imaginary-axis zeros are not tested here: with them, no level passes the
+    Riccati test and :func:`riccati_hinf` returns None.
+    """
+    def full(M: np.ndarray, rank: int) -> bool:
+        if rank == 0:
+            return True
+        if min(M.shape) < rank:
+            return False
+        s = np.linalg.svd(M, compute_uv=False)
+        return bool(s[-1] > _RANK_RTOL * max(1.0, s[0]))
+
+    nu, ny = blk.Bu.shape[1], blk.Cy.shape[0]
+    return full(blk.Dinf_u, nu) and full(blk.Dyw, ny)
+
+
+def _normalize(blk: PlantBlocks) -> _Normalized:
+    """Orthogonal changes of z and w, scalings of u and y (Zhou-Doyle-Glover Section 17.2)."""
+    nu, ny = blk.Bu.shape[1], blk.Cy.shape[0]
+    U, s, Vt = np.linalg.svd(blk.Dinf_u)              # D12 = U [S; 0] V'
+    theta = np.vstack([U[:, nu:].T, U[:, :nu].T])     # theta D12 = [0; S V']
+    u_of = Vt.T / s                                   # u = V S^-1 u~
+    Ut, st, Vtt = np.linalg.svd(blk.Dyw)              # D21 = U~ [S~, 0] V~'
+    theta_w = np.hstack([Vtt[ny:].T, Vtt[:ny].T])     # D21 theta_w = [0, U~ S~]
+    y_of = (Ut / st).T                                # y~ = S~^-1 U~' y
+    return _Normalized(A=blk.A, B1=blk.Bw @ theta_w, B2=blk.Bu @ u_of, C1=theta @ blk.Cinf,
+                       C2=y_of @ blk.Cy, D11=theta @ blk.Dinf_w @ theta_w,
+                       D22=y_of @ blk.Dyu @ u_of, u_of=u_of, y_of=y_of)
+
+
+def _ric(H: np.ndarray, n: int) -> np.ndarray | None:
+    """The stabilizing solution of the Riccati equation of Hamiltonian ``H``, or None.
+
+    None when ``H`` has eigenvalues on (or numerically at) the imaginary axis or
+    the stable invariant subspace is not a graph over the first n coordinates.
+    """
+    scale = max(1.0, float(np.max(np.abs(H))))
+    try:
+        T, Z, sdim = sla.schur(H, output="real", sort="lhp")
+    except (np.linalg.LinAlgError, ValueError):
+        return None    # the reordering failed: eigenvalues too close to the axis to separate
+    if sdim != n:
+        return None
+    ev = np.linalg.eigvals(T)
+    if np.min(np.abs(ev.real)) < 1e-9 * scale:
+        return None
+    U1, U2 = Z[:n, :n], Z[n:, :n]
+    if np.linalg.cond(U1) > 1e12:
+        return None
+    X = np.linalg.solve(U1.T, U2.T).T
+    return (X + X.T) / 2
+
+
+def _psd(X: np.ndarray) -> bool:
+    ev = np.linalg.eigvalsh(X)
+    return bool(ev.size == 0 or ev[0] >= -1e-9 * max(1.0, float(np.max(np.abs(ev)))))
+
+
+def _blocks(nz: _Normalized) -> tuple[int, int, int, int, int]:
+    n = nz.A.shape[0]
+    return n, nz.B1.shape[1], nz.B2.shape[1], nz.C1.shape[0], nz.C2.shape[0]
+
+
+def _floor(nz: _Normalized) -> float:
+    """max(sigma[D1111, D1112], sigma[D1111; D1121]): no level at or below it is achievable."""
+    _, nw, nu, nzo, ny = _blocks(nz)
+    top = nz.D11[: nzo - nu, :]          # [D1111, D1112]
+    left = nz.D11[:, : nw - ny]          # [D1111; D1121]
+    return max((float(np.linalg.norm(M, 2)) if M.size else 0.0) for M in (top, left))
+
+
+def _riccati_pair(nz: _Normalized, gamma: float):
+    """X, Y, F, L of the general case (Zhou-Doyle-Glover Section 17.2) at ``gamma``.
+
+    None when ``gamma`` is not achievable: a Hamiltonian without a stabilizing
+    solution, ``X`` or ``Y`` not positive semidefinite, or ``rho(X Y) >= gamma^2``.
+    """
+    n, nw, nu, nzo, ny = _blocks(nz)
+    A, B1, B2, C1, C2, D11 = nz.A, nz.B1, nz.B2, nz.C1, nz.C2, nz.D11
+    g2 = gamma * gamma
+    B = np.hstack([B1, B2])
+    C = np.vstack([C1, C2])
+    D1d = np.hstack([D11, np.vstack([np.zeros((nzo - nu, nu)), np.eye(nu)])])   # [D11 D12]
+    Dd1 = np.vstack([D11, np.hstack([np.zeros((ny, nw - ny)), np.eye(ny)])])    # [D11; D21]
+    R = D1d.T @ D1d
+    R[:nw, :nw] -= g2 * np.eye(nw)
+    Rt = Dd1 @ Dd1.T
+    Rt[:nzo, :nzo] -= g2 * np.eye(nzo)
+    try:
+        Ri = np.linalg.inv(R)
+        Rti = np.linalg.inv(Rt)
+    except np.linalg.LinAlgError:
+        return None
+    Ax = A - B @ Ri @ D1d.T @ C1
+    Hx = np.block([[Ax, -B @ Ri @ B.T],
+                   [-C1.T @ C1 + C1.T @ D1d @ Ri @ D1d.T @ C1, -Ax.T]])
+    X = _ric(Hx, n)
+    if X is None or not _psd(X):
+        return None
+    Ay = A.T - C.T @ Rti @ Dd1 @ B1.T
+    Hy = np.block([[Ay, -C.T @ Rti @ C],
+                   [-B1 @ B1.T + B1 @ Dd1.T @ Rti @ Dd1 @ B1.T, -Ay.T]])
+    Y = _ric(Hy, n)
+    if Y is None or not _psd(Y):
+        return None
+    rho = float(np.max(np.abs(np.linalg.eigvals(X @ Y)))) if n else 0.0
+    if rho >= g2 * (1.0 - 1e-9):
+        return None
+    F = -Ri @ (D1d.T @ C1 + B.T @ X)
+    L = -(B1 @ Dd1.T + Y @ C.T) @ Rti
+    return X, Y, F, L
+
+
+_Matrices = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def _central(nz: _Normalized, gamma: float, pair) -> _Matrices | None:
+    """The central controller (Q = 0) of the normalized plant at ``gamma``."""
+    n, nw, nu, nzo, ny = _blocks(nz)
+    X, Y, F, L = pair
+    A, B2, C2, D11 = nz.A, nz.B2, nz.C2, nz.D11
+    B = np.hstack([nz.B1, B2])
+    g2 = gamma * gamma
+    p, m = nzo - nu, nw - ny               # rows of D1111, columns of D1111
+    D1111, D1112 = D11[:p, :m], D11[:p, m:]
+    D1121, D1122 = D11[p:, :m], D11[p:, m:]
+    F12, F2 = F[m:nw], F[nw:]
+    L12, L2 = L[:, p:nzo], L[:, nzo:]
+    inv_row = np.linalg.inv(g2 * np.eye(p) - D1111 @ D1111.T) if p else np.zeros((0, 0))
+    inv_col = np.linalg.inv(g2 * np.eye(m) - D1111.T @ D1111) if m else np.zeros((0, 0))
+    Dh11 = -D1121 @ D1111.T @ inv_row @ D1112 - D1122
+    try:
+        Dh12 = np.linalg.cholesky(np.eye(nu) - D1121 @ inv_col @ D1121.T)
+        Dh21 = np.linalg.cholesky(np.eye(ny) - D1112.T @ inv_row @ D1112).T
+        Z = np.linalg.inv(np.eye(n) - Y @ X / g2)
+    except np.linalg.LinAlgError:
+        return None
+    Bh2 = Z @ (B2 + L12) @ Dh12
+    Ch2 = -Dh21 @ (C2 + F12)
+    Bh1 = -Z @ L2 + Bh2 @ np.linalg.solve(Dh12, Dh11)
+    Ch1 = F2 + Dh11 @ np.linalg.solve(Dh21, Ch2)
+    Ah = A + B @ F + Bh1 @ np.linalg.solve(Dh21, Ch2)
+    return Ah, Bh1, Ch1, Dh11
+
+
+def _back(nz: _Normalized, Ak, Bk, Ck, Dk) -> _Matrices | None:
+    """The controller of the user's plant: D22 shifted back in, then u and y unscaled."""
+    nu = nz.B2.shape[1]
+    D22 = nz.D22
+    if np.any(D22):
+        # u~ = K~ (y~ - D22 u~): K = K~ (I + D22 K~)^-1.
+        M = np.eye(nu) + Dk @ D22
+        if np.linalg.cond(M) > 1e12:
+            return None
+        Mi = np.linalg.inv(M)
+        Ck, Dk = Mi @ Ck, Mi @ Dk
+        Ak = Ak - Bk @ D22 @ Ck
+        Bk = Bk - Bk @ D22 @ Dk
+    return Ak, Bk @ nz.y_of, nz.u_of @ Ck, nz.u_of @ Dk @ nz.y_of
+
+
+def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
+                 max_gamma: float = 1e8) -> RiccatiSolution | None:
+    """Bisect the optimal level and return the central controller just above it.
+
+    The optimum is bracketed to a relative width of ``tolerance / 4``; the
+    controller is built at ``upper * (1 + tolerance / 2)`` (a level a little
+    above the optimum keeps ``I - Y X / gamma^2`` well conditioned). Returns None
+    when the plant is not regular, no level up to ``max_gamma`` passes, or the
+    central controller cannot be formed; the caller then uses the LMI route.
+    """
+    if not regular(blk) or blk.Cinf.shape[0] == 0:
+        return None
+    nz = _normalize(blk)
+    lower = _floor(nz)
+    tests = 0
+
+    def ok(gamma: float):
+        nonlocal tests
+        tests += 1
+        return _riccati_pair(nz, gamma)
+
+    upper = max(2.0 * lower, 1e-6)
+    while ok(upper) is None:
+        lower = upper
+        upper *= 4.0
+        if upper > max_gamma:
+            return None
+    while upper - lower > 0.25 * tolerance * upper:
+        mid = 0.5 * (lower + upper)
+        if ok(mid) is None:
+            lower = mid
+        else:
+            upper = mid
+    for back_off in (0.5, 1.0, 2.0, 5.0):
+        gamma = upper * (1.0 + back_off * tolerance)
+        pair = ok(gamma)
+        if pair is None:
+            continue
+        central = _central(nz, gamma, pair)
+        if central is None:
+            continue
+        out = _back(nz, *central)
+        if out is None or not all(np.all(np.isfinite(M)) for M in out):
+            continue
+        Ak, Bk, Ck, Dk = out
+        return RiccatiSolution(Ak, Bk, Ck, Dk, gamma=gamma, lower=lower, upper=upper, tests=tests)
+    return None

@@ -1,0 +1,128 @@
+"""H-infinity synthesis by Riccati gamma-iteration (``algorithm="riccati"``, the default route
+for regular plants).
+
+References used here:
+
+- SLICOT SB10AD through python-control's ``hinfsyn`` (a peer library, test-only): on seeded
+  random regular plants with general ``D11``, non-normalized ``D12``/``D21`` and ``D22 = 0``
+  its optimal level must agree with ours. SB10AD reports the level of its bisection (an
+  upper bound of the optimum within its tolerance), so ours may not be far below it, nor
+  more than our back-off above it.
+- The LMI route of this package, an independent algorithm (Scherer's change of variables,
+  interior point), on the same plants.
+- Loop shifting (Safonov, Limebeer, Chiang 1989): ``D22`` does not change the optimum, so a
+  plant with ``D22 != 0`` must give the same level as with ``D22 = 0``.
+- Every controller is re-checked without the package (``check_hinf_result`` of
+  ``test_compleib.py``: closed loop written out, stability, a dense frequency sweep), or for
+  ``D22 != 0`` on the closed loop formed here.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+from test_compleib import Blocks, ClosedLoop, check_hinf_result, swept_hinf_norm
+
+from sea_impedance import InvalidParameterError, SolverError, hinf_synthesis
+
+
+def random_regular(seed: int, d22: bool = False) -> Blocks:
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 7))
+    nw, nu = int(rng.integers(1, 4)), int(rng.integers(1, 3))
+    nz, ny = nu + int(rng.integers(0, 3)), int(rng.integers(1, nw + 1))
+    return Blocks(A=rng.normal(size=(n, n)), B1=rng.normal(size=(n, nw)),
+                  B2=rng.normal(size=(n, nu)), C1=rng.normal(size=(nz, n)),
+                  Cy=rng.normal(size=(ny, n)), D11=0.3 * rng.normal(size=(nz, nw)),
+                  D12=rng.normal(size=(nz, nu)), D21=rng.normal(size=(ny, nw)),
+                  D22=(0.5 * rng.normal(size=(ny, nu)) if d22 else np.zeros((ny, nu))))
+
+
+SEEDS = range(1, 9)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_riccati_optimum_agrees_with_slicot_and_with_the_lmis(seed):
+    b = random_regular(seed)
+    P = b.statespace()
+    res = hinf_synthesis(P, n_meas=b.n_meas, n_ctrl=b.n_ctrl, algorithm="riccati")
+    check_hinf_result(b, res)
+    assert res.solver_info.name == "RICCATI" and res.stable
+    _, _, slicot, _ = control.hinfsyn(P, b.n_meas, b.n_ctrl)
+    # Our default tolerance 0.002: the level is bracketed to 0.05 % and the controller built
+    # 0.1 % above; SB10AD's own level is within its bisection tolerance of the optimum.
+    assert slicot * (1 - 0.005) <= res.hinf_norm <= slicot * (1 + 0.005), (res.hinf_norm, slicot)
+    lmi = hinf_synthesis(P, n_meas=b.n_meas, n_ctrl=b.n_ctrl, algorithm="lmi")
+    assert lmi.solver_info.name == "CLARABEL"
+    assert abs(res.hinf_norm - lmi.hinf_norm) <= 0.005 * lmi.hinf_norm, (res.hinf_norm,
+                                                                         lmi.hinf_norm)
+
+
+def _closed_loop_with_d22(b: Blocks, K: control.StateSpace) -> ClosedLoop:
+    """w -> z for u = K y with D22 != 0, solved for the algebraic loop here."""
+    Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
+    nu = b.B2.shape[1]
+    # u = Ck xk + Dk (Cy x + D21 w + D22 u)  =>  u = E (Ck xk + Dk Cy x + Dk D21 w)
+    E = np.linalg.inv(np.eye(nu) - Dk @ b.D22)
+    Ux = E @ Dk @ b.Cy
+    Uk = E @ Ck
+    Uw = E @ Dk @ b.D21
+    Yx, Yk, Yw = b.Cy + b.D22 @ Ux, b.D22 @ Uk, b.D21 + b.D22 @ Uw
+    A = np.block([[b.A + b.B2 @ Ux, b.B2 @ Uk], [Bk @ Yx, Ak + Bk @ Yk]])
+    B = np.vstack([b.B1 + b.B2 @ Uw, Bk @ Yw])
+    C = np.hstack([b.C1 + b.D12 @ Ux, b.D12 @ Uk])
+    D = b.D11 + b.D12 @ Uw
+    return ClosedLoop(A, B, C, D)
+
+
+@pytest.mark.parametrize("seed", SEEDS[:4])
+def test_d22_is_shifted_out_of_the_loop(seed):
+    with_d22 = random_regular(seed, d22=True)
+    without = with_d22._replace(D22=np.zeros_like(with_d22.D22))
+    res = hinf_synthesis(with_d22.statespace(), n_meas=with_d22.n_meas,
+                         n_ctrl=with_d22.n_ctrl, algorithm="riccati")
+    ref = hinf_synthesis(without.statespace(), n_meas=without.n_meas, n_ctrl=without.n_ctrl,
+                         algorithm="riccati")
+    cl = _closed_loop_with_d22(with_d22, res.controller)
+    assert np.max(np.linalg.eigvals(cl.A).real) < 0
+    sweep = swept_hinf_norm(cl, [res.peak_frequency])
+    assert sweep == pytest.approx(res.hinf_norm, rel=1e-3)
+    assert res.hinf_norm == pytest.approx(ref.hinf_norm, rel=2e-3)
+
+
+def test_singular_plant_is_left_to_the_lmis():
+    # D12 = 0 in its second row only: z = [x; 0 u] gives D_zu of rank 0 (singular).
+    P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]],
+                   [[0.0, 0.0], [0.0, 0.0], [1.0, 0.0]])
+    res = hinf_synthesis(P, n_meas=1, n_ctrl=1)
+    assert res.solver_info.name == "CLARABEL"
+    with pytest.raises(SolverError, match=r'Riccati route .*singular.*algorithm="lmi"'):
+        hinf_synthesis(P, n_meas=1, n_ctrl=1, algorithm="riccati")
+
+
+def test_imaginary_axis_zero_is_left_to_the_lmis():
+    # x' = u, z = [x; u], y = x + w: the disturbance does not excite the integrator, so
+    # [A - jwI, B_w; C_y, D_yw] loses rank at w = 0 and no Riccati level passes.
+    P = control.ss([[0.0]], [[0.0, 1.0]], [[1.0], [0.0], [1.0]],
+                   [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
+    with pytest.raises(SolverError, match="imaginary axis"):
+        hinf_synthesis(P, n_meas=1, n_ctrl=1, algorithm="riccati")
+    res = hinf_synthesis(P, n_meas=1, n_ctrl=1)
+    assert res.solver_info.name == "CLARABEL" and res.stable
+
+
+def test_unknown_algorithm_is_named():
+    P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 1.0], [1.0, 0.0]])
+    with pytest.raises(InvalidParameterError, match=r"unknown algorithm 'newton'.*'auto'"):
+        hinf_synthesis(P, n_meas=1, n_ctrl=1, algorithm="newton")
+
+
+def test_result_states_its_bracket():
+    P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 1.0], [1.0, 0.0]])
+    res = hinf_synthesis(P, n_meas=1, n_ctrl=1)
+    assert res.solver_info.name == "RICCATI"
+    (stage,) = res.solver_info.stages
+    assert stage.purpose.startswith("gamma-iteration") and stage.iterations > 5
+    assert any("the optimum lies in" in note for note in res.notes)
+    assert res.hinf_norm <= res.certified_hinf
