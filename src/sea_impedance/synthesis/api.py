@@ -22,6 +22,7 @@ control", Trends in Control, 1995; Yu and Zou (2017), eq. (13)-(14).
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -440,15 +441,21 @@ def _synthesize(gp: GeneralizedPlant, *, method: str, gamma_inf: float | None,
         first = exc
     return _relaxed(gp, ask, first)
 
+@functools.lru_cache(maxsize=1)
+def _installed() -> frozenset[str]:
+    """The conic solvers CVXPY finds (asked once per process: it imports each, ~4 ms)."""
+    return frozenset(cp.installed_solvers())
+
+
 def _options(solver: str, tolerance: float) -> tuple[str, float]:
     if not isinstance(solver, str) or solver.upper() not in _SOLVERS:
         raise InvalidParameterError(
             f"unknown solver {solver!r}; choose one of {list(_SOLVERS)} (CLARABEL is the default)."
         )
-    if solver.upper() not in cp.installed_solvers():
+    if solver.upper() not in _installed():
         raise InvalidParameterError(
             f"solver {solver.upper()} is not installed here (installed: "
-            f"{sorted(set(_SOLVERS) & set(cp.installed_solvers()))}); install it or use CLARABEL."
+            f"{sorted(set(_SOLVERS) & _installed())}); install it or use CLARABEL."
         )
     tol = finite_float("tolerance", tolerance, positive=True)
     if tol >= 0.5:

@@ -99,7 +99,7 @@ class LQGStart:
     h2: float
 
 
-def lqg_start(data: LMIData) -> LQGStart | None:
+def lqg_start(data: LMIData, *, estimate: bool = True) -> LQGStart | None:
     """State transform to LQG-balanced coordinates, and an estimate of the norms.
 
     The control and filter Riccati solutions of the H2 problem with every
@@ -109,7 +109,7 @@ def lqg_start(data: LMIData) -> LQGStart | None:
     upper bounds of the optima and serve to normalize the performance
     channels when no bound is given. Small regularization keeps singular
     problems (no penalty on u) solvable. Returns None when a Riccati equation
-    cannot be solved.
+    cannot be solved. With ``estimate=False`` the norms are not computed (inf).
     """
     n = data.A.shape[0]
     if n == 0:
@@ -139,7 +139,7 @@ def lqg_start(data: LMIData) -> LQGStart | None:
     Acl = np.block([[data.A, -data.Bu @ F], [L @ data.Cy, data.A - data.Bu @ F - L @ data.Cy]])
     Bcl = np.vstack([data.Bw, L @ data.Dyw])
     hinf_est = h2_est = np.inf
-    if np.max(np.linalg.eigvals(Acl).real) < 0:
+    if estimate and np.max(np.linalg.eigvals(Acl).real) < 0:
         if data.Cinf.size:
             C1cl = np.hstack([data.Cinf, -data.Dinf_u @ F])
             hinf_est = peak_frequency(control.ss(Acl, Bcl, C1cl, data.Dinf_w))[0]
@@ -161,7 +161,8 @@ def lqg_scaling(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarra
     b = gp.blocks()
     unit = Scaling(T=base.T, Su=np.eye(b.Bu.shape[1]), Sy=np.eye(b.Cy.shape[0]), c1=base.c1,
                     c2=base.c2)
-    first = lqg_start(scaled_data(gp, dk_offset, dk_basis, unit))
+    # The first pass only balances; its norm estimates are needed only if the second fails.
+    first = lqg_start(scaled_data(gp, dk_offset, dk_basis, unit), estimate=False)
     if first is None:
         return None, None
     sc1 = Scaling(T=unit.T @ first.T, Su=unit.Su, Sy=unit.Sy, c1=unit.c1, c2=unit.c2)
@@ -176,7 +177,7 @@ def lqg_scaling(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarra
     sc2 = Scaling(T=sc1.T, Su=Su, Sy=Sy, c1=unit.c1, c2=unit.c2)
     second = lqg_start(scaled_data(gp, dk_offset, dk_basis, sc2))
     if second is None:
-        return sc1, first
+        return sc1, lqg_start(scaled_data(gp, dk_offset, dk_basis, unit))
     return Scaling(T=sc2.T @ second.T, Su=Su, Sy=Sy, c1=unit.c1, c2=unit.c2), second
 
 
