@@ -124,5 +124,57 @@ def test_result_states_its_bracket():
     assert res.solver_info.name == "RICCATI"
     (stage,) = res.solver_info.stages
     assert stage.purpose.startswith("gamma-iteration") and stage.iterations > 5
-    assert any("the optimum lies in" in note for note in res.notes)
+    # The infimum of this plant is 0 (the disturbance is measured exactly): the note states
+    # only what passed and failed the numerical test, not a bracket of the optimum.
+    assert any("the lowest level that passed the Riccati test" in note for note in res.notes)
+    assert not any("optimum lies" in note for note in res.notes)
     assert res.hinf_norm <= res.certified_hinf
+
+
+def test_tiny_tolerance_ends():
+    """A tolerance below the resolution of floating point stops the bisection (200 tests at
+    most) instead of spinning."""
+    P = control.ss([[-2.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 1.0], [0.5, 0.0]])
+    res = hinf_synthesis(P, n_meas=1, n_ctrl=1, tolerance=1e-17, algorithm="riccati")
+    assert res.stable and res.solver_info.stages[0].iterations <= 210
+
+
+def test_units_of_the_control_do_not_make_a_plant_singular():
+    # z = 1e-9 (x + u): D_zu = 1e-9 is of full rank; in other units of u it is 1.
+    Q = control.ss([[-1.0]], [[1.0, 1.0]], [[1e-9], [1.0]], [[0.0, 1e-9], [1.0, 0.0]])
+    res = hinf_synthesis(Q, n_meas=1, n_ctrl=1, algorithm="riccati")
+    assert res.solver_info.name == "RICCATI" and res.stable
+
+
+def badly_scaled(seed: int) -> Blocks:
+    """A random regular plant with inputs and outputs scaled over 1e-4..1e4 and its states
+    over 1e-2..1e2 (a review found the Riccati route failing on such plants before the
+    states were balanced)."""
+    b = random_regular(seed)
+    rng = np.random.default_rng(seed + 1000)
+    n, nw, nu, nz, ny = b.A.shape[0], b.B1.shape[1], b.B2.shape[1], b.C1.shape[0], b.n_meas
+    s_in = rng.permutation(np.logspace(4, -4, nw + nu))
+    s_out = rng.permutation(np.logspace(-4, 4, nz + ny))
+    t = np.logspace(-2, 2, n)
+    B = np.hstack([b.B1, b.B2]) * s_in[None, :] / t[:, None]
+    C = np.vstack([b.C1, b.Cy]) * s_out[:, None] * t[None, :]
+    D = np.block([[b.D11, b.D12], [b.D21, b.D22]]) * s_out[:, None] * s_in[None, :]
+    A = b.A * t[None, :] / t[:, None]
+    return Blocks(A=A, B1=B[:, :nw], B2=B[:, nw:], C1=C[:nz], Cy=C[nz:], D11=D[:nz, :nw],
+                  D12=D[:nz, nw:], D21=D[nz:, :nw], D22=D[nz:, nw:])
+
+
+@pytest.mark.parametrize("seed", range(100, 106))
+def test_badly_scaled_plants_and_their_state_coordinates(seed):
+    """The level does not depend on the states' coordinates (a diagonal similarity of
+    condition 1e6 here), and each controller passes the check made without the package."""
+    b = badly_scaled(seed)
+    res = hinf_synthesis(b.statespace(), n_meas=b.n_meas, n_ctrl=b.n_ctrl, algorithm="riccati")
+    check_hinf_result(b, res)
+    t = np.logspace(-3, 3, b.A.shape[0])
+    moved = b._replace(A=b.A * t[None, :] / t[:, None], B1=b.B1 / t[:, None],
+                       B2=b.B2 / t[:, None], C1=b.C1 * t[None, :], Cy=b.Cy * t[None, :])
+    again = hinf_synthesis(moved.statespace(), n_meas=b.n_meas, n_ctrl=b.n_ctrl,
+                           algorithm="riccati")
+    check_hinf_result(moved, again)
+    assert again.hinf_norm == pytest.approx(res.hinf_norm, rel=3e-3)

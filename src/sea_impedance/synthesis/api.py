@@ -207,32 +207,42 @@ def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: _Ask,
                     notes: tuple[str, ...]) -> SynthesisResult | None:
     """The H-infinity optimum by Riccati gamma-iteration, verified on ``gp``; None if unusable.
 
-    Only for a regular plant (see ``riccati.py``); a singular one, or a central
-    controller that fails the independent check, is left to the LMIs (and with
+    Only for a regular plant (see ``riccati.py``). The central controllers at
+    the back-offs of ``riccati.BACK_OFFS`` are checked in turn; a singular
+    plant, or no controller that passes, is left to the LMIs (and with
     ``algorithm="riccati"`` raises).
     """
     t0 = time.perf_counter()
-    sol = riccati_hinf(reduced.blocks(), tolerance=ask.tolerance)
-    why = "the plant is singular or has zeros on the imaginary axis"
-    if sol is not None:
-        K = control.ss(sol.Ak, sol.Bk, sol.Ck, sol.Dk, inputs=gp.measurement_names(),
-                       outputs=gp.control_names(), name="K")
-        stage = StageInfo("gamma-iteration, two Riccati equations", "optimal", sol.tests, 0.0,
-                          time.perf_counter() - t0)
-        blk = gp.blocks()
-        try:
-            return verified_result(
-                gp, K, method="hinf", gamma_inf=None, gamma_2=None, cert_hinf=sol.gamma,
-                cert_h2=None, floor=hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw),
-                solver="RICCATI", status="optimal", stages=[stage], t_start=ask.t_start,
-                notes=notes + (f"central controller of the Riccati solution at gamma="
-                               f"{sol.gamma:.6g}; the optimum lies in [{sol.lower:.6g}, "
-                               f"{sol.upper:.6g}] ({sol.tests} Riccati tests)",))
-        except VerificationError as exc:
-            why = str(exc)
+    blk = gp.blocks()
+    floor = hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw)
+    failures: list[str] = []
+    tried = False
+    try:
+        for sol in riccati_hinf(reduced.blocks(), tolerance=ask.tolerance):
+            tried = True
+            K = control.ss(sol.Ak, sol.Bk, sol.Ck, sol.Dk, inputs=gp.measurement_names(),
+                           outputs=gp.control_names(), name="K")
+            stage = StageInfo("gamma-iteration, two Riccati equations", "optimal", sol.tests,
+                              0.0, time.perf_counter() - t0)
+            try:
+                return verified_result(
+                    gp, K, method="hinf", gamma_inf=None, gamma_2=None, cert_hinf=sol.gamma,
+                    cert_h2=None, floor=floor, solver="RICCATI", status="optimal",
+                    stages=[stage], t_start=ask.t_start, origin="the Riccati solution",
+                    notes=notes + (f"central controller of the Riccati solution at gamma="
+                                   f"{sol.gamma:.6g}; the lowest level that passed the Riccati "
+                                   f"test is {sol.upper:.6g}, the highest that failed "
+                                   f"{sol.lower:.6g} ({sol.tests} tests)",))
+            except VerificationError as exc:
+                failures.append(f"at gamma={sol.gamma:.6g}: {exc}")
+    except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+        failures.append(f"the Riccati computation failed ({type(exc).__name__}: {exc})")
     if ask.algorithm == "riccati":
-        raise SolverError(f"the Riccati route found no verified controller ({why}); "
-                          'use algorithm="lmi" (or "auto"), which regularizes singular plants.')
+        why = ("; ".join(failures) if failures or tried else
+               "the plant is singular (D_zu without full column rank or D_yw without full row "
+               "rank), has zeros on the imaginary axis, or no level up to 1e12 passed")
+        raise SolverError(f"the Riccati route found no verified controller ({why}); use "
+                          'algorithm="lmi" (or "auto"), which also solves singular plants.')
     return None
 
 

@@ -377,7 +377,8 @@ def verified_result(gp: GeneralizedPlant, K: control.StateSpace, *, method: str,
                     gamma_inf: float | None, gamma_2: float | None, cert_hinf: float | None,
                     cert_h2: float | None, floor: float, solver: str, status: str,
                     stages: list[StageInfo], t_start: float,
-                    notes: tuple[str, ...] = ()) -> SynthesisResult:
+                    notes: tuple[str, ...] = (),
+                    origin: str = "the LMI solution") -> SynthesisResult:
     """Check ``K`` on ``gp`` independently of the optimizer; raise VerificationError if it fails.
 
     Stability from the closed-loop eigenvalues, the H-infinity norm by grid,
@@ -406,7 +407,7 @@ def verified_result(gp: GeneralizedPlant, K: control.StateSpace, *, method: str,
         problems.append(f"H2 norm {h2_val:.6g} exceeds gamma_2={gamma_2:.6g}")
     if problems:
         raise VerificationError(
-            "the controller recovered from the LMI solution failed the independent check: "
+            f"the controller recovered from {origin} failed the independent check: "
             + "; ".join(problems) + f" (solver {solver}).")
     info = SolverInfo(name=solver, status=status,
                       iterations=sum(max(s.iterations, 0) for s in stages),

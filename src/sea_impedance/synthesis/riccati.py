@@ -28,6 +28,7 @@ symbols are used here; M. G. Safonov, D. J. N. Limebeer, R. Y. Chiang,
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,11 +44,11 @@ _RANK_RTOL = 1e-7
 
 @dataclass(frozen=True)
 class RiccatiSolution:
-    """The central controller at level ``gamma`` and the bracket of the optimum.
+    """The central controller at level ``gamma`` and the bracket of the search.
 
-    ``lower`` is the highest level found infeasible (or the feedthrough floor),
-    ``upper`` the lowest found feasible; ``gamma >= upper`` is the level of the
-    controller returned. ``tests`` counts the Riccati feasibility tests.
+    ``upper`` is the lowest level that passed the Riccati test, ``lower`` the
+    highest that failed it (or the feedthrough floor); ``gamma >= upper`` is the
+    level of this controller. ``tests`` counts the Riccati tests so far.
     """
 
     Ak: np.ndarray
@@ -76,21 +77,25 @@ class _Normalized:
 
 
 def regular(blk: PlantBlocks) -> bool:
-    """Whether ``D_zu`` has full column rank and ``D_yw`` full row rank (relative 1e-7).
+    """Whether ``D_zu`` has full column rank and ``D_yw`` full row rank.
 
-    Imaginary-axis zeros are not tested here: with them, no level passes the
-    Riccati test and :func:`riccati_hinf` returns None.
+    Each is tested after scaling its columns (the controls) or rows (the
+    measurements) to unit norm, a change of units that does not change the
+    problem, to 1e-7 of its largest singular value. Imaginary-axis zeros are
+    not tested here: with them, no level passes the Riccati test.
     """
-    def full(M: np.ndarray, rank: int) -> bool:
+    def full(M: np.ndarray, axis: int) -> bool:
+        rank = M.shape[1 - axis]
         if rank == 0:
             return True
-        if min(M.shape) < rank:
+        norms = np.linalg.norm(M, axis=axis)
+        if M.shape[axis] < rank or not np.all(norms > 0):
             return False
-        s = np.linalg.svd(M, compute_uv=False)
-        return bool(s[-1] > _RANK_RTOL * max(1.0, s[0]))
+        unit = M / norms if axis == 0 else M / norms[:, None]
+        s = np.linalg.svd(unit, compute_uv=False)
+        return bool(s[-1] > _RANK_RTOL * s[0])
 
-    nu, ny = blk.Bu.shape[1], blk.Cy.shape[0]
-    return full(blk.Dinf_u, nu) and full(blk.Dyw, ny)
+    return full(blk.Dinf_u, 0) and full(blk.Dyw, 1)
 
 
 def _normalize(blk: PlantBlocks) -> _Normalized:
@@ -102,8 +107,20 @@ def _normalize(blk: PlantBlocks) -> _Normalized:
     Ut, st, Vtt = np.linalg.svd(blk.Dyw)              # D21 = U~ [S~, 0] V~'
     theta_w = np.hstack([Vtt[ny:].T, Vtt[:ny].T])     # D21 theta_w = [0, U~ S~]
     y_of = (Ut / st).T                                # y~ = S~^-1 U~' y
-    return _Normalized(A=blk.A, B1=blk.Bw @ theta_w, B2=blk.Bu @ u_of, C1=theta @ blk.Cinf,
-                       C2=y_of @ blk.Cy, D11=theta @ blk.Dinf_w @ theta_w,
+    B1, B2 = blk.Bw @ theta_w, blk.Bu @ u_of
+    C1, C2 = theta @ blk.Cinf, y_of @ blk.Cy
+    # Diagonally balanced states (powers of 2, so exact): a plant whose control enters with a
+    # large gain and is weighed with a small one otherwise gives a Hamiltonian whose entries
+    # span many decades, and the test for eigenvalues on the imaginary axis, relative to its
+    # largest entry, would fail at every level. The controller maps y to u, so its own state
+    # coordinates, and with them this change, need no undoing.
+    n, nb, nc = blk.A.shape[0], B1.shape[1] + B2.shape[1], C1.shape[0] + C2.shape[0]
+    M = np.zeros((n + nb + nc, n + nb + nc))
+    M[:n, :n], M[:n, n:n + nb], M[n + nb:, :n] = blk.A, np.hstack([B1, B2]), np.vstack([C1, C2])
+    d = sla.matrix_balance(M, permute=False, separate=True)[1][0][:n]
+    A = blk.A * (d[None, :] / d[:, None])
+    return _Normalized(A=A, B1=B1 / d[:, None], B2=B2 / d[:, None], C1=C1 * d[None, :],
+                       C2=C2 * d[None, :], D11=theta @ blk.Dinf_w @ theta_w,
                        D22=y_of @ blk.Dyu @ u_of, u_of=u_of, y_of=y_of)
 
 
@@ -113,15 +130,18 @@ def _ric(H: np.ndarray, n: int) -> np.ndarray | None:
     None when ``H`` has eigenvalues on (or numerically at) the imaginary axis or
     the stable invariant subspace is not a graph over the first n coordinates.
     """
-    scale = max(1.0, float(np.max(np.abs(H))))
     try:
+        # The size against which a real part counts as zero: that of H balanced by a diagonal
+        # similarity (its eigenvalues are those of H; its largest entry is not inflated by
+        # the units of the states).
+        scale = float(np.max(np.abs(sla.matrix_balance(H, permute=False)[0]))) or 1.0
         T, Z, sdim = sla.schur(H, output="real", sort="lhp")
     except (np.linalg.LinAlgError, ValueError):
         return None    # the reordering failed: eigenvalues too close to the axis to separate
     if sdim != n:
         return None
     ev = np.linalg.eigvals(T)
-    if np.min(np.abs(ev.real)) < 1e-9 * scale:
+    if np.min(np.abs(ev.real)) < 1e-10 * scale:
         return None
     U1, U2 = Z[:n, :n], Z[n:, :n]
     if np.linalg.cond(U1) > 1e12:
@@ -131,8 +151,14 @@ def _ric(H: np.ndarray, n: int) -> np.ndarray | None:
 
 
 def _psd(X: np.ndarray) -> bool:
+    """X >= 0 to 1e-6 of its largest eigenvalue.
+
+    A structural zero eigenvalue (a mode the disturbance does not reach) comes
+    out of the Riccati solve at a few 1e-9 of the largest, of either sign; below
+    the optimum X is clearly indefinite (it passes through infinity).
+    """
     ev = np.linalg.eigvalsh(X)
-    return bool(ev.size == 0 or ev[0] >= -1e-9 * max(1.0, float(np.max(np.abs(ev)))))
+    return bool(ev.size == 0 or ev[0] >= -1e-6 * max(float(np.max(np.abs(ev))), 1e-300))
 
 
 def _blocks(nz: _Normalized) -> tuple[int, int, int, int, int]:
@@ -238,18 +264,30 @@ def _back(nz: _Normalized, Ak, Bk, Ck, Dk) -> _Matrices | None:
     return Ak, Bk @ nz.y_of, nz.u_of @ Ck, nz.u_of @ Dk @ nz.y_of
 
 
-def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
-                 max_gamma: float = 1e8) -> RiccatiSolution | None:
-    """Bisect the optimal level and return the central controller just above it.
+# Back-offs above the lowest level that passed, tried in turn until a central controller
+# can be formed and (in the caller) passes the independent check.
+BACK_OFFS = (0.5, 1.0, 2.0, 5.0, 25.0)
+_MAX_TESTS = 200
 
-    The optimum is bracketed to a relative width of ``tolerance / 4``; the
-    controller is built at ``upper * (1 + tolerance / 2)`` (a level a little
-    above the optimum keeps ``I - Y X / gamma^2`` well conditioned). Returns None
-    when the plant is not regular, no level up to ``max_gamma`` passes, or the
-    central controller cannot be formed; the caller then uses the LMI route.
+
+def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
+                 max_gamma: float = 1e12) -> Iterator[RiccatiSolution]:
+    """Bisect the optimal level; yield central controllers at levels just above it.
+
+    The lowest level that passes is bracketed to a relative width of
+    ``tolerance / 4`` (at most 200 tests, none below 1e-9 of the plant's size);
+    controllers are then built at
+    ``upper * (1 + k tolerance)`` for k in ``BACK_OFFS`` (a level a little above
+    the optimum keeps ``I - Y X / gamma^2`` well conditioned), for the caller to
+    verify in turn. ``lower`` is the highest level that failed the numerical
+    test (or the feedthrough floor), not a proof of infeasibility: near an
+    optimum that is only approached (an exactly measured disturbance) the test
+    fails on conditioning first. Yields nothing when the plant is not regular,
+    has no states, or no level up to ``max_gamma`` passes; the caller then uses
+    the LMI route.
     """
-    if not regular(blk) or blk.Cinf.shape[0] == 0:
-        return None
+    if not regular(blk) or blk.Cinf.shape[0] == 0 or blk.A.shape[0] == 0:
+        return
     nz = _normalize(blk)
     lower = _floor(nz)
     tests = 0
@@ -259,19 +297,36 @@ def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
         tests += 1
         return _riccati_pair(nz, gamma)
 
-    upper = max(2.0 * lower, 1e-6)
-    while ok(upper) is None:
+    # Levels below 1e-9 of the plant's own size are zero to working precision (an optimum
+    # of 0 is reached when the disturbance is measured exactly): not searched below.
+    size = max(lower, float(np.linalg.norm(nz.D11, 2)) if nz.D11.size else 0.0,
+               float(np.linalg.norm(nz.C1, 2) * np.linalg.norm(nz.B1, 2))
+               / max(float(np.linalg.norm(nz.A, 2)), 1e-300) if nz.A.size else 0.0) or 1.0
+    limit = 1e-9 * size
+    upper = max(2.0 * lower, 1e-6 * size)
+    if ok(upper) is not None:
+        while upper / 4.0 > max(lower, limit):
+            if ok(upper / 4.0) is None:
+                lower = upper / 4.0
+                break
+            upper /= 4.0
+    else:
         lower = upper
         upper *= 4.0
-        if upper > max_gamma:
-            return None
-    while upper - lower > 0.25 * tolerance * upper:
+        while ok(upper) is None:
+            lower = upper
+            upper *= 4.0
+            if upper > max_gamma:
+                return
+    while upper - lower > 0.25 * tolerance * upper and tests < _MAX_TESTS:
         mid = 0.5 * (lower + upper)
+        if mid <= lower or mid >= upper or mid < limit:
+            break     # the bracket is at the resolution of floating point
         if ok(mid) is None:
             lower = mid
         else:
             upper = mid
-    for back_off in (0.5, 1.0, 2.0, 5.0):
+    for back_off in BACK_OFFS:
         gamma = upper * (1.0 + back_off * tolerance)
         pair = ok(gamma)
         if pair is None:
@@ -283,5 +338,4 @@ def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
         if out is None or not all(np.all(np.isfinite(M)) for M in out):
             continue
         Ak, Bk, Ck, Dk = out
-        return RiccatiSolution(Ak, Bk, Ck, Dk, gamma=gamma, lower=lower, upper=upper, tests=tests)
-    return None
+        yield RiccatiSolution(Ak, Bk, Ck, Dk, gamma=gamma, lower=lower, upper=upper, tests=tests)
