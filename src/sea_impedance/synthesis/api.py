@@ -216,10 +216,8 @@ def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: _Ask,
     blk = gp.blocks()
     floor = hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw)
     failures: list[str] = []
-    tried = False
     try:
         for sol in riccati_hinf(reduced.blocks(), tolerance=ask.tolerance):
-            tried = True
             K = control.ss(sol.Ak, sol.Bk, sol.Ck, sol.Dk, inputs=gp.measurement_names(),
                            outputs=gp.control_names(), name="K")
             stage = StageInfo("gamma-iteration, two Riccati equations", "optimal", sol.tests,
@@ -238,7 +236,8 @@ def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: _Ask,
     except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
         failures.append(f"the Riccati computation failed ({type(exc).__name__}: {exc})")
     if ask.algorithm == "riccati":
-        why = ("; ".join(failures) if failures or tried else
+        # Each controller yielded is returned or leaves a failure: none means none was formed.
+        why = ("; ".join(failures) if failures else
                "the plant is singular (D_zu without full column rank or D_yw without full row "
                "rank), has zeros on the imaginary axis, or no level up to 1e12 passed")
         raise SolverError(f"the Riccati route found no verified controller ({why}); use "
@@ -450,6 +449,7 @@ def _synthesize(gp: GeneralizedPlant, *, method: str, gamma_inf: float | None,
                 f"{exc} Check that the weights are stable, proper and of reasonable gain.") from exc
         first = exc
     return _relaxed(gp, ask, first)
+
 
 @functools.lru_cache(maxsize=1)
 def _installed() -> frozenset[str]:
