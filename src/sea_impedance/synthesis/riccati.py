@@ -35,6 +35,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..generalized import PlantBlocks
+from .assumptions import hinf_floor
 
 __all__ = ["RiccatiSolution", "riccati_hinf", "regular"]
 
@@ -166,14 +167,6 @@ def _blocks(nz: _Normalized) -> tuple[int, int, int, int, int]:
     return n, nz.B1.shape[1], nz.B2.shape[1], nz.C1.shape[0], nz.C2.shape[0]
 
 
-def _floor(nz: _Normalized) -> float:
-    """max(sigma[D1111, D1112], sigma[D1111; D1121]): no level at or below it is achievable."""
-    _, nw, nu, nzo, ny = _blocks(nz)
-    top = nz.D11[: nzo - nu, :]          # [D1111, D1112]
-    left = nz.D11[:, : nw - ny]          # [D1111; D1121]
-    return max((float(np.linalg.norm(M, 2)) if M.size else 0.0) for M in (top, left))
-
-
 def _riccati_pair(nz: _Normalized, gamma: float):
     """X, Y, F, L of the general case (Zhou-Doyle-Glover Section 17.2) at ``gamma``.
 
@@ -276,20 +269,19 @@ def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
 
     The lowest level that passes is bracketed to a relative width of
     ``tolerance / 4`` (at most 200 tests, none below 1e-9 of the plant's size);
-    controllers are then built at
-    ``upper * (1 + k tolerance)`` for k in ``BACK_OFFS`` (a level a little above
-    the optimum keeps ``I - Y X / gamma^2`` well conditioned), for the caller to
-    verify in turn. ``lower`` is the highest level that failed the numerical
-    test (or the feedthrough floor), not a proof of infeasibility: near an
-    optimum that is only approached (an exactly measured disturbance) the test
-    fails on conditioning first. Yields nothing when the plant is not regular,
+    controllers are then built at ``upper * (1 + k tolerance)`` for k in
+    ``BACK_OFFS`` (a level a little above the optimum keeps ``I - Y X / gamma^2``
+    well conditioned), for the caller to verify in turn. ``lower`` is the highest
+    level that failed the numerical test (or the feedthrough floor), not a proof
+    of infeasibility: near an optimum that is only approached (an exactly
+    measured disturbance) the test fails on conditioning first. Yields nothing when the plant is not regular,
     has no states, or no level up to ``max_gamma`` passes; the caller then uses
     the LMI route.
     """
     if not regular(blk) or blk.Cinf.shape[0] == 0 or blk.A.shape[0] == 0:
         return
     nz = _normalize(blk)
-    lower = _floor(nz)
+    lower = hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw)   # Parrott: no level at or below it
     tests = 0
 
     def ok(gamma: float):
