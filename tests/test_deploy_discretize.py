@@ -121,7 +121,7 @@ def test_too_low_rate_is_refused_naming_the_fastest_pole():
 
 def test_too_low_rate_for_the_design(design):
     _params, _target, result = design
-    with pytest.raises(DiscretizationError, match=r"fastest pole is at 1\d\d\.\d rad/s \(2\d\.\d+ Hz\)"):
+    with pytest.raises(DiscretizationError, match=r"fastest pole is at 1\d\d(\.\d)? rad/s \(2\d\.\d+ Hz\)"):
         discretize(result, 100.0)
     assert issubclass(DiscretizationError, SeaImpedanceError)
     assert issubclass(DiscretizationError, ValueError)

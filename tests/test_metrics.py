@@ -5,7 +5,7 @@ Reference values and where they come from:
 - the steady state of a time simulation (``sea_impedance.simulate``, exact
   matrix-exponential propagation at 1 kHz, 40 s as in ``reproduce``) for the
   paper's three stiffness cases, and the README table of what today's code
-  reaches there (0.0197 / 0.0110 / 0.0050 Nm, 16.11 / 8.85 / 1.69 rad/s);
+  reaches there (0.0196 / 0.0109 / 0.0050 Nm, 16.11 / 8.85 / 1.70 rad/s);
 - a closed form: with the static controller ``omega_d = k e`` and a stiffness
   target (W_phi = 1), ``e = -(K_d + G2) phi_L / (1 + k G1)`` with the paper's
   G1, G2 (eq. 2-3), evaluated by python-control's transfer functions;
@@ -37,8 +37,8 @@ REQUIRED_KEYS = ("tracking_error_Nm", "tracking_error_percent", "worst_band_erro
                  "peak_velocity_rad_s", "passivity_margin_deg")
 
 #: README table, "What make reproduce gives": max error (Nm) and max omega_d (rad/s), ours.
-README = {"stiffness-0.3": (0.0197, 16.11), "stiffness-0.6": (0.0110, 8.85),
-          "stiffness-0.9": (0.0050, 1.69)}
+README = {"stiffness-0.3": (0.0196, 16.11), "stiffness-0.6": (0.0109, 8.85),
+          "stiffness-0.9": (0.0050, 1.70)}
 #: Worst steady-state error over 0-5 Hz reported in an issue, Nm.
 ISSUE_WORST_BAND = {"stiffness-0.3": 0.045, "stiffness-0.6": 0.025, "stiffness-0.9": 0.013}
 
@@ -107,7 +107,7 @@ def test_paper_cases_agree_with_the_readme_table(paper_metrics, name):
     _target, _weights, _result, m = paper_metrics[name]
     error, velocity = README[name]
     assert_allclose(m.tracking_error_Nm, error, rtol=0.0, atol=5e-5)      # README: 3-4 digits
-    # The README rounds 8.845 rad/s (0.6 K_s) up to 8.85, hence 1e-2 rather than 5e-3.
+    # The README gives 2 decimals (8.8505 rad/s at 0.6 K_s as 8.85), hence 1e-2.
     assert_allclose(m.peak_velocity_rad_s, velocity, rtol=0.0, atol=1e-2)
     assert_allclose(m.desired_torque_Nm, 2.0 * si.paper_case(name).K_d_fraction * P.K_s,
                     rtol=1e-12)
@@ -323,8 +323,8 @@ def test_frozen_and_controller_forms_agree(paper_metrics):
 def test_summary_has_units(paper_metrics):
     _t, _w, _r, m = paper_metrics["stiffness-0.3"]
     text = m.summary()
-    for pattern in (r"tracking error +0\.01969 Nm peak \(67\.\d % of the 0\.02904 Nm",
-                    r"worst over 0-5 Hz +0\.04536 Nm at 5 Hz",
+    for pattern in (r"tracking error +0\.01961 Nm peak \(67\.\d % of the 0\.02904 Nm",
+                    r"worst over 0-5 Hz +0\.04524 Nm at 5 Hz",
                     r"velocity command +16\.11 rad/s peak \(limit 44 rad/s\)",
                     r"passivity margin +[0-9.e-]+ deg over 0-5 Hz"):
         assert_matches(pattern, text)

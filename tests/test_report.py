@@ -118,7 +118,7 @@ def test_analysis_velocity_channel_against_the_limit(analyzed):
     marker = next(ln for ln in ax.get_lines() if ln.get_marker() == "o")
     limit = next(ln for ln in ax.get_lines() if ln.get_linestyle() == "--")
     # 2 rad at 2 Hz: the point's height times 2 rad is the peak velocity command,
-    # 8.845 rad/s for this design (DesignMetrics, checked against simulation in test_metrics).
+    # 8.85 rad/s for this design (DesignMetrics, checked against simulation in test_metrics).
     assert 2.0 * marker.get_ydata()[0] == pytest.approx(design.metrics.peak_velocity_rad_s,
                                                         rel=1e-9)
     assert limit.get_ydata()[0] == pytest.approx(design.params.velocity_limit / 2.0)

@@ -433,7 +433,7 @@ def design_metrics(design: Any, *, params: SEAParameters | None = None,
     >>> r = si.design_impedance_controller(p, target, gamma_e=0.033, gamma_u=29.9)
     >>> m = design_metrics(r)
     >>> round(m.tracking_error_Nm, 4), round(m.peak_velocity_rad_s, 2), m.warnings()
-    (0.011, 8.84, ())
+    (0.0109, 8.85, ())
     """
     label = "amplitude_rad (hand-motion amplitude, rad)"
     amplitude_rad = finite_float(label, amplitude_rad)

@@ -22,6 +22,7 @@ LMI optimization", IEEE TAC 42(7), 1997, Section IV.
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import control
@@ -148,7 +149,9 @@ def _starts(lp: LMIProblem, gamma_inf: float | None, gamma_2: float | None
     c1 = 1.0 / gamma_inf if gamma_inf else 1.0
     c2 = 1.0 / gamma_2 if gamma_2 else 1.0
     base = initial_scaling(lp.gp, c1, c2)
-    lqg_sc, lqg = lqg_scaling(lp.gp, lp.dk_offset, lp.dk_basis, base)
+    # The LQG norms normalize only a channel whose bound is not given.
+    estimate = (lp.hinf and gamma_inf is None) or (lp.h2 and gamma_2 is None)
+    lqg_sc, lqg = lqg_scaling(lp.gp, lp.dk_offset, lp.dk_basis, base, estimate=estimate)
     if lqg is not None:
         if lp.hinf and gamma_inf is None and np.isfinite(lqg.hinf) and lqg.hinf > 0:
             c1 = c1 / max(lqg.hinf, lp.floor * c1)
@@ -324,6 +327,24 @@ def _stage_center(lp: LMIProblem, goal: _Goal, best: _Candidate, tolerance: floa
     return []
 
 
+def _candidates(lp: LMIProblem, goal: _Goal, found: list[_Candidate], tolerance: float
+                ) -> Iterator[_Candidate]:
+    """The solutions to recover a controller from, in the order they are tried.
+
+    An optimum is backed off and centered first (stage 3), then the solutions
+    found, best first. A feasibility problem's own solution is already centered
+    (its objective is the distance from singularity), so it is tried first and
+    re-centered in balanced coordinates only if its controller fails the check:
+    one solve instead of two for every design at fixed bounds.
+    """
+    if goal.objective == "center":
+        yield from found
+        yield from _stage_center(lp, goal, found[0], tolerance)
+        return
+    yield from _stage_center(lp, goal, min(found, key=goal.ranked), tolerance)
+    yield from sorted(found, key=goal.ranked)
+
+
 def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: str,
                gamma_inf: float | None, gamma_2: float | None, solver: str, tolerance: float,
                t_start: float, notes: tuple[str, ...] = (),
@@ -352,9 +373,8 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
               or min(found, key=goal.ranked).sol.status != "optimal")
     if tighten or (tighten is None and unsure):
         found = _stage_tighten(lp, goal, gamma_2, found, tolerance)
-    centered = _stage_center(lp, goal, min(found, key=goal.ranked), tolerance)
     failures = []
-    for cand in centered + sorted(found, key=goal.ranked):
+    for cand in _candidates(lp, goal, found, tolerance):
         try:
             Ak, Bk, Ck, Dk = recover_controller(cand.data, cand.sol)
             K = unscale_controller(Ak, Bk, Ck, Dk, cand.sc, lp.blk.Dyu)

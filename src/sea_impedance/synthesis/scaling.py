@@ -150,13 +150,16 @@ def lqg_start(data: LMIData, *, estimate: bool = True) -> LQGStart | None:
 
 
 def lqg_scaling(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarray,
-                base: Scaling) -> tuple[Scaling | None, LQGStart | None]:
+                base: Scaling, *, estimate: bool = True
+                ) -> tuple[Scaling | None, LQGStart | None]:
     """LQG-balanced coordinates with channel scalings that do not depend on the realization.
 
     The control and measurement scalings are taken from the column and row
     norms of Bu, Cy in LQG-balanced coordinates (which are unique up to an
     orthogonal change), then the balancing is redone with them, so that two
-    realizations of the same plant lead to the same scaled problem.
+    realizations of the same plant lead to the same scaled problem. With
+    ``estimate=False`` the LQG norms are not computed (inf): a design with
+    every bound fixed needs only the coordinates.
     """
     b = gp.blocks()
     unit = Scaling(T=base.T, Su=np.eye(b.Bu.shape[1]), Sy=np.eye(b.Cy.shape[0]), c1=base.c1,
@@ -175,9 +178,9 @@ def lqg_scaling(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarra
     Su = np.diag(inv_norms(np.vstack([d1.Bu, d1.Dinf_u, d1.Dh2_u]), axis=0))
     Sy = np.diag(inv_norms(np.hstack([d1.Cy, d1.Dyw]), axis=1))
     sc2 = Scaling(T=sc1.T, Su=Su, Sy=Sy, c1=unit.c1, c2=unit.c2)
-    second = lqg_start(scaled_data(gp, dk_offset, dk_basis, sc2))
+    second = lqg_start(scaled_data(gp, dk_offset, dk_basis, sc2), estimate=estimate)
     if second is None:
-        return sc1, lqg_start(scaled_data(gp, dk_offset, dk_basis, unit))
+        return sc1, lqg_start(scaled_data(gp, dk_offset, dk_basis, unit), estimate=estimate)
     return Scaling(T=sc2.T @ second.T, Su=Su, Sy=Sy, c1=unit.c1, c2=unit.c2), second
 
 
