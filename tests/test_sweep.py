@@ -131,6 +131,31 @@ def test_a_local_cluster_gives_the_serial_results(serial):
     assert _figures(read_results(d / "dask")) == _figures(read_results(d / "serial"))
 
 
+def _blas_threads():
+    from threadpoolctl import threadpool_info
+    return sorted({pool["num_threads"] for pool in threadpool_info()})
+
+
+def _environment(names):
+    import os
+    return {k: os.environ.get(k) for k in names}
+
+
+def test_the_local_cluster_workers_run_one_blas_thread():
+    """Every worker of the sweep's LocalCluster runs one BLAS thread (its environment is
+    WORKER_ENV), on 127.0.0.1."""
+    from distributed import Client
+
+    from sea_impedance.sweep.runner import WORKER_ENV, local_cluster
+
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        per_worker = client.run(_blas_threads)
+        env = client.run(_environment, list(WORKER_ENV))
+    assert len(per_worker) == 2 and all(v == [1] for v in per_worker.values()), per_worker
+    assert all(e == WORKER_ENV for e in env.values()), env
+
+
 def test_a_scheduler_started_here_gives_the_serial_results(serial):
     from distributed import LocalCluster
 

@@ -31,7 +31,7 @@ from ..errors import InvalidParameterError
 from .grid import SweepGrid, SweepPoint
 from .point import METRIC_COLUMNS, design_point, failed_point
 
-__all__ = ["SweepResult", "run_sweep", "read_results"]
+__all__ = ["SweepResult", "run_sweep", "read_results", "local_cluster"]
 
 _EXTRA = "pip install 'sea-impedance[sweep]' (dask[distributed], pyarrow, tqdm)"
 #: The environment of every LocalCluster worker: single-threaded BLAS (the designs are many
@@ -149,20 +149,30 @@ def _serial(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None
         yield point, design_point(argv, params_text)
 
 
+def local_cluster(n_workers: int) -> Any:
+    """The LocalCluster a sweep runs on: ``n_workers`` processes of one thread, on 127.0.0.1.
+
+    No dashboard; each worker is a new interpreter started with ``WORKER_ENV``
+    (one BLAS thread). Close it (or use it as a context manager) when done.
+    """
+    from distributed import LocalCluster
+
+    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                        host="127.0.0.1", dashboard_address=None,
+                        worker_dashboard_address=None, env=dict(WORKER_ENV))
+
+
 def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
              workers: int | None, scheduler: str | None
              ) -> Generator[tuple[SweepPoint, dict[str, Any]], None, None]:
     try:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, as_completed
     except ImportError as exc:  # pragma: no cover - the test extra installs it
         raise InvalidParameterError(f"running a sweep on Dask needs distributed: {_EXTRA}.") \
             from exc
     cluster = None
     if scheduler is None:
-        n = workers if workers is not None else (os.cpu_count() or 1)
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None,
-                               worker_dashboard_address=None, env=dict(WORKER_ENV))
+        cluster = local_cluster(workers if workers is not None else (os.cpu_count() or 1))
         client = Client(cluster)
     else:
         client = Client(scheduler)       # TLS settings from the Dask configuration
