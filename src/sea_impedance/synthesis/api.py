@@ -41,7 +41,7 @@ from ..errors import (
 )
 from ..generalized import GeneralizedPlant
 from .assumptions import check_stabilizable_detectable, hinf_floor
-from .pipeline import LMIProblem, lmi_design, verified_result
+from .pipeline import LMIProblem, lmi_design, static_design, verified_result
 from .regularize import minimal_plant, regularized_plant, singular_structure
 from .result import StageInfo, SynthesisResult
 from .riccati import riccati_hinf
@@ -151,6 +151,10 @@ def _design(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult:
     if reduced.nstates < gp.nstates:
         notes = (f"designed on the plant's minimal part ({reduced.nstates} of {gp.nstates} "
                  "states: the others are neither excited nor seen), verified on the whole plant",)
+    if reduced.nstates == 0:
+        return static_design(reduced, gp, method=ask.method, gamma_inf=ask.gamma_inf,
+                             gamma_2=ask.gamma_2, solver=ask.solver, t_start=ask.t_start,
+                             notes=notes)
     if ask.algorithm != "lmi":
         by_riccati = _riccati_design(gp, reduced, ask, notes)
         if by_riccati is not None:

@@ -38,7 +38,8 @@ from .norms import h2_norm, is_stable, peak_frequency
 from .result import SolverInfo, StageInfo, SynthesisResult
 from .scaling import Scaling, initial_scaling, lqg_scaling, rebalanced, scaled_data, unscale_controller
 
-__all__ = ["LMIProblem", "lmi_design", "verified_result", "feedthrough_floor"]
+__all__ = ["LMIProblem", "lmi_design", "static_design", "verified_result", "feedthrough_floor",
+           "best_static_feedthrough"]
 
 _INFEASIBLE = ("infeasible", "infeasible_inaccurate")
 
@@ -63,6 +64,61 @@ def feedthrough_floor(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarra
         # The closed form with D_k = 0 (or its offset) is an upper bound; report that.
         return float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk0 @ b.Dyw, 2))
     return float(prob.value)
+
+
+def best_static_feedthrough(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
+                            solver: str = "CLARABEL") -> np.ndarray:
+    """The admissible ``D_k`` (``vec D_k = d0 + N theta``) that minimizes
+    ``||Dinf_w + Dinf_u D_k D_yw||``: the floor's minimizer, solved as an SDP."""
+    n_u, n_y = b.Bu.shape[1], b.Cy.shape[0]
+    Dk0 = dk_offset.reshape((n_u, n_y), order="F")
+    if b.Dinf_w.size == 0 or dk_basis.shape[1] == 0 or not np.any(b.Dinf_u) \
+            or not np.any(b.Dyw):
+        return Dk0
+    theta = cp.Variable(dk_basis.shape[1])
+    Dk = Dk0 + sum(theta[i] * dk_basis[:, i].reshape((n_u, n_y), order="F")
+                   for i in range(dk_basis.shape[1]))
+    prob = cp.Problem(cp.Minimize(cp.sigma_max(b.Dinf_w + b.Dinf_u @ Dk @ b.Dyw)))
+    prob.solve(solver=solver)
+    if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
+        raise SolverError(f"the static feedthrough problem ended {prob.status!r} (solver "
+                          f"{solver}).")
+    return Dk0 + (dk_basis @ theta.value).reshape((n_u, n_y), order="F")
+
+
+def static_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: str,
+                  gamma_inf: float | None, gamma_2: float | None, solver: str,
+                  t_start: float, notes: tuple[str, ...] = ()) -> SynthesisResult:
+    """The controller of a plant whose minimal part ``design`` has no states: a static gain.
+
+    When neither z nor y sees a state (or no state is excited), the closed loop
+    from w to z is ``D_zw + D_zu K(s) D_yw``: the same matrix problem at every
+    frequency, so no dynamic controller does better than the constant ``D_k``
+    that minimizes ``||D_zinf,w + D_zinf,u D_k D_yw||`` among those that cancel the
+    H2 channel's feedthrough (the H2 norm is then 0). Its norm is the floor,
+    which is the optimum here; the controller is verified on ``verify`` as every
+    other one is.
+    """
+    b = design.blocks()
+    n_u, n_y = design.n_u, design.n_y
+    if design.n_z2:
+        dk_offset, dk_basis = h2_feedthrough_parametrization(b.Dh2_w, b.Dh2_u, b.Dyw, n_u, n_y)
+    else:
+        dk_offset, dk_basis = np.zeros(n_u * n_y), np.eye(n_u * n_y)
+    Dk = best_static_feedthrough(b, dk_offset, dk_basis, solver)
+    value = float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk @ b.Dyw, 2)) if b.Dinf_w.size else 0.0
+    K = control.ss(np.zeros((0, 0)), np.zeros((0, n_y)), np.zeros((n_u, 0)), Dk,
+                   inputs=verify.measurement_names(), outputs=verify.control_names(), name="K")
+    # Exact up to round-off, which is what the margin allows (a floor of 0 is computed ~1e-17).
+    roundoff = 1e-12 * (1.0 + (float(np.linalg.norm(b.Dinf_w, 2)) if b.Dinf_w.size else 0.0))
+    cert = value * (1.0 + 1e-9) + roundoff if design.n_zinf else None
+    return verified_result(verify, K, method=method, gamma_inf=gamma_inf, gamma_2=gamma_2,
+                           cert_hinf=cert, cert_h2=None, floor=value, solver=solver,
+                           status="optimal", stages=[], t_start=t_start,
+                           notes=notes + ("the plant's minimal part has no states: the "
+                                          "controller is the static gain that minimizes the "
+                                          "feedthrough, which is optimal",),
+                           origin="the static feedthrough solution")
 
 
 class LMIProblem:
