@@ -83,6 +83,22 @@ def test_the_h2_channel_feedthrough_is_cancelled_and_the_floor_taken_over_the_re
     assert r.hinf_norm <= min(values) * (1 + 1e-6)
 
 
+def test_a_feedthrough_from_u_to_y_is_taken_out_of_the_loop():
+    # y = D_yw w + D_yu u: the closed loop is D_zw + D_zu (I - D_k D_yu)^-1 D_k D_yw, and the
+    # level is still Parrott's floor of (D_zw, D_zu, D_yw) (loop shifting).
+    P, D11, D12, D21 = _unseen_plant(2, 3, 2, 2, 2)
+    D = np.asarray(P.D).copy()
+    Dyu = RNG.standard_normal((2, 2))
+    D[2:, 3:] = Dyu
+    P = control.ss(P.A, P.B, P.C, D)
+    r = hinf_synthesis(P, 2, 2)
+    Dk = np.asarray(r.controller.D)
+    by_hand = D11 + D12 @ np.linalg.solve(np.eye(2) - Dk @ Dyu, Dk) @ D21
+    assert float(np.linalg.norm(by_hand, 2)) == pytest.approx(hinf_floor(D11, D12, D21),
+                                                               rel=1e-6, abs=1e-9)
+    assert r.hinf_norm == pytest.approx(float(np.linalg.norm(by_hand, 2)), rel=1e-9, abs=1e-12)
+
+
 def test_a_hidden_unstable_mode_is_refused_with_a_message():
     A = np.array([[1.0]])                                # unstable, not seen by z or y
     P = control.ss(A, [[1.0, 1.0]], [[0.0], [0.0]], [[1.0, 1.0], [1.0, 0.0]])

@@ -105,8 +105,14 @@ def static_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method:
         dk_offset, dk_basis = h2_feedthrough_parametrization(b.Dh2_w, b.Dh2_u, b.Dyw, n_u, n_y)
     else:
         dk_offset, dk_basis = np.zeros(n_u * n_y), np.eye(n_u * n_y)
-    Dk = best_static_feedthrough(b, dk_offset, dk_basis, solver)
-    value = float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk @ b.Dyw, 2)) if b.Dinf_w.size else 0.0
+    Dk0 = best_static_feedthrough(b, dk_offset, dk_basis, solver)
+    value = float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk0 @ b.Dyw, 2)) if b.Dinf_w.size else 0.0
+    # With y = ... + D_yu u the loop reaches D_k0 = (I - D_k D_yu)^-1 D_k: D_k = D_k0 (I + D_yu D_k0)^-1.
+    shift = np.eye(n_y) + b.Dyu @ Dk0
+    if np.linalg.cond(shift) > 1e12:
+        raise SolverError("the static gain that minimizes the feedthrough makes the loop "
+                          "through D_yu singular (I + D_yu D_k not invertible).")
+    Dk = Dk0 @ np.linalg.inv(shift)
     K = control.ss(np.zeros((0, 0)), np.zeros((0, n_y)), np.zeros((n_u, 0)), Dk,
                    inputs=verify.measurement_names(), outputs=verify.control_names(), name="K")
     # Exact up to round-off, which is what the margin allows (a floor of 0 is computed ~1e-17).
