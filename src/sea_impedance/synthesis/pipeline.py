@@ -44,46 +44,50 @@ __all__ = ["LMIProblem", "lmi_design", "static_design", "verified_result", "feed
 _INFEASIBLE = ("infeasible", "infeasible_inaccurate")
 
 
-def feedthrough_floor(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
-                      solver: str = "CLARABEL") -> float:
-    """Lowest ||Dinf_w + Dinf_u D_k D_yw|| over the admissible controller feedthroughs D_k."""
+def _min_feedthrough(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
+                     solver: str) -> tuple[float, np.ndarray] | None:
+    """min ||Dinf_w + Dinf_u D_k D_yw|| over ``vec D_k = d0 + N theta``: the value and the
+    minimizing D_k (an SDP; None when the solve fails)."""
     n_u, n_y = b.Bu.shape[1], b.Cy.shape[0]
-    if b.Dinf_w.size == 0:
-        return 0.0
-    if dk_basis.shape[1] == n_u * n_y and not np.any(dk_offset):
-        return hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw)
     Dk0 = dk_offset.reshape((n_u, n_y), order="F")
+    if b.Dinf_w.size == 0:
+        return 0.0, Dk0
     if dk_basis.shape[1] == 0 or not np.any(b.Dinf_u) or not np.any(b.Dyw):
-        return float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk0 @ b.Dyw, 2))
+        return float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk0 @ b.Dyw, 2)), Dk0
     theta = cp.Variable(dk_basis.shape[1])
     Dk = Dk0 + sum(theta[i] * dk_basis[:, i].reshape((n_u, n_y), order="F")
                    for i in range(dk_basis.shape[1]))
     prob = cp.Problem(cp.Minimize(cp.sigma_max(b.Dinf_w + b.Dinf_u @ Dk @ b.Dyw)))
     prob.solve(solver=solver)
-    if prob.status not in ("optimal", "optimal_inaccurate") or prob.value is None:
+    if prob.status not in ("optimal", "optimal_inaccurate") or prob.value is None \
+            or theta.value is None:
+        return None
+    return float(prob.value), Dk0 + (dk_basis @ theta.value).reshape((n_u, n_y), order="F")
+
+
+def feedthrough_floor(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
+                      solver: str = "CLARABEL") -> float:
+    """Lowest ||Dinf_w + Dinf_u D_k D_yw|| over the admissible controller feedthroughs D_k."""
+    n_u, n_y = b.Bu.shape[1], b.Cy.shape[0]
+    if b.Dinf_w.size and dk_basis.shape[1] == n_u * n_y and not np.any(dk_offset):
+        return hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw)
+    found = _min_feedthrough(b, dk_offset, dk_basis, solver)
+    if found is None:
         # The closed form with D_k = 0 (or its offset) is an upper bound; report that.
+        Dk0 = dk_offset.reshape((n_u, n_y), order="F")
         return float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk0 @ b.Dyw, 2))
-    return float(prob.value)
+    return found[0]
 
 
 def best_static_feedthrough(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
                             solver: str = "CLARABEL") -> np.ndarray:
     """The admissible ``D_k`` (``vec D_k = d0 + N theta``) that minimizes
     ``||Dinf_w + Dinf_u D_k D_yw||``: the floor's minimizer, solved as an SDP."""
-    n_u, n_y = b.Bu.shape[1], b.Cy.shape[0]
-    Dk0 = dk_offset.reshape((n_u, n_y), order="F")
-    if b.Dinf_w.size == 0 or dk_basis.shape[1] == 0 or not np.any(b.Dinf_u) \
-            or not np.any(b.Dyw):
-        return Dk0
-    theta = cp.Variable(dk_basis.shape[1])
-    Dk = Dk0 + sum(theta[i] * dk_basis[:, i].reshape((n_u, n_y), order="F")
-                   for i in range(dk_basis.shape[1]))
-    prob = cp.Problem(cp.Minimize(cp.sigma_max(b.Dinf_w + b.Dinf_u @ Dk @ b.Dyw)))
-    prob.solve(solver=solver)
-    if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
-        raise SolverError(f"the static feedthrough problem ended {prob.status!r} (solver "
+    found = _min_feedthrough(b, dk_offset, dk_basis, solver)
+    if found is None:
+        raise SolverError(f"the static feedthrough problem could not be solved (solver "
                           f"{solver}).")
-    return Dk0 + (dk_basis @ theta.value).reshape((n_u, n_y), order="F")
+    return found[1]
 
 
 def static_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: str,
