@@ -39,7 +39,8 @@ def main() -> None:
                                on_point=lambda _row, arrived=arrived:
                                arrived.append(time.perf_counter()))
             total = time.perf_counter() - t0
-            rate = (len(arrived) - 1) / (arrived[-1] - arrived[0])
+            span = arrived[-1] - arrived[0] if len(arrived) > 1 else 0.0
+            rate = (len(arrived) - 1) / span if span > 0 else float("nan")
             runs[label] = (total, result.rows, rate)
             ok = sum(r["status"] == "ok" for r in result.rows)
             print(f"{label:<10} {total:7.1f} s  ({ok}/{len(result.rows)} designed, first row "

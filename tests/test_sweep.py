@@ -131,29 +131,49 @@ def test_a_local_cluster_gives_the_serial_results(serial):
     assert _figures(read_results(d / "dask")) == _figures(read_results(d / "serial"))
 
 
-def _blas_threads():
-    from threadpoolctl import threadpool_info
-    return sorted({pool["num_threads"] for pool in threadpool_info()})
+_WORKER_THREADS = """
+import json, os
+from threadpoolctl import threadpool_info
 
 
-def _environment(names):
-    import os
-    return {k: os.environ.get(k) for k in names}
+def threads():
+    import numpy, scipy.linalg  # the BLAS libraries a design loads
+    return sorted({p["num_threads"] for p in threadpool_info()}), os.environ.get("MPLBACKEND")
 
 
-def test_the_local_cluster_workers_run_one_blas_thread():
-    """Every worker of the sweep's LocalCluster runs one BLAS thread (its environment is
-    WORKER_ENV), on 127.0.0.1."""
+if __name__ == "__main__":
     from distributed import Client
-
-    from sea_impedance.sweep.runner import WORKER_ENV, local_cluster
-
+    from sea_impedance.sweep.runner import local_cluster
     with local_cluster(2) as cluster, Client(cluster) as client:
-        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
-        per_worker = client.run(_blas_threads)
-        env = client.run(_environment, list(WORKER_ENV))
-    assert len(per_worker) == 2 and all(v == [1] for v in per_worker.values()), per_worker
-    assert all(e == WORKER_ENV for e in env.values()), env
+        address = cluster.scheduler_address
+        workers = list(client.run(threads).values())
+    print(json.dumps({"workers": workers, "address": address,
+                      "parent": os.environ.get("OPENBLAS_NUM_THREADS")}))
+"""
+
+
+def test_the_local_cluster_workers_run_one_blas_thread(tmp_path):
+    """Every worker of the sweep's LocalCluster runs one BLAS thread, also when the user
+    exported OPENBLAS_NUM_THREADS=2 (BLAS reads it when loaded, before Dask's own ``env``
+    applies), and the user's environment is as it was once the workers are up. Run in a
+    fresh interpreter, since this session's environment already says one thread."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    script = tmp_path / "threads.py"
+    script.write_text(_WORKER_THREADS)
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MPLBACKEND")}
+    env["OPENBLAS_NUM_THREADS"] = "2"
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          env=env, timeout=300, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["address"].startswith("tcp://127.0.0.1:")
+    assert out["workers"] == [[[1], "Agg"], [[1], "Agg"]], out
+    assert out["parent"] == "2"
 
 
 def test_a_scheduler_started_here_gives_the_serial_results(serial):

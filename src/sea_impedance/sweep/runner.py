@@ -22,7 +22,8 @@ import csv
 import json
 import os
 import sys
-from collections.abc import Callable, Generator
+from collections.abc import Callable, Generator, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -152,14 +153,37 @@ def _serial(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None
 def local_cluster(n_workers: int) -> Any:
     """The LocalCluster a sweep runs on: ``n_workers`` processes of one thread, on 127.0.0.1.
 
-    No dashboard; each worker is a new interpreter started with ``WORKER_ENV``
-    (one BLAS thread). Close it (or use it as a context manager) when done.
+    No dashboard. Each worker is a new interpreter whose environment holds
+    ``WORKER_ENV`` from its start: BLAS reads its thread count when it is loaded,
+    so the variables are in this process's environment while the workers are
+    spawned (Dask's ``pre-spawn-environ``; a value the user exported, such as
+    ``OPENBLAS_NUM_THREADS=8``, would otherwise win) and restored afterwards.
+    Close the cluster (or use it as a context manager) when done.
     """
+    import dask
     from distributed import LocalCluster
 
-    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                        host="127.0.0.1", dashboard_address=None,
-                        worker_dashboard_address=None, env=dict(WORKER_ENV))
+    pre_spawn = {**dask.config.get("distributed.nanny.pre-spawn-environ", {}), **WORKER_ENV}
+    with _environment(WORKER_ENV), \
+            dask.config.set({"distributed.nanny.pre-spawn-environ": pre_spawn}):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                            host="127.0.0.1", dashboard_address=None,
+                            worker_dashboard_address=None, env=dict(WORKER_ENV))
+
+
+@contextmanager
+def _environment(values: dict[str, str]) -> Iterator[None]:
+    """``values`` in ``os.environ`` for the duration, then the previous values (or none)."""
+    previous = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for k, v in previous.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,

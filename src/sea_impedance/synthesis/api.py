@@ -430,11 +430,8 @@ def _synthesize(gp: GeneralizedPlant, *, method: str, gamma_inf: float | None,
                 gamma_2: float | None, solver: str, tolerance: float,
                 algorithm: str = "lmi") -> SynthesisResult:
     ask = _Ask(method, gamma_inf, gamma_2, solver, tolerance, time.perf_counter(), algorithm)
-    if gp.nstates == 0:
-        raise DimensionError(
-            "the plant has no states: its closed loop is static, so there is nothing for a "
-            "dynamic synthesis to do; choose the static gain D_k directly.")
-    check_stabilizable_detectable(gp.blocks())
+    if gp.nstates:
+        check_stabilizable_detectable(gp.blocks())
     floor = LMIProblem(gp, solver).floor if gp.n_zinf else 0.0
     if gp.n_zinf and gamma_inf is not None and gamma_inf <= floor * (1.0 + 1e-9):
         raise InfeasibleSpecificationError(

@@ -122,8 +122,11 @@ def static_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method:
     # Exact up to round-off, which is what the margin allows (a floor of 0 is computed ~1e-17).
     roundoff = 1e-12 * (1.0 + (float(np.linalg.norm(b.Dinf_w, 2)) if b.Dinf_w.size else 0.0))
     cert = value * (1.0 + 1e-9) + roundoff if design.n_zinf else None
+    # The H2 feedthrough is cancelled and no state is seen: the H2 norm is 0 up to round-off.
+    scale_2 = float(np.linalg.norm(b.Dh2_w, 2)) if b.Dh2_w.size else 0.0
+    cert_2 = 1e-9 * (1.0 + scale_2) if design.n_z2 else None
     return verified_result(verify, K, method=method, gamma_inf=gamma_inf, gamma_2=gamma_2,
-                           cert_hinf=cert, cert_h2=None, floor=value, solver=solver,
+                           cert_hinf=cert, cert_h2=cert_2, floor=value, solver=solver,
                            status="optimal", stages=[], t_start=t_start,
                            notes=notes + ("the plant's minimal part has no states: the "
                                           "controller is the static gain that minimizes the "
@@ -249,7 +252,8 @@ def _stage_start(lp: LMIProblem, goal: _Goal, gamma_2: float | None) -> list[_Ca
                              objective=goal.objective)
         statuses.append(sol.status)
         if _ok(sol):
-            found.append(_Candidate(data, sol, sc, *lp.certified(sol, sc), "optimize"))
+            found.append(_Candidate(data, sol, sc, *lp.certified(sol, sc),
+                                    "optimize" if goal.objective != "center" else "feasibility"))
             if goal.objective == "center":
                 break
         elif sol.status in _INFEASIBLE:
