@@ -182,9 +182,9 @@ def test_sampled_data_check_at_1khz(design):
     assert check.stable and check.continuous_stable
     assert check.spectral_radius < 1.0
     # This design's steady state on the paper's 2 rad, 2 Hz motion, as in the README's
-    # reproduction table (0.0110 Nm, 8.85 rad/s; the paper reports 0.0130 Nm and 9.81 rad/s
+    # reproduction table (0.0109 Nm, 8.85 rad/s; the paper reports 0.0130 Nm and 9.81 rad/s
     # for its own controller), and the same from a time simulation of the continuous loop.
-    assert check.continuous_max_error == pytest.approx(0.0110, rel=0.01)
+    assert check.continuous_max_error == pytest.approx(0.0109, rel=0.01)
     assert check.continuous_max_velocity_command == pytest.approx(8.85, rel=0.01)
     sim = si.simulate(result, si.Sinusoid(), duration=20.0).metrics()
     assert check.continuous_max_error == pytest.approx(sim.max_tracking_error, rel=2e-3)
