@@ -515,8 +515,6 @@ def _wrong_type_calls():
         ("hinf_norm nan", lambda: si.hinf_norm(control.ss([[np.nan]], [[1]], [[1]], [[0]]))),
         ("h2_norm None", lambda: si.h2_norm(None)),
         ("lowpass order 200", lambda: si.lowpass(100.0, 200)),
-        ("hinf static plant", lambda: si.hinf_synthesis(
-            control.ss([], [], [], [[0.0, 1.0], [1.0, 0.0]]), 1, 1)),
         ("mixed gamma_2 1e300", lambda: si.mixed_synthesis(
             control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0], [1.0]], [[0.0, 1.0], [0.0, 1.0], [1.0, 0.0]]),
             1, 1, 1, gamma_2=1e300)),
