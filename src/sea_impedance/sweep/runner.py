@@ -155,17 +155,15 @@ def local_cluster(n_workers: int) -> Any:
 
     No dashboard. Each worker is a new interpreter whose environment holds
     ``WORKER_ENV`` from its start: BLAS reads its thread count when it is loaded,
-    so the variables are in this process's environment while the workers are
-    spawned (Dask's ``pre-spawn-environ``; a value the user exported, such as
-    ``OPENBLAS_NUM_THREADS=8``, would otherwise win) and restored afterwards.
-    Close the cluster (or use it as a context manager) when done.
+    later than Dask's ``env`` would set it, so the variables are put in this
+    process's environment while the workers are spawned (which they inherit; a
+    value the user exported, such as ``OPENBLAS_NUM_THREADS=8``, would otherwise
+    win) and restored afterwards. Close the cluster (or use it as a context
+    manager) when done.
     """
-    import dask
     from distributed import LocalCluster
 
-    pre_spawn = {**dask.config.get("distributed.nanny.pre-spawn-environ", {}), **WORKER_ENV}
-    with _environment(WORKER_ENV), \
-            dask.config.set({"distributed.nanny.pre-spawn-environ": pre_spawn}):
+    with _environment(WORKER_ENV):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                             host="127.0.0.1", dashboard_address=None,
                             worker_dashboard_address=None, env=dict(WORKER_ENV))

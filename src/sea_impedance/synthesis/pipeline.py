@@ -39,7 +39,7 @@ from .result import SolverInfo, StageInfo, SynthesisResult
 from .scaling import Scaling, initial_scaling, lqg_scaling, rebalanced, scaled_data, unscale_controller
 
 __all__ = ["LMIProblem", "lmi_design", "static_design", "verified_result", "feedthrough_floor",
-           "best_static_feedthrough"]
+           "admissible_feedthroughs"]
 
 _INFEASIBLE = ("infeasible", "infeasible_inaccurate")
 
@@ -65,6 +65,14 @@ def _min_feedthrough(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray
     return float(prob.value), Dk0 + (dk_basis @ theta.value).reshape((n_u, n_y), order="F")
 
 
+def admissible_feedthroughs(gp: GeneralizedPlant, b: PlantBlocks) -> tuple[np.ndarray, np.ndarray]:
+    """The controller feedthroughs ``vec D_k = d0 + N theta`` that keep the H2 norm finite
+    (every D_k when there is no H2 channel)."""
+    if gp.n_z2:
+        return h2_feedthrough_parametrization(b.Dh2_w, b.Dh2_u, b.Dyw, gp.n_u, gp.n_y)
+    return np.zeros(gp.n_u * gp.n_y), np.eye(gp.n_u * gp.n_y)
+
+
 def feedthrough_floor(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
                       solver: str = "CLARABEL") -> float:
     """Lowest ||Dinf_w + Dinf_u D_k D_yw|| over the admissible controller feedthroughs D_k."""
@@ -77,17 +85,6 @@ def feedthrough_floor(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarra
         Dk0 = dk_offset.reshape((n_u, n_y), order="F")
         return float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk0 @ b.Dyw, 2))
     return found[0]
-
-
-def best_static_feedthrough(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
-                            solver: str = "CLARABEL") -> np.ndarray:
-    """The admissible ``D_k`` (``vec D_k = d0 + N theta``) that minimizes
-    ``||Dinf_w + Dinf_u D_k D_yw||``: the floor's minimizer, solved as an SDP."""
-    found = _min_feedthrough(b, dk_offset, dk_basis, solver)
-    if found is None:
-        raise SolverError(f"the static feedthrough problem could not be solved (solver "
-                          f"{solver}).")
-    return found[1]
 
 
 def static_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: str,
@@ -105,11 +102,12 @@ def static_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method:
     """
     b = design.blocks()
     n_u, n_y = design.n_u, design.n_y
-    if design.n_z2:
-        dk_offset, dk_basis = h2_feedthrough_parametrization(b.Dh2_w, b.Dh2_u, b.Dyw, n_u, n_y)
-    else:
-        dk_offset, dk_basis = np.zeros(n_u * n_y), np.eye(n_u * n_y)
-    Dk0 = best_static_feedthrough(b, dk_offset, dk_basis, solver)
+    found = _min_feedthrough(b, *admissible_feedthroughs(design, b), solver)
+    if found is None:
+        raise SolverError(f"the static feedthrough problem could not be solved (solver "
+                          f"{solver}).")
+    Dk0 = found[1]
+    # the norm of the gain found, not the solver's value: it is the certificate
     value = float(np.linalg.norm(b.Dinf_w + b.Dinf_u @ Dk0 @ b.Dyw, 2)) if b.Dinf_w.size else 0.0
     # With y = ... + D_yu u the loop reaches D_k0 = (I - D_k D_yu)^-1 D_k: D_k = D_k0 (I + D_yu D_k0)^-1.
     shift = np.eye(n_y) + b.Dyu @ Dk0
@@ -142,12 +140,7 @@ class LMIProblem:
         self.hinf, self.h2 = gp.n_zinf > 0, gp.n_z2 > 0
         self.blk = gp.blocks()
         self.stages: list[StageInfo] = []
-        if self.h2:
-            self.dk_offset, self.dk_basis = h2_feedthrough_parametrization(
-                self.blk.Dh2_w, self.blk.Dh2_u, self.blk.Dyw, gp.n_u, gp.n_y)
-        else:
-            self.dk_offset = np.zeros(gp.n_u * gp.n_y)
-            self.dk_basis = np.eye(gp.n_u * gp.n_y)
+        self.dk_offset, self.dk_basis = admissible_feedthroughs(gp, self.blk)
         self.floor = feedthrough_floor(self.blk, self.dk_offset, self.dk_basis, solver)
 
     def solve(self, sc: Scaling, purpose: str, *, gamma: float | None, nu: float | None,
