@@ -176,6 +176,41 @@ def test_the_local_cluster_workers_run_one_blas_thread(tmp_path):
     assert out["parent"] == "2"
 
 
+def _stack_loaded():
+    import sys
+    return all(m in sys.modules for m in ("control", "cvxpy", "sea_impedance.design"))
+
+
+@pytest.mark.skipif("forkserver" not in __import__("multiprocessing").get_all_start_methods(),
+                    reason="this platform has no forkserver (the workers are spawned)")
+def test_the_workers_start_with_the_design_stack_loaded():
+    """The LocalCluster's workers are forked from a forkserver that imported the design
+    stack once: before any task, python-control, cvxpy and the design module are there
+    (a spawned worker would have imported none of them)."""
+    from distributed import Client
+
+    from sea_impedance.sweep.runner import local_cluster
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        loaded = client.run(_stack_loaded)
+    assert list(loaded.values()) == [True, True]
+
+
+def test_the_figures_leave_the_users_matplotlib_backend(serial, tmp_path):
+    """Writing the figures does not switch matplotlib's backend (a notebook's inline
+    backend, say): they are drawn on Figure objects, without pyplot."""
+    import matplotlib
+
+    d, result = serial
+    before = matplotlib.get_backend()
+    matplotlib.use("svg")
+    try:
+        files = write_outputs(tmp_path, load_grid(d / "grid.toml"), result.rows)
+        assert matplotlib.get_backend() == "svg"
+    finally:
+        matplotlib.use(before)
+    assert (tmp_path / "pareto.png").stat().st_size > 10_000 and len(files) == 3
+
+
 def test_a_scheduler_started_here_gives_the_serial_results(serial):
     from distributed import LocalCluster
 

@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import base64
 import html
+import importlib
 import math
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +27,25 @@ import numpy as np
 
 from .grid import SweepGrid
 
-__all__ = ["write_outputs", "pareto_front"]
+__all__ = ["write_outputs", "pareto_front", "import_in_background"]
+
+#: The libraries :func:`write_outputs` draws and writes with.
+LIBRARIES = ("pyarrow.parquet", "matplotlib.figure", "matplotlib.backends.backend_agg")
+
+
+def import_in_background() -> threading.Thread:
+    """Import ``LIBRARIES`` in a daemon thread (about 0.5 s on a first use), so that a sweep
+    whose workers are starting has them loaded by the time it writes its outputs. A library
+    that is missing is left for :func:`write_outputs` to report."""
+    def load() -> None:
+        for name in LIBRARIES:
+            try:
+                importlib.import_module(name)
+            except ImportError:
+                pass
+    thread = threading.Thread(target=load, name="sweep-output-imports", daemon=True)
+    thread.start()
+    return thread
 
 
 def _keys(rows: list[dict[str, Any]]) -> list[str]:
@@ -81,17 +101,14 @@ def _parquet(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Path:
 
 
 def _pareto_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Path | None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     ok = [r for r in rows if r["status"] == "ok"]
     if not ok:
         return None
     both = "gamma_e" in grid.swept and "gamma_u" in grid.swept
-    fig, axes = plt.subplots(1, 2 if both else 1, figsize=(11 if both else 6, 4.5),
-                             squeeze=False)
+    fig = Figure(figsize=(11 if both else 6, 4.5))   # no pyplot: the user's backend stays
+    axes = fig.subplots(1, 2 if both else 1, squeeze=False)
     panels = [("peak_velocity_rad_s", "tracking_error_Nm", "peak velocity command (rad/s)",
                "2 Hz tracking error (Nm)")]
     if both:
@@ -113,7 +130,6 @@ def _pareto_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Pa
     fig.tight_layout()
     path = out / "pareto.png"
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -134,17 +150,15 @@ def _zwidth_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Pa
     kd = next((k for k in ("kd_fraction", "kd") if k in grid.swept), None)
     if kd is None or "bd_fraction" not in grid.swept:
         return None
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     x = np.array([_float(r.get(kd)) for r in rows])
     y = np.array([_float(r.get("bd_fraction")) for r in rows])
     margin = np.array([_float(r["passivity_margin_deg"]) for r in rows])
     ok = np.array([r["status"] == "ok" for r in rows])
     meets = ok & (margin >= 0.0)
-    fig, ax = plt.subplots(figsize=(8.5, 5))
+    fig = Figure(figsize=(8.5, 5))
+    ax = fig.subplots()
     ax.scatter(x[meets], y[meets], marker="o", color="C2", s=40, label="designed, passive")
     ax.scatter(x[ok & ~meets], y[ok & ~meets], marker="s", color="C1", s=40,
                label="designed, not passive over the band")
@@ -180,7 +194,6 @@ def _zwidth_figure(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> Pa
     fig.tight_layout()
     path = out / "zwidth.png"
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 

@@ -150,20 +150,52 @@ def _serial(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None
         yield point, design_point(argv, params_text)
 
 
+#: What the forkserver imports once, so that every worker forked from it starts with the
+#: design stack loaded (python-control, scipy, cvxpy: about 1.3 s per new interpreter).
+PRELOAD = ("distributed", "sea_impedance.sweep.point", "sea_impedance.design")
+
+
+def _start_forkserver() -> bool:
+    """Start Python's forkserver with ``PRELOAD`` and ``WORKER_ENV``, if this platform has
+    one (Linux, macOS); ``False`` where it has not. It imports in the background: this
+    process goes on at once. One already running (an earlier sweep, or another part of
+    this session) is kept, with its preload and environment."""
+    import multiprocessing
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return False
+    import multiprocessing.forkserver
+
+    with _environment(WORKER_ENV):
+        multiprocessing.get_context("forkserver").set_forkserver_preload(list(PRELOAD))
+        multiprocessing.forkserver.ensure_running()
+    return True
+
+
 def local_cluster(n_workers: int) -> Any:
     """The LocalCluster a sweep runs on: ``n_workers`` processes of one thread, on 127.0.0.1.
 
-    No dashboard. Each worker is a new interpreter whose environment holds
-    ``WORKER_ENV`` from its start: BLAS reads its thread count when it is loaded,
-    later than Dask's ``env`` would set it, so the variables are put in this
-    process's environment while the workers are spawned (which they inherit; a
-    value the user exported, such as ``OPENBLAS_NUM_THREADS=8``, would otherwise
-    win) and restored afterwards. Close the cluster (or use it as a context
-    manager) when done.
+    No dashboard. Where the platform has it (Linux, macOS), the workers are forked
+    from Python's forkserver, a clean single-threaded process of this session that
+    imports ``PRELOAD`` once: a worker then starts and stops in a few hundredths of
+    a second, and a second sweep in the same session pays no start-up at all (the
+    first pays one interpreter start and the imports, as a spawned worker does).
+    Elsewhere each worker is a new interpreter (``spawn``).
+
+    Every worker runs with ``WORKER_ENV`` from its start: BLAS reads its thread
+    count when it is loaded, later than Dask's ``env`` would set it, so the
+    variables are put in this process's environment while the forkserver (or each
+    spawned worker) starts, which inherits them (a value the user exported, such
+    as ``OPENBLAS_NUM_THREADS=8``, would otherwise win), and restored afterwards.
+    Close the cluster (or use it as a context manager) when done.
     """
+    forkserver = _start_forkserver()     # first, so that its imports overlap Dask's here
+    import dask
     from distributed import LocalCluster
 
-    with _environment(WORKER_ENV):
+    with _environment(WORKER_ENV), \
+            dask.config.set({"distributed.worker.multiprocessing-method":
+                             "forkserver" if forkserver else "spawn"}):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                             host="127.0.0.1", dashboard_address=None,
                             worker_dashboard_address=None, env=dict(WORKER_ENV))
@@ -187,6 +219,11 @@ def _environment(values: dict[str, str]) -> Iterator[None]:
 def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
              workers: int | None, scheduler: str | None
              ) -> Generator[tuple[SweepPoint, dict[str, Any]], None, None]:
+    from .outputs import import_in_background
+
+    if scheduler is None:
+        _start_forkserver()              # its imports overlap this process's from here on
+    import_in_background()               # the outputs' libraries, while the workers start
     try:
         from distributed import Client, as_completed
     except ImportError as exc:  # pragma: no cover - the test extra installs it
