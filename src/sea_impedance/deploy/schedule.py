@@ -161,7 +161,9 @@ class ScheduledImpedanceController:
         return j
 
     def reset(self, K_d: float | None = None) -> None:
-        """Zero every design's state, clear the faults, start with the design nearest K_d."""
+        """Zero every design's state, clear the faults, start with the design nearest K_d
+        (the first design without one). A K_d that is not finite raises here; the exported
+        ``init``, which cannot raise, starts with the first design instead."""
         for m in self.members:
             m.reset()
         self.active = 0 if K_d is None else self.nearest(finite_float("K_d", K_d))
