@@ -101,6 +101,7 @@ def test_singular_plant_is_left_to_the_lmis():
         hinf_synthesis(P, n_meas=1, n_ctrl=1, algorithm="riccati")
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")   # NaN from the degenerate AREs is quiet
 def test_imaginary_axis_zero_is_left_to_the_lmis():
     # x' = u, z = [x; u], y = x + w: the disturbance does not excite the integrator, so
     # [A - jwI, B_w; C_y, D_yw] loses rank at w = 0 and no Riccati level passes.

@@ -121,12 +121,15 @@ def lqg_start(data: LMIData, *, estimate: bool = True) -> LQGStart | None:
     S = data.Dyw @ data.Dyw.T
     S = S + (1e-6 * np.trace(S) + 1e-12) * np.eye(S.shape[0])
     try:
-        Q = C.T @ C
-        W = data.Bw @ data.Bw.T
-        Pc = la.solve_continuous_are(data.A, data.Bu, Q + 1e-12 * max(np.trace(Q), 1e-300)
-                                     * np.eye(n), R, s=C.T @ D)
-        Pf = la.solve_continuous_are(data.A.T, data.Cy.T, W + 1e-12 * max(np.trace(W), 1e-300)
-                                     * np.eye(n), S, s=data.Bw @ data.Dyw.T)
+        # a degenerate plant (a zero on the imaginary axis) gives NaN, refused below
+        with np.errstate(invalid="ignore"):
+            Q = C.T @ C
+            W = data.Bw @ data.Bw.T
+            Pc = la.solve_continuous_are(data.A, data.Bu, Q + 1e-12 * max(np.trace(Q), 1e-300)
+                                         * np.eye(n), R, s=C.T @ D)
+            Pf = la.solve_continuous_are(data.A.T, data.Cy.T,
+                                         W + 1e-12 * max(np.trace(W), 1e-300) * np.eye(n), S,
+                                         s=data.Bw @ data.Dyw.T)
     except (np.linalg.LinAlgError, ValueError):
         return None
     if not (np.all(np.isfinite(Pc)) and np.all(np.isfinite(Pf))):
