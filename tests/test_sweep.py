@@ -132,7 +132,7 @@ def test_a_local_cluster_gives_the_serial_results(serial):
 
 
 _WORKER_THREADS = """
-import json, os
+import json, multiprocessing, os, sys
 from threadpoolctl import threadpool_info
 
 
@@ -142,21 +142,32 @@ def threads():
 
 
 if __name__ == "__main__":
+    if sys.argv[1] == "foreign":
+        # a forkserver this session started before the sweep, with the user's environment
+        import multiprocessing.forkserver
+        multiprocessing.get_context("forkserver").set_forkserver_preload(["numpy"])
+        multiprocessing.forkserver.ensure_running()
     from distributed import Client
     from sea_impedance.sweep.runner import local_cluster
+    before = dict(os.environ)
     with local_cluster(2) as cluster, Client(cluster) as client:
         address = cluster.scheduler_address
         workers = list(client.run(threads).values())
-    print(json.dumps({"workers": workers, "address": address,
+        changed = sorted(k for k in set(before) | set(os.environ)
+                         if before.get(k) != os.environ.get(k))
+    print(json.dumps({"workers": workers, "address": address, "changed": changed,
                       "parent": os.environ.get("OPENBLAS_NUM_THREADS")}))
 """
 
 
-def test_the_local_cluster_workers_run_one_blas_thread(tmp_path):
+@pytest.mark.parametrize("forkserver", ["ours", "foreign"])
+def test_the_local_cluster_workers_run_one_blas_thread(tmp_path, forkserver):
     """Every worker of the sweep's LocalCluster runs one BLAS thread, also when the user
     exported OPENBLAS_NUM_THREADS=2 (BLAS reads it when loaded, before Dask's own ``env``
-    applies), and the user's environment is as it was once the workers are up. Run in a
-    fresh interpreter, since this session's environment already says one thread."""
+    applies) and when a forkserver with that environment was already running (the
+    workers' preload caps the threads), and the user's environment is as it was once the
+    workers are up (Dask writes its pre-spawn variables into it). Run in a fresh
+    interpreter, since this session's environment already says one thread."""
     import json
     import os
     import subprocess
@@ -165,15 +176,17 @@ def test_the_local_cluster_workers_run_one_blas_thread(tmp_path):
     script = tmp_path / "threads.py"
     script.write_text(_WORKER_THREADS)
     env = {k: v for k, v in os.environ.items()
-           if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MPLBACKEND")}
+           if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MPLBACKEND", "PYTHONHASHSEED",
+                        "MALLOC_TRIM_THRESHOLD_")}
     env["OPENBLAS_NUM_THREADS"] = "2"
-    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                          env=env, timeout=300, cwd=tmp_path)
+    proc = subprocess.run([sys.executable, str(script), forkserver], capture_output=True,
+                          text=True, env=env, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     assert out["address"].startswith("tcp://127.0.0.1:")
+    assert [w[0] for w in out["workers"]] == [[1], [1]], out
     assert out["workers"] == [[[1], "Agg"], [[1], "Agg"]], out
-    assert out["parent"] == "2"
+    assert out["parent"] == "2" and out["changed"] == [], out
 
 
 def _stack_loaded():

@@ -36,12 +36,12 @@ LIBRARIES = ("pyarrow.parquet", "matplotlib.figure", "matplotlib.backends.backen
 def import_in_background() -> threading.Thread:
     """Import ``LIBRARIES`` in a daemon thread (about 0.5 s on a first use), so that a sweep
     whose workers are starting has them loaded by the time it writes its outputs. A library
-    that is missing is left for :func:`write_outputs` to report."""
+    that is missing or fails to import is left for :func:`write_outputs` to report."""
     def load() -> None:
         for name in LIBRARIES:
             try:
                 importlib.import_module(name)
-            except ImportError:
+            except Exception:  # noqa: BLE001 - write_outputs imports it again, and says why
                 pass
     thread = threading.Thread(target=load, name="sweep-output-imports", daemon=True)
     thread.start()

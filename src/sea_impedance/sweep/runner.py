@@ -19,6 +19,7 @@ serial run the cluster's results are identical to.
 from __future__ import annotations
 
 import csv
+import functools
 import json
 import os
 import sys
@@ -34,7 +35,7 @@ from .point import METRIC_COLUMNS, design_point, failed_point
 
 __all__ = ["SweepResult", "run_sweep", "read_results", "local_cluster"]
 
-_EXTRA = "pip install 'sea-impedance[sweep]' (dask[distributed], pyarrow, tqdm)"
+_EXTRA = "pip install 'sea-impedance[sweep]' (dask[distributed], pyarrow, tqdm, threadpoolctl)"
 #: The environment of every LocalCluster worker: single-threaded BLAS (the designs are many
 #: small matrices, and two threads per worker on a 2-core machine only contend).
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
@@ -155,11 +156,13 @@ def _serial(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None
 PRELOAD = ("distributed", "sea_impedance.sweep.point", "sea_impedance.design")
 
 
+@functools.cache
 def _start_forkserver() -> bool:
-    """Start Python's forkserver with ``PRELOAD`` and ``WORKER_ENV``, if this platform has
-    one (Linux, macOS); ``False`` where it has not. It imports in the background: this
-    process goes on at once. One already running (an earlier sweep, or another part of
-    this session) is kept, with its preload and environment."""
+    """Start Python's forkserver with ``PRELOAD`` and ``WORKER_ENV``, once per session, if
+    this platform has one (Linux, macOS); ``False`` where it has not. It imports in the
+    background: this process goes on at once. A forkserver already running (started by
+    another part of this session) is kept, with its own preload and environment; the
+    worker preload still caps BLAS at one thread (``sweep.worker``)."""
     import multiprocessing
 
     if "forkserver" not in multiprocessing.get_all_start_methods():
@@ -176,29 +179,37 @@ def local_cluster(n_workers: int) -> Any:
     """The LocalCluster a sweep runs on: ``n_workers`` processes of one thread, on 127.0.0.1.
 
     No dashboard. Where the platform has it (Linux, macOS), the workers are forked
-    from Python's forkserver, a clean single-threaded process of this session that
-    imports ``PRELOAD`` once: a worker then starts and stops in a few hundredths of
-    a second, and a second sweep in the same session pays no start-up at all (the
-    first pays one interpreter start and the imports, as a spawned worker does).
-    Elsewhere each worker is a new interpreter (``spawn``).
+    from Python's forkserver, a clean single-threaded process that this session
+    starts once, with ``WORKER_ENV`` as its environment, and that imports
+    ``PRELOAD``: the first cluster of a session waits for those imports (about
+    as long as a spawned worker's), a later one starts in about 0.2 s. The
+    forkserver keeps the code and environment it started with for the whole
+    session: after reinstalling or editing sea-impedance, start a new session.
+    Elsewhere each worker is a new interpreter (``spawn``), started with
+    ``WORKER_ENV`` in its environment from the first instruction (BLAS reads its
+    thread count when it is loaded, before Dask's ``env`` would apply; a value
+    the user exported, such as ``OPENBLAS_NUM_THREADS=8``, would otherwise win).
 
-    Every worker runs with ``WORKER_ENV`` from its start: BLAS reads its thread
-    count when it is loaded, later than Dask's ``env`` would set it, so the
-    variables are put in this process's environment while the forkserver (or each
-    spawned worker) starts, which inherits them (a value the user exported, such
-    as ``OPENBLAS_NUM_THREADS=8``, would otherwise win), and restored afterwards.
-    Close the cluster (or use it as a context manager) when done.
+    Every worker, also one Dask restarts after a crash (spawned, so it imports
+    the design stack itself), runs the preload ``sea_impedance.sweep.worker``,
+    which caps BLAS at one thread. This process's environment is as it was once
+    the workers are up (Dask writes its ``pre-spawn-environ`` into it while it
+    starts them; a worker restarted later writes it again). Close the cluster
+    (or use it as a context manager) when done.
     """
     forkserver = _start_forkserver()     # first, so that its imports overlap Dask's here
     import dask
     from distributed import LocalCluster
 
-    with _environment(WORKER_ENV), \
+    # forked workers inherit the forkserver's environment; spawned ones this process's
+    spawn_env = {} if forkserver else WORKER_ENV
+    with _restored_environment(), _environment(spawn_env), \
             dask.config.set({"distributed.worker.multiprocessing-method":
                              "forkserver" if forkserver else "spawn"}):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                             host="127.0.0.1", dashboard_address=None,
-                            worker_dashboard_address=None, env=dict(WORKER_ENV))
+                            worker_dashboard_address=None, env=dict(WORKER_ENV),
+                            preload=["sea_impedance.sweep.worker"])
 
 
 @contextmanager
@@ -216,14 +227,31 @@ def _environment(values: dict[str, str]) -> Iterator[None]:
                 os.environ[k] = v
 
 
+@contextmanager
+def _restored_environment() -> Iterator[None]:
+    """``os.environ`` as it was before, afterwards: what was added removed, what changed
+    set back (Dask's Nanny writes its ``pre-spawn-environ`` into this process's)."""
+    before = dict(os.environ)
+    try:
+        yield
+    finally:
+        for k in [k for k in os.environ if k not in before]:
+            del os.environ[k]
+        for k, v in before.items():
+            if os.environ.get(k) != v:
+                os.environ[k] = v
+
+
 def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
              workers: int | None, scheduler: str | None
              ) -> Generator[tuple[SweepPoint, dict[str, Any]], None, None]:
     from .outputs import import_in_background
 
-    if scheduler is None:
-        _start_forkserver()              # its imports overlap this process's from here on
-    import_in_background()               # the outputs' libraries, while the workers start
+    # the forkserver first, so that its imports overlap this process's from here on; the
+    # outputs' libraries meanwhile, but not while spawned workers need this process's
+    # environment changed (matplotlib reads MPLBACKEND when it is imported)
+    if scheduler is not None or _start_forkserver():
+        import_in_background()
     try:
         from distributed import Client, as_completed
     except ImportError as exc:  # pragma: no cover - the test extra installs it
