@@ -1,4 +1,4 @@
-"""Benchmark: a 100-point stiffness sweep on Dask, 1 and 2 workers, cluster start included.
+"""Benchmark: a 100-point stiffness sweep, serially and on Dask with 1 and 2 workers, cluster start included.
 
 The grid is K_d = 0.1 ... 1.0 K_s in 100 steps at fixed bounds (gamma_e = 0.07, gamma_u = 50:
 the paper's mixed H2/H-infinity design, no bisection), designed by ``run_sweep`` serially

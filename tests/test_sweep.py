@@ -136,9 +136,17 @@ import json, multiprocessing, os, sys
 from threadpoolctl import threadpool_info
 
 
-def threads():
+def report():
     import numpy, scipy.linalg  # the BLAS libraries a design loads
-    return sorted({p["num_threads"] for p in threadpool_info()}), os.environ.get("MPLBACKEND")
+    try:   # the environment the process started with (Linux)
+        with open("/proc/self/environ", "rb") as fh:
+            start = dict(e.decode().split("=", 1) for e in fh.read().split(b"\\0") if b"=" in e)
+    except OSError:
+        start = None
+    return {"threads": sorted({p["num_threads"] for p in threadpool_info()}),
+            "mpl": os.environ.get("MPLBACKEND"), "hash": hash("sea-impedance"),
+            "start": None if start is None else [start.get("OPENBLAS_NUM_THREADS"),
+                                                 start.get("PYTHONHASHSEED")]}
 
 
 if __name__ == "__main__":
@@ -152,22 +160,37 @@ if __name__ == "__main__":
     before = dict(os.environ)
     with local_cluster(2) as cluster, Client(cluster) as client:
         address = cluster.scheduler_address
-        workers = list(client.run(threads).values())
         changed = sorted(k for k in set(before) | set(os.environ)
                          if before.get(k) != os.environ.get(k))
+        if sys.argv[1] == "respawned":   # a worker dies; Dask starts a new one (spawned)
+            import signal, time
+            first, pid = sorted(client.run(os.getpid).items())[0]
+            os.kill(pid, signal.SIGKILL)
+            deadline = time.time() + 120
+            while first in client.scheduler_info()["workers"] and time.time() < deadline:
+                time.sleep(0.1)
+            client.wait_for_workers(2, timeout=120)
+        else:
+            first = None
+        reports = client.run(report)
+        workers = list(reports.values())
     print(json.dumps({"workers": workers, "address": address, "changed": changed,
+                      "killed_is_gone": first not in reports,
                       "parent": os.environ.get("OPENBLAS_NUM_THREADS")}))
 """
 
 
-@pytest.mark.parametrize("forkserver", ["ours", "foreign"])
-def test_the_local_cluster_workers_run_one_blas_thread(tmp_path, forkserver):
+@pytest.mark.parametrize("case", ["ours", "foreign", "respawned"])
+def test_the_local_cluster_workers_run_one_blas_thread(tmp_path, case):
     """Every worker of the sweep's LocalCluster runs one BLAS thread, also when the user
     exported OPENBLAS_NUM_THREADS=2 (BLAS reads it when loaded, before Dask's own ``env``
-    applies) and when a forkserver with that environment was already running (the
-    workers' preload caps the threads), and the user's environment is as it was once the
-    workers are up (Dask writes its pre-spawn variables into it). Run in a fresh
-    interpreter, since this session's environment already says one thread."""
+    applies), when a forkserver with that environment was already running, and after a
+    worker died and Dask started another (the workers' preload caps the threads). The
+    forkserver this session starts has one thread and Dask's hash seed in its starting
+    environment, so a respawned worker hashes as its forked siblings do; the user's
+    environment is as it was once the workers are up (Dask writes its pre-spawn variables
+    into it). Run in a fresh interpreter, since this session's environment already says one
+    thread."""
     import json
     import os
     import subprocess
@@ -179,14 +202,62 @@ def test_the_local_cluster_workers_run_one_blas_thread(tmp_path, forkserver):
            if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MPLBACKEND", "PYTHONHASHSEED",
                         "MALLOC_TRIM_THRESHOLD_")}
     env["OPENBLAS_NUM_THREADS"] = "2"
-    proc = subprocess.run([sys.executable, str(script), forkserver], capture_output=True,
+    proc = subprocess.run([sys.executable, str(script), case], capture_output=True,
                           text=True, env=env, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     assert out["address"].startswith("tcp://127.0.0.1:")
-    assert [w[0] for w in out["workers"]] == [[1], [1]], out
-    assert out["workers"] == [[[1], "Agg"], [[1], "Agg"]], out
+    workers = out["workers"]
+    assert [(w["threads"], w["mpl"]) for w in workers] == [([1], "Agg")] * 2, out
     assert out["parent"] == "2" and out["changed"] == [], out
+    assert out["killed_is_gone"], out
+    if case != "foreign":
+        assert len({w["hash"] for w in workers}) == 1, out
+    if case == "ours" and workers[0]["start"] is not None:
+        assert [w["start"] for w in workers] == [["1", "6640"]] * 2, out
+
+
+_TWO_THREADS = """
+import json, os, threading
+from sea_impedance.sweep import runner
+
+before = dict(os.environ)
+barrier = threading.Barrier(2)
+
+
+def start():
+    barrier.wait()
+    runner._start_forkserver()
+
+
+threads = [threading.Thread(target=start) for _ in range(2)]
+for t in threads:
+    t.start()
+for t in threads:
+    t.join()
+print(json.dumps(sorted(k for k in set(before) | set(os.environ)
+                        if before.get(k) != os.environ.get(k))))
+"""
+
+
+def test_two_threads_starting_the_forkserver_leave_the_environment_as_it_was(tmp_path):
+    """Two sweeps started at once from two threads: each sets the forkserver's variables
+    only while it holds the lock, so the user's OPENBLAS_NUM_THREADS=8 survives and no
+    variable of the workers' is left behind. Fresh interpreter: no forkserver yet."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MPLBACKEND", "PYTHONHASHSEED",
+                        "MALLOC_TRIM_THRESHOLD_")}
+    env["OPENBLAS_NUM_THREADS"] = "8"
+    for _ in range(3):
+        proc = subprocess.run([sys.executable, "-c", _TWO_THREADS], capture_output=True,
+                              text=True, env=env, timeout=120, cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        assert json.loads(proc.stdout.strip().splitlines()[-1]) == []
 
 
 def _stack_loaded():

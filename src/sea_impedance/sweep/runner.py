@@ -19,10 +19,10 @@ serial run the cluster's results are identical to.
 from __future__ import annotations
 
 import csv
-import functools
 import json
 import os
 import sys
+import threading
 from collections.abc import Callable, Generator, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -156,20 +156,35 @@ def _serial(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None
 PRELOAD = ("distributed", "sea_impedance.sweep.point", "sea_impedance.design")
 
 
-@functools.cache
+_FORKSERVER_LOCK = threading.Lock()
+
+
+def _forkserver_env() -> dict[str, str]:
+    """The forkserver's environment: ``WORKER_ENV``, and the two variables Dask's Nanny gives
+    a spawned worker that only count when a process starts (a forked one would miss them):
+    ``PYTHONHASHSEED`` (the user's, unless unset or 0, else Dask's 6640: the same string
+    hashes on every worker, also one Dask respawns) and ``MALLOC_TRIM_THRESHOLD_``."""
+    seed = os.environ.get("PYTHONHASHSEED")
+    return {"PYTHONHASHSEED": seed if seed not in (None, "0") else "6640",
+            "MALLOC_TRIM_THRESHOLD_": os.environ.get("MALLOC_TRIM_THRESHOLD_", "65536"),
+            **WORKER_ENV}
+
+
 def _start_forkserver() -> bool:
-    """Start Python's forkserver with ``PRELOAD`` and ``WORKER_ENV``, once per session, if
-    this platform has one (Linux, macOS); ``False`` where it has not. It imports in the
-    background: this process goes on at once. A forkserver already running (started by
-    another part of this session) is kept, with its own preload and environment; the
-    worker preload still caps BLAS at one thread (``sweep.worker``)."""
+    """Start Python's forkserver with ``PRELOAD`` and ``_forkserver_env()``, if this platform
+    has one (Linux, macOS); ``False`` where it has not. A forkserver of an earlier sweep that
+    is still running is kept (a check, no start); one that died is started again. It
+    imports in the background: this process goes on at once. One that another part of this
+    session started is kept too, with its own preload and environment; the worker preload
+    still caps BLAS at one thread (``sweep.worker``)."""
     import multiprocessing
 
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return False
     import multiprocessing.forkserver
 
-    with _environment(WORKER_ENV):
+    with _FORKSERVER_LOCK, _environment(_forkserver_env()):
+        # set each time: Dask's first use of the forkserver context replaces the list
         multiprocessing.get_context("forkserver").set_forkserver_preload(list(PRELOAD))
         multiprocessing.forkserver.ensure_running()
     return True
@@ -192,18 +207,22 @@ def local_cluster(n_workers: int) -> Any:
 
     Every worker, also one Dask restarts after a crash (spawned, so it imports
     the design stack itself), runs the preload ``sea_impedance.sweep.worker``,
-    which caps BLAS at one thread. This process's environment is as it was once
-    the workers are up (Dask writes its ``pre-spawn-environ`` into it while it
-    starts them; a worker restarted later writes it again). Close the cluster
-    (or use it as a context manager) when done.
+    which caps BLAS at one thread. The variables Dask writes into this
+    process's environment while it starts the workers (its ``pre-spawn-environ``)
+    are set back once they are up (a worker restarted later writes them
+    again). Close the cluster (or use it as a context manager) when done.
     """
-    forkserver = _start_forkserver()     # first, so that its imports overlap Dask's here
+    return _local_cluster(n_workers, _start_forkserver())
+
+
+def _local_cluster(n_workers: int, forkserver: bool) -> Any:
+    """:func:`local_cluster`, its forkserver (if any) already started."""
     import dask
     from distributed import LocalCluster
 
     # forked workers inherit the forkserver's environment; spawned ones this process's
     spawn_env = {} if forkserver else WORKER_ENV
-    with _restored_environment(), _environment(spawn_env), \
+    with _dask_environment_restored(), _environment(spawn_env), \
             dask.config.set({"distributed.worker.multiprocessing-method":
                              "forkserver" if forkserver else "spawn"}):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
@@ -228,18 +247,24 @@ def _environment(values: dict[str, str]) -> Iterator[None]:
 
 
 @contextmanager
-def _restored_environment() -> Iterator[None]:
-    """``os.environ`` as it was before, afterwards: what was added removed, what changed
-    set back (Dask's Nanny writes its ``pre-spawn-environ`` into this process's)."""
-    before = dict(os.environ)
+def _dask_environment_restored() -> Iterator[None]:
+    """The variables Dask's Nanny writes into this process's environment when it starts a
+    worker (``distributed.nanny.pre-spawn-environ``, ``PYTHONHASHSEED``,
+    ``__DASK_PARENT_PID``) as they were before, afterwards; no other variable is touched."""
+    import dask
+
+    keys = {*dask.config.get("distributed.nanny.pre-spawn-environ", default={}),
+            "PYTHONHASHSEED", "__DASK_PARENT_PID"}
+    before = {k: os.environ.get(k) for k in keys}
     try:
         yield
     finally:
-        for k in [k for k in os.environ if k not in before]:
-            del os.environ[k]
         for k, v in before.items():
             if os.environ.get(k) != v:
-                os.environ[k] = v
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
 
 
 def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
@@ -248,9 +273,11 @@ def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
     from .outputs import import_in_background
 
     # the forkserver first, so that its imports overlap this process's from here on; the
-    # outputs' libraries meanwhile, but not while spawned workers need this process's
-    # environment changed (matplotlib reads MPLBACKEND when it is imported)
-    if scheduler is not None or _start_forkserver():
+    # outputs' libraries meanwhile, once this process's environment holds no variable of
+    # the workers' (matplotlib reads MPLBACKEND when it is imported): not while spawned
+    # workers start (Dask's own pre-spawn variables do not matter to those imports)
+    forkserver = scheduler is None and _start_forkserver()
+    if scheduler is not None or forkserver:
         import_in_background()
     try:
         from distributed import Client, as_completed
@@ -259,7 +286,8 @@ def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
             from exc
     cluster = None
     if scheduler is None:
-        cluster = local_cluster(workers if workers is not None else (os.cpu_count() or 1))
+        cluster = _local_cluster(workers if workers is not None else (os.cpu_count() or 1),
+                                 forkserver)
         client = Client(cluster)
     else:
         client = Client(scheduler)       # TLS settings from the Dask configuration

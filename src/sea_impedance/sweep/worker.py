@@ -1,14 +1,15 @@
 """What every worker of a sweep's LocalCluster runs when it starts (a Dask worker preload).
 
-:func:`dask_setup` caps each BLAS library at one thread. The environment a
-worker starts with normally says so already (``runner.WORKER_ENV``), but not
-when it was forked from a forkserver that another part of the session started,
-or spawned by Dask after a crash: the cap makes one thread per worker hold
-whatever the worker's history.
+:func:`dask_setup` caps the BLAS libraries a design uses at one thread. The
+environment a worker starts with normally says so already (``runner.WORKER_ENV``),
+but not when it was forked from a forkserver that another part of the session
+started with other variables: the cap makes one thread per worker hold whatever
+the worker's start.
 """
 
 from __future__ import annotations
 
+import logging
 from typing import Any
 
 __all__ = ["dask_setup"]
@@ -18,9 +19,16 @@ _LIMITS: list[Any] = []
 
 
 def dask_setup(worker: Any) -> None:
-    """Load the BLAS libraries a design uses, then cap every one at one thread."""
+    """Load numpy's and scipy's BLAS, then cap every BLAS library loaded at one thread (one
+    loaded later reads the worker's environment, which Dask has set by then)."""
     import numpy  # noqa: F401  - loaded first, so that the cap reaches them
     import scipy.linalg  # noqa: F401
-    from threadpoolctl import threadpool_limits
 
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # the environment still says one thread, unless a foreign forkserver
+        logging.getLogger(__name__).warning(
+            "threadpoolctl is missing: BLAS threads of this worker are left to its "
+            "environment (pip install 'sea-impedance[sweep]').")
+        return
     _LIMITS.append(threadpool_limits(limits=1, user_api="blas"))
