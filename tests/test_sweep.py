@@ -187,7 +187,8 @@ def test_the_local_cluster_workers_run_one_blas_thread(tmp_path, case):
     applies), when a forkserver with that environment was already running, and after a
     worker died and Dask started another (the workers' preload caps the threads). The
     forkserver this session starts has one thread and Dask's hash seed in its starting
-    environment, so a respawned worker hashes as its forked siblings do; the user's
+    environment, so a respawned worker hashes as its forked sibling does (also when the user
+    exported another seed, which Dask's Nanny does not pass on); the user's
     environment is as it was once the workers are up (Dask writes its pre-spawn variables
     into it). Run in a fresh interpreter, since this session's environment already says one
     thread."""
@@ -202,6 +203,8 @@ def test_the_local_cluster_workers_run_one_blas_thread(tmp_path, case):
            if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MPLBACKEND", "PYTHONHASHSEED",
                         "MALLOC_TRIM_THRESHOLD_")}
     env["OPENBLAS_NUM_THREADS"] = "2"
+    if case == "respawned":
+        env["PYTHONHASHSEED"] = "123"    # Dask's Nanny gives a spawned worker 6640 all the same
     proc = subprocess.run([sys.executable, str(script), case], capture_output=True,
                           text=True, env=env, timeout=300, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -211,7 +214,7 @@ def test_the_local_cluster_workers_run_one_blas_thread(tmp_path, case):
     assert [(w["threads"], w["mpl"]) for w in workers] == [([1], "Agg")] * 2, out
     assert out["parent"] == "2" and out["changed"] == [], out
     assert out["killed_is_gone"], out
-    if case != "foreign":
+    if case == "respawned":      # one forked, one spawned: the same hash seed
         assert len({w["hash"] for w in workers}) == 1, out
     if case == "ours" and workers[0]["start"] is not None:
         assert [w["start"] for w in workers] == [["1", "6640"]] * 2, out

@@ -160,14 +160,12 @@ _FORKSERVER_LOCK = threading.Lock()
 
 
 def _forkserver_env() -> dict[str, str]:
-    """The forkserver's environment: ``WORKER_ENV``, and the two variables Dask's Nanny gives
-    a spawned worker that only count when a process starts (a forked one would miss them):
-    ``PYTHONHASHSEED`` (the user's, unless unset or 0, else Dask's 6640: the same string
-    hashes on every worker, also one Dask respawns) and ``MALLOC_TRIM_THRESHOLD_``."""
-    seed = os.environ.get("PYTHONHASHSEED")
-    return {"PYTHONHASHSEED": seed if seed not in (None, "0") else "6640",
-            "MALLOC_TRIM_THRESHOLD_": os.environ.get("MALLOC_TRIM_THRESHOLD_", "65536"),
-            **WORKER_ENV}
+    """The forkserver's environment: ``WORKER_ENV``, and the two variables of Dask's default
+    ``pre-spawn-environ`` that only count when a process starts (a forked worker would miss
+    them): ``MALLOC_TRIM_THRESHOLD_`` and ``PYTHONHASHSEED`` 6640, which Dask's Nanny gives
+    every worker it spawns, so that a string hashes alike on every worker, also on one Dask
+    respawns after a crash."""
+    return {"PYTHONHASHSEED": "6640", "MALLOC_TRIM_THRESHOLD_": "65536", **WORKER_ENV}
 
 
 def _start_forkserver() -> bool:
@@ -194,10 +192,11 @@ def local_cluster(n_workers: int) -> Any:
     """The LocalCluster a sweep runs on: ``n_workers`` processes of one thread, on 127.0.0.1.
 
     No dashboard. Where the platform has it (Linux, macOS), the workers are forked
-    from Python's forkserver, a clean single-threaded process that this session
-    starts once, with ``WORKER_ENV`` as its environment, and that imports
-    ``PRELOAD``: the first cluster of a session waits for those imports (about
-    as long as a spawned worker's), a later one starts in about 0.2 s. The
+    from Python's forkserver, a clean single-threaded process that the first
+    sweep of a session starts (and a later one again if it died), with
+    ``_forkserver_env()`` as its environment, and that imports ``PRELOAD``: the
+    first cluster of a session waits for those imports (about as long as a
+    spawned worker's), a later one starts in about 0.2 s. The
     forkserver keeps the code and environment it started with for the whole
     session: after reinstalling or editing sea-impedance, start a new session.
     Elsewhere each worker is a new interpreter (``spawn``), started with
@@ -252,9 +251,10 @@ def _dask_environment_restored() -> Iterator[None]:
     worker (``distributed.nanny.pre-spawn-environ``, ``PYTHONHASHSEED``,
     ``__DASK_PARENT_PID``) as they were before, afterwards; no other variable is touched."""
     import dask
+    import distributed  # noqa: F401  - its configuration holds the pre-spawn variables
 
-    keys = {*dask.config.get("distributed.nanny.pre-spawn-environ", default={}),
-            "PYTHONHASHSEED", "__DASK_PARENT_PID"}
+    keys = {*dask.config.get("distributed.nanny.pre-spawn-environ"), "PYTHONHASHSEED",
+            "__DASK_PARENT_PID"}
     before = {k: os.environ.get(k) for k in keys}
     try:
         yield
@@ -273,9 +273,11 @@ def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
     from .outputs import import_in_background
 
     # the forkserver first, so that its imports overlap this process's from here on; the
-    # outputs' libraries meanwhile, once this process's environment holds no variable of
-    # the workers' (matplotlib reads MPLBACKEND when it is imported): not while spawned
-    # workers start (Dask's own pre-spawn variables do not matter to those imports)
+    # outputs' libraries meanwhile, once the forkserver's variables are out of this
+    # process's environment again (matplotlib reads MPLBACKEND when it is imported), so
+    # not while spawned workers start (the BLAS and malloc variables Dask's Nanny writes
+    # meanwhile are read by none of those imports). One sweep at a time per process: two
+    # from two threads could see each other's environment changes.
     forkserver = scheduler is None and _start_forkserver()
     if scheduler is not None or forkserver:
         import_in_background()

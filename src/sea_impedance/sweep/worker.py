@@ -3,8 +3,9 @@
 :func:`dask_setup` caps the BLAS libraries a design uses at one thread. The
 environment a worker starts with normally says so already (``runner.WORKER_ENV``),
 but not when it was forked from a forkserver that another part of the session
-started with other variables: the cap makes one thread per worker hold whatever
-the worker's start.
+started with other variables, nor when Dask respawned it after a crash (with this
+session's environment, where a user's ``OPENBLAS_NUM_THREADS=8`` wins): the cap
+makes one thread per worker hold whatever the worker's start.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ def dask_setup(worker: Any) -> None:
 
     try:
         from threadpoolctl import threadpool_limits
-    except ImportError:  # the environment still says one thread, unless a foreign forkserver
+    except ImportError:  # one warning per worker; its environment usually says one thread
         logging.getLogger(__name__).warning(
             "threadpoolctl is missing: BLAS threads of this worker are left to its "
             "environment (pip install 'sea-impedance[sweep]').")
