@@ -131,6 +131,15 @@ def test_a_local_cluster_gives_the_serial_results(serial):
     assert _figures(read_results(d / "dask")) == _figures(read_results(d / "serial"))
 
 
+def _users_environment() -> dict[str, str]:
+    """This session's environment without the variables a sweep sets for its workers (as a
+    user's shell would have it), for the fresh interpreters of the tests below."""
+    import os
+    return {k: v for k, v in os.environ.items()
+            if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MPLBACKEND", "PYTHONHASHSEED",
+                         "MALLOC_TRIM_THRESHOLD_")}
+
+
 _WORKER_THREADS = """
 import json, multiprocessing, os, sys
 from threadpoolctl import threadpool_info
@@ -193,15 +202,12 @@ def test_the_local_cluster_workers_run_one_blas_thread(tmp_path, case):
     into it). Run in a fresh interpreter, since this session's environment already says one
     thread."""
     import json
-    import os
     import subprocess
     import sys
 
     script = tmp_path / "threads.py"
     script.write_text(_WORKER_THREADS)
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MPLBACKEND", "PYTHONHASHSEED",
-                        "MALLOC_TRIM_THRESHOLD_")}
+    env = _users_environment()
     env["OPENBLAS_NUM_THREADS"] = "2"
     if case == "respawned":
         env["PYTHONHASHSEED"] = "123"    # Dask's Nanny gives a spawned worker 6640 all the same
@@ -248,13 +254,10 @@ def test_two_threads_starting_the_forkserver_leave_the_environment_as_it_was(tmp
     only while it holds the lock, so the user's OPENBLAS_NUM_THREADS=8 survives and no
     variable of the workers' is left behind. Fresh interpreter: no forkserver yet."""
     import json
-    import os
     import subprocess
     import sys
 
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MPLBACKEND", "PYTHONHASHSEED",
-                        "MALLOC_TRIM_THRESHOLD_")}
+    env = _users_environment()
     env["OPENBLAS_NUM_THREADS"] = "8"
     for _ in range(3):
         proc = subprocess.run([sys.executable, "-c", _TWO_THREADS], capture_output=True,

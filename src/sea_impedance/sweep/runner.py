@@ -23,7 +23,7 @@ import json
 import os
 import sys
 import threading
-from collections.abc import Callable, Generator, Iterator
+from collections.abc import Callable, Generator, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -231,14 +231,14 @@ def _local_cluster(n_workers: int, forkserver: bool) -> Any:
 
 
 @contextmanager
-def _environment(values: dict[str, str]) -> Iterator[None]:
-    """``values`` in ``os.environ`` for the duration, then the previous values (or none)."""
-    previous = {k: os.environ.get(k) for k in values}
-    os.environ.update(values)
+def _kept(keys: Iterable[str]) -> Iterator[None]:
+    """The variables ``keys`` of ``os.environ`` as they were before (or unset), afterwards;
+    no other variable is touched."""
+    before = {k: os.environ.get(k) for k in keys}
     try:
         yield
     finally:
-        for k, v in previous.items():
+        for k, v in before.items():
             if v is None:
                 os.environ.pop(k, None)
             else:
@@ -246,25 +246,22 @@ def _environment(values: dict[str, str]) -> Iterator[None]:
 
 
 @contextmanager
-def _dask_environment_restored() -> Iterator[None]:
-    """The variables Dask's Nanny writes into this process's environment when it starts a
-    worker (``distributed.nanny.pre-spawn-environ``, ``PYTHONHASHSEED``,
-    ``__DASK_PARENT_PID``) as they were before, afterwards; no other variable is touched."""
+def _environment(values: dict[str, str]) -> Iterator[None]:
+    """``values`` in ``os.environ`` for the duration, then the previous values (or none)."""
+    with _kept(values):
+        os.environ.update(values)
+        yield
+
+
+def _dask_environment_restored() -> Any:
+    """:func:`_kept` for the variables Dask's Nanny writes into this process's environment
+    when it starts a worker (``distributed.nanny.pre-spawn-environ``, ``PYTHONHASHSEED``,
+    ``__DASK_PARENT_PID``)."""
     import dask
     import distributed  # noqa: F401  - its configuration holds the pre-spawn variables
 
-    keys = {*dask.config.get("distributed.nanny.pre-spawn-environ"), "PYTHONHASHSEED",
-            "__DASK_PARENT_PID"}
-    before = {k: os.environ.get(k) for k in keys}
-    try:
-        yield
-    finally:
-        for k, v in before.items():
-            if os.environ.get(k) != v:
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
+    return _kept({*dask.config.get("distributed.nanny.pre-spawn-environ"), "PYTHONHASHSEED",
+                  "__DASK_PARENT_PID"})
 
 
 def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
