@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -167,9 +168,12 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
         raise SolverError(_paper_names(str(exc))) from exc
     realized = weights if weights is not None else Weights.paper(params, target)
     metrics = design_metrics(result.controller, params=params, target=target, weights=realized)
-    base = {f.name: getattr(result, f.name) for f in dataclasses.fields(SynthesisResult)}
-    return ImpedanceDesign(**dict(base, metrics=metrics), params=params, target=target,
-                           weights=realized)
+    # The result's fields, typed Any: a dict of mixed values would otherwise be inferred
+    # as the union of its value types and checked against every field.
+    base: dict[str, Any] = {f.name: getattr(result, f.name)
+                            for f in dataclasses.fields(SynthesisResult)}
+    base["metrics"] = metrics
+    return ImpedanceDesign(**base, params=params, target=target, weights=realized)
 
 
 def _paper_names(message: str) -> str:
