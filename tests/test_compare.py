@@ -123,6 +123,9 @@ def test_the_readme_table_is_what_compare_computes(compared):
         assert float(cells[0]) == pytest.approx(float(r["tracking_error_Nm"]), rel=0.02), r
         assert float(cells[2]) == pytest.approx(float(r["worst_band_error_Nm"]), rel=0.02), r
         assert float(cells[4]) == pytest.approx(float(r["peak_velocity_rad_s"]), rel=0.02), r
-        assert int(cells[6]) == int(r["order"]) and float(cells[7]) == float(r["loop_rate_hz"])
+        # A controller on the edge of the loop-rate criterion has the rates the machines
+        # give listed ("200–250"): the one computed here must be one of them.
+        rates = [float(x) for x in cells[7].split("–")]
+        assert int(cells[6]) == int(r["order"]) and float(r["loop_rate_hz"]) in rates
         checked += 1
     assert checked == len(names)

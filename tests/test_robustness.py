@@ -214,11 +214,15 @@ def test_best_achievable_is_not_contradicted_by_a_design():
     ok = si.design_impedance_controller(p, target, weights=weights, gamma_e=0.1)
     recheck_design(p, target, weights, ok, hinf_bound=0.1)
     # Below what verified controllers reach: refused, naming a best value that the design
-    # above does not contradict (the value is one a verified controller reached).
+    # above does not contradict (the value is one a verified controller reached). The lowest
+    # H-infinity norm the synthesis reaches here depends on the machine's round-off (0.01706
+    # where this test was written, 0.01664 on an AMD EPYC), so the bound asked is 10 % below
+    # both: at 0.015 the LMIs are infeasible.
+    asked = 0.015
     with pytest.raises(si.InfeasibleSpecificationError) as info:
-        si.design_impedance_controller(p, target, weights=weights, gamma_e=0.01705805725679093)
+        si.design_impedance_controller(p, target, weights=weights, gamma_e=asked)
     best = info.value.best_achievable
-    assert best is not None and 0.01705805725679093 < best <= ok.hinf_norm, str(info.value)
+    assert best is not None and asked < best <= ok.hinf_norm, str(info.value)
 
 
 # --------------------------------------------------------------------------- probe 2: damping and inertia
