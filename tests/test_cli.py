@@ -20,6 +20,7 @@ def run_cli(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
                                "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
 
 
+# The full reproduction (about 3.5 minutes): the exhaustive tier.
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
     out = tmp_path_factory.mktemp("results")
@@ -28,6 +29,7 @@ def reproduced(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
     return proc, out
 
 
+@pytest.mark.slow
 def test_reproduce_exit_code_and_files(reproduced):
     proc, out = reproduced
     assert proc.returncode == 0, proc.stderr
@@ -40,6 +42,7 @@ def test_reproduce_exit_code_and_files(reproduced):
     assert "stiffness-0.6" in proc.stdout and "paper" in proc.stdout
 
 
+@pytest.mark.slow
 def test_reproduce_json_schema(reproduced):
     _proc, out = reproduced
     data = json.loads((out / "results.json").read_text())
@@ -61,6 +64,7 @@ def test_reproduce_json_schema(reproduced):
         assert K["D"] == [[0.0, 0.0]]
 
 
+@pytest.mark.slow
 def test_reproduce_stiffness_cases_no_worse_than_paper(reproduced):
     """Issue 3: at the paper's bounds, simulated figures no worse than the paper's.
 
@@ -82,6 +86,7 @@ def test_reproduce_stiffness_cases_no_worse_than_paper(reproduced):
         assert case["passive_in_band"] is True
 
 
+@pytest.mark.slow
 def test_reproduce_general_case_is_diagnosed(reproduced):
     _proc, out = reproduced
     data = json.loads((out / "results.json").read_text())
@@ -94,6 +99,7 @@ def test_reproduce_general_case_is_diagnosed(reproduced):
     assert case["max_motor_velocity_rad_s"] <= data["params"]["velocity_limit"]
 
 
+@pytest.mark.slow
 def test_report_embeds_figures(reproduced):
     _proc, out = reproduced
     html = (out / "report.html").read_text()
@@ -101,6 +107,7 @@ def test_report_embeds_figures(reproduced):
     assert "17.25" in html and "stiffness-0.9" in html
 
 
+@pytest.mark.slow
 def test_reproduce_compares_every_controller_in_its_report(reproduced):
     """Issue 10: the side-by-side comparison is part of the report (here one target)."""
     _proc, out = reproduced

@@ -227,6 +227,7 @@ def test_experiment_rejects_the_general_case_without_a_design():
         run_experiments(duration=0.1, cases=(), extra_cases=[("x", 1)])  # type: ignore[list-item]
 
 
+@pytest.mark.slow
 def test_experiment_command(tmp_path, capsys):
     parser = argparse.ArgumentParser(prog="sea-impedance")
     add_deploy_commands(parser.add_subparsers(dest="command"), lambda p: None)

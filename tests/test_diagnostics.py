@@ -56,6 +56,7 @@ def test_general_case_infeasible_with_paper_weights_names_floor(params):
     assert info.value.quantity == "gamma_e"
 
 
+@pytest.mark.slow
 def test_roll_off_removes_floor_and_gives_verified_design(params):
     target = si.paper_case("general").target(params)
     weights = roll_off_error_weight(si.Weights.paper(params, target), cutoff_hz=3.0, order=2)

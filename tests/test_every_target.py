@@ -59,6 +59,7 @@ def test_damping_target_minimum_is_not_worse_than_any_tried_regularization():
     assert 1.47 <= res.hinf_norm <= 1.4856 * 1.002
 
 
+@pytest.mark.slow
 def test_damping_target_below_what_is_reachable_names_the_verified_best():
     with pytest.raises(si.InfeasibleSpecificationError,
                        match=r"no controller was found that meets gamma_e=0\.2 .*the lowest "

@@ -168,7 +168,9 @@ CASES = {
 TOLERANCE = 0.01
 
 
-@pytest.mark.parametrize("case", CASES)
+# The heavy case in the fast tier, the two light ones (40 s each) in the exhaustive one.
+@pytest.mark.parametrize("case", [pytest.param(c, marks=[pytest.mark.slow] if c.startswith("light")
+                                               else []) for c in CASES])
 def test_estimates_on_stand_in_logs(case, heavy_run, light_runs):
     which, link, columns, gains_known = CASES[case]
     truth = HEAVY if which == "heavy" else LIGHT
@@ -216,6 +218,7 @@ def test_intervals_cover_the_truth_when_the_model_holds():
     assert ratio > 0.15, ratio
 
 
+@pytest.mark.slow
 def test_intervals_with_the_stand_in_friction(heavy_run):
     # The stand-in as it is: its Coulomb friction (tanh of omega / 0.01 rad/s) is in the model
     # class of the final fit. Measured: 23 of 24 covered (K_s 7 of 8), median error /
@@ -228,6 +231,7 @@ def test_intervals_with_the_stand_in_friction(heavy_run):
     assert ratio > 0.15, ratio
 
 
+@pytest.mark.slow
 def test_a_log_that_holds_too_little_is_refused():
     # A command of 0.05 rad/s: the motor hardly moves against its friction and the log is all
     # friction and noise. Refused, never returned: as J_A not determined (+-89 % or more) or
@@ -303,6 +307,7 @@ def test_validation_fraction_is_checked(heavy_run):
 # ---------------------------------------------------------------- the parameter file
 
 
+@pytest.mark.slow
 def test_parameter_file_round_trip(heavy_run, tmp_path):
     result = identify(log_of(heavy_run, 2, ("t", "omega_d", "tau_L")), drive(HEAVY))
     path = result.to_toml(tmp_path / "my_sea.toml", source="log.csv")
@@ -323,6 +328,7 @@ def run_cli(*args: str, cwd, timeout: float = 600) -> subprocess.CompletedProces
                                "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
 
 
+@pytest.mark.slow
 def test_excite_identify_design_round_trip(tmp_path):
     (tmp_path / "true.toml").write_text(
         "".join(f"{k} = {v!r}\n" for k, v in LIGHT.to_dict().items()))

@@ -161,6 +161,7 @@ def test_minimum_hinf_under_the_paper_gamma_u(designs, name, recheck):
     assert checked["hinf"] <= case.gamma_e
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fraction", [0.3, 0.6, 0.9])
 def test_effort_falls_as_gamma_e_is_relaxed(paper_params, fraction):
     plant = build_impedance_plant(paper_params, ImpedanceTarget.stiffness(fraction, paper_params))

@@ -81,6 +81,7 @@ def test_stiffness_rows(table, paper_designs, name):
     _check_row(row, case, design, sim, passive)
 
 
+@pytest.mark.slow
 def test_general_row(table, paper_params):
     """The general case at the cutoff the README names (the sweep's choice, 2 Hz)."""
     text = README.read_text(encoding="utf-8")

@@ -34,10 +34,16 @@ def general_plant():
     return si.build_impedance_plant(p, target, weights)
 
 
+@pytest.fixture(scope="module")
+def general_reference(general_plant):
+    """The general case's design in its own realization, which every seed compares with."""
+    return si.mixed_synthesis(general_plant, gamma_2=43.4)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1])
-def test_general_case_optimum_is_realization_independent(general_plant, seed):
-    ref = si.mixed_synthesis(general_plant, gamma_2=43.4)
+def test_general_case_optimum_is_realization_independent(general_plant, general_reference, seed):
+    ref = general_reference
     other = _similar(general_plant.sys, seed)
     res = si.mixed_synthesis(other, 2, 1, 1, gamma_2=43.4)
     assert res.stable and ref.stable

@@ -131,6 +131,7 @@ def test_paper_cases_pass_independent_recheck(case):
     recheck_design(PAPER, target, None, res, hinf_bound=c.gamma_e, h2_bound=c.gamma_u)
 
 
+@pytest.mark.slow
 def test_random_actuators_stiffness_designs_recheck():
     """Actuators with every Table 1 field scaled by 0.1x..10x, gamma_e a factor above the floor."""
     rng = np.random.default_rng(20240601)
@@ -157,6 +158,7 @@ def test_random_actuators_stiffness_designs_recheck():
     assert done >= 6, failures
 
 
+@pytest.mark.slow
 def test_makeweight_error_weight_designs_recheck():
     rng = np.random.default_rng(7)
     for _ in range(3):
@@ -209,6 +211,7 @@ def _case17():
 
 
 # Regression (fixed, issue 7): best_achievable was ~0.48 while gamma_e=0.1 is met by a design.
+@pytest.mark.slow
 def test_best_achievable_is_not_contradicted_by_a_design():
     p, target, weights = _case17()
     ok = si.design_impedance_controller(p, target, weights=weights, gamma_e=0.1)
@@ -267,6 +270,7 @@ def _damping_case():
 
 # Regression (fixed, issue 7): a false InfeasibleSpecificationError ('no controller meets
 # gamma_e=0.46; lowest reachable about 390') on the paper platform.
+@pytest.mark.slow
 def test_damping_target_infeasibility_claim_is_true():
     target, weights = _damping_case()
     plant = si.build_impedance_plant(PAPER, target, weights)

@@ -33,7 +33,9 @@ FIELDS = ("J_A", "b_f", "K_s", "K_pv", "K_iv")
 CASES = ((0.3, 16.99, 0.045), (0.6, 9.811, 0.025), (0.9, 2.423, 0.013))
 
 
-@pytest.fixture(scope="module", params=CASES, ids=lambda c: f"Kd={c[0]}Ks")
+# One case in the fast tier, all three in the exhaustive one.
+@pytest.fixture(scope="module", ids=lambda c: f"Kd={c[0]}Ks", params=[
+    pytest.param(c, marks=[] if c[0] == 0.6 else [pytest.mark.slow]) for c in CASES])
 def case(request):
     fraction, velocity, band_error = request.param
     spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1),
@@ -132,6 +134,7 @@ def test_the_design_carries_its_spec_and_robust_figures(case, tmp_path):
 @pytest.mark.xfail(strict=False, raises=AssertionError,
                    reason="known limitation on some machines: the binding constraint named "
                    "depends on the optimizer's path (issue 24)")
+@pytest.mark.slow
 def test_an_unreachable_spec_names_the_binding_constraint():
     # the nominal peak velocity for 2 rad at 2 Hz cannot be 1 rad/s at K_d = 0.3 K_s: perfect
     # tracking alone needs about 16.6 rad/s
@@ -167,6 +170,7 @@ def test_bad_input_is_refused():
         si.design_for_spec(P, si.ImpedanceTarget(K_d=0.0))
 
 
+@pytest.mark.slow
 def test_cli_specification_mode(tmp_path, capsys):
     out = tmp_path / "K.json"
     assert main(["design", "--kd-fraction", "0.3", "--robust", "0.1", "--max-velocity", "16.99",

@@ -11,6 +11,8 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
+
 SCRIPT = textwrap.dedent("""
     import sys
     sys.modules["slycot"] = None          # any 'import slycot' now raises ImportError
@@ -39,8 +41,10 @@ SCRIPT = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_design_simulation_deploy_without_slycot():
     proc = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True,
-                          timeout=300, env={"MPLBACKEND": "Agg", "PATH": "/usr/bin:/bin"})
+                          timeout=300, env={"MPLBACKEND": "Agg", "PATH": "/usr/bin:/bin",
+                                            "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert proc.stdout.strip().endswith("ok")
