@@ -160,8 +160,11 @@ def _cases():
                     marks = [pytest.mark.xfail(strict=True, reason="known limitation: verified "
                                                "but above the optimum by more than 1 %")] \
                         if case_id in _AC4_SHORT else []
+                    if name in ("AC4", "HE1"):   # 5-12 s each on the LMI route
+                        marks = [*marks, pytest.mark.slow]
                     if case_id in _AC4_SHORT_ON_SOME_MACHINES:
-                        marks = [pytest.mark.xfail(strict=False, raises=AssertionError,
+                        marks = [pytest.mark.slow,
+                                 pytest.mark.xfail(strict=False, raises=AssertionError,
                                                    reason="known limitation on some machines: "
                                                    "verified but above the optimum by more "
                                                    "than 1 % (issue 25)")]
