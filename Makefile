@@ -16,7 +16,8 @@ PIP := $(BIN)/python -m pip install --quiet --constraint $(LOCK)
 # Two tiers (see the README's "Tests"): the fast one is every test not marked slow, the
 # exhaustive one the rest. One file per worker at a time (--dist loadfile), so that a
 # module's expensive fixtures are computed once.
-PYTEST := $(ONE_THREAD) MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2 --dist loadfile --durations=15
+XDIST := -n 2 --dist loadfile
+PYTEST := $(ONE_THREAD) MPLBACKEND=Agg $(BIN)/python -m pytest -q $(XDIST) --durations=15
 
 .PHONY: reproduce test test-exhaustive test-all check coverage lock bench clean
 
@@ -50,7 +51,7 @@ test-all: test test-exhaustive
 
 # Line coverage of each tier; the fast tier must cover at least 90 % of what both cover.
 coverage: $(TEST_STAMP)
-	$(ONE_THREAD) $(BIN)/python tests/coverage_tiers.py -n 2
+	$(ONE_THREAD) $(BIN)/python tests/coverage_tiers.py $(XDIST)
 
 # Refresh the lock to the newest versions that fit pyproject.toml: a reviewed change.
 lock: | $(BIN)/python

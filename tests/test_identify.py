@@ -15,6 +15,7 @@ import tomllib
 
 import numpy as np
 import pytest
+from identify_cases import DYNAMIC, HEAVY, LIGHT, drive, heavy_stand_in_run, log_of, static
 
 from sea_impedance import SEAParameters
 from sea_impedance.deploy import HardwareConfig, simulate_open_loop
@@ -32,30 +33,10 @@ from sea_impedance.motion import Multisine
 from sea_impedance.plant import G1
 from sea_impedance.spec import ParameterUncertainty
 
-# Two actuators unlike the paper's Table 1 (heavier and stiffer; lighter, softer, other drive).
-HEAVY = SEAParameters.paper().replace(J_A=1.1e-3, b_f=0.01, K_s=0.08)
-LIGHT = SEAParameters.paper().replace(J_A=4.2e-4, b_f=0.003, K_s=0.031, K_pv=0.06, K_iv=2.0,
-                                      velocity_limit=30.0)
-DYNAMIC = ("J_A", "b_f", "K_s", "K_pv", "K_iv")
-
-
-def static(p: SEAParameters) -> dict[str, float]:
-    return {"r": p.r, "K_g": p.K_g, "velocity_limit": p.velocity_limit}
-
-
-def drive(p: SEAParameters) -> dict[str, float]:
-    return {"K_pv": p.K_pv, "K_iv": p.K_iv, **static(p)}
-
-
-def log_of(run, seed: int, columns: tuple[str, ...]) -> RigLog:
-    m = run.measured(seed=seed)
-    return RigLog.from_arrays(**{c: m[c] for c in columns})
-
 
 @pytest.fixture(scope="module")
 def heavy_run():
-    ex = excitation(duration=20, band_hz=(0.2, 40.0), params=HEAVY)
-    return simulate_open_loop(HEAVY, ex.omega_d, ex.rate_hz)
+    return heavy_stand_in_run()
 
 
 @pytest.fixture(scope="module")
@@ -189,46 +170,6 @@ def test_estimates_on_stand_in_logs(case, heavy_run, light_runs):
     # The stand-in's Coulomb friction is 0.01 Nm (a tanh of omega / 0.01 rad/s).
     assert result.coulomb_friction == pytest.approx(0.01, rel=0.05)
     assert all(v > 99.0 for v in result.fit_percent.values()), result.fit_percent
-
-
-def coverage(run, truth, columns, known, seeds, friction=True):
-    hits, ratios = {}, []
-    for seed in seeds:
-        result = identify(log_of(run, seed, columns), known, validation=0.0, friction=friction)
-        for name in result.estimated:
-            err = abs(getattr(result.params, name) / getattr(truth, name) - 1)
-            hits.setdefault(name, []).append(err <= result.half_width[name])
-            ratios.append(err / result.half_width[name])
-    return {n: float(np.mean(h)) for n, h in hits.items()}, float(np.median(ratios))
-
-
-def test_intervals_cover_the_truth_when_the_model_holds():
-    # Noise, quantization (each run with its own encoder zero) and the delay, no friction, fitted
-    # without the friction term: the model class holds the stand-in. 12 runs x 3 parameters:
-    # a 95 % interval misses 1.8 of the 36 on average, 5 or more with probability 3 %.
-    # Measured: 35 of 36 covered (b_f 11 of 12), median error / half-width 0.41.
-    ex = excitation(duration=20, band_hz=(0.2, 40.0), params=HEAVY)
-    config = HardwareConfig().with_changes(coulomb_friction=0.0)
-    run = simulate_open_loop(HEAVY, ex.omega_d, ex.rate_hz, config=config)
-    covered, ratio = coverage(run, HEAVY, ("t", "omega_d", "tau_L"), drive(HEAVY), range(12),
-                              friction=False)
-    assert np.mean(list(covered.values())) >= 32 / 36, covered
-    # Honest, not merely wide: the typical error is a sizeable part of the half-width
-    # (0.34 for exact normal intervals; 0.08 would mean intervals four times too wide).
-    assert ratio > 0.15, ratio
-
-
-@pytest.mark.slow
-def test_intervals_with_the_stand_in_friction(heavy_run):
-    # The stand-in as it is: its Coulomb friction (tanh of omega / 0.01 rad/s) is in the model
-    # class of the final fit. Measured: 23 of 24 covered (K_s 7 of 8), median error /
-    # half-width 0.46. With the friction only superposed on linear responses (the fit before
-    # its final stage), b_f was biased by about -0.05 %, its own half-width, here, and by
-    # -0.5 % (against +-0.36 %) on an actuator ten times heavier.
-    covered, ratio = coverage(heavy_run, HEAVY, ("t", "omega_d", "tau_L"), drive(HEAVY),
-                              range(8))
-    assert np.mean(list(covered.values())) >= 22 / 24, covered
-    assert ratio > 0.15, ratio
 
 
 @pytest.mark.slow
