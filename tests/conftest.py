@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import fcntl
+import pickle
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 import pytest
 import scipy.linalg as la
@@ -24,6 +29,58 @@ def slycot():
 def paper_params() -> SEAParameters:
     """The platform of the paper's Table 1 (Yu and Zou 2017)."""
     return SEAParameters.paper()
+
+
+@pytest.fixture(scope="session")
+def once_per_run(tmp_path_factory, worker_id) -> Callable[[str, Callable[[], Any]], Any]:
+    """``get(key, compute)``: ``compute()`` run once per test run, whichever worker asks first.
+
+    The pytest-xdist workers share the run's temporary root: the first to ask computes
+    the value under an exclusive file lock and pickles it there (with cloudpickle, since
+    python-control's StateSpace holds a lambda), the others wait for the lock and unpickle
+    it. For expensive results several test files need (each file runs on one worker, see
+    the Makefile's --dist loadfile).
+    """
+    import cloudpickle
+
+    root = tmp_path_factory.getbasetemp()
+    root = root.parent if worker_id != "master" else root
+    memo: dict[str, Any] = {}
+
+    def get(key: str, compute: Callable[[], Any]) -> Any:
+        if key not in memo:
+            path = root / f"once-{key}.pickle"
+            with open(root / f"once-{key}.lock", "w") as lock:
+                fcntl.flock(lock, fcntl.LOCK_EX)
+                if not path.exists():
+                    path.write_bytes(cloudpickle.dumps(compute()))
+                memo[key] = pickle.loads(path.read_bytes())
+        return memo[key]
+
+    return get
+
+
+@pytest.fixture(scope="session")
+def general_case_once(once_per_run):
+    """``design_general_case`` of the paper's platform, with its default sweep, once per run.
+
+    The W_e roll-off sweep (four cutoffs, about 100 s) is what both ``reproduce`` and the
+    ``experiment`` command design for the general case; the tests of the two commands run
+    them in-process with :func:`sea_impedance.reproduce.design_general_case` replaced by
+    ``patched(real)``, which gives this value for exactly that call and defers every other
+    call to the real function.
+    """
+    from sea_impedance import reproduce
+
+    real = reproduce.design_general_case
+    value = once_per_run("general-case-paper", lambda: real(SEAParameters.paper()))
+
+    def patched(params, **options):
+        if params == SEAParameters.paper() and set(options) <= {"progress"}:
+            return value
+        return real(params, **options)
+
+    return patched
 
 
 @pytest.fixture(scope="session")

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import io
 import json
 import subprocess
 import sys
+from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -20,13 +23,20 @@ def run_cli(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
                                "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
 
 
-# The full reproduction (about 3.5 minutes): the exhaustive tier.
+# The full reproduction (about 2 minutes): the exhaustive tier. In-process (the exit code
+# and the two streams are what a shell would see; the process boundary is tested by the
+# bad-input tests below), so that the general case's W_e roll-off sweep is designed once
+# per test run for this and the experiment command (conftest.general_case_once).
 @pytest.fixture(scope="module")
-def reproduced(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
+def reproduced(tmp_path_factory, general_case_once) -> tuple[SimpleNamespace, Path]:
     out = tmp_path_factory.mktemp("results")
-    proc = run_cli("reproduce", "--out", str(out), "--compare", "stiffness-0.6",
-                   "--compare-samples", "0", timeout=900)
-    return proc, out
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with pytest.MonkeyPatch.context() as mp, redirect_stdout(stdout), redirect_stderr(stderr):
+        mp.setattr("sea_impedance.reproduce.design_general_case", general_case_once)
+        code = main(["reproduce", "--out", str(out), "--compare", "stiffness-0.6",
+                     "--compare-samples", "0"])
+    return SimpleNamespace(returncode=code, stdout=stdout.getvalue(),
+                           stderr=stderr.getvalue()), out
 
 
 @pytest.mark.slow

@@ -40,6 +40,12 @@ def heavy_run():
 
 
 @pytest.fixture(scope="module")
+def heavy_fit(heavy_run):
+    """The heavy actuator identified from its clamped-link torque, drive gains known."""
+    return identify(log_of(heavy_run, 11, ("t", "omega_d", "tau_L")), drive(HEAVY))
+
+
+@pytest.fixture(scope="module")
 def light_runs():
     ex = excitation(duration=20, band_hz=(0.2, 40.0), params=LIGHT)
     clamped = simulate_open_loop(LIGHT, ex.omega_d, ex.rate_hz)
@@ -152,12 +158,16 @@ TOLERANCE = 0.01
 # The heavy case in the fast tier, the two light ones (40 s each) in the exhaustive one.
 @pytest.mark.parametrize("case", [pytest.param(c, marks=[pytest.mark.slow] if c.startswith("light")
                                                else []) for c in CASES])
-def test_estimates_on_stand_in_logs(case, heavy_run, light_runs):
+def test_estimates_on_stand_in_logs(case, request):
     which, link, columns, gains_known = CASES[case]
     truth = HEAVY if which == "heavy" else LIGHT
-    run = heavy_run if which == "heavy" else light_runs[link == "moving"]
     known = drive(truth) if gains_known else static(truth)
-    result = identify(log_of(run, 11, columns), known)
+    if which == "heavy":    # the same log and knowns as the fixture's
+        assert columns == ("t", "omega_d", "tau_L") and known == drive(HEAVY)
+        result = request.getfixturevalue("heavy_fit")
+    else:
+        run = request.getfixturevalue("light_runs")[link == "moving"]
+        result = identify(log_of(run, 11, columns), known)
     estimated = tuple(n for n in DYNAMIC if n not in known)
     assert result.estimated == estimated
     for name in estimated:
@@ -248,9 +258,8 @@ def test_validation_fraction_is_checked(heavy_run):
 # ---------------------------------------------------------------- the parameter file
 
 
-@pytest.mark.slow
-def test_parameter_file_round_trip(heavy_run, tmp_path):
-    result = identify(log_of(heavy_run, 2, ("t", "omega_d", "tau_L")), drive(HEAVY))
+def test_parameter_file_round_trip(heavy_fit, tmp_path):
+    result = heavy_fit
     path = result.to_toml(tmp_path / "my_sea.toml", source="log.csv")
     assert SEAParameters.from_toml(path) == result.params
     table = ParameterUncertainty.from_toml(path)
