@@ -46,10 +46,16 @@ def run_tier(name: str, marker: str, extra: list[str]) -> tuple[Path, float]:
 
 
 def lines(data_file: Path) -> dict[str, set[int]]:
-    """The executed lines of each measured file of one data file."""
+    """The executed statements of each measured file of one data file.
+
+    Executed lines are intersected with coverage.py's statements (the raw line numbers
+    also hold lines that are not statements, such as a decorated definition's).
+    """
     data = coverage.CoverageData(basename=str(data_file))
     data.read()
-    return {f: set(data.lines(f) or ()) for f in data.measured_files()}
+    analysis = coverage.Coverage()
+    return {f: set(data.lines(f) or ()) & set(analysis.analysis2(f)[1])
+            for f in data.measured_files()}
 
 
 def statements() -> int:
