@@ -14,6 +14,33 @@ from reference_plants import sigma_max_sweep as _sigma_max_sweep
 
 from sea_impedance import SEAParameters
 
+# The test files that take longest (their summed time in either tier, measured with
+# --durations), longest first. A run hands whole files to its two workers (--dist
+# loadfile) in collection order, one more as each finishes: started first, the long files
+# run beside each other and the short ones fill in behind them, instead of one long file
+# starting last while the other worker idles.
+LONG_FILES = (
+    "test_identify_intervals.py",
+    "test_identify.py",
+    "test_cli.py",
+    "test_robustness.py",
+    "test_every_target.py",
+    "test_spec_design.py",
+    "test_realization.py",
+    "test_compleib.py",
+    "test_singular_plants.py",
+    "test_synthesis_properties.py",
+    "test_limits.py",
+    "test_deploy_hardware.py",
+    "test_compare.py",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Long files first (see LONG_FILES); each file's tests keep their order."""
+    rank = {name: i for i, name in enumerate(LONG_FILES)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
+
 
 @pytest.fixture(scope="session")
 def slycot():

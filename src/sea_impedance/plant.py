@@ -128,32 +128,44 @@ class SeaMotion:
         vlim, h = self.vlim, self.h
         v = vlim if v_cmd > vlim else (-vlim if v_cmd < -vlim else v_cmd)
         a_p, a_w, a_x = self.a
-        b_v, b_phi, tc, wc, inv_J = self.b_v, self.b_phi, self.tc, self.wc, self.inv_J
+        b_phi = self.b_phi
+        # The acceleration a_p phi_A + a_w omega + a_x xi + b_v v + b_phi phi_L - friction / J,
+        # written out at the four RK4 stages (a function call per stage costs a third of the
+        # time); the friction's tanh only where there is friction.
+        c = self.b_v * v
+        fr = self.tc * self.inv_J
+        inv_wc = 1.0 / self.wc
         tanh = math.tanh
-
-        def accel(phiA: float, omega: float, xi: float, phiL: float) -> float:
-            friction = tc * tanh(omega / wc) if tc else 0.0
-            return (a_p * phiA + a_w * omega + a_x * xi + b_v * v + b_phi * phiL
-                    - friction * inv_J)
-
+        hh, h6 = 0.5 * h, h / 6.0
         phiA, omega, xi = self.phiA, self.omega, self.xi
-        for j in range(self.m):
-            i = base + 2 * j
+        i = base
+        for _ in range(self.m):
             p0, p1, p2 = phi_list[i], phi_list[i + 1], phi_list[i + 2]
-            a1 = accel(phiA, omega, xi, p0)
-            k1p, k1w, k1x = omega, a1, v - omega
-            w2 = omega + 0.5 * h * k1w
-            a2 = accel(phiA + 0.5 * h * k1p, w2, xi + 0.5 * h * k1x, p1)
-            k2p, k2w, k2x = w2, a2, v - w2
-            w3 = omega + 0.5 * h * k2w
-            a3 = accel(phiA + 0.5 * h * k2p, w3, xi + 0.5 * h * k2x, p1)
-            k3p, k3w, k3x = w3, a3, v - w3
-            w4 = omega + h * k3w
-            a4 = accel(phiA + h * k3p, w4, xi + h * k3x, p2)
-            k4p, k4w, k4x = w4, a4, v - w4
-            phiA += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p)
-            omega += h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w)
-            xi += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+            i += 2
+            a1 = a_p * phiA + a_w * omega + a_x * xi + c + b_phi * p0
+            if fr:
+                a1 -= fr * tanh(omega * inv_wc)
+            w2 = omega + hh * a1
+            x2 = xi + hh * (v - omega)
+            q2 = phiA + hh * omega
+            a2 = a_p * q2 + a_w * w2 + a_x * x2 + c + b_phi * p1
+            if fr:
+                a2 -= fr * tanh(w2 * inv_wc)
+            w3 = omega + hh * a2
+            x3 = xi + hh * (v - w2)
+            q3 = phiA + hh * w2
+            a3 = a_p * q3 + a_w * w3 + a_x * x3 + c + b_phi * p1
+            if fr:
+                a3 -= fr * tanh(w3 * inv_wc)
+            w4 = omega + h * a3
+            x4 = xi + h * (v - w3)
+            q4 = phiA + h * w3
+            a4 = a_p * q4 + a_w * w4 + a_x * x4 + c + b_phi * p2
+            if fr:
+                a4 -= fr * tanh(w4 * inv_wc)
+            phiA += h6 * (omega + 2.0 * w2 + 2.0 * w3 + w4)
+            xi += h6 * (6.0 * v - omega - 2.0 * w2 - 2.0 * w3 - w4)
+            omega += h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         self.phiA, self.omega, self.xi = phiA, omega, xi
 
 
