@@ -4,9 +4,12 @@ from .api import h2_synthesis, hinf_synthesis, mixed_synthesis
 from .assumptions import check_stabilizable_detectable, hinf_floor
 from .closedloop import closed_loop
 from .norms import h2_norm, hinf_norm, is_stable, peak_frequency
+from .plant import GeneralizedPlant, PlantBlocks
 from .result import SolverInfo, StageInfo, SynthesisResult
 
 __all__ = [
+    "GeneralizedPlant",
+    "PlantBlocks",
     "hinf_synthesis",
     "h2_synthesis",
     "mixed_synthesis",

@@ -39,9 +39,9 @@ from ..errors import (
     SolverError,
     VerificationError,
 )
-from ..generalized import GeneralizedPlant
 from .assumptions import check_stabilizable_detectable, hinf_floor
 from .pipeline import LMIProblem, lmi_design, static_design, verified_result
+from .plant import GeneralizedPlant
 from .regularize import minimal_plant, regularized_plant, singular_structure
 from .result import StageInfo, SynthesisResult
 from .riccati import riccati_hinf

@@ -6,7 +6,7 @@ import numpy as np
 import scipy.linalg as la
 
 from ..errors import AssumptionError
-from ..generalized import PlantBlocks
+from .plant import PlantBlocks
 
 __all__ = ["check_stabilizable_detectable", "hinf_floor", "h2_feedthrough_parametrization"]
 

@@ -6,7 +6,7 @@ import control
 import numpy as np
 
 from ..errors import AssumptionError, DimensionError
-from ..generalized import GeneralizedPlant
+from .plant import GeneralizedPlant
 
 __all__ = ["closed_loop"]
 

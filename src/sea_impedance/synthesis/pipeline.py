@@ -30,11 +30,11 @@ import cvxpy as cp
 import numpy as np
 
 from ..errors import InfeasibleSpecificationError, SolverError, VerificationError
-from ..generalized import GeneralizedPlant, PlantBlocks
 from .assumptions import h2_feedthrough_parametrization, hinf_floor
 from .closedloop import closed_loop
 from .lmi import LMIData, LMISolution, recover_controller, solve_lmi
 from .norms import h2_norm, is_stable, peak_frequency
+from .plant import GeneralizedPlant, PlantBlocks
 from .result import SolverInfo, StageInfo, SynthesisResult
 from .scaling import Scaling, initial_scaling, lqg_scaling, rebalanced, scaled_data, unscale_controller
 

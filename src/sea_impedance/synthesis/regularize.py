@@ -30,7 +30,7 @@ import control
 import numpy as np
 import scipy.linalg as la
 
-from ..generalized import GeneralizedPlant, PlantBlocks
+from .plant import GeneralizedPlant, PlantBlocks
 
 __all__ = ["minimal_plant", "regularized_plant", "singular_structure"]
 

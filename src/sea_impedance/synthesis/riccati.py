@@ -34,8 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
-from ..generalized import PlantBlocks
 from .assumptions import hinf_floor
+from .plant import PlantBlocks
 
 __all__ = ["RiccatiSolution", "riccati_hinf", "regular"]
 

@@ -16,9 +16,9 @@ import control
 import numpy as np
 import scipy.linalg as la
 
-from ..generalized import GeneralizedPlant
 from .lmi import LMIData, LMISolution, balancing_transform
 from .norms import h2_norm, peak_frequency
+from .plant import GeneralizedPlant
 
 __all__ = ["Scaling", "scaled_data", "initial_scaling", "unscale_controller", "LQGStart",
            "lqg_start", "lqg_scaling", "rebalanced"]
