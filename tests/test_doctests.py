@@ -10,7 +10,8 @@ import pytest
 MODULES = [
     "sea_impedance.synthesis.norms",
     "sea_impedance.synthesis.api",
-    "sea_impedance.loop",
+    "sea_impedance.loop.physical",
+    "sea_impedance.lti.frequency",
     "sea_impedance.motion",
     "sea_impedance.reference",
     "sea_impedance.deploy.discretize",

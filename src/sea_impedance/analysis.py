@@ -32,10 +32,10 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ._validation import finite_float
 from .errors import DimensionError, InvalidParameterError
-from .loop import PHYSICAL_OUTPUTS, physical_loop, resolve_design
+from .loop import PHYSICAL_OUTPUTS, passivity_margin_deg, physical_loop, resolve_design
+from .lti import db, freqresp, phase_deg, siso_response
 from .paper import RELAXED_PASSIVITY_BAND_HZ
 from .parameters import ImpedanceTarget, SEAParameters
-from .plots import db, phase_deg, plot_impedance, plot_sensitivity
 from .weights import Weights, as_weight
 
 if TYPE_CHECKING:
@@ -103,20 +103,13 @@ def frequency_response(sys: control.StateSpace, omega: np.ndarray, *, output: st
 def _response(A: Any, b: Any, c: Any, d: Any, omega: Any) -> np.ndarray:
     """``c (jwI - A)^-1 b + d`` for a single channel, batched over ``omega`` (rad/s)."""
     A = np.asarray(A, dtype=float)
-    b = np.asarray(b, dtype=float).ravel()
-    c = np.asarray(c, dtype=float).ravel()
-    d = float(np.asarray(d, dtype=float).reshape(()))
-    w = np.atleast_1d(np.asarray(omega, dtype=float))
-    if A.size == 0:
-        return np.full(w.shape, complex(d))
-    n = A.shape[0]
-    M = 1j * w[:, None, None] * np.eye(n) - A
-    x = np.linalg.solve(M, np.broadcast_to(b.astype(complex), (w.size, n))[..., None])[..., 0]
-    return x @ c + d
+    mats = (A.reshape(A.shape[0], A.shape[0]), np.asarray(b, dtype=float).reshape(-1, 1),
+            np.asarray(c, dtype=float).reshape(1, -1), np.asarray(d, dtype=float).reshape(1, 1))
+    return freqresp(mats, 1j * np.atleast_1d(np.asarray(omega, dtype=float)))[:, 0, 0]
 
 
 def _siso_response(W: control.StateSpace, omega: np.ndarray) -> np.ndarray:
-    return _response(W.A, W.B, W.C, W.D, omega)
+    return siso_response(W, 1j * np.atleast_1d(np.asarray(omega, dtype=float)))
 
 
 def rendered_impedance(closed_loop: control.StateSpace, omega: np.ndarray) -> np.ndarray:
@@ -210,6 +203,8 @@ class ImpedanceResponse:
 
     def plot(self, *, band_hz: tuple[float, float] = (0.0, RELAXED_PASSIVITY_BAND_HZ)) -> Figure:
         """Bode plot of Z_a against Z_d; see :func:`plot_impedance`."""
+        from .plots import plot_impedance
+
         return plot_impedance(self, band_hz=band_hz)
 
 
@@ -430,8 +425,7 @@ def passivity(impedance: Any, *, f_max_hz: float = RELAXED_PASSIVITY_BAND_HZ,
         )
 
     def margin(f: np.ndarray) -> np.ndarray:
-        Z = Z_of_f(np.asarray(f, dtype=float))
-        return np.degrees(np.arctan2(Z.real, np.abs(Z.imag)))
+        return passivity_margin_deg(Z_of_f(np.asarray(f, dtype=float)))
 
     decades = math.log10(hi) - math.log10(lo)
     grid = np.unique(np.concatenate([
@@ -546,6 +540,8 @@ class SensitivityResponse:
 
     def plot(self, *, gamma_e: float | None = None) -> Figure:
         """|S| against 1/|W_e|; see :func:`plot_sensitivity`."""
+        from .plots import plot_sensitivity
+
         return plot_sensitivity(self, gamma_e=gamma_e)
 
 

@@ -44,7 +44,7 @@ from scipy.stats import qmc
 
 from . import baselines as bl
 from .errors import InvalidParameterError
-from .loop import closed_loop_physical, controller_response
+from .loop import close_loop, closed_loop_physical, controller_response, passivity_margin_deg
 from .parameters import ImpedanceTarget, SEAParameters
 from .plant import G1, G2
 from .reference import desired_torque_filter
@@ -130,16 +130,15 @@ class _Judge:
         worst, band_error = 0.0, 0.0
         for delay, Kr in ((self.delay, Kw), (np.ones_like(self.delay), Kc)):
             Kt, Ke = Kr[:, 0], Kr[:, 1]
-            S = 1.0 / (1.0 + self.g1 * delay * (Ke - Kt))
-            tau = (self.g1 * delay * Ke * self.Kd + self.g2) * S
-            E = self.Kd - tau
+            fig = close_loop(self.g1, self.g2, Kt, Ke, self.Kd, delay)
+            S, tau, E = fig.S, fig.tau_L, fig.e
             worst = max(worst, float(np.max(np.abs(E[:, i]))) * A)
             band_error = max(band_error, float(np.max(np.abs(E[0, self.track]))) * A)
             viol = max(viol, float(np.max(np.abs(S))) / spec.max_sensitivity - 1.0)
             Z = tau[:, self.band] / (-self.s[self.band])
-            margin = 90.0 - np.abs(np.degrees(np.angle(Z)))
+            margin = passivity_margin_deg(Z)
             viol = max(viol, (spec.passivity_margin_deg - float(np.min(margin))) / 1.0)
-            V = np.abs(Kt[i] * tau[:, i] + Ke[i] * E[:, i]) * A
+            V = np.abs(fig.omega_d[:, i]) * A
             viol = max(viol, V[0] / spec.velocity_cap(self.params) - 1.0,
                        float(np.max(V / self.limits)) - 1.0)
         gain = float(np.max(np.abs(Kc[self.high])))

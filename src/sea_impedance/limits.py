@@ -118,6 +118,8 @@ import numpy as np
 
 from ._validation import finite_float
 from .errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
+from .loop import sensitivity
+from .lti import freqresp, siso_response, state_matrices
 from .parameters import ImpedanceTarget, SEAParameters
 from .plant import G1, G2
 from .reference import desired_torque_filter
@@ -126,10 +128,8 @@ from .sensitivity_floor import (
     SensitivityFloor,
     basis_size,
     constraint_grids,
-    frequency_response,
     gain_band_top_hz,
     min_sensitivity,
-    state_matrices,
 )
 from .spec import ImpedanceSpec
 from .weights import Weights
@@ -160,7 +160,7 @@ def _desired_torque(target: ImpedanceTarget, weights: Weights, spec: ImpedanceSp
     """``T_d`` at the hand frequency, Nm/rad: continuous, or by Tustin's map at the loop rate."""
     w0 = 2 * math.pi * spec.frequency_hz
     s = 1j * w0 if spec.rate_hz is None else 2j * spec.rate_hz * math.tan(w0 / (2 * spec.rate_hz))
-    return complex(frequency_response(desired_torque_filter(target, weights.W_phi), np.array([s]))[0])
+    return complex(siso_response(desired_torque_filter(target, weights.W_phi), np.array([s]))[0])
 
 
 def _hand_point(spec: ImpedanceSpec) -> complex:
@@ -189,18 +189,12 @@ def _feedback_sensitivity(feedback: Any, models: Sequence[SEAParameters], spec: 
             mats, dt = (dc.Ad, dc.Bd, dc.Cd, dc.Dd), dc.dt
         else:
             mats, dt = state_matrices(K), None
-    A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in mats)
     f, _ = constraint_grids(dt, spec.frequency_hz, None, CHECK_GRID_POINTS)
     lam = np.exp(2j * np.pi * f * dt) if dt is not None else 2j * np.pi * f
     lam = np.concatenate([[_hand_point(spec)], lam])
-    if A.size:
-        X = np.linalg.solve(lam[:, None, None] * np.eye(A.shape[0]) - A,
-                            np.broadcast_to(B, (lam.size, *B.shape)))
-        k = (C @ X)[:, 0, :] + D[0]
-    else:
-        k = np.broadcast_to(D[0], (lam.size, 2)).astype(complex)
+    k = freqresp(tuple(mats), lam)[:, 0, :]
     c = k[:, 1] - k[:, 0]
-    S = np.array([1.0 / (1.0 + frequency_response(sea_plant(p, spec), lam) * c) for p in models])
+    S = np.array([sensitivity(siso_response(sea_plant(p, spec), lam) * c) for p in models])
     return S[:, 0], np.max(np.abs(S[:, 1:]), axis=1)
 
 
@@ -428,11 +422,11 @@ def tracking_error_bound(params: SEAParameters, target: ImpedanceTarget,
     w0 = 2 * math.pi * spec.frequency_hz
     lam0 = _hand_point(spec)
     Td = _desired_torque(target, weights, spec)
-    g2 = np.array([complex(frequency_response(G2(p), np.array([1j * w0]))[0]) for p in model_list])
+    g2 = np.array([complex(siso_response(G2(p), np.array([1j * w0]))[0]) for p in model_list])
     plants = [sea_plant(p, spec) for p in model_list]
     delay = lam0 if (spec.rate_hz is not None and spec.computation_delay) else 1.0
     # G_i without the delay; F carries it (module docstring)
-    G = np.array([complex(frequency_response(P, np.array([lam0]))[0]) for P in plants]) * delay
+    G = np.array([complex(siso_response(P, np.array([lam0]))[0]) for P in plants]) * delay
     a = Td - g2
 
     passivity = None

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from .errors import InvalidParameterError
+from .lti import db, phase_deg
 from .paper import RELAXED_PASSIVITY_BAND_HZ
 
 if TYPE_CHECKING:
@@ -105,17 +106,6 @@ class SimulationLike(Protocol):
 __all__ = ["plot_impedance", "plot_impedance_envelope", "plot_sensitivity", "plot_simulation",
            "plot_controller", "plot_velocity_demand", "bode", "bode_axes", "new_axes", "root_figure", "db",
            "phase_deg"]
-
-
-def phase_deg(Z: np.ndarray) -> np.ndarray:
-    """Phase of a complex response, degrees in (-180, 180]."""
-    return np.degrees(np.angle(Z))
-
-
-def db(Z: np.ndarray) -> np.ndarray:
-    """Magnitude of a complex response in dB (-inf at zero)."""
-    with np.errstate(divide="ignore"):
-        return 20.0 * np.log10(np.abs(Z))
 
 
 def root_figure(ax: Axes) -> Figure:

@@ -37,7 +37,14 @@ from .deploy.sampled_data import (
     sampled_spectral_radius,
 )
 from .errors import InvalidParameterError
-from .loop import as_controller, controller_response, physical_loop, resolve_design
+from .loop import (
+    as_controller,
+    controller_response,
+    passivity_margin_deg,
+    physical_loop,
+    resolve_design,
+    sensitivity,
+)
 from .metrics import design_metrics
 from .parameters import SEAParameters
 from .plant import G1
@@ -209,10 +216,6 @@ def _refined_extremum(fun: Callable[[float], float], grid: np.ndarray, values: n
     return best
 
 
-def _margin_deg(Z: np.ndarray) -> np.ndarray:
-    return 90.0 - np.abs(np.degrees(np.angle(Z)))
-
-
 def sensitivity_peak(design: Any, *, params: SEAParameters | None = None,
                      rate_hz: float | None = None, computation_delay: bool = True) -> float:
     """Peak of the sensitivity at the plant input, ``max |1 / (1 + L)|``.
@@ -239,7 +242,7 @@ def _continuous_peak(K: Any, p: SEAParameters) -> float:
     def s_of(f: float | np.ndarray) -> np.ndarray:
         w = 2j * np.pi * np.atleast_1d(f)
         k = controller_response(K, w)
-        return np.abs(1.0 / (1.0 + (k[:, 1] - k[:, 0]) * g1(w)))
+        return np.abs(sensitivity((k[:, 1] - k[:, 0]) * g1(w)))
     return _refined_extremum(lambda f: float(s_of(f)[0]), grid, s_of(grid), largest=True)
 
 
@@ -287,7 +290,7 @@ def _check(design: Any, params: SEAParameters, kind: str, spec: ImpedanceSpec,
         f = np.atleast_1d(f)
         tau = sampled_frequency_response(dc, f, params=params, target=target, weights=weights,
                                          computation_delay=delay)[:, 3]
-        return _margin_deg(tau / (-2j * np.pi * f))
+        return passivity_margin_deg(tau / (-2j * np.pi * f))
     margins = margin_of(grid)
     margin = _refined_extremum(lambda f: float(margin_of(f)[0]), grid, margins, largest=False)
     at = sampled_frequency_response(dc, [spec.frequency_hz], params=params, target=target,

@@ -36,7 +36,6 @@ from .deploy.sampled_data import sampled_frequency_response, sampled_spectral_ra
 from .errors import InvalidParameterError
 from .loop import physical_loop, resolve_design
 from .parameters import SEAParameters
-from .plots import plot_impedance_envelope
 from .robust import resolve_spec
 from .spec import ImpedanceSpec, ParameterUncertainty
 
@@ -170,6 +169,8 @@ class ImpedanceEnvelope:
 
     def plot(self, *, axes: Sequence[Axes] | None = None, title: str | None = None) -> Figure:
         """The envelope Bode plot; see :func:`~sea_impedance.plots.plot_impedance_envelope`."""
+        from .plots import plot_impedance_envelope
+
         return plot_impedance_envelope(self, band_hz=self.band_hz, axes=axes, title=title)
 
 

@@ -28,10 +28,11 @@ import numpy as np
 
 from ._validation import finite_float
 from .errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
+from .lti import siso_response, state_matrices
 from .spec import ImpedanceSpec
 
-__all__ = ["SensitivityFloor", "min_sensitivity", "gain_band_top_hz", "state_matrices",
-           "frequency_response", "constraint_grids", "basis_size", "CHECK_GRID_POINTS"]
+__all__ = ["SensitivityFloor", "min_sensitivity", "gain_band_top_hz",
+           "constraint_grids", "basis_size", "CHECK_GRID_POINTS"]
 
 _GRID_POINTS = 600       # log grid of the |S| constraint, from 1e-3 Hz to the top
 _GAIN_POINTS = 200       # log grid of the |Q| constraint over the gain band
@@ -55,24 +56,6 @@ def gain_band_top_hz(spec: ImpedanceSpec) -> float:
 
 
 # -- the per-model program: the smallest |S| at one frequency -----------------------------
-
-def state_matrices(sys: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    ss = control.ss(sys)
-    n, m, p = ss.nstates, ss.ninputs, ss.noutputs
-    return (np.asarray(ss.A, dtype=float).reshape(n, n), np.asarray(ss.B, dtype=float).reshape(n, m),
-            np.asarray(ss.C, dtype=float).reshape(p, n), np.asarray(ss.D, dtype=float).reshape(p, m))
-
-
-def frequency_response(sys: Any, lam: np.ndarray) -> np.ndarray:
-    """SISO frequency response at the points ``lam`` (s or z), from the state space."""
-    A, B, C, D = state_matrices(sys)
-    lam = np.asarray(lam, dtype=complex).reshape(-1)
-    if A.size == 0:
-        return np.full(lam.size, complex(D[0, 0]))
-    X = np.linalg.solve(lam[:, None, None] * np.eye(A.shape[0]) - A,
-                        np.broadcast_to(B[:, :1], (lam.size, A.shape[0], 1)))
-    return (C[:1] @ X)[:, 0, 0] + D[0, 0]
-
 
 def _decay(poles: np.ndarray, discrete: bool) -> float:
     """Spectral radius (discrete) or spectral abscissa relative to the fastest pole
@@ -100,7 +83,7 @@ def _stabilizing_gain(plant: Any, lam: np.ndarray) -> float:
     discrete = bool(plant.isdtime())
     if _stable(np.linalg.eigvals(A) if A.size else np.zeros(0), discrete):
         return 0.0
-    ref = 1.0 / max(float(np.median(np.abs(frequency_response(plant, lam)))), 1e-300)
+    ref = 1.0 / max(float(np.median(np.abs(siso_response(plant, lam)))), 1e-300)
     best: tuple[float, float] | None = None
     for sign in (1.0, -1.0):
         for m in range(-40, 13):
@@ -318,7 +301,7 @@ def min_sensitivity(plant: Any, frequency_hz: float, *, max_sensitivity: float,
 
     def affine(f_hz: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         lam = at(f_hz)
-        p = frequency_response(plant, lam)
+        p = siso_response(plant, lam)
         s0 = 1.0 / (1.0 + k * p)
         basis_values = _laguerre(lam, n, pole, dt)
         # S = S0 - S0 N Phi theta,  Q = k S0 + S0^2 Phi theta

@@ -33,7 +33,6 @@ from .errors import DimensionError, InvalidParameterError
 from .loop import PhysicalLoop, physical_loop
 from .motion import Scenario, ideal_desired_torque
 from .parameters import ImpedanceTarget, SEAParameters
-from .plots import plot_simulation
 from .weights import Weights
 
 __all__ = ["simulate", "SimulationResult", "SimulationMetrics"]
@@ -360,6 +359,8 @@ class SimulationResult:
 
     def plot(self, *, window_s: tuple[float, float] | None = None) -> Figure:
         """Desired vs actual torque and motor velocity; see :func:`~sea_impedance.plot_simulation`."""
+        from .plots import plot_simulation
+
         return plot_simulation(self, window_s=window_s)
 
 

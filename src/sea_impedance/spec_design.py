@@ -70,7 +70,7 @@ from scipy.signal import tf2ss
 from .deploy.discretize import NYQUIST_MARGIN
 from .errors import InfeasibleSpecificationError, InvalidParameterError
 from .impedance_design import ImpedanceDesign, make_design
-from .loop import controller_response
+from .loop import close_loop, controller_response, passivity_margin_deg
 from .metrics import design_metrics
 from .parameters import ImpedanceTarget, SEAParameters
 from .plant import G1, G2
@@ -158,10 +158,6 @@ def _convolve_rows(rows: np.ndarray, c: np.ndarray) -> np.ndarray:
     for k, ck in enumerate(c):
         out[:, k:k + rows.shape[1]] += ck * rows
     return out
-
-
-def _margin(Z: np.ndarray) -> np.ndarray:
-    return 90.0 - np.abs(np.degrees(np.angle(Z)))
 
 
 def _poly(tf: control.TransferFunction) -> _Rational:
@@ -284,19 +280,17 @@ class _Problem:
         Kd = self.Kd
         A, i, band = self.spec.amplitude_rad, self.i_hand, self.band
         g1, g2 = self.g1, self.g2                       # (models, frequencies)
-        S = 1.0 / (1.0 + Cfb_w * g1 * self.delay)
-        tau = (g1 * self.delay * Ke_w * Kd + g2) * S
-        E = Kd - tau
-        S0 = 1.0 / (1.0 + Cfb * g1)
-        tau0 = (g1 * Ke * Kd + g2) * S0
-        E0 = Kd - tau0
+        sampled = close_loop(g1, g2, Kt_w, Ke_w, Kd, self.delay, feedback=Cfb_w)
+        S, E = sampled.S, sampled.e
+        cont = close_loop(g1, g2, Kt, Ke, Kd, feedback=Cfb)
+        E0 = cont.e
         # passive both in the sampled loop and in the continuous one
         need = self.spec.passivity_margin_deg + buffer_deg * self.buffer_shape
-        z = -self.s[band]
-        margin = np.minimum(np.min(_margin(tau[:, band] / z) - need, axis=1),
-                            np.min(_margin(tau0[:, band] / z) - need, axis=1))
-        V = Kt_w[i] * tau[:, i] + Ke_w[i] * E[:, i]
-        V0 = Kt[i] * tau0[:, i] + Ke[i] * E0[:, i]
+        s_band = self.s[band]
+        margin = np.minimum(
+            np.min(passivity_margin_deg(sampled.tau_L[:, band] / -s_band) - need, axis=1),
+            np.min(passivity_margin_deg(cont.tau_L[:, band] / -s_band) - need, axis=1))
+        V, V0 = sampled.omega_d[:, i], cont.omega_d[:, i]
         error = np.maximum(np.abs(E[:, i]), np.abs(E0[:, i]))
         rows = np.column_stack([error * A, np.max(np.abs(S), axis=1), margin,
                                 np.maximum(np.abs(V), np.abs(V0)) * A])

@@ -36,7 +36,8 @@ from scipy.signal import cont2discrete
 
 from .._validation import finite_float
 from ..errors import DimensionError, InvalidParameterError
-from ..loop import PHYSICAL_OUTPUTS, LoopParts, physical_loop, resolve_design
+from ..loop import PHYSICAL_OUTPUTS, LoopParts, physical_loop, resolve_design, sensitivity
+from ..lti import freqresp, state_matrices
 from ..parameters import ImpedanceTarget, SEAParameters
 from ..plant import sea_state_space
 from ..reference import desired_torque_filter
@@ -56,15 +57,6 @@ class _Loop:
     G: np.ndarray
     out_C: np.ndarray   # rows: e, omega_d, omega_A, tau_L
     out_D: np.ndarray
-
-
-def _mats(sys: control.StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    n, m, p = sys.nstates, sys.ninputs, sys.noutputs
-    A = np.asarray(sys.A, dtype=float).reshape(n, n)
-    B = np.asarray(sys.B, dtype=float).reshape(n, m)
-    C = np.asarray(sys.C, dtype=float).reshape(p, n)
-    D = np.asarray(sys.D, dtype=float).reshape(p, m)
-    return A, B, C, D
 
 
 def _compose(plant: tuple[np.ndarray, ...], ref: tuple[np.ndarray, ...],
@@ -123,7 +115,7 @@ def _compose(plant: tuple[np.ndarray, ...], ref: tuple[np.ndarray, ...],
 
 def _sea_matrices(params: SEAParameters) -> tuple[np.ndarray, ...]:
     """The SEA of ``plant.py`` split as ``(A, B_v, B_phi, C_tau, D_tau, C_omega)``."""
-    A, B, C, D = _mats(sea_state_space(params))
+    A, B, C, D = state_matrices(sea_state_space(params))
     return A, B[:, :1], B[:, 1:2], C[:1], D[:1, 1:2], C[1:2]
 
 
@@ -267,7 +259,7 @@ def _discrete_loop(discrete: DiscreteController, parts: LoopParts, hand_frequenc
 
 def _discretize_filter(sys: control.StateSpace, like: DiscreteController
                        ) -> tuple[np.ndarray, ...]:
-    A, B, C, D = _mats(sys)
+    A, B, C, D = state_matrices(sys)
     if A.shape[0] == 0:
         return A, B, C, D
     if like.method == "zoh":
@@ -463,7 +455,7 @@ def sampled_coupled_loop(discrete: DiscreteController, admittance: control.State
         raise InvalidParameterError(
             "admittance must be a continuous control.StateSpace from tau_L (Nm) to phi_L (rad), "
             f"got {type(admittance).__name__}.")
-    Ae, Be, Ce, De = _mats(admittance)
+    Ae, Be, Ce, De = state_matrices(admittance)
     if Be.shape[1] != 1 or Ce.shape[0] != 1 or Ae.shape[0] == 0 or np.any(De != 0.0):
         raise DimensionError(
             f"admittance must be SISO, with states and no feedthrough (tau_L -> phi_L); got "
@@ -502,9 +494,7 @@ def sampled_sensitivity(discrete: DiscreteController, frequency_hz: Any, *,
     _, _, _, Ct, _, _ = _sea_matrices(params)
     Ad, Bd, Cd, Dd = _controller_mats(discrete)
     z = np.exp(2j * math.pi * f * discrete.dt)
-    g1 = (Ct @ np.linalg.solve(np.einsum("k,ij->kij", z, np.eye(3)) - Phi, Gv))[:, 0, 0]
-    K = np.broadcast_to(Dd, (f.size, *Dd.shape)).astype(complex)
-    if Ad.size:
-        K = K + Cd @ np.linalg.solve(np.einsum("k,ij->kij", z, np.eye(Ad.shape[0])) - Ad, Bd)
+    g1 = freqresp((Phi, Gv, Ct, np.zeros((1, 1))), z)[:, 0, 0]
+    K = freqresp((Ad, Bd, Cd, Dd), z)
     loop = (K[:, 0, 1] - K[:, 0, 0]) * g1 / (z if computation_delay else 1.0)
-    return 1.0 / (1.0 + loop)
+    return sensitivity(loop)

@@ -29,12 +29,13 @@ from typing import Any
 import control
 import numpy as np
 
-from .errors import DimensionError, InvalidParameterError
-from .parameters import ImpedanceTarget, SEAParameters
-from .plant import sea_state_space
-from .reference import shaped_reference
-from .synthesis import SynthesisResult
-from .weights import Weights
+from ..errors import DimensionError, InvalidParameterError
+from ..lti import freqresp
+from ..parameters import ImpedanceTarget, SEAParameters
+from ..plant import sea_state_space
+from ..reference import shaped_reference
+from ..synthesis import SynthesisResult
+from ..weights import Weights
 
 __all__ = ["PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS", "LoopParts", "PhysicalLoop", "as_controller",
            "closed_loop_physical", "physical_loop", "resolve_design", "controller_response"]
@@ -258,12 +259,5 @@ def closed_loop_physical(design: Any, *, params: SEAParameters | None = None,
 
 def controller_response(K: Any, s: np.ndarray) -> np.ndarray:
     """``K(s)`` of a one-output controller at the points ``s``, shape ``(len(s), inputs)``
-    (for ``[tau_L, e] -> omega_d``: the tau_L and e channels), from its state space."""
-    A, B, C, D = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
-    s = np.asarray(s, dtype=complex).reshape(-1)
-    n = A.shape[0]
-    if n == 0:
-        return np.broadcast_to(D[0], (s.size, D.shape[1])).astype(complex)
-    X = np.linalg.solve(s[:, None, None] * np.eye(n) - A,
-                        np.broadcast_to(B, (s.size, *B.shape)).astype(complex))
-    return (C @ X)[:, 0, :] + D[0]
+    (for ``[tau_L, e] -> omega_d``: the tau_L and e channels); see :func:`~sea_impedance.lti.freqresp`."""
+    return freqresp(K, s)[:, 0, :]

@@ -20,6 +20,8 @@ import control
 import numpy as np
 import scipy.linalg as la
 
+from ..lti import freqresp
+
 __all__ = ["hinf_norm", "h2_norm", "is_stable", "spectral_abscissa", "peak_frequency"]
 
 
@@ -53,19 +55,14 @@ def is_stable(sys: control.StateSpace, *, margin: float = 0.0) -> bool:
 
 
 def _sigma_max(A, B, C, D, omega: float) -> float:
-    n = A.shape[0]
-    if n == 0:
-        return float(np.linalg.norm(D, 2)) if D.size else 0.0
-    G = C @ np.linalg.solve(1j * omega * np.eye(n) - A, B) + D
-    return float(np.linalg.norm(G, 2))
+    if D.size == 0:
+        return 0.0
+    return float(np.linalg.norm(freqresp((A, B, C, D), [1j * omega])[0], 2))
 
 
 def _sigma_grid(A, B, C, D, omegas: np.ndarray) -> np.ndarray:
     """Largest singular value of G(j w) on a grid (batched solves)."""
-    n = A.shape[0]
-    M = 1j * omegas[:, None, None] * np.eye(n)[None] - A[None]
-    G = C[None] @ np.linalg.solve(M, np.broadcast_to(B, (omegas.size, *B.shape))) + D[None]
-    return np.linalg.norm(G, ord=2, axis=(1, 2))
+    return np.linalg.norm(freqresp((A, B, C, D), 1j * omegas), ord=2, axis=(1, 2))
 
 
 def _polish(A, B, C, D, w_lo: float, w_hi: float, iters: int = 60) -> tuple[float, float]:
@@ -244,12 +241,8 @@ def _h2_by_frequency(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> float:
         # trapezoid and keep the larger value, so that a bound check stays on the safe side.
         x = np.linspace(edges[0], edges[-1], 200_001)
         w = np.exp(x)
-        f = np.empty_like(w)
-        for i in range(0, w.size, 4000):
-            chunk = w[i:i + 4000]
-            G = C[None] @ np.linalg.solve(1j * chunk[:, None, None] * eye[None] - A[None],
-                                          np.broadcast_to(B, (chunk.size, *B.shape)))
-            f[i:i + chunk.size] = np.sum(np.abs(G) ** 2, axis=(1, 2)) * chunk
+        f = np.sum(np.abs(freqresp((A, B, C, np.zeros((C.shape[0], B.shape[1]))), 1j * w)) ** 2,
+                   axis=(1, 2)) * w
         dense = float(np.trapezoid(f, x))
         total = max(total, dense)
     return float(np.sqrt(max(total + tails, 0.0) / np.pi))

@@ -1,0 +1,31 @@
+"""The closed loop of an SEA impedance controller.
+
+:mod:`.physical` builds the physical closed loop's state space (the SEA, the
+desired-torque filter and the controller); :mod:`.figures` holds the loop's
+frequency-domain figures (sensitivity, torque, error, velocity command,
+rendered impedance, passivity margin), written once for every consumer.
+"""
+
+from .figures import (
+    LoopFigures,
+    close_loop,
+    passivity_margin_deg,
+    rendered_impedance_of,
+    sensitivity,
+)
+from .physical import (
+    PHYSICAL_INPUTS,
+    PHYSICAL_OUTPUTS,
+    LoopParts,
+    PhysicalLoop,
+    as_controller,
+    closed_loop_physical,
+    controller_response,
+    physical_loop,
+    resolve_design,
+)
+
+__all__ = ["PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS", "LoopFigures", "LoopParts", "PhysicalLoop",
+           "as_controller", "close_loop", "closed_loop_physical", "controller_response",
+           "passivity_margin_deg", "physical_loop", "rendered_impedance_of", "resolve_design",
+           "sensitivity"]

@@ -1,0 +1,130 @@
+"""The frequency response ``G(lam) = C (lam I - A)^-1 B + D``, batched over the points.
+
+One primitive for continuous and discrete systems alike: the caller chooses the
+points (``lam = j omega`` for a continuous system, ``lam = exp(j omega dt)`` for a
+sampled one). Each point costs one LU solve of the state dimension; the points
+are solved as one batch, in chunks that bound the memory.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import control
+import numpy as np
+
+from ..errors import DimensionError, InvalidParameterError
+
+__all__ = ["db", "freqresp", "phase_deg", "siso_response", "state_matrices"]
+
+Matrices = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+_CHUNK = 4096          # points per batched solve: 4096 x 30 x 30 complex is 59 MB
+
+
+def state_matrices(sys: Any) -> Matrices:
+    """``(A, B, C, D)`` of a system as 2-D float arrays of consistent shapes.
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction or tuple
+        A system, or its four matrices ``(A, B, C, D)``.
+
+    Raises
+    ------
+    DimensionError
+        When the four matrices do not fit together.
+    """
+    if isinstance(sys, tuple):
+        if len(sys) != 4:
+            raise DimensionError(
+                f"a system given as matrices is the tuple (A, B, C, D), got {len(sys)} items.")
+        A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in sys)
+        if A.size == 0:
+            p, m = D.shape
+            A = np.zeros((0, 0))
+            B, C = np.zeros((0, m)), np.zeros((p, 0))
+    elif isinstance(sys, (control.StateSpace, control.TransferFunction)):
+        ss = control.ss(sys) if isinstance(sys, control.TransferFunction) else sys
+        n, m, p = ss.nstates, ss.ninputs, ss.noutputs
+        A = np.asarray(ss.A, dtype=float).reshape(n, n)
+        B = np.asarray(ss.B, dtype=float).reshape(n, m)
+        C = np.asarray(ss.C, dtype=float).reshape(p, n)
+        D = np.asarray(ss.D, dtype=float).reshape(p, m)
+    else:
+        raise InvalidParameterError(
+            f"expected a control.StateSpace, a TransferFunction or a tuple (A, B, C, D), got "
+            f"{type(sys).__name__}.")
+    n = A.shape[0]
+    if A.shape != (n, n) or B.shape[0] != n or C.shape[1] != n or D.shape != (C.shape[0],
+                                                                                B.shape[1]):
+        raise DimensionError(
+            f"the matrices do not fit together: A {A.shape}, B {B.shape}, C {C.shape}, "
+            f"D {D.shape} (A is n x n, B n x m, C p x n, D p x m).")
+    return A, B, C, D
+
+
+def freqresp(sys: Any, points: Any) -> np.ndarray:
+    """``C (lam I - A)^-1 B + D`` at every point ``lam``, shape ``(points, outputs, inputs)``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction or tuple
+        The system, or its matrices ``(A, B, C, D)`` (see :func:`state_matrices`).
+    points : array_like of complex
+        Where to evaluate: ``1j * omega`` (rad/s) for a continuous system,
+        ``exp(1j * omega * dt)`` for a discrete one. Flattened.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, ``(len(points), p, m)``.
+
+    Examples
+    --------
+    >>> import control, numpy as np
+    >>> g = freqresp(control.tf([1.0], [1.0, 1.0]), np.array([1j]))
+    >>> bool(np.isclose(g[0, 0, 0], 0.5 - 0.5j))
+    True
+    """
+    A, B, C, D = state_matrices(sys)
+    lam = np.asarray(points, dtype=complex).reshape(-1)
+    out = np.empty((lam.size, *D.shape), dtype=complex)
+    out[...] = D
+    n = A.shape[0]
+    if n == 0 or lam.size == 0 or D.size == 0:
+        return out
+    eye = np.eye(n)
+    for lo in range(0, lam.size, _CHUNK):
+        chunk = lam[lo:lo + _CHUNK]
+        X = np.linalg.solve(chunk[:, None, None] * eye - A,
+                            np.broadcast_to(B.astype(complex), (chunk.size, *B.shape)))
+        out[lo:lo + chunk.size] += C @ X
+    return out
+
+
+def siso_response(sys: Any, points: Any, *, output: int = 0, input: int = 0) -> np.ndarray:
+    """One channel of :func:`freqresp`, shape ``(len(points),)``.
+
+    Only the ``input`` column is solved for, so a channel of a wide system costs
+    no more than a single-input one.
+    """
+    A, B, C, D = state_matrices(sys)
+    p, m = D.shape
+    if not (0 <= output < p and 0 <= input < m):
+        raise DimensionError(
+            f"the system has {p} output(s) and {m} input(s); channel ({output}, {input}) "
+            "does not exist.")
+    return freqresp((A, B[:, input:input + 1], C[output:output + 1],
+                     D[output:output + 1, input:input + 1]), points)[:, 0, 0]
+
+
+def db(Z: Any) -> np.ndarray:
+    """Magnitude of a complex response in dB (-inf at zero)."""
+    with np.errstate(divide="ignore"):
+        return 20.0 * np.log10(np.abs(Z))
+
+
+def phase_deg(Z: Any) -> np.ndarray:
+    """Phase of a complex response, degrees in (-180, 180]."""
+    return np.degrees(np.angle(Z))
