@@ -15,8 +15,10 @@ ONE_THREAD := OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
 PIP := $(BIN)/python -m pip install --quiet --constraint $(LOCK)
 # Two tiers (see the README's "Tests"): the fast one is every test not marked slow, the
 # exhaustive one the rest. One file per worker at a time (--dist loadfile), so that a
-# module's expensive fixtures are computed once.
-XDIST := -n 2 --dist loadfile
+# module's expensive fixtures are computed once; the files in the order of collection
+# (tests/conftest.py puts the longest first), not pytest-xdist's default of the files
+# with the most tests first, which left the longest single tests for last.
+XDIST := -n 2 --dist loadfile --no-loadscope-reorder
 PYTEST := $(ONE_THREAD) MPLBACKEND=Agg $(BIN)/python -m pytest -q $(XDIST) --durations=15
 
 .PHONY: reproduce test test-exhaustive test-all check coverage lock bench clean

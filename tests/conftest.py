@@ -15,24 +15,29 @@ from reference_plants import sigma_max_sweep as _sigma_max_sweep
 from sea_impedance import SEAParameters
 
 # The test files that take longest (their summed time in either tier, measured with
-# --durations), longest first. A run hands whole files to its two workers (--dist
-# loadfile) in collection order, one more as each finishes: started first, the long files
-# run beside each other and the short ones fill in behind them, instead of one long file
-# starting last while the other worker idles.
+# --durations), longest first. A run hands whole files to its two workers (--dist loadfile
+# --no-loadscope-reorder) in collection order, one more as each finishes: started first,
+# the long files run beside each other and the short ones fill in behind them, instead of
+# one long file starting last while the other worker idles.
 LONG_FILES = (
     "test_identify_intervals.py",
     "test_identify.py",
-    "test_cli.py",
     "test_robustness.py",
+    "test_cli.py",
+    "test_compare.py",
     "test_every_target.py",
     "test_spec_design.py",
     "test_realization.py",
     "test_compleib.py",
-    "test_singular_plants.py",
     "test_synthesis_properties.py",
+    "test_singular_plants.py",
+    "test_baseline_tuning.py",
+    "test_paper_cases.py",
     "test_limits.py",
-    "test_deploy_hardware.py",
-    "test_compare.py",
+    "test_sweep.py",
+    "test_without_slycot.py",
+    "test_readme_table.py",
+    "test_diagnostics.py",
 )
 
 
@@ -93,7 +98,7 @@ def general_case_once(once_per_run):
 
     The W_e roll-off sweep (four cutoffs, about 100 s) is what both ``reproduce`` and the
     ``experiment`` command design for the general case; the tests of the two commands run
-    them in-process with :func:`sea_impedance.reproduce.design_general_case` replaced by
+    them in-process with :func:`sea_impedance.workflows.reproduce.design_general_case` replaced by
     ``patched(real)``, which gives this value for exactly that call and defers every other
     call to the real function.
     """
