@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 import sea_impedance as si
-from sea_impedance.report.compare import compare_controllers, comparison_cases
+from sea_impedance.workflows.compare import compare_controllers, comparison_cases
 
 P = si.PAPER_PLATFORM
 

@@ -32,10 +32,10 @@ import control
 import numpy as np
 
 import sea_impedance as si
+from sea_impedance.analysis.limits import sea_plant
 from sea_impedance.deploy import discretize
-from sea_impedance.deploy.sampled_data import sampled_sensitivity
-from sea_impedance.limits import sea_plant
 from sea_impedance.loop import controller_response
+from sea_impedance.loop.sampled import sampled_sensitivity
 
 P = si.PAPER_PLATFORM
 

@@ -21,7 +21,7 @@ import numpy as np
 from _timing import median_time
 
 import sea_impedance as si
-from sea_impedance.reproduce import SIM_DURATION_S, reproduce_paper
+from sea_impedance.workflows.reproduce import SIM_DURATION_S, reproduce_paper
 
 
 def peer() -> None:

@@ -30,9 +30,9 @@ from _timing import median_time
 from scipy import signal
 
 import sea_impedance as si
+from sea_impedance.analysis.simulation import simulate
 from sea_impedance.loop import closed_loop_physical
-from sea_impedance.motion import Sinusoid
-from sea_impedance.simulation import simulate
+from sea_impedance.model.motion import Sinusoid
 
 
 def main() -> None:

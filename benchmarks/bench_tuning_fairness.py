@@ -17,8 +17,8 @@ import argparse
 import time
 
 import sea_impedance as si
-from sea_impedance.baseline_tuning import tune_baseline
-from sea_impedance.report.compare import comparison_cases
+from sea_impedance.design.tuning import tune_baseline
+from sea_impedance.workflows.compare import comparison_cases
 
 P = si.PAPER_PLATFORM
 

@@ -17,7 +17,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import sea_impedance as si
-from sea_impedance.analysis import (
+from sea_impedance.analysis.frequency import (
     DEFAULT_PASSIVITY_TOLERANCE_DEG,
     closed_loop_poles,
     desired_impedance,
@@ -27,10 +27,10 @@ from sea_impedance.analysis import (
     rendered_impedance,
     sensitivity_response,
 )
+from sea_impedance.analysis.simulation import simulate
 from sea_impedance.errors import DimensionError, InvalidParameterError
 from sea_impedance.loop import closed_loop_physical
-from sea_impedance.motion import Sinusoid
-from sea_impedance.simulation import simulate
+from sea_impedance.model.motion import Sinusoid
 
 P = si.PAPER_PLATFORM
 STIFFNESS_CASES = ("stiffness-0.3", "stiffness-0.6", "stiffness-0.9")

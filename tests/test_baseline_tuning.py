@@ -7,7 +7,7 @@ import pytest
 
 import sea_impedance as si
 from sea_impedance import baselines as bl
-from sea_impedance.baseline_tuning import BASELINE_KINDS, tune_baseline
+from sea_impedance.design.tuning import BASELINE_KINDS, tune_baseline
 
 P = si.PAPER_PLATFORM
 TARGET = si.ImpedanceTarget.stiffness(0.6, P)

@@ -1,4 +1,4 @@
-"""Tests of sea_impedance.baselines.
+"""Tests of sea_impedance.design.baselines.
 
 Reference values and where they come from:
 
@@ -25,8 +25,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 import sea_impedance as si
-from sea_impedance.analysis import frequency_response, passivity
-from sea_impedance.baselines import (
+from sea_impedance.analysis.frequency import frequency_response, passivity
+from sea_impedance.design.baselines import (
     PassivityRuleGains,
     cascade_passivity_rule,
     cascade_pi,

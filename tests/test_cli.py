@@ -32,7 +32,7 @@ def reproduced(tmp_path_factory, general_case_once) -> tuple[SimpleNamespace, Pa
     out = tmp_path_factory.mktemp("results")
     stdout, stderr = io.StringIO(), io.StringIO()
     with pytest.MonkeyPatch.context() as mp, redirect_stdout(stdout), redirect_stderr(stderr):
-        mp.setattr("sea_impedance.reproduce.design_general_case", general_case_once)
+        mp.setattr("sea_impedance.workflows.reproduce.design_general_case", general_case_once)
         code = main(["reproduce", "--out", str(out), "--compare", "stiffness-0.6",
                      "--compare-samples", "0"])
     return SimpleNamespace(returncode=code, stdout=stdout.getvalue(),
@@ -143,7 +143,7 @@ def test_reproduce_compares_every_controller_in_its_report(reproduced):
 
 
 def test_reproduce_refuses_an_unknown_comparison_case(tmp_path):
-    from sea_impedance.reproduce import reproduce_paper
+    from sea_impedance.workflows.reproduce import reproduce_paper
 
     with pytest.raises(InvalidParameterError, match=r"unknown cases \['stiff'\]; choose from"):
         reproduce_paper(tmp_path, progress=False, figures=False, compare=("stiff",))

@@ -11,7 +11,7 @@ import pytest
 
 import sea_impedance as si
 from sea_impedance.cli import main
-from sea_impedance.report.compare import CSV_COLUMNS, compare_controllers
+from sea_impedance.workflows.compare import CSV_COLUMNS, compare_controllers
 
 P = si.PAPER_PLATFORM
 

@@ -1,4 +1,4 @@
-"""Discretization and the sampled-data check (sea_impedance.deploy.discretize).
+"""Discretization and the sampled-data check (sea_impedance.lti.discretize).
 
 Reference values: the ZOH invariant (step response equal at the sample
 instants) is checked against an independent ODE integration (scipy's DOP853);

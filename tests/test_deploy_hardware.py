@@ -231,7 +231,7 @@ def test_experiment_rejects_the_general_case_without_a_design():
 def test_experiment_command(tmp_path, capsys, monkeypatch, general_case_once):
     # The general case's W_e roll-off sweep is designed once per test run, for this and for
     # reproduce (conftest.general_case_once).
-    monkeypatch.setattr("sea_impedance.reproduce.design_general_case", general_case_once)
+    monkeypatch.setattr("sea_impedance.workflows.reproduce.design_general_case", general_case_once)
     parser = argparse.ArgumentParser(prog="sea-impedance")
     add_deploy_commands(parser.add_subparsers(dest="command"), lambda p: None)
     args = parser.parse_args(["experiment", "--out", str(tmp_path), "--duration", "0.3",

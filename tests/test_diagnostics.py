@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance.diagnostics import feedthrough_floor, roll_off_error_weight
+from sea_impedance.design.diagnostics import feedthrough_floor, roll_off_error_weight
 
 
 @pytest.fixture(scope="module")

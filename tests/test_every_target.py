@@ -19,8 +19,8 @@ from hypothesis import strategies as st
 
 import sea_impedance as si
 from sea_impedance.cli import main
-from sea_impedance.generalized import build_impedance_plant
-from sea_impedance.paper import paper_bounds
+from sea_impedance.design.impedance_plant import build_impedance_plant
+from sea_impedance.model.paper import paper_bounds
 
 PAPER = si.SEAParameters.paper()
 # An industrial SEA five orders of magnitude stiffer than the paper's cable SEA: K_s =

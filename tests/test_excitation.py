@@ -14,7 +14,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 from sea_impedance.errors import InvalidParameterError
 from sea_impedance.identify.excitation import KINDS, Excitation, excitation
-from sea_impedance.parameters import SEAParameters
+from sea_impedance.model.parameters import SEAParameters
 
 PAPER = SEAParameters.paper()  # velocity_limit = 44 rad/s
 

@@ -20,11 +20,11 @@ import pytest
 from matplotlib.figure import Figure
 
 import sea_impedance as si
-from sea_impedance.analysis import impedance_response, sensitivity_response
+from sea_impedance.analysis.frequency import impedance_response, sensitivity_response
+from sea_impedance.analysis.simulation import simulate
 from sea_impedance.errors import InvalidParameterError
 from sea_impedance.loop import closed_loop_physical
-from sea_impedance.motion import Sinusoid
-from sea_impedance.plots import plot_impedance, plot_sensitivity
+from sea_impedance.model.motion import Sinusoid
 from sea_impedance.report import figure5, figure6, figure7, save_figure
 from sea_impedance.report.figures import (
     bounds_text,
@@ -36,7 +36,7 @@ from sea_impedance.report.figures import (
     target_text,
     velocity_channel_figure,
 )
-from sea_impedance.simulation import simulate
+from sea_impedance.report.plots import plot_impedance, plot_sensitivity
 
 P = si.PAPER_PLATFORM
 STIFFNESS_CASES = ("stiffness-0.3", "stiffness-0.6", "stiffness-0.9")
@@ -279,7 +279,7 @@ def test_velocity_channel_marks_the_paper_motion(designed):
     np.testing.assert_allclose(np.asarray(curve.get_ydata())[k], want, rtol=1e-9)
     titles = _titles(fig)
     assert f"{target.K_d:.4g} Nm/rad" in titles and "asked 0.058" in titles
-    from sea_impedance.plots import plot_velocity_demand
+    from sea_impedance.report.plots import plot_velocity_demand
 
     with pytest.raises(InvalidParameterError, match="amplitude_rad .* must be positive"):
         plot_velocity_demand(f, [("x", 1.0 + 0 * f)], velocity_limit=44,

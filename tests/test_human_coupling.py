@@ -27,11 +27,11 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
+from sea_impedance.analysis.coupling import coupled_loop_matrix
 from sea_impedance.cli import main
 from sea_impedance.deploy import discretize
-from sea_impedance.deploy.sampled_data import sampled_coupled_loop, sampled_spectral_radius
-from sea_impedance.human_coupling import coupled_loop_matrix
 from sea_impedance.loop import physical_loop
+from sea_impedance.loop.sampled import sampled_coupled_loop, sampled_spectral_radius
 from sea_impedance.report.analysis_report import ROBUST_FIGURES
 
 P = si.PAPER_PLATFORM

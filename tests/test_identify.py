@@ -29,9 +29,9 @@ from sea_impedance.identify import (
     undetermined,
 )
 from sea_impedance.identify.model import invariants, simulate
-from sea_impedance.motion import Multisine
-from sea_impedance.plant import G1
-from sea_impedance.spec import ParameterUncertainty
+from sea_impedance.model.motion import Multisine
+from sea_impedance.model.plant import G1
+from sea_impedance.model.spec import ParameterUncertainty
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import pytest
 
 import sea_impedance as si
 from sea_impedance.cli import main
-from sea_impedance.impedance_design import SCHEMA_VERSION
+from sea_impedance.design.value import SCHEMA_VERSION
 
 PAPER = si.SEAParameters.paper()
 
@@ -49,6 +49,7 @@ def test_round_trip_is_exact(damping_design, saved):
     assert loaded.certified_hinf == damping_design.certified_hinf
     assert loaded.version == si.__version__
     assert not any("not the one designed" in n for n in loaded.notes)
+    assert not loaded.controller_changed
 
 
 def test_file_is_plain_json_with_a_schema_version(saved):
@@ -64,6 +65,7 @@ def test_a_hand_edited_controller_changes_the_results(damping_design, saved):
         0, 1.5 * d["controller"]["C"][0][0])))
     assert edited.hinf_norm != damping_design.hinf_norm
     assert edited.certified_hinf is None and edited.certified_h2 is None
+    assert edited.controller_changed
     assert any(n.startswith("the controller is not the one designed: its verified norms "
                             "changed (") for n in edited.notes), edited.notes
     assert edited.metrics.tracking_error_Nm != damping_design.metrics.tracking_error_Nm

@@ -25,9 +25,9 @@ import pytest
 
 import sea_impedance as si
 from sea_impedance import limits, sensitivity_floor
+from sea_impedance.analysis.limits import min_sensitivity, sea_plant, tracking_error_bound
 from sea_impedance.deploy import discretize
-from sea_impedance.deploy.sampled_data import sampled_frequency_response, sampled_sensitivity
-from sea_impedance.limits import min_sensitivity, sea_plant, tracking_error_bound
+from sea_impedance.loop.sampled import sampled_frequency_response, sampled_sensitivity
 
 P = si.PAPER_PLATFORM
 SPEC = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1))

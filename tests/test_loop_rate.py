@@ -15,11 +15,11 @@ import pytest
 
 import sea_impedance as si
 from sea_impedance import baselines
-from sea_impedance.deploy.discretize import minimum_rate_hz
-from sea_impedance.deploy.sampled_data import sampled_data_check
+from sea_impedance.analysis.robust import LOOP_RATES_HZ
+from sea_impedance.design.value import make_design
 from sea_impedance.errors import InvalidParameterError
-from sea_impedance.impedance_design import make_design
-from sea_impedance.robust import LOOP_RATES_HZ
+from sea_impedance.loop.sampled import sampled_data_check
+from sea_impedance.lti.discretize import minimum_rate_hz
 
 P = si.PAPER_PLATFORM
 

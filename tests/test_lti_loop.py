@@ -15,7 +15,7 @@ from sea_impedance import ImpedanceTarget, SEAParameters
 from sea_impedance.errors import DimensionError, InvalidParameterError
 from sea_impedance.loop import close_loop, closed_loop_physical, passivity_margin_deg, sensitivity
 from sea_impedance.lti import freqresp, siso_response, state_matrices
-from sea_impedance.plant import G1, G2
+from sea_impedance.model.plant import G1, G2
 
 OMEGA = np.logspace(-2, 3, 37)
 

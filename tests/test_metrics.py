@@ -1,4 +1,4 @@
-"""Tests of sea_impedance.metrics.
+"""Tests of sea_impedance.analysis.metrics.
 
 Reference values and where they come from:
 
@@ -27,9 +27,9 @@ import pytest
 from numpy.testing import assert_allclose
 
 import sea_impedance as si
-from sea_impedance.analysis import passivity
+from sea_impedance.analysis.frequency import passivity
+from sea_impedance.analysis.metrics import MAX_FREQUENCY_HZ, DesignMetrics, design_metrics
 from sea_impedance.errors import InvalidParameterError
-from sea_impedance.metrics import MAX_FREQUENCY_HZ, DesignMetrics, design_metrics
 
 P = si.PAPER_PLATFORM
 STIFFNESS_CASES = ("stiffness-0.3", "stiffness-0.6", "stiffness-0.9")
@@ -382,7 +382,7 @@ def test_docstring_examples():
     """The example in design_metrics' docstring runs and gives what it says."""
     import doctest
 
-    import sea_impedance.metrics as module
+    import sea_impedance.analysis.metrics as module
 
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0 and result.failed == 0

@@ -19,8 +19,8 @@ from pathlib import Path
 import pytest
 
 import sea_impedance as si
-from sea_impedance.diagnostics import roll_off_error_weight
-from sea_impedance.reproduce import GENERAL_CASE_GAMMA_U, SIM_DURATION_S
+from sea_impedance.design.diagnostics import roll_off_error_weight
+from sea_impedance.workflows.reproduce import GENERAL_CASE_GAMMA_U, SIM_DURATION_S
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 ROWS = {"K_d = 0.3 K_s": "stiffness-0.3", "K_d = 0.6 K_s": "stiffness-0.6",

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance.diagnostics import roll_off_error_weight
+from sea_impedance.design.diagnostics import roll_off_error_weight
 
 
 def _similar(P: control.StateSpace, seed: int) -> control.StateSpace:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance.reduction import reduce_controller
+from sea_impedance.lti.reduction import reduce_controller
 
 
 def _response(K, f):

@@ -21,13 +21,14 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance.analysis import passivity
+from sea_impedance.analysis.frequency import passivity
+from sea_impedance.analysis.simulation import simulate
 from sea_impedance.errors import InvalidParameterError
 from sea_impedance.loop import closed_loop_physical
-from sea_impedance.motion import Sinusoid
+from sea_impedance.model.motion import Sinusoid
 from sea_impedance.report.analysis_report import ANALYSIS_FIGURES, analysis_figures, analyze_design
 from sea_impedance.report.html import MIN_CAPTION_CHARS, write_report
-from sea_impedance.reproduce import (
+from sea_impedance.workflows.reproduce import (
     SIM_DURATION_S,
     _case_json,
     _case_outcome,
@@ -35,7 +36,6 @@ from sea_impedance.reproduce import (
     _write_figures,
     format_table,
 )
-from sea_impedance.simulation import simulate
 
 P = si.PAPER_PLATFORM
 F_MAX = 5.0

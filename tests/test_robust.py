@@ -18,7 +18,7 @@ import pytest
 
 import sea_impedance as si
 from sea_impedance.deploy import DiscreteImpedanceController, HardwareConfig, discretize, simulate_hardware
-from sea_impedance.deploy.sampled_data import (
+from sea_impedance.loop.sampled import (
     sampled_frequency_response,
     sampled_sensitivity,
     sampled_spectral_radius,

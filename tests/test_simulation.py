@@ -1,4 +1,4 @@
-"""Tests of sea_impedance.simulation.
+"""Tests of sea_impedance.analysis.simulation.
 
 Reference values: the analytic frequency response of the closed loop (python-control's
 own evaluation), python-control's ``forced_response`` as a peer simulator, scipy's
@@ -18,10 +18,10 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 import sea_impedance as si
+from sea_impedance.analysis.simulation import _discretize, _propagate, simulate
 from sea_impedance.errors import DimensionError, InvalidParameterError, SeaImpedanceError
 from sea_impedance.loop import PHYSICAL_OUTPUTS, closed_loop_physical, physical_loop
-from sea_impedance.motion import Chirp, Multisine, RecordedMotion, Sinusoid, ideal_desired_torque
-from sea_impedance.simulation import _discretize, _propagate, simulate
+from sea_impedance.model.motion import Chirp, Multisine, RecordedMotion, Sinusoid, ideal_desired_torque
 
 P = si.PAPER_PLATFORM
 STIFFNESS_CASES = ("stiffness-0.3", "stiffness-0.6", "stiffness-0.9")

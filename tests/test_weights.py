@@ -19,7 +19,7 @@ from sea_impedance import (
     makeweight,
     performance_weight,
 )
-from sea_impedance.weights import as_weight
+from sea_impedance.model.weights import as_weight
 
 OMEGA = np.logspace(-4, 6, 300)
 

@@ -19,7 +19,7 @@ SCRIPT = textwrap.dedent("""
     import control
     import sea_impedance as si
     from sea_impedance.deploy import discretize, DiscreteImpedanceController
-    from sea_impedance.reproduce import design_general_case
+    from sea_impedance.workflows.reproduce import design_general_case
 
     p = si.PAPER_PLATFORM
     # A weight given as a transfer function is realized and validated without slycot.

@@ -15,16 +15,36 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from . import _compat
+
+_compat.install()
+
 if TYPE_CHECKING:
-    from .analysis import (
+    from .analysis.coupling import (
+        HUMAN_LIMB_RANGES,
+        CoupledStabilityReport,
+        HumanLimb,
+        LimbImpedanceRange,
+        coupled_stability,
+        human_limb_range,
+    )
+    from .analysis.envelope import ImpedanceEnvelope, impedance_envelope
+    from .analysis.frequency import (
         PassivityReport,
         closed_loop_poles,
         impedance_response,
         passivity,
         sensitivity_response,
     )
-    from .design import DefaultBounds, default_bounds, design_impedance_controller
-    from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
+    from .analysis.limits import tracking_error_bound
+    from .analysis.metrics import DesignMetrics, design_metrics
+    from .analysis.robust import RobustReport, loop_rate_needed, robust_analysis
+    from .analysis.simulation import SimulationResult, simulate
+    from .design.diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
+    from .design.impedance_plant import GeneralizedPlant, build_impedance_plant
+    from .design.mixed import DefaultBounds, default_bounds, design_impedance_controller
+    from .design.spec import design_for_spec
+    from .design.value import ImpedanceDesign, load_design, make_design, save_design
     from .errors import (
         AssumptionError,
         DimensionError,
@@ -36,30 +56,15 @@ if TYPE_CHECKING:
         VerificationError,
         WeightError,
     )
-    from .generalized import GeneralizedPlant, build_impedance_plant
-    from .human_coupling import (
-        HUMAN_LIMB_RANGES,
-        CoupledStabilityReport,
-        HumanLimb,
-        LimbImpedanceRange,
-        coupled_stability,
-        human_limb_range,
-    )
-    from .impedance_design import ImpedanceDesign, load_design, make_design, save_design
-    from .limits import tracking_error_bound
     from .loop import closed_loop_physical
-    from .metrics import DesignMetrics, design_metrics
-    from .motion import Chirp, Multisine, RecordedMotion, Scenario, Sinusoid
-    from .paper import PAPER_CASES, PaperCase, paper_case
-    from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
-    from .plant import G1, G2, sea_state_space
-    from .plots import plot_impedance, plot_impedance_envelope, plot_sensitivity, plot_simulation
-    from .reference import desired_torque_filter
-    from .robust import RobustReport, loop_rate_needed, robust_analysis
-    from .robust_envelope import ImpedanceEnvelope, impedance_envelope
-    from .simulation import SimulationResult, simulate
-    from .spec import ImpedanceSpec, ParameterUncertainty
-    from .spec_design import design_for_spec
+    from .model.motion import Chirp, Multisine, RecordedMotion, Scenario, Sinusoid
+    from .model.paper import PAPER_CASES, PaperCase, paper_case
+    from .model.parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
+    from .model.plant import G1, G2, sea_state_space
+    from .model.reference import desired_torque_filter
+    from .model.spec import ImpedanceSpec, ParameterUncertainty
+    from .model.weights import Weights, lowpass, makeweight, performance_weight
+    from .report.plots import plot_impedance, plot_impedance_envelope, plot_sensitivity, plot_simulation
     from .synthesis import (
         SynthesisResult,
         closed_loop,
@@ -69,7 +74,6 @@ if TYPE_CHECKING:
         hinf_synthesis,
         mixed_synthesis,
     )
-    from .weights import Weights, lowpass, makeweight, performance_weight
 
 from .version import __version__ as __version__  # noqa: E402
 
@@ -154,35 +158,35 @@ __all__ = [
 
 # The module of each public name, for the lazy import below.
 _NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
-    ".analysis": ("PassivityReport", "closed_loop_poles", "impedance_response", "passivity",
+    ".analysis.frequency": ("PassivityReport", "closed_loop_poles", "impedance_response", "passivity",
                   "sensitivity_response"),
-    ".design": ("design_impedance_controller", "default_bounds", "DefaultBounds"),
-    ".impedance_design": ("ImpedanceDesign", "make_design", "load_design", "save_design"),
-    ".limits": ("tracking_error_bound",),
-    ".human_coupling": ("HUMAN_LIMB_RANGES", "CoupledStabilityReport", "HumanLimb",
+    ".design.mixed": ("design_impedance_controller", "default_bounds", "DefaultBounds"),
+    ".design.value": ("ImpedanceDesign", "make_design", "load_design", "save_design"),
+    ".analysis.limits": ("tracking_error_bound",),
+    ".analysis.coupling": ("HUMAN_LIMB_RANGES", "CoupledStabilityReport", "HumanLimb",
                         "LimbImpedanceRange", "coupled_stability", "human_limb_range"),
-    ".metrics": ("DesignMetrics", "design_metrics"),
-    ".diagnostics": ("FloorReport", "feedthrough_floor", "roll_off_error_weight"),
+    ".analysis.metrics": ("DesignMetrics", "design_metrics"),
+    ".design.diagnostics": ("FloorReport", "feedthrough_floor", "roll_off_error_weight"),
     ".errors": ("AssumptionError", "DimensionError", "DiscretizationError",
                 "InfeasibleSpecificationError", "InvalidParameterError", "SeaImpedanceError",
                 "SolverError", "VerificationError", "WeightError"),
-    ".generalized": ("GeneralizedPlant", "build_impedance_plant"),
+    ".design.impedance_plant": ("GeneralizedPlant", "build_impedance_plant"),
     ".loop": ("closed_loop_physical",),
-    ".motion": ("Chirp", "Multisine", "RecordedMotion", "Scenario", "Sinusoid"),
-    ".paper": ("PAPER_CASES", "PaperCase", "paper_case"),
-    ".parameters": ("PAPER_PLATFORM", "ImpedanceTarget", "SEAParameters"),
-    ".plant": ("G1", "G2", "sea_state_space"),
-    ".plots": ("plot_impedance", "plot_impedance_envelope", "plot_sensitivity",
+    ".model.motion": ("Chirp", "Multisine", "RecordedMotion", "Scenario", "Sinusoid"),
+    ".model.paper": ("PAPER_CASES", "PaperCase", "paper_case"),
+    ".model.parameters": ("PAPER_PLATFORM", "ImpedanceTarget", "SEAParameters"),
+    ".model.plant": ("G1", "G2", "sea_state_space"),
+    ".report.plots": ("plot_impedance", "plot_impedance_envelope", "plot_sensitivity",
                "plot_simulation"),
-    ".reference": ("desired_torque_filter",),
-    ".robust": ("RobustReport", "loop_rate_needed", "robust_analysis"),
-    ".robust_envelope": ("ImpedanceEnvelope", "impedance_envelope"),
-    ".spec": ("ImpedanceSpec", "ParameterUncertainty"),
-    ".spec_design": ("design_for_spec",),
-    ".simulation": ("SimulationResult", "simulate"),
+    ".model.reference": ("desired_torque_filter",),
+    ".analysis.robust": ("RobustReport", "loop_rate_needed", "robust_analysis"),
+    ".analysis.envelope": ("ImpedanceEnvelope", "impedance_envelope"),
+    ".model.spec": ("ImpedanceSpec", "ParameterUncertainty"),
+    ".design.spec": ("design_for_spec",),
+    ".analysis.simulation": ("SimulationResult", "simulate"),
     ".synthesis": ("SynthesisResult", "closed_loop", "h2_norm", "h2_synthesis", "hinf_norm",
                    "hinf_synthesis", "mixed_synthesis"),
-    ".weights": ("Weights", "lowpass", "makeweight", "performance_weight"),
+    ".model.weights": ("Weights", "lowpass", "makeweight", "performance_weight"),
 }
 _MODULE_OF = {name: module for module, names in _NAMES_BY_MODULE.items() for name in names}
 

@@ -116,7 +116,7 @@ def _export_schedule(args: argparse.Namespace) -> int:
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
     from ..deploy.experiment import run_experiments
-    from ..parameters import SEAParameters
+    from ..model.parameters import SEAParameters
 
     if (args.excite is None) != (args.log is None):
         raise InvalidParameterError("--excite and --log go together: the stand-in plays the "
@@ -134,7 +134,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     extra = []
     if not args.no_general:
-        from ..reproduce import design_general_case
+        from ..workflows.reproduce import design_general_case
 
         print("designing the general impedance case (W_e roll-off sweep) ...", file=sys.stderr,
               flush=True)
@@ -150,8 +150,8 @@ def _play_excitation(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ..deploy.hardware import simulate_open_loop
-    from ..motion import Multisine
-    from ..parameters import SEAParameters
+    from ..model.motion import Multisine
+    from ..model.parameters import SEAParameters
 
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     path = Path(args.excite)

@@ -33,7 +33,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
-    from ..human_coupling import human_limb_range
+    from ..analysis.coupling import human_limb_range
     from ..report.analysis_report import analyze_design
 
     spec, design = spec_and_design(args)
@@ -50,8 +50,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     import math
     import sys
 
-    from ..report.compare import compare_controllers
-    from ..spec import ImpedanceSpec
+    from ..model.spec import ImpedanceSpec
+    from ..workflows.compare import compare_controllers
 
     spec = design_spec_from_args(args)
     ispec = impedance_spec_from_args(args) or ImpedanceSpec()
@@ -72,7 +72,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from ..reproduce import reproduce_paper
+    from ..workflows.reproduce import reproduce_paper
 
     compare: tuple[str, ...] | bool = (False if args.no_compare else
                                        tuple(args.compare) if args.compare else True)

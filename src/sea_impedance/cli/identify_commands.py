@@ -63,7 +63,7 @@ def parse_known(items: list[str] | None) -> dict[str, float]:
 
 def _cmd_excite(args: argparse.Namespace) -> int:
     from ..identify import excitation
-    from ..parameters import SEAParameters
+    from ..model.parameters import SEAParameters
 
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     ex = excitation(args.type, band_hz=tuple(args.band), duration=args.duration,
@@ -88,7 +88,7 @@ def _writable_file(flag: str, path: Path) -> None:
 
 def _cmd_identify(args: argparse.Namespace) -> int:
     from ..identify import identify, read_log
-    from ..parameters import SEAParameters
+    from ..model.parameters import SEAParameters
 
     known = parse_known(args.known)
     if args.log is None:

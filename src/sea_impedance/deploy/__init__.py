@@ -8,7 +8,8 @@ stiffness designs (a sweep over K_d) runs as one gain-scheduled controller,
 ``ScheduledImpedanceController`` / ``export_schedule_c``.
 """
 
-from .discretize import NYQUIST_MARGIN, DiscreteController, discretize, minimum_rate_hz
+from ..loop.sampled import SampledDataCheck, discrete_loop, sampled_data_check
+from ..lti.discretize import NYQUIST_MARGIN, DiscreteController, discretize, minimum_rate_hz
 from .experiment import (
     STIFFNESS_CASES,
     ExperimentReport,
@@ -34,7 +35,6 @@ from .runtime import (
     runtime_coefficients,
     step_program,
 )
-from .sampled_data import SampledDataCheck, discrete_loop, sampled_data_check
 from .schedule import ScheduledImpedanceController
 
 __all__ = [

@@ -31,14 +31,14 @@ from typing import Any
 import numpy as np
 
 from .._validation import finite_float
+from ..design.value import ImpedanceDesign
 from ..errors import InvalidParameterError
-from ..impedance_design import ImpedanceDesign
-from ..motion import Multisine, Scenario, Sinusoid
-from ..paper import PAPER_CASES, PaperCase, paper_case
-from ..parameters import ImpedanceTarget, SEAParameters
+from ..lti.discretize import discretize
+from ..model.motion import Multisine, Scenario, Sinusoid
+from ..model.paper import PAPER_CASES, PaperCase, paper_case
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.weights import Weights
 from ..synthesis import SynthesisResult
-from ..weights import Weights
-from .discretize import discretize
 from .hardware import HardwareConfig, HardwareRun, simulate_hardware
 from .runtime import DEFAULT_ANTIWINDUP_BANDWIDTH, DiscreteImpedanceController
 
@@ -241,7 +241,7 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
     -------
     ExperimentReport
     """
-    from ..design import design_impedance_controller
+    from ..design.mixed import design_impedance_controller
 
     p = params if params is not None else SEAParameters.paper()
     if not isinstance(p, SEAParameters):

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidParameterError
-from .discretize import DiscreteController
+from ..lti.discretize import DiscreteController
 from .runtime import (
     DEFAULT_ANTIWINDUP_BANDWIDTH,
     DiscreteImpedanceController,

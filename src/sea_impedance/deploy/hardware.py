@@ -21,7 +21,7 @@ switched off (:meth:`HardwareConfig.ideal`):
   ``t_k`` is applied over ``[t_{k+1}, t_{k+2})``.
 
 With every non-ideality off the stand-in reproduces the linear sampled-data
-loop of :func:`~sea_impedance.deploy.discretize.discrete_loop` (tested to
+loop of :func:`~sea_impedance.lti.discretize.discrete_loop` (tested to
 1e-9).
 
 Defaults and where they come from
@@ -64,12 +64,12 @@ from scipy.signal import cont2discrete
 from .._validation import finite_float
 from ..errors import InvalidParameterError
 from ..loop import resolve_design
-from ..motion import Scenario
-from ..parameters import ImpedanceTarget, SEAParameters
-from ..plant import SeaMotion
-from ..reference import desired_torque_filter
-from ..weights import Weights
-from .discretize import DiscreteController
+from ..lti.discretize import DiscreteController
+from ..model.motion import Scenario
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.plant import SeaMotion
+from ..model.reference import desired_torque_filter
+from ..model.weights import Weights
 from .runtime import DiscreteImpedanceController
 
 __all__ = ["HardwareConfig", "HardwareRun", "OpenLoopRun", "simulate_hardware", "simulate_open_loop"]

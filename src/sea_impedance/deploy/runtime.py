@@ -34,7 +34,7 @@ from scipy.signal import place_poles
 
 from .._validation import finite_float
 from ..errors import DimensionError, DiscretizationError, InvalidParameterError
-from .discretize import DiscreteController
+from ..lti.discretize import DiscreteController
 
 __all__ = [
     "DiscreteImpedanceController",

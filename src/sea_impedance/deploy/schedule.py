@@ -54,7 +54,7 @@ import numpy as np
 
 from .._validation import finite_float
 from ..errors import InvalidParameterError
-from .discretize import discretize
+from ..lti.discretize import discretize
 from .runtime import SAFE_OUTPUT, DiscreteImpedanceController
 
 __all__ = ["ScheduledImpedanceController", "DEFAULT_HYSTERESIS"]
@@ -235,9 +235,9 @@ class ScheduledImpedanceController:
 
     def check(self) -> list[dict[str, Any]]:
         """Each design on its own in the sampled-data loop at the rate with one sample of
-        delay (:func:`~sea_impedance.deploy.sampled_data.sampled_data_check`): K_d, stable,
+        delay (:func:`~sea_impedance.loop.sampled.sampled_data_check`): K_d, stable,
         spectral radius, peak error and velocity command for the paper's hand motion."""
-        from .sampled_data import sampled_data_check
+        from ..loop.sampled import sampled_data_check
 
         out = []
         for kd, d in zip(self.K_d, self.designs, strict=True):

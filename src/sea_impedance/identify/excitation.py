@@ -44,7 +44,7 @@ from scipy import signal
 
 from .._validation import finite_float
 from ..errors import InvalidParameterError
-from ..parameters import SEAParameters
+from ..model.parameters import SEAParameters
 
 __all__ = ["Excitation", "KINDS", "excitation"]
 

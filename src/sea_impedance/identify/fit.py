@@ -59,8 +59,8 @@ from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from ..errors import InvalidParameterError
-from ..parameters import SEAParameters
-from ..spec import ParameterUncertainty
+from ..model.parameters import SEAParameters
+from ..model.spec import ParameterUncertainty
 from .frequency import COHERENT, frequency_response
 from .model import (
     DYNAMIC,

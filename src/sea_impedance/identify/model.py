@@ -13,8 +13,8 @@ link adds G2's ``K_s`` and ``K_iv / J_A``. :func:`undetermined` finds, from the
 rank of these invariants' Jacobian, whether the asked parameters are determined
 and, if not, which ones to fix.
 
-The model fitted to the samples is the one of :func:`~sea_impedance.plant.sea_state_space`
-(:func:`~sea_impedance.plant.sea_matrices`)
+The model fitted to the samples is the one of :func:`~sea_impedance.model.plant.sea_state_space`
+(:func:`~sea_impedance.model.plant.sea_matrices`)
 sampled exactly as the rig runs it: the command is held over each period (zero-
 order hold) and reaches the servo ``delay`` samples after it was logged; the
 link position, measured at the samples, is interpolated linearly between them
@@ -37,8 +37,8 @@ import numpy as np
 from scipy.fft import next_fast_len
 from scipy.signal import cont2discrete
 
-from ..parameters import SEAParameters
-from ..plant import SeaMotion, sea_matrices
+from ..model.parameters import SEAParameters
+from ..model.plant import SeaMotion, sea_matrices
 
 __all__ = ["DYNAMIC", "STATIC", "FRICTION_OVERSAMPLE", "Inputs", "invariants", "undetermined",
            "alternatives", "simulate", "simulate_friction", "motor_velocity", "friction_shape",
@@ -302,7 +302,7 @@ def simulate_friction(params: Values, omega_d: np.ndarray, phi_L: np.ndarray | N
                       substeps: int = FRICTION_OVERSAMPLE) -> dict[str, np.ndarray]:
     """The sampled response with the Coulomb friction ``-tau_c tanh(omega_A / omega_c)`` in the loop.
 
-    Integrated as the SEA moves (:class:`~sea_impedance.plant.SeaMotion`, RK4
+    Integrated as the SEA moves (:class:`~sea_impedance.model.plant.SeaMotion`, RK4
     with ``substeps`` per sample): near a reversal the friction holds the motor
     until the loop's torque overcomes it, which no superposition of linear
     responses reproduces. A pure-Python loop, about 10 microseconds a sample.

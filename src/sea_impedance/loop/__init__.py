@@ -16,6 +16,7 @@ from .figures import (
 from .physical import (
     PHYSICAL_INPUTS,
     PHYSICAL_OUTPUTS,
+    DesignLike,
     LoopParts,
     PhysicalLoop,
     as_controller,
@@ -25,7 +26,7 @@ from .physical import (
     resolve_design,
 )
 
-__all__ = ["PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS", "LoopFigures", "LoopParts", "PhysicalLoop",
+__all__ = ["DesignLike", "PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS", "LoopFigures", "LoopParts", "PhysicalLoop",
            "as_controller", "close_loop", "closed_loop_physical", "controller_response",
            "passivity_margin_deg", "physical_loop", "rendered_impedance_of", "resolve_design",
            "sensitivity"]

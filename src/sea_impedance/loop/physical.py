@@ -5,7 +5,7 @@ The *physical* closed loop differs from the design model of
 position ``phi_L`` drives the spring directly, whereas the design model lets
 the spring see ``W_phi phi_L``. The controller still receives the error
 against the implementable desired torque ``tau_d = -P_d W_phi phi_L`` of
-:mod:`~sea_impedance.reference` (it cannot differentiate ``phi_L`` twice), so
+:mod:`~sea_impedance.model.reference` (it cannot differentiate ``phi_L`` twice), so
 for a stiffness target with ``W_phi = 1`` the physical loop and the design
 model coincide. The disturbance ``d`` (rad/s, added to the velocity command)
 and the noise ``n`` (rad, subtracted from ``phi_L`` where it enters the
@@ -24,21 +24,26 @@ Yu and Zou (2017), Fig. 3-4, eq. (1)-(3) and (9)-(10).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeAlias
 
 import control
 import numpy as np
 
 from ..errors import DimensionError, InvalidParameterError
 from ..lti import freqresp
-from ..parameters import ImpedanceTarget, SEAParameters
-from ..plant import sea_state_space
-from ..reference import shaped_reference
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.plant import sea_state_space
+from ..model.reference import shaped_reference
+from ..model.weights import Weights
 from ..synthesis import SynthesisResult
-from ..weights import Weights
 
-__all__ = ["PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS", "LoopParts", "PhysicalLoop", "as_controller",
+__all__ = ["DesignLike", "PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS", "LoopParts", "PhysicalLoop", "as_controller",
            "closed_loop_physical", "physical_loop", "resolve_design", "controller_response"]
+
+DesignLike: TypeAlias = SynthesisResult | control.StateSpace | control.TransferFunction
+"""What closes a loop: an :class:`~sea_impedance.ImpedanceDesign` (a SynthesisResult that
+carries its actuator, target and weights), a SynthesisResult, or a bare controller
+``[tau_L, e] -> omega_d``."""
 
 PHYSICAL_INPUTS = ("phi_L", "d", "n")
 PHYSICAL_OUTPUTS = ("tau_L", "tau_d", "e", "omega_d", "omega_A")
@@ -71,7 +76,7 @@ class LoopParts:
         return self.weights
 
 
-def resolve_design(design: Any, *, params: SEAParameters | None = None,
+def resolve_design(design: DesignLike, *, params: SEAParameters | None = None,
                    target: ImpedanceTarget | None = None,
                    weights: Weights | None = None) -> LoopParts:
     """The loop parts of a design, with the keyword overrides given.
@@ -161,7 +166,7 @@ class PhysicalLoop:
                           name="physical_loop")
 
 
-def physical_loop(design: Any, *, params: SEAParameters | None = None,
+def physical_loop(design: DesignLike, *, params: SEAParameters | None = None,
                   target: ImpedanceTarget | None = None,
                   weights: Weights | None = None) -> PhysicalLoop:
     """The matrices of the physical closed loop (see :func:`closed_loop_physical`)."""
@@ -211,7 +216,7 @@ def physical_loop(design: Any, *, params: SEAParameters | None = None,
     return PhysicalLoop(A=A, B=B, C=C, D=D, b_v=b_v, states=states, parts=parts)
 
 
-def closed_loop_physical(design: Any, *, params: SEAParameters | None = None,
+def closed_loop_physical(design: DesignLike, *, params: SEAParameters | None = None,
                          target: ImpedanceTarget | None = None,
                          weights: Weights | None = None) -> control.StateSpace:
     """The physical closed loop from ``[phi_L, d, n]`` to ``[tau_L, tau_d, e, omega_d, omega_A]``.

@@ -7,12 +7,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..paper import RELAXED_PASSIVITY_BAND_HZ
+from ..model.paper import RELAXED_PASSIVITY_BAND_HZ
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from ..simulation import SimulationResult
+    from ..analysis.simulation import SimulationResult
 
 __all__ = ["analyze_design", "analysis_figures", "ANALYSIS_FIGURES", "ROBUST_FIGURES",
            "envelope_figure", "robust_text"]
@@ -66,11 +66,11 @@ def envelope_figure(design: Any, spec: Any) -> Figure:
 
     Left the continuous loop, right (when the spec has a loop rate) the
     sampled-data loop at that rate; see
-    :func:`~sea_impedance.robust_envelope.impedance_envelope`.
+    :func:`~sea_impedance.analysis.envelope.impedance_envelope`.
     """
-    from ..plots import new_axes, plot_impedance_envelope
-    from ..robust_envelope import impedance_envelope
+    from ..analysis.envelope import impedance_envelope
     from .figures import target_text
+    from .plots import new_axes, plot_impedance_envelope
 
     kinds = (False, True) if spec.rate_hz is not None else (False,)
     fig, axes = new_axes(2, len(kinds), (7.0 * len(kinds), 6.0), sharex=False)
@@ -119,7 +119,7 @@ def analyze_design(design: Any, *, band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
     of :data:`ROBUST_FIGURES` when the spec has an uncertainty. The text
     ends with the robust check recorded with the design (when it has one)
     and the coupled stability with human limbs
-    (:func:`~sea_impedance.human_coupling.coupled_stability`, on the spec's
+    (:func:`~sea_impedance.analysis.coupling.coupled_stability`, on the spec's
     models and at its loop rate; the default spec for a gamma design).
 
     Parameters
@@ -141,11 +141,11 @@ def analyze_design(design: Any, *, band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
     str
         The report text.
     """
-    from ..analysis import closed_loop_poles, passivity
-    from ..human_coupling import coupled_stability
+    from ..analysis.coupling import coupled_stability
+    from ..analysis.frequency import closed_loop_poles, passivity
+    from ..analysis.simulation import simulate
     from ..loop import closed_loop_physical
-    from ..motion import Sinusoid
-    from ..simulation import simulate
+    from ..model.motion import Sinusoid
 
     loop = closed_loop_physical(design)
     pas = passivity(loop, f_max_hz=band_hz)

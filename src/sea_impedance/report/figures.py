@@ -9,7 +9,7 @@ state only, a few periods of the hand motion (:func:`steady_state_window`).
 The frequency responses drawn here are computed from the physical closed
 loop (:func:`~sea_impedance.loop.closed_loop_physical`) and the controller's
 matrices with :func:`~sea_impedance.analysis.frequency_response`; the
-drawing is :mod:`sea_impedance.plots`.
+drawing is :mod:`sea_impedance.report.plots`.
 
 References
 ----------
@@ -32,24 +32,27 @@ from typing import TYPE_CHECKING, Any
 import control
 import numpy as np
 
-from ..analysis import (
+from ..analysis.frequency import (
     desired_impedance,
     frequency_grid_hz,
     frequency_response,
     impedance_response,
     sensitivity_response,
 )
+from ..analysis.simulation import SimulationResult
 from ..errors import InvalidParameterError
 from ..loop import as_controller, closed_loop_physical, resolve_design
-from ..motion import Sinusoid
-from ..paper import (
+from ..model.motion import Sinusoid
+from ..model.paper import (
     HAND_MOTION_AMPLITUDE,
     HAND_MOTION_FREQUENCY,
     RELAXED_PASSIVITY_BAND_HZ,
     paper_case,
 )
-from ..parameters import ImpedanceTarget, SEAParameters
-from ..plots import (
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.weights import Weights
+from ..synthesis import SynthesisResult
+from .plots import (
     bode,
     bode_axes,
     plot_controller,
@@ -58,9 +61,6 @@ from ..plots import (
     plot_simulation,
     plot_velocity_demand,
 )
-from ..simulation import SimulationResult
-from ..synthesis import SynthesisResult
-from ..weights import Weights
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -1,7 +1,7 @@
 """A self-contained HTML report: definitions, the tables beside the paper, captioned figures.
 
 The report is written from the ``results.json`` payload of
-:func:`~sea_impedance.reproduce.reproduce_paper`; the PNG figures are
+:func:`~sea_impedance.workflows.reproduce.reproduce_paper`; the PNG figures are
 embedded as data URIs, each with a caption saying what it shows and how to
 read it.
 
@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidParameterError
-from ..paper import RELAXED_PASSIVITY_BAND_HZ
+from ..model.paper import RELAXED_PASSIVITY_BAND_HZ
 
 __all__ = ["write_report", "MIN_CAPTION_CHARS"]
 
@@ -219,8 +219,8 @@ def _robust_section(cases: list[dict[str, Any]]) -> str:
 
 def _comparison_section(path: Path, comparisons: list[dict[str, Any]]) -> str:
     """Every controller side by side per target (``payload["comparison"]``, written by
-    :func:`~sea_impedance.reproduce.reproduce_paper` from
-    :func:`~sea_impedance.report.compare.compare_controllers`); empty without it."""
+    :func:`~sea_impedance.workflows.reproduce.reproduce_paper` from
+    :func:`~sea_impedance.workflows.compare.compare_controllers`); empty without it."""
     if not comparisons:
         return ""
     parts = [
@@ -304,7 +304,7 @@ def write_report(path: Path, *, table: str, payload: dict[str, Any],
     path : Path
         The HTML file to write; the figures are read from its folder.
     table : str
-        The console table (:func:`~sea_impedance.reproduce.format_table`), shown verbatim.
+        The console table (:func:`~sea_impedance.workflows.reproduce.format_table`), shown verbatim.
     payload : dict
         The ``results.json`` content: ``cases`` (each with ``passivity`` and
         ``design_metrics``, whose ``robust`` block and an optional
@@ -312,7 +312,7 @@ def write_report(path: Path, *, table: str, payload: dict[str, Any],
         section on robustness), optionally ``general_case``,
         ``relaxed_passivity_band_hz``, ``figure_captions`` (file name to
         caption) and ``comparison`` (per target: ``case``, ``target``, ``spec``,
-        ``rows`` of :class:`~sea_impedance.report.compare.ComparisonRow` as dicts
+        ``rows`` of :class:`~sea_impedance.workflows.compare.ComparisonRow` as dicts
         and ``figure``, the path of its impedance plot relative to ``path``'s
         folder), which adds the side-by-side section.
     figure_files : list of str

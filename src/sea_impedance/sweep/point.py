@@ -48,8 +48,8 @@ def design_point(argv: list[str], params_text: str | None = None) -> dict[str, A
     params_text : str, optional
         The actuator TOML file's content; default the paper's platform.
     """
+    from ..design.value import design_json
     from ..design_options import design_from_args
-    from ..impedance_design import design_json
 
     t0 = time.perf_counter()
     row: dict[str, Any] = {k: None for k in METRIC_COLUMNS}

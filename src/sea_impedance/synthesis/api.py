@@ -22,6 +22,7 @@ control", Trends in Control, 1995; Yu and Zou (2017), eq. (13)-(14).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import time
 from dataclasses import dataclass
@@ -414,7 +415,7 @@ def _rolled_off(gp: GeneralizedPlant, res: SynthesisResult, ask: _Ask) -> Synthe
         except VerificationError:
             continue
         if np.isfinite(out.h2_norm):
-            return out
+            return dataclasses.replace(out, h2_minimized=False)
     return None
 
 

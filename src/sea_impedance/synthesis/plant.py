@@ -4,7 +4,7 @@ A generic container (MATLAB ``h2hinfsyn``'s ordering): the inputs are the
 disturbances ``w`` followed by the controls ``u``; the outputs the H-infinity
 channel ``z_inf``, the H2 channel ``z_2`` and the measurements ``y``. Nothing
 here knows of actuators; the impedance-matching plant of the paper is built in
-:mod:`sea_impedance.generalized`.
+:mod:`sea_impedance.design.impedance_plant`.
 """
 
 from __future__ import annotations

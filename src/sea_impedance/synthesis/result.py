@@ -93,8 +93,11 @@ class SynthesisResult:
     peak_frequency: float = float("nan")
     notes: tuple[str, ...] = field(default=())
     metrics: Any = None
-    """The design's quality in physical units (:class:`sea_impedance.metrics.DesignMetrics`),
+    """The design's quality in physical units (:class:`sea_impedance.analysis.metrics.DesignMetrics`),
     set by :func:`sea_impedance.design_impedance_controller`; None for a generic synthesis."""
+    h2_minimized: bool = True
+    """False when the H2 norm is finite but was not minimized (the mixed LMIs failed at the
+    H-infinity bound and the controller is the H-infinity one with a roll-off)."""
 
     @property
     def controller_poles(self) -> np.ndarray:

@@ -26,7 +26,7 @@ import control
 import numpy as np
 import scipy.linalg as la
 
-from .errors import InvalidParameterError
+from ..errors import InvalidParameterError
 
 __all__ = ["ReducedController", "reduce_controller"]
 

@@ -15,8 +15,8 @@ from typing import Any
 import control
 import numpy as np
 
-from ._validation import finite_float
-from .errors import InvalidParameterError, WeightError
+from .._validation import finite_float
+from ..errors import InvalidParameterError, WeightError
 from .parameters import ImpedanceTarget, SEAParameters
 
 __all__ = ["Weights", "performance_weight", "lowpass", "makeweight", "as_weight"]

@@ -16,7 +16,7 @@ passive ``Z`` and a passive limb cannot lose stability. The check is by
 eigenvalues of the coupled loop, continuous and sampled-data (the SEA and
 the limb sampled together exactly, the controller discretized at the
 spec's rate with its computation delay,
-:func:`~sea_impedance.deploy.sampled_data.sampled_coupled_loop`), on a grid
+:func:`~sea_impedance.loop.sampled.sampled_coupled_loop`), on a grid
 over the limb ranges (corners and interior points) and on every model of an
 uncertainty set.
 
@@ -78,14 +78,14 @@ from typing import Any
 import control
 import numpy as np
 
-from ._validation import finite_float
-from .deploy.discretize import discretize
-from .deploy.sampled_data import sampled_coupled_loop
-from .errors import InvalidParameterError
-from .loop import PhysicalLoop, physical_loop, resolve_design
-from .parameters import SEAParameters
+from .._validation import finite_float
+from ..errors import InvalidParameterError
+from ..loop import DesignLike, PhysicalLoop, physical_loop, resolve_design
+from ..loop.sampled import sampled_coupled_loop
+from ..lti.discretize import discretize
+from ..model.parameters import SEAParameters
+from ..model.spec import ImpedanceSpec, ParameterUncertainty
 from .robust import resolve_spec
-from .spec import ImpedanceSpec, ParameterUncertainty
 
 __all__ = ["HumanLimb", "LimbImpedanceRange", "HUMAN_LIMB_RANGES", "human_limb_range",
            "coupled_loop_matrix", "CoupledCase", "CoupledStabilityReport", "coupled_stability"]
@@ -465,7 +465,7 @@ def _limbs(limbs: Any, params: SEAParameters, points: int
         f"or a non-empty sequence of HumanLimb; got {type(limbs).__name__}.")
 
 
-def coupled_stability(design: Any, limbs: Any = None,
+def coupled_stability(design: DesignLike, limbs: Any = None,
                       uncertainty: ParameterUncertainty | None = None, *,
                       spec: ImpedanceSpec | None = None, samples: int | None = None,
                       seed: int | None = None, points: int = 3,

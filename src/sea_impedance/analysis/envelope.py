@@ -7,11 +7,11 @@ does) and returns the minimum and maximum of the rendered impedance's
 magnitude and phase at each frequency, beside the nominal curve and the
 desired ``Z_d``. The loop is the continuous physical loop of
 :mod:`~sea_impedance.loop` or, with ``sampled=True``, the sampled-data loop at
-the spec's rate (:func:`~sea_impedance.deploy.sampled_data.sampled_frequency_response`:
+the spec's rate (:func:`~sea_impedance.loop.sampled.sampled_frequency_response`:
 the SEA sampled exactly with a zero-order hold, the controller discretized,
 one sample of computation delay when the spec says so).
 
-It lives beside :mod:`~sea_impedance.robust` rather than in it: ``robust.py``
+It lives beside :mod:`~sea_impedance.analysis.robust` rather than in it: ``robust.py``
 checks figures of merit per model, this module keeps whole frequency
 responses, and the two together would pass the length a module should have.
 
@@ -30,14 +30,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .analysis import desired_impedance, frequency_grid_hz, rendered_impedance
-from .deploy.discretize import discretize
-from .deploy.sampled_data import sampled_frequency_response, sampled_spectral_radius
-from .errors import InvalidParameterError
-from .loop import physical_loop, resolve_design
-from .parameters import SEAParameters
+from ..errors import InvalidParameterError
+from ..loop import DesignLike, physical_loop, resolve_design
+from ..loop.sampled import sampled_frequency_response, sampled_spectral_radius
+from ..lti.discretize import discretize
+from ..model.parameters import SEAParameters
+from ..model.spec import ImpedanceSpec, ParameterUncertainty
+from .frequency import desired_impedance, frequency_grid_hz, rendered_impedance
 from .robust import resolve_spec
-from .spec import ImpedanceSpec, ParameterUncertainty
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -168,13 +168,13 @@ class ImpedanceEnvelope:
                 float(np.max((self.phase_deg_max - self.phase_deg_min)[mask])))
 
     def plot(self, *, axes: Sequence[Axes] | None = None, title: str | None = None) -> Figure:
-        """The envelope Bode plot; see :func:`~sea_impedance.plots.plot_impedance_envelope`."""
-        from .plots import plot_impedance_envelope
+        """The envelope Bode plot; see :func:`~sea_impedance.report.plots.plot_impedance_envelope`."""
+        from ..report.plots import plot_impedance_envelope
 
         return plot_impedance_envelope(self, band_hz=self.band_hz, axes=axes, title=title)
 
 
-def impedance_envelope(design: Any, uncertainty: ParameterUncertainty | None = None, *,
+def impedance_envelope(design: DesignLike, uncertainty: ParameterUncertainty | None = None, *,
                        spec: ImpedanceSpec | None = None, samples: int | None = None,
                        seed: int | None = None, frequency_hz: Any = None,
                        sampled: bool = False) -> ImpedanceEnvelope:

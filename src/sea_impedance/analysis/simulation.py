@@ -2,7 +2,7 @@
 
 The loop is that of :func:`~sea_impedance.loop.closed_loop_physical` (the
 hand drives the spring; the controller tracks ``tau_d = -P_d W_phi phi_L``),
-driven by a hand motion of :mod:`~sea_impedance.motion`.
+driven by a hand motion of :mod:`~sea_impedance.model.motion`.
 
 The linear simulation is exact for the linear model: the closed loop is
 discretized by the matrix exponential with a first-order hold (inputs linear
@@ -28,12 +28,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import scipy.linalg as la
 
-from ._validation import finite_float
-from .errors import DimensionError, InvalidParameterError
-from .loop import PhysicalLoop, physical_loop
-from .motion import Scenario, ideal_desired_torque
-from .parameters import ImpedanceTarget, SEAParameters
-from .weights import Weights
+from .._validation import finite_float
+from ..errors import DimensionError, InvalidParameterError
+from ..loop import DesignLike, PhysicalLoop, physical_loop
+from ..model.motion import Scenario, ideal_desired_torque
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.weights import Weights
 
 __all__ = ["simulate", "SimulationResult", "SimulationMetrics"]
 
@@ -359,7 +359,7 @@ class SimulationResult:
 
     def plot(self, *, window_s: tuple[float, float] | None = None) -> Figure:
         """Desired vs actual torque and motor velocity; see :func:`~sea_impedance.plot_simulation`."""
-        from .plots import plot_simulation
+        from ..report.plots import plot_simulation
 
         return plot_simulation(self, window_s=window_s)
 
@@ -370,7 +370,7 @@ class SimulationResult:
 _MAX_SAMPLES = 2e7  # about 1 GiB of histories at 7 states
 
 
-def simulate(design: Any, scenario: Scenario, *, duration: float,
+def simulate(design: DesignLike, scenario: Scenario, *, duration: float,
              params: SEAParameters | None = None, target: ImpedanceTarget | None = None,
              weights: Weights | None = None, dt: float = 1e-3,
              settle: float | None = None, nonlinear: bool = False, disturbance: Signal = None,

@@ -9,7 +9,7 @@ Conventions
 -----------
 The hand motion ``phi_L`` drives the spring directly (``phi_s = phi_L``) and
 the desired torque is computed on the controller side as
-``tau_d = -(P_d W_phi) phi_L`` (:func:`~sea_impedance.reference.desired_torque_filter`);
+``tau_d = -(P_d W_phi) phi_L`` (:func:`~sea_impedance.model.reference.desired_torque_filter`);
 the controller input is ``[tau_L, e]`` with ``e = tau_d - tau_L``. For a
 stiffness target (``W_phi = 1``) this is exactly the generalized plant of the
 design; for a general target it differs from it only by ``W_phi`` acting on
@@ -36,13 +36,14 @@ from scipy.signal import cont2discrete
 
 from .._validation import finite_float
 from ..errors import DimensionError, InvalidParameterError
-from ..loop import PHYSICAL_OUTPUTS, LoopParts, physical_loop, resolve_design, sensitivity
 from ..lti import freqresp, state_matrices
-from ..parameters import ImpedanceTarget, SEAParameters
-from ..plant import sea_state_space
-from ..reference import desired_torque_filter
-from ..weights import Weights
-from .discretize import NYQUIST_MARGIN, DiscreteController, discretize
+from ..lti.discretize import NYQUIST_MARGIN, DiscreteController, discretize
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.plant import sea_state_space
+from ..model.reference import desired_torque_filter
+from ..model.weights import Weights
+from .figures import sensitivity
+from .physical import PHYSICAL_OUTPUTS, DesignLike, LoopParts, physical_loop, resolve_design
 
 __all__ = ["SampledDataCheck", "sampled_data_check", "discrete_loop",
            "sampled_frequency_response", "sampled_sensitivity", "sampled_spectral_radius",
@@ -269,7 +270,7 @@ def _discretize_filter(sys: control.StateSpace, like: DiscreteController
     return Ad, Bd, Cd, Dd
 
 
-def sampled_data_check(design: Any, rate_hz: float, *, params: SEAParameters | None = None,
+def sampled_data_check(design: DesignLike, rate_hz: float, *, params: SEAParameters | None = None,
                        target: ImpedanceTarget | None = None, weights: Weights | None = None,
                        method: str = "tustin", prewarp_hz: float | None = None,
                        computation_delay: bool = False, hand_amplitude: float = 2.0,

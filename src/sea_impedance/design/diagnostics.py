@@ -18,11 +18,11 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ._validation import finite_float
-from .generalized import build_impedance_plant
-from .parameters import ImpedanceTarget, SEAParameters
-from .synthesis.assumptions import hinf_floor
-from .weights import Weights, lowpass
+from .._validation import finite_float
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.weights import Weights, lowpass
+from ..synthesis.assumptions import hinf_floor
+from .impedance_plant import build_impedance_plant
 
 __all__ = ["FloorReport", "feedthrough_floor", "roll_off_error_weight"]
 
@@ -131,7 +131,7 @@ def roll_off_error_weight(weights: Weights, *, cutoff_hz: float, order: int = 2)
     """
     fc = finite_float("W_e roll-off cutoff (Hz)", cutoff_hz, positive=True)
     if not isinstance(weights, Weights):
-        from .errors import WeightError
+        from ..errors import WeightError
 
         raise WeightError(f"weights must be a Weights value, got {type(weights).__name__}.")
     return weights.replace(W_e=weights.W_e * lowpass(2 * np.pi * fc, order))

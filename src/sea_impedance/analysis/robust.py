@@ -4,7 +4,7 @@ Each model (the nominal actuator, the vertices of the uncertainty box and
 random interior points) is closed with the design's controller, in continuous
 time and, when a loop rate is given, in the sampled-data loop at that rate
 with the computation delay (the SEA sampled exactly with a zero-order hold,
-:mod:`~sea_impedance.deploy.sampled_data`). Reported per model and worst case:
+:mod:`~sea_impedance.loop.sampled`). Reported per model and worst case:
 stability (eigenvalues), the band-passivity margin of the rendered impedance,
 the tracking error and velocity command on the hand motion, and the peak
 sensitivity at the plant input.
@@ -30,14 +30,9 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from .deploy.discretize import discretize
-from .deploy.sampled_data import (
-    sampled_frequency_response,
-    sampled_sensitivity,
-    sampled_spectral_radius,
-)
-from .errors import InvalidParameterError
-from .loop import (
+from ..errors import InvalidParameterError
+from ..loop import (
+    DesignLike,
     as_controller,
     controller_response,
     passivity_margin_deg,
@@ -45,10 +40,16 @@ from .loop import (
     resolve_design,
     sensitivity,
 )
+from ..loop.sampled import (
+    sampled_frequency_response,
+    sampled_sensitivity,
+    sampled_spectral_radius,
+)
+from ..lti.discretize import discretize
+from ..model.parameters import SEAParameters
+from ..model.plant import G1
+from ..model.spec import ImpedanceSpec, ParameterUncertainty
 from .metrics import design_metrics
-from .parameters import SEAParameters
-from .plant import G1
-from .spec import ImpedanceSpec, ParameterUncertainty
 
 __all__ = ["ModelCheck", "RobustReport", "resolve_spec", "robust_analysis", "sensitivity_peak",
            "loop_rate_needed", "LOOP_RATES_HZ", "RATE_ERROR_TOLERANCE",
@@ -216,13 +217,13 @@ def _refined_extremum(fun: Callable[[float], float], grid: np.ndarray, values: n
     return best
 
 
-def sensitivity_peak(design: Any, *, params: SEAParameters | None = None,
+def sensitivity_peak(design: DesignLike, *, params: SEAParameters | None = None,
                      rate_hz: float | None = None, computation_delay: bool = True) -> float:
     """Peak of the sensitivity at the plant input, ``max |1 / (1 + L)|``.
 
     Continuous (``rate_hz`` None): ``L = (K_e - K_tau) G1`` with G1 the SEA from
     the velocity command to ``tau_L`` (paper eq. 2). Sampled: the loop of
-    :func:`~sea_impedance.deploy.sampled_data.sampled_sensitivity` at ``rate_hz``
+    :func:`~sea_impedance.loop.sampled.sampled_sensitivity` at ``rate_hz``
     (Tustin controller), up to the Nyquist frequency.
     """
     K = as_controller(design)
@@ -254,7 +255,7 @@ def _sampled_peak(dc: Any, p: SEAParameters, delay: bool) -> float:
     return _refined_extremum(lambda f: float(s_of(f)[0]), grid, s_of(grid), largest=True)
 
 
-def _check(design: Any, params: SEAParameters, kind: str, spec: ImpedanceSpec,
+def _check(design: DesignLike, params: SEAParameters, kind: str, spec: ImpedanceSpec,
            dc: Any) -> ModelCheck:
     m = design_metrics(design, params=params, amplitude_rad=spec.amplitude_rad,
                        frequency_hz=spec.frequency_hz, band_hz=spec.tracking_band_hz,
@@ -307,14 +308,14 @@ def _check(design: Any, params: SEAParameters, kind: str, spec: ImpedanceSpec,
                       sampled_peak_velocity_rad_s=float(abs(at[1])))
 
 
-def loop_rate_needed(design: Any, spec: ImpedanceSpec | None = None, *,
+def loop_rate_needed(design: DesignLike, spec: ImpedanceSpec | None = None, *,
                      rates_hz: tuple[float, ...] = LOOP_RATES_HZ,
                      error_tolerance: float = RATE_ERROR_TOLERANCE,
                      velocity_tolerance: float = RATE_VELOCITY_TOLERANCE) -> float:
     """The lowest loop rate, Hz, at which the design keeps what it does in continuous time.
 
     On the nominal actuator, for each rate of ``rates_hz`` in increasing order
-    that :func:`~sea_impedance.deploy.discretize` accepts (Tustin, with the
+    that :func:`~sea_impedance.lti.discretize` accepts (Tustin, with the
     spec's computation delay), the sampled-data loop must be stable, passive
     over the spec's passivity band wherever the continuous loop is, its 2 Hz
     tracking error at most ``error_tolerance`` of the desired torque amplitude
@@ -349,8 +350,8 @@ def loop_rate_needed(design: Any, spec: ImpedanceSpec | None = None, *,
     >>> loop_rate_needed(d) <= 1000.0
     True
     """
-    from ._validation import finite_float
-    from .deploy.discretize import minimum_rate_hz
+    from .._validation import finite_float
+    from ..lti.discretize import minimum_rate_hz
 
     rates = tuple(rates_hz) if isinstance(rates_hz, tuple | list) else ()
     if not rates:
@@ -386,7 +387,7 @@ def loop_rate_needed(design: Any, spec: ImpedanceSpec | None = None, *,
 
 
 def resolve_spec(spec: ImpedanceSpec | None, uncertainty: ParameterUncertainty | None = None,
-                 design: Any = None) -> ImpedanceSpec:
+                 design: DesignLike | None = None) -> ImpedanceSpec:
     """The spec an analysis over the models uses: ``spec`` (default the spec the design was
     made for, else :class:`ImpedanceSpec`) with its uncertainty replaced by ``uncertainty``
     when given; both checked."""
@@ -404,7 +405,7 @@ def resolve_spec(spec: ImpedanceSpec | None, uncertainty: ParameterUncertainty |
     return spec
 
 
-def robust_analysis(design: Any, uncertainty: ParameterUncertainty | None = None, *,
+def robust_analysis(design: DesignLike, uncertainty: ParameterUncertainty | None = None, *,
                     spec: ImpedanceSpec | None = None, samples: int | None = None,
                     seed: int | None = None,
                     progress: Callable[[str], None] | None = None) -> RobustReport:

@@ -26,12 +26,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import InvalidParameterError
-from .generalized import GeneralizedPlant, build_impedance_plant
-from .metrics import design_metrics
-from .parameters import ImpedanceTarget, SEAParameters
-from .spec import ImpedanceSpec
-from .synthesis import (
+from ..analysis.metrics import design_metrics
+from ..errors import InvalidParameterError
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.spec import ImpedanceSpec
+from ..model.weights import Weights
+from ..synthesis import (
     SolverInfo,
     SynthesisResult,
     closed_loop,
@@ -40,8 +40,8 @@ from .synthesis import (
     is_stable,
     peak_frequency,
 )
-from .version import __version__
-from .weights import Weights
+from ..version import __version__
+from .impedance_plant import GeneralizedPlant, build_impedance_plant
 
 if TYPE_CHECKING:
     import control
@@ -94,6 +94,9 @@ class ImpedanceDesign(SynthesisResult):
     version: str = field(kw_only=True, default_factory=_package_version)
     spec: ImpedanceSpec | None = field(kw_only=True, default=None)
     spec_info: Any = field(kw_only=True, default=None, compare=False)
+    controller_changed: bool = field(kw_only=True, default=False)
+    """True when the controller's verified norms differ from those stored with it (a design
+    file whose controller was edited): its LMI certificate no longer applies."""
 
     @property
     def gamma_e(self) -> float | None:
@@ -140,11 +143,13 @@ def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights
     hinf, w_peak = peak_frequency(cl[:plant.n_zinf, :]) if stable else (np.inf, float("nan"))
     h2 = h2_norm(cl[plant.n_zinf:, :]) if stable else np.inf
     notes = tuple(notes)
+    controller_changed = False
     if stored_norms is not None:
         changed = [f"{name} {old:.6g} -> {new:.6g}" for name, old, new in
                    (("H-infinity", stored_norms[0], hinf), ("H2", stored_norms[1], h2))
                    if old is not None and not np.isclose(new, old, rtol=1e-6, atol=0.0)]
         if changed:
+            controller_changed = True
             certified_hinf = certified_h2 = None
             notes += ("the controller is not the one designed: its verified norms changed ("
                       + ", ".join(changed) + "); the design's LMI certificate no longer "
@@ -162,7 +167,8 @@ def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights
         h2_norm=float(h2), stable=stable, hinf_floor=float(floor),
         solver_info=SolverInfo(name=solver_name, status=solver_status, iterations=0, time=0.0),
         peak_frequency=w_peak, notes=notes, metrics=metrics, params=params, target=target,
-        weights=weights, version=version or _package_version())
+        weights=weights, version=version or _package_version(),
+        controller_changed=controller_changed)
 
 
 
@@ -331,8 +337,7 @@ def design_from_dict(data: Any, *, source: str = "the design") -> ImpedanceDesig
     # The robust figures are recorded, not recomputed (seconds per model): kept only while the
     # controller is the one they were computed for.
     robust = (_field(data, "metrics", source) or {}).get("robust")
-    unchanged = not any(n.startswith("the controller is not the one designed")
-                        for n in design.notes)
+    unchanged = not design.controller_changed
     metrics = design.metrics
     if robust is not None and unchanged and metrics is not None:
         metrics = dataclasses.replace(metrics, robust=dict(robust))

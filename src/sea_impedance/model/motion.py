@@ -24,8 +24,8 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from ._validation import finite_float
-from .errors import DimensionError, InvalidParameterError
+from .._validation import finite_float
+from ..errors import DimensionError, InvalidParameterError
 from .parameters import ImpedanceTarget
 
 __all__ = ["Scenario", "Sinusoid", "Multisine", "Chirp", "RecordedMotion",

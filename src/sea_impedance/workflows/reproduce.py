@@ -28,19 +28,19 @@ from typing import Any
 
 import numpy as np
 
-from .design import ImpedanceDesign, design_impedance_controller
-from .diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
-from .errors import InfeasibleSpecificationError, InvalidParameterError, SeaImpedanceError
-from .paper import (
+from ..design.diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
+from ..design.mixed import ImpedanceDesign, design_impedance_controller
+from ..errors import InfeasibleSpecificationError, InvalidParameterError, SeaImpedanceError
+from ..model.paper import (
     HAND_MOTION_AMPLITUDE,
     HAND_MOTION_FREQUENCY,
     PAPER_CASES,
     RELAXED_PASSIVITY_BAND_HZ,
     PaperCase,
 )
-from .parameters import ImpedanceTarget, SEAParameters
-from .synthesis import SynthesisResult
-from .weights import Weights
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.weights import Weights
+from ..synthesis import SynthesisResult
 
 __all__ = ["CaseOutcome", "GeneralCaseDesign", "design_general_case", "reproduce_paper",
            "GENERAL_CASE_GAMMA_U", "GENERAL_CASE_CUTOFFS_HZ"]
@@ -109,8 +109,8 @@ def _progress(enabled: bool) -> Callable[[str], None]:
 
 def _sinusoid_metrics(params: SEAParameters, target: ImpedanceTarget, weights: Weights,
                       result: SynthesisResult, *, duration: float = SIM_DURATION_S):
-    from .motion import Sinusoid
-    from .simulation import simulate
+    from ..analysis.simulation import simulate
+    from ..model.motion import Sinusoid
 
     sim = simulate(result, Sinusoid(), params=params, target=target, weights=weights, duration=duration)
     return sim, sim.metrics()
@@ -171,8 +171,8 @@ def design_general_case(params: SEAParameters, *, order: int = 2,
 def _case_outcome(case: PaperCase, params: SEAParameters, target: ImpedanceTarget,
                   weights: Weights, result: SynthesisResult, gamma_e: float | None,
                   gamma_u: float | None, band_hz: float, notes: tuple[str, ...] = ()) -> CaseOutcome:
-    from .analysis import passivity
-    from .loop import closed_loop_physical
+    from ..analysis.frequency import passivity
+    from ..loop import closed_loop_physical
 
     sim, metrics = _sinusoid_metrics(params, target, weights, result)
     loop = closed_loop_physical(result, params=params, target=target, weights=weights)
@@ -299,8 +299,8 @@ def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
         Write the figures (and embed them in the report).
     compare : bool or tuple of str
         Also compare every controller side by side
-        (:func:`~sea_impedance.report.compare.compare_controllers`) on the
-        targets of :func:`~sea_impedance.report.compare.comparison_cases`
+        (:func:`~sea_impedance.workflows.compare.compare_controllers`) on the
+        targets of :func:`~sea_impedance.workflows.compare.comparison_cases`
         (True: all five; a tuple: those named), writing
         ``compare/<case>/`` and a section of the report.
     compare_samples : int
@@ -357,7 +357,7 @@ def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
                                                                         params, out)
     (out / "results.json").write_text(json.dumps(payload, indent=2), encoding="utf-8")
     say("report")
-    from .report.html import write_report
+    from ..report.html import write_report
 
     write_report(out / "report.html", table=table, payload=payload,
                  figure_files=payload["figures"])
@@ -369,7 +369,7 @@ def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
 def _comparison_cases(params: SEAParameters, which: tuple[str, ...] | bool,
                       samples: int) -> list[Any]:
     """The comparison targets ``which`` names (all for True, none for False), checked."""
-    from .report.compare import comparison_cases
+    from .compare import comparison_cases
 
     if which is False:
         return []
@@ -387,7 +387,7 @@ def _comparison_cases(params: SEAParameters, which: tuple[str, ...] | bool,
 def _compare(params: SEAParameters, cases: list[Any], out: Path,
              say: Callable[[str], None]) -> list[dict[str, Any]]:
     """Run the side-by-side comparison of each case; its ``payload["comparison"]`` entries."""
-    from .report.compare import compare_controllers, row_json
+    from .compare import compare_controllers, row_json
 
     entries = []
     for i, c in enumerate(cases, start=1):
@@ -436,7 +436,7 @@ def _write_figures(outcomes: list[CaseOutcome], general: GeneralCaseDesign | Non
     asked and verified); each caption says what the figure shows and how to
     read it.
     """
-    from .report import figures as F
+    from ..report import figures as F
 
     stiff = [o for o in outcomes if o.case.is_stiffness]
     by_name = {o.case.name: o for o in outcomes}

@@ -1,6 +1,6 @@
 """The smallest sensitivity at one frequency any admissible feedback reaches (Youla program).
 
-Part of the lower bounds of :mod:`~sea_impedance.limits` (read its docstring
+Part of the lower bounds of :mod:`~sea_impedance.analysis.limits` (read its docstring
 for the derivation): for a plant ``P`` (here the sampled SEA ``G1 z^-d``)
 :func:`min_sensitivity` minimizes ``|S(z0)|`` over every feedback that
 stabilizes ``P`` and keeps ``|S| <= max_sensitivity`` at every frequency and
@@ -26,10 +26,10 @@ import control
 import cvxpy as cp
 import numpy as np
 
-from ._validation import finite_float
-from .errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
-from .lti import siso_response, state_matrices
-from .spec import ImpedanceSpec
+from .._validation import finite_float
+from ..errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
+from ..lti import siso_response, state_matrices
+from ..model.spec import ImpedanceSpec
 
 __all__ = ["SensitivityFloor", "min_sensitivity", "gain_band_top_hz",
            "constraint_grids", "basis_size", "CHECK_GRID_POINTS"]

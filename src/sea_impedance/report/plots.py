@@ -3,8 +3,8 @@
 Nothing here computes: each function draws what a result object holds
 (:class:`~sea_impedance.analysis.ImpedanceResponse`,
 :class:`~sea_impedance.analysis.SensitivityResponse`,
-:class:`~sea_impedance.robust_envelope.ImpedanceEnvelope`,
-:class:`~sea_impedance.simulation.SimulationResult`) or the frequency
+:class:`~sea_impedance.analysis.envelope.ImpedanceEnvelope`,
+:class:`~sea_impedance.analysis.simulation.SimulationResult`) or the frequency
 responses it is given (:func:`plot_controller`, :func:`plot_velocity_demand`;
 :mod:`sea_impedance.report.figures` computes those). matplotlib is imported
 only when a figure is made, and figures are built as
@@ -19,9 +19,9 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from .errors import InvalidParameterError
-from .lti import db, phase_deg
-from .paper import RELAXED_PASSIVITY_BAND_HZ
+from ..errors import InvalidParameterError
+from ..lti import db, phase_deg
+from ..model.paper import RELAXED_PASSIVITY_BAND_HZ
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -55,7 +55,7 @@ class SensitivityLike(Protocol):
 
 class ImpedanceEnvelopeLike(Protocol):
     """What :func:`plot_impedance_envelope` draws (see
-    :class:`sea_impedance.robust_envelope.ImpedanceEnvelope`)."""
+    :class:`sea_impedance.analysis.envelope.ImpedanceEnvelope`)."""
 
     @property
     def frequency_hz(self) -> np.ndarray: ...
@@ -78,7 +78,8 @@ class ImpedanceEnvelopeLike(Protocol):
 
 
 class SimulationLike(Protocol):
-    """What :func:`plot_simulation` draws (see :class:`sea_impedance.simulation.SimulationResult`)."""
+    """What :func:`plot_simulation` draws (see
+    :class:`sea_impedance.analysis.simulation.SimulationResult`)."""
 
     @property
     def t(self) -> np.ndarray: ...

@@ -30,13 +30,13 @@ import control
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from ._validation import finite_float
-from .errors import DimensionError, InvalidParameterError
-from .loop import PHYSICAL_OUTPUTS, passivity_margin_deg, physical_loop, resolve_design
-from .lti import db, freqresp, phase_deg, siso_response
-from .paper import RELAXED_PASSIVITY_BAND_HZ
-from .parameters import ImpedanceTarget, SEAParameters
-from .weights import Weights, as_weight
+from .._validation import finite_float
+from ..errors import DimensionError, InvalidParameterError
+from ..loop import PHYSICAL_OUTPUTS, DesignLike, passivity_margin_deg, physical_loop, resolve_design
+from ..lti import db, freqresp, phase_deg, siso_response
+from ..model.paper import RELAXED_PASSIVITY_BAND_HZ
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.weights import Weights, as_weight
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -203,12 +203,12 @@ class ImpedanceResponse:
 
     def plot(self, *, band_hz: tuple[float, float] = (0.0, RELAXED_PASSIVITY_BAND_HZ)) -> Figure:
         """Bode plot of Z_a against Z_d; see :func:`plot_impedance`."""
-        from .plots import plot_impedance
+        from ..report.plots import plot_impedance
 
         return plot_impedance(self, band_hz=band_hz)
 
 
-def impedance_response(design: Any, target: ImpedanceTarget | None = None, *,
+def impedance_response(design: DesignLike, target: ImpedanceTarget | None = None, *,
                        frequency_hz: Any = None, params: SEAParameters | None = None,
                        weights: Weights | None = None) -> ImpedanceResponse:
     """Rendered impedance of a design (or of a physical closed loop) against the target's Z_d.
@@ -540,12 +540,12 @@ class SensitivityResponse:
 
     def plot(self, *, gamma_e: float | None = None) -> Figure:
         """|S| against 1/|W_e|; see :func:`plot_sensitivity`."""
-        from .plots import plot_sensitivity
+        from ..report.plots import plot_sensitivity
 
         return plot_sensitivity(self, gamma_e=gamma_e)
 
 
-def sensitivity_response(design: Any, *, params: SEAParameters | None = None,
+def sensitivity_response(design: DesignLike, *, params: SEAParameters | None = None,
                          target: ImpedanceTarget | None = None, weights: Weights | None = None,
                          frequency_hz: Any = None) -> SensitivityResponse:
     """Sensitivity ``S = e / e_open`` of the matching error to the controller (see

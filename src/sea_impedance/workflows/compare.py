@@ -2,7 +2,7 @@
 
 :func:`compare_controllers` designs, for one actuator and target, the
 controllers a user would weigh against each other and judges each the same
-way: the nominal figures of :class:`~sea_impedance.metrics.DesignMetrics`
+way: the nominal figures of :class:`~sea_impedance.analysis.metrics.DesignMetrics`
 (2 Hz error, worst 0-5 Hz error, peak velocity, passivity margin) and the
 worst 2 Hz error and passivity over the models of the uncertainty,
 continuous and sampled at the loop rate (:func:`~sea_impedance.robust_analysis`).
@@ -16,10 +16,10 @@ The rows, by ``kind``:
   with the bounds it derives for this actuator and target);
 * ``baseline``: the PI torque cascade with its kinematic feedforward, the PI
   cascade with the passivity rule's gains (stiffness targets), the DOB
-  (:mod:`~sea_impedance.baselines`), each twice: with the gains a
+  (:mod:`~sea_impedance.design.baselines`), each twice: with the gains a
   practitioner would pick (a torque bandwidth of half the velocity loop's,
   ``ki = 10 kp``, a Q filter at 10 Hz), and with gains tuned for the same
-  specification (:func:`~sea_impedance.baseline_tuning.tune_baseline`);
+  specification (:func:`~sea_impedance.design.tuning.tune_baseline`);
 * ``synthesis``: :func:`~sea_impedance.design_for_spec`;
 * ``limit``: the best feedforward for the specification design's feedback
   (:func:`~sea_impedance.tracking_error_bound`): a lower bound on the worst
@@ -40,8 +40,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import DiscretizationError, InfeasibleSpecificationError, InvalidParameterError
-from ..parameters import ImpedanceTarget, SEAParameters
-from ..spec import ImpedanceSpec
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.spec import ImpedanceSpec
 
 __all__ = ["ComparisonCase", "ComparisonRow", "comparison_cases", "compare_controllers",
            "row_json", "CSV_COLUMNS"]
@@ -56,7 +56,7 @@ CSV_COLUMNS = ("controller", "kind", "tracking_error_Nm", "worst_band_error_Nm",
 class ComparisonRow:
     """One controller of the comparison (NaN where a figure does not apply).
 
-    The first figures are the nominal actuator's (:class:`~sea_impedance.metrics.DesignMetrics`);
+    The first figures are the nominal actuator's (:class:`~sea_impedance.analysis.metrics.DesignMetrics`);
     ``worst_model_*``, ``worst_passivity_margin_deg``, ``all_stable`` and ``all_passive`` are
     over the models of the spec's uncertainty (:func:`~sea_impedance.robust_analysis`; the 2 Hz
     error and the margin also sampled at the loop rate, the band error in continuous time);
@@ -106,8 +106,8 @@ def comparison_cases(params: SEAParameters, *, robust: float = 0.1,
     >>> [c.name for c in comparison_cases(SEAParameters.paper())]
     ['stiffness-0.3', 'stiffness-0.6', 'stiffness-0.9', 'damping-1.0bf', 'general']
     """
-    from ..paper import PAPER_CASES, paper_case
-    from ..spec import ParameterUncertainty
+    from ..model.paper import PAPER_CASES, paper_case
+    from ..model.spec import ParameterUncertainty
 
     uncertainty = ParameterUncertainty.uniform(robust)
 
@@ -125,7 +125,7 @@ def comparison_cases(params: SEAParameters, *, robust: float = 0.1,
 def row_json(row: ComparisonRow) -> dict[str, Any]:
     """A row as JSON-ready values: NaN as None, a loop rate above every candidate as
     ``"> 20000"``."""
-    from ..robust import LOOP_RATES_HZ
+    from ..analysis.robust import LOOP_RATES_HZ
 
     out: dict[str, Any] = {}
     for k, v in asdict(row).items():
@@ -139,7 +139,7 @@ def row_json(row: ComparisonRow) -> dict[str, Any]:
 
 def _baselines(params: SEAParameters, target: ImpedanceTarget
                ) -> list[tuple[str, Callable[[], Any]]]:
-    from .. import baselines as bl
+    from ..design import baselines as bl
 
     kp = 2 * math.pi * 0.5 * params.K_pv / (2 * math.pi * params.J_A) / params.K_s
     stiffness = target.B_d == 0.0 and target.M_d == 0.0
@@ -156,7 +156,7 @@ def _baselines(params: SEAParameters, target: ImpedanceTarget
 
 def _row(name: str, kind: str, design: Any, spec: ImpedanceSpec, seconds: float,
          path: Path | None) -> ComparisonRow:
-    from ..robust import loop_rate_needed, robust_analysis
+    from ..analysis.robust import loop_rate_needed, robust_analysis
 
     m = design.metrics
     note = ""
@@ -202,12 +202,12 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
     -------
     list of ComparisonRow
     """
-    from ..baseline_tuning import tune_baseline
-    from ..design import design_impedance_controller
-    from ..impedance_design import make_design
-    from ..limits import tracking_error_bound
-    from ..spec_design import design_for_spec
-    from ..weights import Weights
+    from ..analysis.limits import tracking_error_bound
+    from ..design.mixed import design_impedance_controller
+    from ..design.spec import design_for_spec
+    from ..design.tuning import tune_baseline
+    from ..design.value import make_design
+    from ..model.weights import Weights
 
     if not isinstance(params, SEAParameters):
         raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
@@ -291,9 +291,9 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
 
 def _write(out: Path, rows: list[ComparisonRow], designs: list[tuple[str, Any]],
            target: ImpedanceTarget) -> None:
-    from ..analysis import impedance_response
-    from ..plots import bode, bode_axes
-    from .figures import save_figure
+    from ..analysis.frequency import impedance_response
+    from ..report.figures import save_figure
+    from ..report.plots import bode, bode_axes
 
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "compare.csv", "w", newline="", encoding="utf-8") as fh:

@@ -36,8 +36,8 @@ briefly from every start and order, and the two best candidates are
 polished. The passivity constraint carries a safety buffer that grows as
 ``f^2`` to the top of the band (where the sampled loop departs most from its
 model). The controller is reduced to a minimal realization (or to
-``spec.max_order`` states, :mod:`~sea_impedance.reduction`) and verified by
-:func:`~sea_impedance.robust.robust_analysis` on models the design did not
+``spec.max_order`` states, :mod:`~sea_impedance.lti.reduction`) and verified by
+:func:`~sea_impedance.analysis.robust.robust_analysis` on models the design did not
 use and in the sampled-data loop at the loop rate with its computation
 delay; a failed check tightens the design margin it concerns and the design
 is repeated.
@@ -67,17 +67,17 @@ import scipy.linalg as la
 from scipy.optimize import minimize
 from scipy.signal import tf2ss
 
-from .deploy.discretize import NYQUIST_MARGIN
-from .errors import InfeasibleSpecificationError, InvalidParameterError
-from .impedance_design import ImpedanceDesign, make_design
-from .loop import close_loop, controller_response, passivity_margin_deg
-from .metrics import design_metrics
-from .parameters import ImpedanceTarget, SEAParameters
-from .plant import G1, G2
-from .reduction import ReducedController, reduce_controller
-from .robust import RobustReport, robust_analysis
-from .spec import ImpedanceSpec
-from .weights import Weights
+from ..analysis.metrics import design_metrics
+from ..analysis.robust import RobustReport, robust_analysis
+from ..errors import InfeasibleSpecificationError, InvalidParameterError
+from ..loop import close_loop, controller_response, passivity_margin_deg
+from ..lti.discretize import NYQUIST_MARGIN
+from ..lti.reduction import ReducedController, reduce_controller
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.plant import G1, G2
+from ..model.spec import ImpedanceSpec
+from ..model.weights import Weights
+from .value import ImpedanceDesign, make_design
 
 __all__ = ["design_for_spec", "SpecDesignInfo"]
 

@@ -1,8 +1,8 @@
 """Tuning the baselines for a specification: the same objective and constraints as ours.
 
 :func:`tune_baseline` chooses the free gains of a baseline of
-:mod:`~sea_impedance.baselines` to minimize the worst 2 Hz tracking error over
-the design models of an :class:`~sea_impedance.spec.ImpedanceSpec` (the
+:mod:`~sea_impedance.design.baselines` to minimize the worst 2 Hz tracking error over
+the design models of an :class:`~sea_impedance.model.spec.ImpedanceSpec` (the
 nominal actuator and the vertices of its uncertainty box) subject to what
 :func:`~sea_impedance.design_for_spec` must meet on the same models:
 
@@ -42,14 +42,14 @@ import numpy as np
 from scipy.optimize import differential_evolution, minimize
 from scipy.stats import qmc
 
+from ..errors import InvalidParameterError
+from ..loop import close_loop, closed_loop_physical, controller_response, passivity_margin_deg
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.plant import G1, G2
+from ..model.reference import desired_torque_filter
+from ..model.spec import ImpedanceSpec
+from ..model.weights import Weights
 from . import baselines as bl
-from .errors import InvalidParameterError
-from .loop import close_loop, closed_loop_physical, controller_response, passivity_margin_deg
-from .parameters import ImpedanceTarget, SEAParameters
-from .plant import G1, G2
-from .reference import desired_torque_filter
-from .spec import ImpedanceSpec
-from .weights import Weights
 
 __all__ = ["TunedBaseline", "tune_baseline", "BASELINE_KINDS"]
 

@@ -1,7 +1,7 @@
 """Lower bounds on the tracking error at the hand frequency, from the SEA physics alone.
 
-Nothing here uses the design engine (:mod:`~sea_impedance.spec_design`): the
-models are the SEA of :mod:`~sea_impedance.plant`, the programs are convex
+Nothing here uses the design engine (:mod:`~sea_impedance.design.spec`): the
+models are the SEA of :mod:`~sea_impedance.model.plant`, the programs are convex
 and solved here with cvxpy (Clarabel).
 
 The error of a two-degree-of-freedom controller
@@ -35,7 +35,7 @@ map as in the sampled-data loop) and at the hand frequency
 command of the feedforward path per rad of hand motion ((rad/s)/rad), the
 same on every model because the controller is. In continuous time
 (``spec.rate_hz`` None) read ``s`` for ``z``, ``G1(s)`` and ``d = 0``. The
-tests check this identity against :mod:`~sea_impedance.deploy.sampled_data`.
+tests check this identity against :mod:`~sea_impedance.loop.sampled`.
 
 The bound
 ---------
@@ -116,13 +116,15 @@ import control
 import cvxpy as cp
 import numpy as np
 
-from ._validation import finite_float
-from .errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
-from .loop import sensitivity
-from .lti import freqresp, siso_response, state_matrices
-from .parameters import ImpedanceTarget, SEAParameters
-from .plant import G1, G2
-from .reference import desired_torque_filter
+from .._validation import finite_float
+from ..errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
+from ..loop import sensitivity
+from ..lti import freqresp, siso_response, state_matrices
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.plant import G1, G2
+from ..model.reference import desired_torque_filter
+from ..model.spec import ImpedanceSpec
+from ..model.weights import Weights
 from .sensitivity_floor import (
     CHECK_GRID_POINTS,
     SensitivityFloor,
@@ -131,8 +133,6 @@ from .sensitivity_floor import (
     gain_band_top_hz,
     min_sensitivity,
 )
-from .spec import ImpedanceSpec
-from .weights import Weights
 
 __all__ = ["ErrorBound", "SensitivityFloor", "min_sensitivity", "tracking_error_bound",
            "gain_band_top_hz", "sea_plant"]
@@ -172,8 +172,8 @@ def _feedback_sensitivity(feedback: Any, models: Sequence[SEAParameters], spec: 
                           ) -> tuple[np.ndarray, np.ndarray]:
     """``S_i`` at the hand frequency and the peak ``|S_i|`` on the check grid, for a given
     controller ``[tau_L, e] -> omega_d`` (its feedback ``C = K_e - K_tau``)."""
-    from .deploy.discretize import DiscreteController, discretize
-    from .loop import as_controller
+    from ..loop import as_controller
+    from ..lti.discretize import DiscreteController, discretize
 
     if isinstance(feedback, DiscreteController):
         if spec.rate_hz is None or not math.isclose(feedback.rate_hz, spec.rate_hz, rel_tol=1e-12):

@@ -99,7 +99,7 @@ def paper_case(name: str) -> PaperCase:
     for case in PAPER_CASES:
         if case.name == name:
             return case
-    from .errors import InvalidParameterError
+    from ..errors import InvalidParameterError
     raise InvalidParameterError(
         f"unknown paper case {name!r}; choose one of {[c.name for c in PAPER_CASES]}."
     )

@@ -1,13 +1,13 @@
 """Quality of a design in physical units: tracking error, velocity demand, passivity.
 
 Every figure comes from frequency responses of the *physical* closed loop of
-:func:`~sea_impedance.simulation.closed_loop_physical` (inputs ``phi_L``,
+:func:`~sea_impedance.analysis.simulation.closed_loop_physical` (inputs ``phi_L``,
 ``d``, ``n``; outputs ``tau_L``, ``tau_d``, ``e``, ``omega_d``, ``omega_A``).
 For a stable linear loop driven by ``phi_L = A sin(w t)`` the steady state of
 each output is a sinusoid of amplitude ``A |G(jw)|``, so the peaks reported
 here are exact steady-state values, obtained without simulating (a call takes
 a few milliseconds). They agree with the steady state of
-:func:`~sea_impedance.simulation.simulate` (``SimulationResult.metrics()``)
+:func:`~sea_impedance.analysis.simulation.simulate` (``SimulationResult.metrics()``)
 to the accuracy of its time grid.
 
 References
@@ -28,13 +28,13 @@ import control
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from ._validation import finite_float
-from .analysis import DEFAULT_PASSIVITY_TOLERANCE_DEG, frequency_response, passivity
-from .errors import InvalidParameterError
-from .loop import physical_loop
-from .paper import HAND_MOTION_AMPLITUDE, HAND_MOTION_FREQUENCY, RELAXED_PASSIVITY_BAND_HZ
-from .parameters import ImpedanceTarget, SEAParameters
-from .weights import Weights
+from .._validation import finite_float
+from ..errors import InvalidParameterError
+from ..loop import DesignLike, physical_loop
+from ..model.paper import HAND_MOTION_AMPLITUDE, HAND_MOTION_FREQUENCY, RELAXED_PASSIVITY_BAND_HZ
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.weights import Weights
+from .frequency import DEFAULT_PASSIVITY_TOLERANCE_DEG, frequency_response, passivity
 
 __all__ = ["DesignMetrics", "design_metrics", "MAX_FREQUENCY_HZ", "STABILITY_TOLERANCE"]
 
@@ -67,7 +67,7 @@ class DesignMetrics:
     The hand motion is ``phi_L = amplitude_rad sin(2 pi frequency_hz t)``; the
     tracking error is ``e = tau_d - tau_L`` with the implementable desired
     torque ``tau_d = -P_d W_phi phi_L`` (as in
-    :meth:`~sea_impedance.simulation.SimulationResult.metrics`). For a loop
+    :meth:`~sea_impedance.analysis.simulation.SimulationResult.metrics`). For a loop
     that is not stable the errors and the velocity are ``inf``, the
     passivity margin ``-inf`` and their frequencies ``nan``.
 
@@ -371,7 +371,7 @@ def _passivity_margin(loop: control.StateSpace, poles: np.ndarray,
     return report.band_worst_margin_deg, report.band_worst_frequency_hz
 
 
-def design_metrics(design: Any, *, params: SEAParameters | None = None,
+def design_metrics(design: DesignLike, *, params: SEAParameters | None = None,
                    target: ImpedanceTarget | None = None, weights: Weights | None = None,
                    amplitude_rad: float = HAND_MOTION_AMPLITUDE,
                    frequency_hz: float = HAND_MOTION_FREQUENCY, band_hz: float = 5.0,
@@ -410,7 +410,7 @@ def design_metrics(design: Any, *, params: SEAParameters | None = None,
         For an amplitude, frequency or band that is not positive and finite,
         or a frequency above :data:`MAX_FREQUENCY_HZ`; for a controller,
         parameters, target or weights that
-        :func:`~sea_impedance.simulation.closed_loop_physical` refuses.
+        :func:`~sea_impedance.analysis.simulation.closed_loop_physical` refuses.
 
     Notes
     -----

@@ -15,7 +15,7 @@ knows the desired torque as ``tau_d = e + tau_L``.
 * :func:`dob_torque`: an inner disturbance observer with the nominal model
   ``G1n`` and a Q filter around an outer P/PI torque controller.
 
-Sign conventions are those of :mod:`~sea_impedance.plant`:
+Sign conventions are those of :mod:`~sea_impedance.model.plant`:
 ``tau_L = G1 omega_d + G2 phi_L`` with ``G1`` of eq. (2) and ``G2`` of eq. (3),
 ``tau_d = -P_d phi_L`` (``-P_d W_phi phi_L`` as implemented), and the rendered
 impedance ``Z = tau_L / (-s phi_L)`` (eq. 4).
@@ -42,9 +42,9 @@ import control
 import numpy as np
 from scipy.linalg import block_diag
 
-from ._validation import finite_float
-from .errors import InvalidParameterError
-from .parameters import ImpedanceTarget, SEAParameters
+from .._validation import finite_float
+from ..errors import InvalidParameterError
+from ..model.parameters import ImpedanceTarget, SEAParameters
 
 __all__ = ["PassivityRuleGains", "cascade_pi", "cascade_passivity_rule", "dob_torque",
            "passivity_rule_coefficients", "passivity_rule_gains", "passivity_rule_ki_limit"]
@@ -287,7 +287,7 @@ def passivity_rule_ki_limit(params: SEAParameters, target: ImpedanceTarget, kp: 
     The rule, derived here for this plant (see
     :func:`passivity_rule_coefficients`; the published rule of Vallery et al.
     (2008) could not be consulted, so this is the exact condition for the
-    model of :mod:`~sea_impedance.plant`, not a transcription). With ``kp``
+    model of :mod:`~sea_impedance.model.plant`, not a transcription). With ``kp``
     fixed, ``c0 >= 0`` and ``c2 >= 0`` are linear in ``ki``:
 
         low frequencies (c0 >= 0):

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import finite_float
-from .errors import InvalidParameterError
+from .._validation import finite_float
+from ..errors import InvalidParameterError
 from .parameters import SEAParameters
 
 __all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS"]

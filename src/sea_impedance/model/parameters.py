@@ -18,8 +18,8 @@ from typing import Any
 
 import control
 
-from ._validation import finite_float, reject_unknown
-from .errors import InvalidParameterError
+from .._validation import finite_float, reject_unknown
+from ..errors import InvalidParameterError
 
 __all__ = ["SEAParameters", "ImpedanceTarget", "PAPER_PLATFORM"]
 

@@ -4,7 +4,7 @@ A continuous controller ``K(s)`` from :func:`~sea_impedance.design_impedance_con
 runs on a real-time target at a fixed loop rate. :func:`discretize` turns it
 into a :class:`DiscreteController` (Tustin with pre-warping, or zero-order
 hold) and refuses rates too low for the controller's own dynamics;
-:func:`~sea_impedance.deploy.sampled_data.sampled_data_check` then closes the
+:func:`~sea_impedance.loop.sampled.sampled_data_check` then closes the
 loop around the sampled SEA.
 
 References

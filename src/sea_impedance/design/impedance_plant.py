@@ -11,12 +11,12 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from .errors import InvalidParameterError
-from .parameters import ImpedanceTarget, SEAParameters
-from .plant import sea_state_space
-from .reference import shaped_reference
-from .synthesis.plant import GeneralizedPlant, PlantBlocks
-from .weights import Weights
+from ..errors import InvalidParameterError
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.plant import sea_state_space
+from ..model.reference import shaped_reference
+from ..model.weights import Weights
+from ..synthesis.plant import GeneralizedPlant, PlantBlocks
 
 __all__ = ["GeneralizedPlant", "PlantBlocks", "build_impedance_plant"]
 

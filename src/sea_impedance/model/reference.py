@@ -19,7 +19,7 @@ from typing import Any
 import control
 import numpy as np
 
-from .errors import InvalidParameterError, WeightError
+from ..errors import InvalidParameterError, WeightError
 from .parameters import ImpedanceTarget
 from .weights import Weights, as_weight
 

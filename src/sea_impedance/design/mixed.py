@@ -8,13 +8,12 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import finite_float
-from .errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
-from .generalized import GeneralizedPlant, build_impedance_plant
-from .impedance_design import ImpedanceDesign
-from .metrics import design_metrics
-from .parameters import ImpedanceTarget, SEAParameters
-from .synthesis import (
+from .._validation import finite_float
+from ..analysis.metrics import design_metrics
+from ..errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.weights import Weights
+from ..synthesis import (
     SynthesisResult,
     closed_loop,
     h2_norm,
@@ -23,7 +22,8 @@ from .synthesis import (
     is_stable,
     mixed_synthesis,
 )
-from .weights import Weights
+from .impedance_plant import GeneralizedPlant, build_impedance_plant
+from .value import ImpedanceDesign
 
 __all__ = ["design_impedance_controller", "default_bounds", "DefaultBounds",
            "DEFAULT_BOUND_FACTORS"]
@@ -58,7 +58,7 @@ def default_bounds(params: SEAParameters, target: ImpedanceTarget,
     ``DEFAULT_BOUND_FACTORS`` at which a controller is found, and minimizes the
     motor effort's H2 norm under it.
     """
-    from .paper import paper_bounds
+    from ..model.paper import paper_bounds
 
     bounds = paper_bounds(params, target)
     if bounds is not None:
@@ -103,7 +103,7 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
         the design carries the actuator, target and weights (the paper's
         Table 1 weights for this target when none are given).
         ``metrics`` holds the design's quality in physical units
-        (:func:`sea_impedance.metrics.design_metrics` on the paper's hand
+        (:func:`sea_impedance.analysis.metrics.design_metrics` on the paper's hand
         motion, 2 rad at 2 Hz): tracking error, worst error over 0-5 Hz, peak
         velocity command against the limit, relaxed-passivity margin.
     """
@@ -137,7 +137,7 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
                       "is minimized under it")
             derived = dataclasses.replace(derived, notes=(f"no bounds given: {reason}",)
                                           + derived.notes)
-            if not any("H2 norm finite but not minimized" in n for n in derived.notes):
+            if derived.h2_minimized:
                 return derived
             # The mixed LMIs failed there and the H2 norm was not minimized: a looser
             # gamma_e may give a controller of moderate motor effort.
@@ -203,7 +203,7 @@ def _design_transparent(plant, gamma_e, gamma_u, solver, tolerance) -> Synthesis
     hinf, h2 = hinf_norm(cl[:plant.n_zinf, :]), h2_norm(cl[plant.n_zinf:, :])
     if not stable or (gamma_e is not None and hinf > gamma_e * (1 + 1e-6)) or (
             gamma_u is not None and h2 > gamma_u * (1 + 1e-6)):
-        from .errors import VerificationError
+        from ..errors import VerificationError
 
         raise VerificationError(
             f"the transparent-mode controller failed its check on the full plant (stable "

@@ -1,0 +1,115 @@
+"""The package's layers: what each folder may import, and the old module paths.
+
+Read from the source (the AST of each module's imports), so that a new import that
+runs a layer the wrong way fails here rather than in a review.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import warnings
+from pathlib import Path
+
+import pytest
+
+import sea_impedance
+from sea_impedance._compat import MOVED
+
+PACKAGE = Path(sea_impedance.__file__).parent
+
+# What each layer may import at module level (besides itself and the package root's
+# errors, _validation and version).
+ALLOWED = {
+    "lti": set(),
+    "model": set(),
+    "synthesis": {"lti"},
+    "loop": {"lti", "model", "synthesis"},
+    "analysis": {"lti", "model", "synthesis", "loop"},
+    "design": {"lti", "model", "synthesis", "loop", "analysis"},
+}
+ROOT_HELPERS = {"errors", "_validation", "version"}
+
+
+def _imports(path: Path, *, top_level_only: bool) -> list[str]:
+    """The sea_impedance modules a file imports, as dotted names under the package."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    here = path.relative_to(PACKAGE).with_suffix("").parts
+    package = here[:-1]
+    nodes = tree.body if top_level_only else list(ast.walk(tree))
+    found = []
+    for node in nodes:
+        if isinstance(node, ast.If) and top_level_only:
+            continue                                   # TYPE_CHECKING blocks
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = package[:len(package) - (node.level - 1)]
+            target = ".".join((*base, node.module)) if node.module else ".".join(base)
+            found.append(target)
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("sea_impedance"):
+            found.append(node.module.removeprefix("sea_impedance").lstrip("."))
+    return found
+
+
+def _layer_files(layer: str) -> list[Path]:
+    return sorted((PACKAGE / layer).rglob("*.py"))
+
+
+@pytest.mark.parametrize("layer", sorted(ALLOWED))
+def test_each_layer_imports_only_the_layers_below_it(layer):
+    allowed = ALLOWED[layer] | {layer} | ROOT_HELPERS
+    wrong = {}
+    for path in _layer_files(layer):
+        for target in _imports(path, top_level_only=True):
+            if target.split(".")[0] not in allowed:
+                wrong.setdefault(path.name, []).append(target)
+    assert not wrong, f"{layer}/ imports above itself: {wrong}"
+
+
+def test_generic_synthesis_and_lti_import_no_sea_code_even_inside_functions():
+    for layer, allowed in (("synthesis", {"synthesis", "lti"}), ("lti", {"lti"})):
+        for path in _layer_files(layer):
+            for target in _imports(path, top_level_only=False):
+                assert target.split(".")[0] in allowed | ROOT_HELPERS, (path, target)
+
+
+def test_numerics_import_no_drawing_at_module_level():
+    for layer in ALLOWED:
+        for path in _layer_files(layer):
+            tree = ast.parse(path.read_text(encoding="utf-8"))
+            for node in tree.body:
+                if isinstance(node, (ast.Import, ast.ImportFrom)):
+                    names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                             else [node.module or ""])
+                    assert not any(n.startswith("matplotlib") for n in names), path
+            assert not any(t.startswith("report") for t in _imports(path, top_level_only=True)), path
+
+
+def test_at_most_eight_modules_at_the_package_root():
+    modules = sorted(p.name for p in PACKAGE.glob("*.py"))
+    assert len(modules) <= 8, modules
+
+
+@pytest.mark.parametrize("old", sorted(MOVED))
+def test_an_old_module_path_gives_the_moved_module_with_a_warning(old):
+    new = importlib.import_module(f"sea_impedance.{MOVED[old]}")
+    name = f"sea_impedance.{old}"
+    saved = importlib.sys.modules.pop(name, None)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            module = importlib.import_module(name)
+        assert module is new
+        assert any(issubclass(w.category, DeprecationWarning)
+                   and f"moved to sea_impedance.{MOVED[old]}" in str(w.message) for w in caught)
+    finally:
+        if saved is not None:
+            importlib.sys.modules[name] = saved
+
+
+def test_the_packages_that_were_modules_keep_their_names():
+    from sea_impedance.analysis import passivity
+    from sea_impedance.analysis.frequency import passivity as moved
+    from sea_impedance.design import design_impedance_controller
+    from sea_impedance.design.mixed import design_impedance_controller as moved_design
+
+    assert passivity is moved and design_impedance_controller is moved_design
