@@ -102,7 +102,7 @@ def general_case_once(once_per_run):
     ``patched(real)``, which gives this value for exactly that call and defers every other
     call to the real function.
     """
-    from sea_impedance import reproduce
+    from sea_impedance.workflows import reproduce
 
     real = reproduce.design_general_case
     value = once_per_run("general-case-paper", lambda: real(SEAParameters.paper()))

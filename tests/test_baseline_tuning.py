@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance import baselines as bl
+from sea_impedance.design import baselines as bl
 from sea_impedance.design.tuning import BASELINE_KINDS, tune_baseline
 
 P = si.PAPER_PLATFORM

@@ -74,7 +74,7 @@ def test_bad_input_is_refused():
 
 
 def test_a_controller_too_fast_for_the_loop_rate_is_judged_in_continuous_time():
-    from sea_impedance.report import compare
+    from sea_impedance.workflows import compare
 
     t = si.ImpedanceTarget.stiffness(0.6, P)
     fast = control.ss(control.tf([0.0, 10.0], [1.0 / 20000.0, 1.0]))   # 10 e, pole at 3.2 kHz

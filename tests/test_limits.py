@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance import limits, sensitivity_floor
+from sea_impedance.analysis import limits, sensitivity_floor
 from sea_impedance.analysis.limits import min_sensitivity, sea_plant, tracking_error_bound
 from sea_impedance.deploy import discretize
 from sea_impedance.loop.sampled import sampled_frequency_response, sampled_sensitivity

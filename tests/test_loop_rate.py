@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import sea_impedance as si
-from sea_impedance import baselines
 from sea_impedance.analysis.robust import LOOP_RATES_HZ
+from sea_impedance.design import baselines
 from sea_impedance.design.value import make_design
 from sea_impedance.errors import InvalidParameterError
 from sea_impedance.loop.sampled import sampled_data_check
