@@ -109,3 +109,23 @@ def test_close_loop_agrees_with_the_state_space_of_the_physical_loop():
     exact = close_loop(siso_response(G1(params), s), siso_response(G2(params), s), k[:, 0],
                        k[:, 1], -target.K_d, feedback=k[:, 1] - k[:, 0])
     np.testing.assert_allclose(exact.S, fig.S, rtol=1e-13)
+
+
+def test_rational_arithmetic_and_realization_match_python_control():
+    from sea_impedance.lti.rational import Rational, flat_lowpass, rational_of
+
+    a = control.tf([1.0, 3.0], [1.0, 2.0, 5.0])
+    b = control.tf([2.0], [0.1, 1.0])
+    ra, rb = rational_of(a), rational_of(b)
+    s = 1j * OMEGA
+    for ours, peer in ((ra * rb, a * b), (ra + rb, a + b)):
+        np.testing.assert_allclose(ours(s), siso_response(peer, s), rtol=1e-11)
+        # the balanced realization at a frequency scale is the same function
+        mats = ours.statespace(scale=10.0)
+        np.testing.assert_allclose(freqresp(mats, s)[:, 0, 0], siso_response(peer, s), rtol=1e-9)
+    low = flat_lowpass(50.0, 4)                 # unity to order s^2, relative degree 2
+    assert abs(low(np.array([0.0]))[0] - 1.0) < 1e-15
+    assert low.den.size - low.num.size == 2
+    with pytest.raises(InvalidParameterError, match=r"improper \(numerator degree 2 above the "
+                                                    r"denominator's 1\)"):
+        Rational([1.0, 0.0, 1.0], [1.0, 1.0]).statespace(scale=1.0)

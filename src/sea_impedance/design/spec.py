@@ -59,19 +59,17 @@ import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import control
 import numpy as np
-import scipy.linalg as la
 from scipy.optimize import minimize
-from scipy.signal import tf2ss
 
 from ..analysis.metrics import design_metrics
 from ..analysis.robust import RobustReport, robust_analysis
 from ..errors import InfeasibleSpecificationError, InvalidParameterError
 from ..loop import close_loop, controller_response, passivity_margin_deg
 from ..lti.discretize import NYQUIST_MARGIN
+from ..lti.rational import Rational, convolve_rows, flat_lowpass, rational_of
 from ..lti.reduction import ReducedController, reduce_controller
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import G1, G2
@@ -99,69 +97,6 @@ FEEDFORWARD_ORDERS = (3, 5)
 #: SLSQP iterations of the screening run from every start and order, and of the polish of
 #: the best screened candidates.
 _SCREEN_ITER, _POLISH_ITER, _POLISHED = 25, 300, 2
-
-
-class _Rational:
-    """A rational function num(s)/den(s), coefficients highest power first."""
-
-    def __init__(self, num: Any, den: Any):
-        self.num = np.atleast_1d(np.asarray(num, dtype=float))
-        self.den = np.atleast_1d(np.asarray(den, dtype=float))
-
-    def __mul__(self, other: _Rational) -> _Rational:
-        return _Rational(np.polymul(self.num, other.num), np.polymul(self.den, other.den))
-
-    def __add__(self, other: _Rational) -> _Rational:
-        return _Rational(np.polyadd(np.polymul(self.num, other.den),
-                                    np.polymul(other.num, self.den)),
-                         np.polymul(self.den, other.den))
-
-    def __call__(self, s: np.ndarray) -> np.ndarray:
-        return np.polyval(self.num, s) / np.polyval(self.den, s)
-
-    def statespace(self, scale: float) -> tuple[np.ndarray, ...]:
-        """A balanced realization (A, B, C, D); ``scale`` (rad/s) normalizes the frequency."""
-        den = np.trim_zeros(self.den, "f")
-        num = np.concatenate([np.zeros(max(den.size - self.num.size, 0)), self.num])
-        if np.any(num[:num.size - den.size] != 0.0):
-            raise InvalidParameterError("internal: an improper controller block")
-        num = num[num.size - den.size:]
-        # H(s) = Hn(s / scale): realize Hn, then A = scale An, B = scale Bn.
-        k = np.arange(den.size - 1, -1, -1)
-        dn = den * scale ** k
-        nn = num * scale ** k
-        nn[np.abs(nn) < 1e-13 * np.abs(nn).max()] = 0.0    # exact cancellations of degree
-        lead = dn[0]
-        with warnings.catch_warnings():    # exact cancellations leave tiny leading coefficients
-            warnings.simplefilter("ignore")
-            A, B, C, D = tf2ss(nn / lead, dn / lead)
-        if A.size:
-            _, (sc, _perm) = la.matrix_balance(A, permute=False, separate=True)
-            A = (A * sc) / sc[:, None]
-            B, C = B / sc[:, None], C * sc
-        return scale * A, scale * B, C, D
-
-
-def _flat_lowpass(w: float, n: int) -> _Rational:
-    """``N(s/w) / (1 + s/w)^n`` with ``N`` the binomial series of the denominator cut at
-    degree ``n - 2``: unity to order ``s^(n-2)``, relative degree 2."""
-    num = [math.comb(n, k) / w**k for k in range(n - 1)][::-1]
-    den = np.array([1.0])
-    for _ in range(n):
-        den = np.polymul(den, [1.0 / w, 1.0])
-    return _Rational(num, den)
-
-
-def _convolve_rows(rows: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Each row's polynomial times ``c`` (coefficients highest power first)."""
-    out = np.zeros((rows.shape[0], rows.shape[1] + c.size - 1))
-    for k, ck in enumerate(c):
-        out[:, k:k + rows.shape[1]] += ck * rows
-    return out
-
-
-def _poly(tf: control.TransferFunction) -> _Rational:
-    return _Rational(np.asarray(tf.num[0][0], dtype=float), np.asarray(tf.den[0][0], dtype=float))
 
 
 @dataclass(frozen=True)
@@ -218,13 +153,13 @@ class _Problem:
         self.g1 = np.array([G1(p)(self.s) for p in models])
         self.g2 = np.array([G2(p)(self.s) for p in models])
         tau = spec.delay_s
-        pade = _Rational([tau**2 / 12, -tau / 2, 1.0], [tau**2 / 12, tau / 2, 1.0]) \
-            if tau > 0 else _Rational([1.0], [1.0])
-        loops = [_poly(G1(p)) * pade for p in models]
+        pade = Rational([tau**2 / 12, -tau / 2, 1.0], [tau**2 / 12, tau / 2, 1.0]) \
+            if tau > 0 else Rational([1.0], [1.0])
+        loops = [rational_of(G1(p)) * pade for p in models]
         self.loop_num = np.array([np.pad(g.num, (g.den.size - g.num.size, 0)) for g in loops])
         self.loop_den = np.array([g.den for g in loops])
-        self.G1n, self.G2n = _poly(G1(params)), _poly(G2(params))
-        self.Pd = _Rational(self._pd_coefficients(target), [1.0])
+        self.G1n, self.G2n = rational_of(G1(params)), rational_of(G2(params))
+        self.Pd = Rational(self._pd_coefficients(target), [1.0])
         self.Kd = -np.polyval(self.Pd.num, self.s)     # tau_d per unit phi_L (W_phi ~ 1 in band)
         w0 = 2 * math.pi * spec.frequency_hz
         self.damping_unit = abs(np.polyval(self.Pd.num, 1j * w0)) / w0 * 1e-2
@@ -247,22 +182,22 @@ class _Problem:
             B = 2 * 0.05 * math.sqrt(M * K)
         return [M, B, K] if M else ([B, K] if B else [K])
 
-    def blocks(self, x: np.ndarray) -> tuple[_Rational, _Rational, _Rational]:
+    def blocks(self, x: np.ndarray) -> tuple[Rational, Rational, Rational]:
         """C_fb, C_ff, R for the numbers x (logs of the positive ones)."""
         fc, ai, r, b, fff = np.exp(x[:5])
         beta, wb = x[5] * self.damping_unit, 2 * math.pi * math.exp(x[6])
         wc, wf = 2 * math.pi * fc, 2 * math.pi * fff
         wi, z, p, wlp = wc / ai, wc / math.sqrt(r), wc * math.sqrt(r), b * wc
-        shape = (_Rational([1.0, wi], [1.0, 0.0]) * _Rational([1.0 / z, 1.0], [1.0 / p, 1.0])
-                 * _Rational([1.0], np.polymul([1.0 / wlp, 1.0], [1.0 / wlp, 1.0])))
+        shape = (Rational([1.0, wi], [1.0, 0.0]) * Rational([1.0 / z, 1.0], [1.0 / p, 1.0])
+                 * Rational([1.0], np.polymul([1.0 / wlp, 1.0], [1.0 / wlp, 1.0])))
         gain = 1.0 / abs(shape(np.array([1j * wc]))[0] * self.G1n(np.array([1j * wc]))[0])
-        Cfb = _Rational(gain * shape.num, shape.den)
-        F = _flat_lowpass(wf, self.order)
-        sB = _Rational([beta * wf, 0.0, 0.0], np.polymul([1.0, wb], [1.0, wf]))
-        inv_pd = _Rational([1.0], self.Pd.num)
-        one = _Rational([1.0], [1.0])
+        Cfb = Rational(gain * shape.num, shape.den)
+        F = flat_lowpass(wf, self.order)
+        sB = Rational([beta * wf, 0.0, 0.0], np.polymul([1.0, wb], [1.0, wf]))
+        inv_pd = Rational([1.0], self.Pd.num)
+        one = Rational([1.0], [1.0])
         R = F * (one + sB * inv_pd)
-        inv_g1 = _Rational(self.G1n.den, self.G1n.num)
+        inv_g1 = Rational(self.G1n.den, self.G1n.num)
         Cff = inv_g1 * F * (one + (sB + self.G2n) * inv_pd)
         return Cfb, Cff, R
 
@@ -311,7 +246,7 @@ class _Problem:
         wc = 2 * math.pi * math.exp(x[0])
         # characteristic polynomial den_C den_GP + num_C num_GP, all models at once
         num = np.pad(Cfb.num, (Cfb.den.size - Cfb.num.size, 0))
-        char = _convolve_rows(self.loop_den, Cfb.den) + _convolve_rows(self.loop_num, num)
+        char = convolve_rows(self.loop_den, Cfb.den) + convolve_rows(self.loop_num, num)
         lead = np.flatnonzero(np.any(char != 0.0, axis=0))[0]
         char = char[:, lead:]
         k = np.arange(char.shape[1] - 1, -1, -1)
