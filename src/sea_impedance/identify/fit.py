@@ -55,7 +55,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from ..errors import InvalidParameterError
@@ -66,15 +65,12 @@ from .model import (
     DYNAMIC,
     FRICTION_OVERSAMPLE,
     STATIC,
-    Inputs,
     alternatives,
-    friction_response,
-    friction_shape,
-    motor_velocity,
     simulate,
     simulate_friction,
     undetermined,
 )
+from .problem import FrictionProblem, Problem
 from .rig_log import RigLog
 
 __all__ = ["Identification", "identify", "Z95", "MAX_DELAY"]
@@ -84,11 +80,6 @@ Z95 = 1.959963984540054
 #: Largest command delay searched: this many samples, or MAX_DELAY_S if that is more.
 MAX_DELAY = 6
 MAX_DELAY_S = 0.01
-#: The smoothing velocity of the friction is searched within exp(range) of a data scale
-#: (the 1 % quantile of the linear model's |omega_A|); evaluations of the final fit, per
-#: parameter.
-OMEGA_C_RANGE = (-6.0, 4.0)
-FRICTION_EVALUATIONS = 12
 FRICTION_FIT_S = 10.0
 FRICTION_DELAY_S = 4.0
 #: An estimate this many times from the reference (either way) means the fit ran away.
@@ -97,8 +88,6 @@ RUNAWAY = 1000.0
 MIN_FIT_PERCENT = 90.0
 #: Largest relative half-width written to the uncertainty table (which needs < 1).
 MAX_TABLE_HALF_WIDTH = 0.9
-#: Passes of the friction direction through the motor's response to the friction.
-FRICTION_ITERATIONS = 3
 _SCREEN = 32
 
 
@@ -315,7 +304,7 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
     n_all = log.t.size
     n_fit = int(round(n_all * (1.0 - validation)))
     fit_log = log if n_fit == n_all else log.segment(0.0, n_fit * log.dt)
-    problem = _Problem(fit_log, known, unknown, channels, ref_values, friction)
+    problem = Problem(fit_log, known, unknown, channels, ref_values, friction)
     max_delay = max(MAX_DELAY, int(round(MAX_DELAY_S * log.rate_hz)))
 
     say = progress if progress is not None else (lambda line: None)
@@ -367,7 +356,7 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
         # and b_f absorb a sample of delay): the neighbours are fitted again with the
         # friction in the loop, on the first FRICTION_DELAY_S of the log.
         short = part if part.duration <= FRICTION_DELAY_S else part.segment(0.0, FRICTION_DELAY_S)
-        probe = _FrictionProblem(problem, short, tau_c0, omega_c0)
+        probe = FrictionProblem(problem, short, tau_c0, omega_c0)
         tried = {delay: probe.solve(np.append(x, [0.0, 0.0]), delay)}
         for _ in range(max_delay):
             best = min(tried, key=lambda d: tried[d].cost)
@@ -381,7 +370,7 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
             raise InvalidParameterError(
                 f"the command's delay looks like {max_delay} samples or more, the end of the "
                 "search: check that omega_d is the command as sent and t its time.")
-        problem = _FrictionProblem(problem, part, tau_c0, omega_c0)
+        problem = FrictionProblem(problem, part, tau_c0, omega_c0)
         z = problem.solve(tried[delay].x, delay).x
         tau_c, omega_c = problem.friction_of(z)
         x = z
@@ -493,194 +482,3 @@ def _refuse_ambiguous(params: SEAParameters, unknown: list[str], motor_side: boo
             f"the log fits two actuators equally ({shown}): these columns with these known "
             "fields determine each parameter only up to that swap; give one more of them as "
             "known (the drive's K_pv and K_iv usually are), or log phi_A or a moving phi_L.")
-
-
-class _Problem:
-    """Weighted output-error residuals over ``x``: the logarithms of the unknowns.
-
-    """
-
-    def __init__(self, log: RigLog, known: dict[str, float], unknown: list[str],
-                 channels: tuple[str, ...], ref: dict[str, float], friction: bool):
-        self.log, self.known, self.unknown, self.channels = log, known, unknown, channels
-        self.friction = friction
-        # The motor velocity the friction acts on, frozen at a point (``freeze``): it would
-        # otherwise be simulated anew at each evaluation, on the fine grid.
-        self.omega: np.ndarray | None = None
-        self.inputs: dict[int, Inputs] = {}
-        # The friction is resolved at the samples while searching, and on the finer grid
-        # of the model for the final fit.
-        self.oversample = 1
-        self.ref = np.array([ref[n] for n in unknown])
-        # b_f may be 0: it is searched on a linear scale, the others on a logarithmic one.
-        self.linear = np.array([n == "b_f" for n in unknown])
-        self.scale_b = float(ref["b_f"]) if "b_f" in ref else 1.0
-        self.y = {c: getattr(log, c) for c in channels}
-        self.scale = {c: 1.0 / max(float(np.std(self.y[c])), 1e-300) for c in channels}
-        self.fixed = {n: v for n, v in known.items() if n in DYNAMIC}
-
-    def start(self, log_offsets: np.ndarray) -> np.ndarray:
-        """The ``x`` of the reference times ``exp(log_offsets)``."""
-        return np.where(self.linear, np.exp(log_offsets), log_offsets)
-
-    def values(self, x: np.ndarray) -> dict[str, float]:
-        v = np.where(self.linear, self.scale_b * x, self.ref * np.exp(np.where(self.linear, 0, x)))
-        return {n: float(value) for n, value in zip(self.unknown, v, strict=True)}
-
-    def params(self, x: np.ndarray) -> dict[str, float]:
-        return {**self.fixed, **self.values(x)}
-
-    def responses(self, x: np.ndarray, delay: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
-        """The model's channels for ``x`` and the linear terms' least-squares coefficients.
-
-        The linear terms are a constant offset per channel and, with
-        ``friction``, one Coulomb torque ``tau_c`` acting as
-        ``-tau_c sign(omega_A)`` on the motor (variable projection: they are
-        solved for at every ``x``).
-        """
-        p = self.params(x)
-        log = self.log
-        if delay not in self.inputs:
-            self.inputs[delay] = Inputs(log.dt, log.omega_d, log.phi_L, delay)
-        sim = self.inputs[delay].response(p, self.channels)
-        n, nc = log.t.size, len(self.channels)
-        columns = np.zeros((nc * n, nc + (1 if self.friction else 0)))
-        for i in range(nc):
-            columns[i * n:(i + 1) * n, i] = 1.0
-        if self.friction:
-            omega = self.omega if self.omega is not None else motor_velocity(
-                p, log.omega_d, log.phi_L, log.dt, delay, oversample=self.oversample)
-            fr = friction_response(p, friction_shape(omega, 0.0), log.dt,
-                                   self.channels, oversample=self.oversample)
-            columns[:, nc] = np.concatenate([fr[c] for c in self.channels])
-        w = np.concatenate([np.full(n, self.scale[c]) for c in self.channels])
-        target = np.concatenate([self.y[c] - sim[c] for c in self.channels])
-        if not (np.all(np.isfinite(columns)) and np.all(np.isfinite(target))):
-            # A trial point where the model is unstable (b_f + K_pv < 0 on the way).
-            return sim, np.full(columns.shape[1], np.nan)
-        beta = np.linalg.lstsq(columns * w[:, None], target * w, rcond=None)[0]
-        fitted = columns @ beta
-        return {c: sim[c] + fitted[i * n:(i + 1) * n]
-                for i, c in enumerate(self.channels)}, beta
-
-    def residuals(self, x: np.ndarray, delay: int) -> np.ndarray:
-        k = len(self.unknown)
-        if np.any(np.abs(np.where(self.linear, 0.0, x[:k])) > 30) or np.any(np.abs(x) > 1e6):
-            return np.full(len(self.channels) * self.log.t.size, 1e6)
-        with np.errstate(all="ignore"):
-            sim, _ = self.responses(x, delay)
-            out = np.concatenate([self.scale[c] * (self.y[c] - sim[c]) for c in self.channels])
-        return out if np.all(np.isfinite(out)) else np.full(out.size, 1e6)
-
-    def cost(self, x: np.ndarray, delay: int) -> float:
-        return float(np.sum(self.residuals(x, delay) ** 2))
-
-    def freeze(self, x: np.ndarray | None, delay: int) -> None:
-        """Fix the motor velocity the friction acts on to the model's at ``x`` (None: free).
-
-        It includes the friction of the last estimate of ``tau_c``
-        (:func:`.model.motor_velocity`), passed through ``FRICTION_ITERATIONS``
-        times.
-        """
-        self.omega = None
-        if x is None or not self.friction:
-            return
-        p = self.params(x)
-        log = self.log
-        tau_c = 0.0
-        for _ in range(FRICTION_ITERATIONS):
-            self.omega = motor_velocity(p, log.omega_d, log.phi_L, log.dt, delay, tau_c=tau_c,
-                                        oversample=self.oversample)
-            with np.errstate(all="ignore"):
-                tau_c = float(np.nan_to_num(self.responses(x, delay)[1][-1]))
-
-    def solve(self, x0: np.ndarray, delay: int) -> Any:
-        """Least squares from ``x0``, the motor velocity re-frozen after each pass."""
-        x = x0
-        for _ in range(2 if self.friction else 1):
-            self.freeze(x, delay)
-            sol = least_squares(self.residuals, x, args=(delay,), method="lm", x_scale=1.0,
-                                diff_step=1e-6, max_nfev=400 * (len(x0) + 1))
-            x = sol.x
-        self.freeze(x, delay)
-        return sol
-
-    def reweight(self, x: np.ndarray, delay: int) -> None:
-        r = self.residuals(x, delay)
-        n = self.log.t.size
-        for i, c in enumerate(self.channels):
-            s = float(np.std(r[i * n:(i + 1) * n])) / self.scale[c]
-            self.scale[c] = 1.0 / max(s, 1e-300)
-
-    def covariance(self, x: np.ndarray, delay: int) -> np.ndarray:
-        """Covariance of ``x`` (the logarithms): Newey-West sandwich, at least the classical.
-
-        Each variance is the larger of the sandwich's and the classical
-        ``sigma^2 (J^T J)^-1``'s; the correlations are the sandwich's.
-        """
-        n, k = self.log.t.size, x.size
-        r0 = self.residuals(x, delay)
-        step = 1e-6
-        jac = np.empty((r0.size, k))
-        for j in range(k):
-            dx = np.zeros(k)
-            dx[j] = step
-            jac[:, j] = (self.residuals(x + dx, delay) - self.residuals(x - dx, delay)) / (2 * step)
-        # Score per sample, summed over the channels of that sample.
-        g = (jac * r0[:, None]).reshape(len(self.channels), n, k).sum(axis=0)
-        hess = jac.T @ jac
-        lags = int(math.ceil(4.0 * (n / 100.0) ** (2.0 / 9.0)))
-        # The residual of a sampled loop decorrelates over its slowest time constant, often
-        # hundreds of samples at 1 kHz: use a bandwidth of at least a second's worth.
-        lags = max(lags, int(round(1.0 / self.log.dt)))
-        lags = min(lags, n // 4)
-        spectrum = np.fft.rfft(g, n=2 * n, axis=0)
-        auto = np.fft.irfft(spectrum[:, :, None] * np.conj(spectrum[:, None, :]), axis=0)[:lags + 1]
-        S = auto[0].copy()
-        for lag in range(1, lags + 1):
-            w = 1.0 - lag / (lags + 1.0)
-            S += w * (auto[lag] + auto[lag].T)
-        inv = np.linalg.pinv(hess)
-        sandwich = inv @ S @ inv
-        # With a white residual the Newey-West estimate is noisy and on average a little low
-        # (it is built from estimated residuals); never report less than the classical one.
-        classical = float(np.mean(r0 ** 2)) * inv
-        dc, ds = np.diag(classical), np.diag(sandwich)
-        ratio = np.divide(dc, ds, out=np.ones_like(dc), where=ds > 0)
-        scale = np.sqrt(np.maximum(ratio, 1.0))
-        return sandwich * np.outer(scale, scale)
-
-
-class _FrictionProblem(_Problem):
-    """The final fit: the Coulomb friction in the loop (:func:`.model.simulate_friction`).
-
-    ``z`` is ``x`` followed by the logarithms of ``tau_c / tau_c0`` and of
-    ``omega_c / omega_c0`` (the friction torque and its smoothing velocity);
-    the channel offsets are solved for in closed form.
-    """
-
-    def __init__(self, base: _Problem, log: RigLog, tau_c0: float, omega_c0: float):
-        self.__dict__.update(base.__dict__)
-        self.log = log
-        self.y = {c: getattr(log, c) for c in self.channels}
-        self.tau_c0, self.omega_c0 = tau_c0, omega_c0
-
-    def friction_of(self, z: np.ndarray) -> tuple[float, float]:
-        return (self.tau_c0 * math.exp(float(np.clip(z[-2], -10, 10))),
-                self.omega_c0 * math.exp(float(np.clip(z[-1], *OMEGA_C_RANGE))))
-
-    def values(self, x: np.ndarray) -> dict[str, float]:
-        return super().values(x[:len(self.unknown)])
-
-    def responses(self, x: np.ndarray, delay: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
-        tau_c, omega_c = self.friction_of(x)
-        log = self.log
-        sim = simulate_friction(self.params(x), log.omega_d, log.phi_L, log.dt, delay,
-                                tau_c=tau_c, omega_c=omega_c, outputs=self.channels)
-        offsets = np.array([np.mean(self.y[c] - sim[c]) for c in self.channels])
-        return ({c: sim[c] + offsets[i] for i, c in enumerate(self.channels)},
-                np.append(offsets, tau_c))
-
-    def solve(self, x0: np.ndarray, delay: int) -> Any:
-        return least_squares(self.residuals, x0, args=(delay,), method="lm", x_scale=1.0,
-                             diff_step=1e-6, max_nfev=FRICTION_EVALUATIONS * (len(x0) + 1))
