@@ -13,7 +13,13 @@ import pytest
 
 from sea_impedance import ImpedanceTarget, SEAParameters
 from sea_impedance.errors import DimensionError, InvalidParameterError
-from sea_impedance.loop import close_loop, closed_loop_physical, passivity_margin_deg, sensitivity
+from sea_impedance.loop import (
+    close_loop,
+    closed_loop_physical,
+    passivity_margin_deg,
+    rendered_impedance_of,
+    sensitivity,
+)
 from sea_impedance.lti import freqresp, siso_response, state_matrices
 from sea_impedance.model.plant import G1, G2
 
@@ -102,9 +108,8 @@ def test_close_loop_agrees_with_the_state_space_of_the_physical_loop():
     for name, ours in (("tau_L", fig.tau_L), ("e", fig.e), ("omega_d", fig.omega_d)):
         np.testing.assert_allclose(ours, loop[:, outputs.index(name), 0], rtol=1e-9,
                                    err_msg=name)
-    Z = fig.impedance(s)
-    np.testing.assert_allclose(fig.passivity_margin_deg(s), passivity_margin_deg(Z))
-    np.testing.assert_allclose(Z, loop[:, 0, 0] / (-s), rtol=1e-9)
+    np.testing.assert_allclose(rendered_impedance_of(fig.tau_L, s), loop[:, 0, 0] / (-s),
+                               rtol=1e-9)
     # the exact feedback gives the same loop as the difference of the channels
     exact = close_loop(siso_response(G1(params), s), siso_response(G2(params), s), k[:, 0],
                        k[:, 1], -target.K_d, feedback=k[:, 1] - k[:, 0])

@@ -32,8 +32,15 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .._validation import finite_float
 from ..errors import DimensionError, InvalidParameterError
-from ..loop import PHYSICAL_OUTPUTS, DesignLike, passivity_margin_deg, physical_loop, resolve_design
-from ..lti import db, freqresp, phase_deg, siso_response
+from ..loop import (
+    PHYSICAL_OUTPUTS,
+    DesignLike,
+    passivity_margin_deg,
+    physical_loop,
+    rendered_impedance_of,
+    resolve_design,
+)
+from ..lti import db, phase_deg, siso_response
 from ..model.paper import RELAXED_PASSIVITY_BAND_HZ
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.weights import Weights, as_weight
@@ -96,20 +103,8 @@ def frequency_response(sys: control.StateSpace, omega: np.ndarray, *, output: st
             f"its outputs {outs}. Use closed_loop_physical(...) for the SEA loop."
         )
     i, j = outs.index(output), ins.index(input)
-    return _response(sys.A, np.asarray(sys.B)[:, j], np.asarray(sys.C)[i],
-                     np.asarray(sys.D)[i, j], omega)
-
-
-def _response(A: Any, b: Any, c: Any, d: Any, omega: Any) -> np.ndarray:
-    """``c (jwI - A)^-1 b + d`` for a single channel, batched over ``omega`` (rad/s)."""
-    A = np.asarray(A, dtype=float)
-    mats = (A.reshape(A.shape[0], A.shape[0]), np.asarray(b, dtype=float).reshape(-1, 1),
-            np.asarray(c, dtype=float).reshape(1, -1), np.asarray(d, dtype=float).reshape(1, 1))
-    return freqresp(mats, 1j * np.atleast_1d(np.asarray(omega, dtype=float)))[:, 0, 0]
-
-
-def _siso_response(W: control.StateSpace, omega: np.ndarray) -> np.ndarray:
-    return siso_response(W, 1j * np.atleast_1d(np.asarray(omega, dtype=float)))
+    return siso_response(sys, 1j * np.atleast_1d(np.asarray(omega, dtype=float)), output=i,
+                         input=j)
 
 
 def rendered_impedance(closed_loop: control.StateSpace, omega: np.ndarray) -> np.ndarray:
@@ -126,7 +121,8 @@ def rendered_impedance(closed_loop: control.StateSpace, omega: np.ndarray) -> np
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     if np.any(w <= 0):
         raise InvalidParameterError("the impedance is evaluated at omega > 0 rad/s only.")
-    return frequency_response(closed_loop, w, output="tau_L", input="phi_L") / (-1j * w)
+    return rendered_impedance_of(frequency_response(closed_loop, w, output="tau_L", input="phi_L"),
+                                 1j * w)
 
 
 def desired_impedance(target: ImpedanceTarget, omega: np.ndarray, *,
@@ -147,7 +143,7 @@ def desired_impedance(target: ImpedanceTarget, omega: np.ndarray, *,
     s = 1j * w
     Z = target.M_d * s + target.B_d + target.K_d / s
     if W_phi is not None:
-        Z = Z * _siso_response(as_weight("W_phi", W_phi), w)
+        Z = Z * siso_response(as_weight("W_phi", W_phi), s)
     return Z
 
 
@@ -574,8 +570,9 @@ def sensitivity_response(design: DesignLike, *, params: SEAParameters | None = N
     e_row = PHYSICAL_OUTPUTS.index("e")
     for k in (parts.controller, off):
         loop = physical_loop(k, params=parts.params, target=parts.target, weights=W)
-        responses.append(_response(loop.A, loop.B[:, 0], loop.C[e_row], loop.D[e_row, 0], w))
+        responses.append(siso_response((loop.A, loop.B, loop.C, loop.D), 1j * w, output=e_row,
+                                       input=0))
     e_closed, e_open = responses
-    W_e = _siso_response(W.W_e, w)
+    W_e = siso_response(W.W_e, 1j * w)
     return SensitivityResponse(frequency_hz=f, S=e_closed / e_open, e_closed=e_closed,
                                e_open=e_open, W_e=W_e)

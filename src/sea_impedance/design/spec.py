@@ -67,7 +67,7 @@ from scipy.optimize import minimize
 from ..analysis.metrics import design_metrics
 from ..analysis.robust import RobustReport, robust_analysis
 from ..errors import InfeasibleSpecificationError, InvalidParameterError
-from ..loop import close_loop, controller_response, passivity_margin_deg
+from ..loop import close_loop, controller_response, passivity_margin_deg, rendered_impedance_of
 from ..lti.discretize import NYQUIST_MARGIN
 from ..lti.rational import Rational, convolve_rows, flat_lowpass, rational_of
 from ..lti.reduction import ReducedController, reduce_controller
@@ -223,8 +223,10 @@ class _Problem:
         need = self.spec.passivity_margin_deg + buffer_deg * self.buffer_shape
         s_band = self.s[band]
         margin = np.minimum(
-            np.min(passivity_margin_deg(sampled.tau_L[:, band] / -s_band) - need, axis=1),
-            np.min(passivity_margin_deg(cont.tau_L[:, band] / -s_band) - need, axis=1))
+            np.min(passivity_margin_deg(rendered_impedance_of(sampled.tau_L[:, band], s_band))
+                   - need, axis=1),
+            np.min(passivity_margin_deg(rendered_impedance_of(cont.tau_L[:, band], s_band))
+                   - need, axis=1))
         V, V0 = sampled.omega_d[:, i], cont.omega_d[:, i]
         error = np.maximum(np.abs(E[:, i]), np.abs(E0[:, i]))
         rows = np.column_stack([error * A, np.max(np.abs(S), axis=1), margin,

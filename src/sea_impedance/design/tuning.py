@@ -43,7 +43,13 @@ from scipy.optimize import differential_evolution, minimize
 from scipy.stats import qmc
 
 from ..errors import InvalidParameterError
-from ..loop import close_loop, closed_loop_physical, controller_response, passivity_margin_deg
+from ..loop import (
+    close_loop,
+    closed_loop_physical,
+    controller_response,
+    passivity_margin_deg,
+    rendered_impedance_of,
+)
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import G1, G2
 from ..model.reference import desired_torque_filter
@@ -135,7 +141,7 @@ class _Judge:
             worst = max(worst, float(np.max(np.abs(E[:, i]))) * A)
             band_error = max(band_error, float(np.max(np.abs(E[0, self.track]))) * A)
             viol = max(viol, float(np.max(np.abs(S))) / spec.max_sensitivity - 1.0)
-            Z = tau[:, self.band] / (-self.s[self.band])
+            Z = rendered_impedance_of(tau[:, self.band], self.s[self.band])
             margin = passivity_margin_deg(Z)
             viol = max(viol, (spec.passivity_margin_deg - float(np.min(margin))) / 1.0)
             V = np.abs(fig.omega_d[:, i]) * A

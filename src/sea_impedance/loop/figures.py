@@ -73,14 +73,6 @@ class LoopFigures:
     e: np.ndarray
     omega_d: np.ndarray
 
-    def impedance(self, s: Any) -> np.ndarray:
-        """The rendered impedance ``Z = tau_L / (-s)`` at the points ``s`` (rad/s)."""
-        return rendered_impedance_of(self.tau_L, s)
-
-    def passivity_margin_deg(self, s: Any) -> np.ndarray:
-        """``90 - |phase Z|`` at the points ``s``, degrees."""
-        return passivity_margin_deg(self.impedance(s))
-
 
 def close_loop(g1: Any, g2: Any, k_tau: Any, k_e: Any, tau_d: Any, delay: Any = 1.0, *,
                feedback: Any = None) -> LoopFigures:
