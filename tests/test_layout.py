@@ -113,3 +113,20 @@ def test_the_packages_that_were_modules_keep_their_names():
     from sea_impedance.design.mixed import design_impedance_controller as moved_design
 
     assert passivity is moved and design_impedance_controller is moved_design
+
+
+def test_the_old_discretize_path_warns_and_leaves_the_packages_function_in_place():
+    """``sea_impedance.deploy.discretize`` is both the old module path and the function the
+    package re-exports; importing the old path must not replace the function."""
+    import sea_impedance.deploy as deploy
+    from sea_impedance.lti import discretize as moved
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        importlib.import_module("sea_impedance.deploy.discretize")
+        from sea_impedance.deploy.discretize import DiscreteController, minimum_rate_hz
+    assert DiscreteController is moved.DiscreteController
+    assert minimum_rate_hz is moved.minimum_rate_hz
+    assert any(issubclass(w.category, DeprecationWarning)
+               and "moved to sea_impedance.lti.discretize" in str(w.message) for w in caught)
+    assert deploy.discretize is moved.discretize

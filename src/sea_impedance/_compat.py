@@ -6,6 +6,8 @@ path (``sea_impedance.spec_design``) gives the module at its new path
 (``sea_impedance.design.spec``), the same object, with a DeprecationWarning that
 names the new path. ``sea_impedance.design`` and ``sea_impedance.analysis`` are
 packages now and re-export the names their old modules had.
+``sea_impedance.deploy.discretize`` is a module of its own (``deploy/discretize.py``):
+an alias there would replace the package's function of that name.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ MOVED = {
     "parameters": "model.parameters", "plant": "model.plant", "weights": "model.weights",
     "reference": "model.reference", "motion": "model.motion", "spec": "model.spec",
     "paper": "model.paper", "reduction": "lti.reduction",
-    "deploy.discretize": "lti.discretize", "deploy.sampled_data": "loop.sampled",
+    "deploy.sampled_data": "loop.sampled",
     "generalized": "design.impedance_plant", "impedance_design": "design.value",
     "spec_design": "design.spec", "baselines": "design.baselines",
     "baseline_tuning": "design.tuning", "diagnostics": "design.diagnostics",

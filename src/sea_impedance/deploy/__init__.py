@@ -8,6 +8,11 @@ stiffness designs (a sweep over K_d) runs as one gain-scheduled controller,
 ``ScheduledImpedanceController`` / ``export_schedule_c``.
 """
 
+# First the old path's module (deploy/discretize.py), so that the function imported below
+# rebinds the package's name `discretize`.
+from . import discretize as _old_discretize_path  # noqa: F401
+
+# isort: split
 from ..loop.sampled import SampledDataCheck, discrete_loop, sampled_data_check
 from ..lti.discretize import NYQUIST_MARGIN, DiscreteController, discretize, minimum_rate_hz
 from .experiment import (
