@@ -99,3 +99,69 @@ def test_poles_and_minimality(paper_params):
         assert np.linalg.svd(M, compute_uv=False)[-1] > 1e-8 * np.linalg.norm(M, 2)
         M = np.vstack([lam * np.eye(3) - A, C])
         assert np.linalg.svd(M, compute_uv=False)[-1] > 1e-8 * np.linalg.norm(M, 2)
+
+
+def _motion_case():
+    """A period-by-period case that exercises every branch: friction, saturation, a moving hand."""
+    from sea_impedance.model.plant import SeaMotion
+    p = SEAParameters.paper()
+    m, dt, n = 10, 1e-3, 3000
+    sea = SeaMotion(p.J_A, p.b_f, p.K_s, p.K_pv, p.K_iv, h=dt / m, substeps=m,
+                    coulomb_friction=0.05, coulomb_velocity=0.01, velocity_limit=20.0)
+    t = np.arange(n) * dt
+    cmd = 30.0 * np.sin(2 * np.pi * 3.0 * t)  # beyond the limit at the peaks
+    phi = 0.2 * np.sin(2 * np.pi * 0.7 * np.arange(2 * n * m + 1) * dt / (2 * m))
+    return sea, cmd, phi
+
+
+def test_a_run_of_periods_is_the_closed_loop_step_repeated(monkeypatch):
+    # SeaMotion.run (a whole command at once, as the open-loop stand-in and the friction fit
+    # use it) against advance (one period at a time, as the closed loop uses it).
+    monkeypatch.setenv("SEA_IMPEDANCE_JIT", "0")
+    sea, cmd, phi = _motion_case()
+    states = sea.run(cmd, phi)
+    step, _, _ = _motion_case()
+    phi_list = phi.tolist()
+    for k, u in enumerate(cmd.tolist()):
+        assert (step.phiA, step.omega) == tuple(states[k]), k
+        step.advance(u, phi_list, 2 * k * step.m)
+    assert (step.phiA, step.omega, step.xi) == (sea.phiA, sea.omega, sea.xi)
+    assert np.max(np.abs(states[:, 1])) > 5.0  # it moved (and the friction acted)
+
+
+def test_the_compiled_integration_agrees_with_the_python_one(monkeypatch):
+    pytest.importorskip("numba")
+    from sea_impedance.model import rk4
+    assert rk4.compiled() is not None
+    sea, cmd, phi = _motion_case()
+    fast = sea.run(cmd, phi)
+    monkeypatch.setenv("SEA_IMPEDANCE_JIT", "0")
+    assert rk4.compiled() is None
+    slow_sea, _, _ = _motion_case()
+    slow = slow_sea.run(cmd, phi)
+    # The same operations in the same order (no fast-math): equal to rounding.
+    assert_allclose(fast, slow, rtol=1e-12, atol=1e-12 * np.max(np.abs(slow)))
+    assert_allclose((sea.phiA, sea.omega, sea.xi), (slow_sea.phiA, slow_sea.omega, slow_sea.xi),
+                    rtol=1e-12, atol=1e-15)
+
+
+def test_the_integration_matches_the_linear_model_without_friction(monkeypatch):
+    # Without friction and saturation the SEA is linear: the RK4 periods against the exact
+    # zero-order-hold solution (scipy's matrix exponential) of sea_state_space's matrices.
+    from scipy.linalg import expm
+
+    from sea_impedance.model.plant import SeaMotion, sea_matrices
+    p = SEAParameters.paper()
+    m, dt, n = 10, 1e-3, 2000
+    sea = SeaMotion(p.J_A, p.b_f, p.K_s, p.K_pv, p.K_iv, h=dt / m, substeps=m)
+    cmd = np.sin(2 * np.pi * 2.0 * np.arange(n) * dt)
+    states = sea.run(cmd, np.zeros(2 * n * m + 1))
+    A, B, _, _ = sea_matrices(p.J_A, p.b_f, p.K_s, p.K_pv, p.K_iv)
+    big = expm(np.block([[A, B[:, :1]], [np.zeros((1, 4))]]) * dt)
+    Phi, Gam = big[:3, :3], big[:3, 3]
+    x, exact = np.zeros(3), np.empty((n, 2))
+    for k in range(n):
+        exact[k] = x[0], x[1]
+        x = Phi @ x + Gam * cmd[k]
+    for j in (0, 1):  # RK4 at 0.1 ms substeps: its error is far below 1e-9 of the motion
+        assert_allclose(states[:, j], exact[:, j], rtol=0, atol=1e-9 * np.max(np.abs(exact[:, j])))

@@ -493,7 +493,7 @@ def simulate_open_loop(params: SEAParameters, omega_d: np.ndarray, rate_hz: floa
     dt = 1.0 / rate
     h = dt / m
     if hand_motion is None:
-        phi_list = [0.0] * (2 * n * m + 1)
+        phi_grid = np.zeros(2 * n * m + 1)
     else:
         motion = hand_motion.phi_L if isinstance(hand_motion, Scenario) else hand_motion
         grid = np.arange(2 * n * m + 1) * (h / 2.0)
@@ -501,19 +501,10 @@ def simulate_open_loop(params: SEAParameters, omega_d: np.ndarray, rate_hz: floa
         if phi_grid.shape != grid.shape or not np.all(np.isfinite(phi_grid)):
             raise InvalidParameterError(
                 "hand_motion(t) must return one finite value per time (rad).")
-        phi_list = phi_grid.tolist()
-    sea = _motion(params, cfg, h, m)
-    rows: list[tuple[float, float, float]] = []
-    pending = 0.0
-    for k, u in enumerate(cmd.tolist()):
-        base = 2 * k * m
-        rows.append((phi_list[base], sea.phiA, sea.omega))
-        if cfg.computation_delay:
-            v_cmd, pending = pending, u
-        else:
-            v_cmd = u
-        sea.advance(v_cmd, phi_list, base)
-    out = np.array(rows).T
-    return OpenLoopRun(t=np.arange(n) * dt, omega_d=cmd, phi_L=out[0], phi_A=out[1],
-                       tau_L=params.K_s * (out[1] - out[0]), omega_A=out[2],
+    # With the computation delay each period applies the last sample's command.
+    applied = np.concatenate([[0.0], cmd[:-1]]) if cfg.computation_delay else cmd
+    states = _motion(params, cfg, h, m).run(applied, phi_grid)
+    phi_L = phi_grid[:2 * n * m:2 * m]
+    return OpenLoopRun(t=np.arange(n) * dt, omega_d=cmd, phi_L=phi_L, phi_A=states[:, 0],
+                       tau_L=params.K_s * (states[:, 0] - phi_L), omega_A=states[:, 1],
                        link_clamped=hand_motion is None, params=params, config=cfg)

@@ -305,7 +305,8 @@ def simulate_friction(params: Values, omega_d: np.ndarray, phi_L: np.ndarray | N
     Integrated as the SEA moves (:class:`~sea_impedance.model.plant.SeaMotion`, RK4
     with ``substeps`` per sample): near a reversal the friction holds the motor
     until the loop's torque overcomes it, which no superposition of linear
-    responses reproduces. A pure-Python loop, about 10 microseconds a sample.
+    responses reproduces. About 20 microseconds a sample (10 substeps) as Python, a
+    fiftieth of that compiled by numba (:mod:`sea_impedance.model.rk4`).
     """
     v = _numbers(params)
     n = omega_d.size
@@ -313,12 +314,8 @@ def simulate_friction(params: Values, omega_d: np.ndarray, phi_L: np.ndarray | N
                     coulomb_friction=tau_c, coulomb_velocity=max(omega_c, 1e-12))
     grid = np.arange(2 * n * substeps + 1) / (2.0 * substeps)
     phi = np.zeros(grid.size) if phi_L is None else np.interp(grid, np.arange(n), phi_L)
-    phi_list = phi.tolist()
     cmd = np.concatenate([np.zeros(delay), omega_d[:n - delay]]) if delay else omega_d
-    states = np.empty((n, 2))
-    for k, u in enumerate(cmd.tolist()):
-        states[k] = sea.phiA, sea.omega
-        sea.advance(u, phi_list, 2 * k * substeps)
+    states = sea.run(cmd, phi)
     phi_s = np.zeros(n) if phi_L is None else phi_L
     out = {"tau_L": v["K_s"] * (states[:, 0] - phi_s), "phi_A": states[:, 0],
            "omega_A": states[:, 1]}

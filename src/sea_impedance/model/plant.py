@@ -21,6 +21,7 @@ import control
 import numpy as np
 
 from .parameters import SEAParameters
+from .rk4 import integrate, periods
 
 __all__ = ["sea_state_space", "sea_matrices", "SeaMotion", "G1", "G2", "STATE_NAMES"]
 
@@ -111,62 +112,37 @@ class SeaMotion:
                  h: float, substeps: int, coulomb_friction: float = 0.0,
                  coulomb_velocity: float = 0.01, velocity_limit: float = math.inf):
         A, B, _, _ = sea_matrices(J_A, b_f, K_s, K_pv, K_iv)
-        self.inv_J = 1.0 / J_A
-        self.a = tuple(float(c) for c in A[1])
-        self.b_v, self.b_phi = (float(c) for c in B[1])
-        self.tc, self.wc = float(coulomb_friction), float(coulomb_velocity)
-        self.vlim = float(velocity_limit)
+        a_p, a_w, a_x = (float(c) for c in A[1])
+        b_v, b_phi = (float(c) for c in B[1])
+        #: ``a_p, a_w, a_x, b_v, b_phi, fr, inv_wc, vlim, h`` of :func:`.rk4.integrate`.
+        self.coefficients = (a_p, a_w, a_x, b_v, b_phi, float(coulomb_friction) * (1.0 / J_A),
+                             1.0 / float(coulomb_velocity), float(velocity_limit), float(h))
         self.h, self.m = h, substeps
         self.phiA = self.omega = self.xi = 0.0
+        self._start = [0.0, 0.0]
 
     def advance(self, v_cmd: float, phi_list: list[float], base: int) -> None:
         """Integrate one period with the set-point ``v_cmd`` (saturated here).
 
         The hand position comes on the half-substep grid ``phi_list[base + i]``,
-        ``i = 0 .. 2 substeps``.
+        ``i = 0 .. 2 substeps``. Uncompiled (:func:`.rk4.integrate`): a closed
+        loop decides each command after the last period.
         """
-        vlim, h = self.vlim, self.h
-        v = vlim if v_cmd > vlim else (-vlim if v_cmd < -vlim else v_cmd)
-        a_p, a_w, a_x = self.a
-        b_phi = self.b_phi
-        # The acceleration a_p phi_A + a_w omega + a_x xi + b_v v + b_phi phi_L - friction / J,
-        # written out at the four RK4 stages (a function call per stage costs a third of the
-        # time); the friction's tanh only where there is friction.
-        c = self.b_v * v
-        fr = self.tc * self.inv_J
-        inv_wc = 1.0 / self.wc
-        tanh = math.tanh
-        hh, h6 = 0.5 * h, h / 6.0
-        phiA, omega, xi = self.phiA, self.omega, self.xi
-        i = base
-        for _ in range(self.m):
-            p0, p1, p2 = phi_list[i], phi_list[i + 1], phi_list[i + 2]
-            i += 2
-            a1 = a_p * phiA + a_w * omega + a_x * xi + c + b_phi * p0
-            if fr:
-                a1 -= fr * tanh(omega * inv_wc)
-            w2 = omega + hh * a1
-            x2 = xi + hh * (v - omega)
-            q2 = phiA + hh * omega
-            a2 = a_p * q2 + a_w * w2 + a_x * x2 + c + b_phi * p1
-            if fr:
-                a2 -= fr * tanh(w2 * inv_wc)
-            w3 = omega + hh * a2
-            x3 = xi + hh * (v - w2)
-            q3 = phiA + hh * w2
-            a3 = a_p * q3 + a_w * w3 + a_x * x3 + c + b_phi * p1
-            if fr:
-                a3 -= fr * tanh(w3 * inv_wc)
-            w4 = omega + h * a3
-            x4 = xi + h * (v - w3)
-            q4 = phiA + h * w3
-            a4 = a_p * q4 + a_w * w4 + a_x * x4 + c + b_phi * p2
-            if fr:
-                a4 -= fr * tanh(w4 * inv_wc)
-            phiA += h6 * (omega + 2.0 * w2 + 2.0 * w3 + w4)
-            xi += h6 * (6.0 * v - omega - 2.0 * w2 - 2.0 * w3 - w4)
-            omega += h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        self.phiA, self.omega, self.xi = phiA, omega, xi
+        state = [self.phiA, self.omega, self.xi]
+        integrate(*self.coefficients, self.m, (v_cmd,), phi_list, base, state, self._start)
+        self.phiA, self.omega, self.xi = state
+
+    def run(self, commands: np.ndarray, phi: np.ndarray) -> np.ndarray:
+        """Integrate one period per command; ``phi`` on the half-substep grid from the first.
+
+        Returns the ``(len(commands), 2)`` array of ``phi_A`` and ``omega_A`` at
+        the start of each period, the same as calling :meth:`advance` in turn,
+        compiled by numba when it is installed (:func:`.rk4.periods`).
+        """
+        state = [self.phiA, self.omega, self.xi]
+        out = periods(self.coefficients, self.m, commands, phi, state)
+        self.phiA, self.omega, self.xi = state
+        return out
 
 
 def G1(params: SEAParameters) -> control.TransferFunction:
