@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -122,13 +120,14 @@ def test_ignore_columns(tmp_path):
     assert read_log(path, ignore_columns="temp_C").columns == REQUIRED
 
 
-def test_read_speed_60s_1khz_six_columns(tmp_path):
-    path = RigLog.from_arrays(**signals(n=60_000)).to_csv(tmp_path / "big.csv")
-    start = time.perf_counter()
-    log = read_log(path)
-    elapsed = time.perf_counter() - start
-    assert log.t.size == 60_000
-    assert elapsed < 1.0, elapsed
+def test_a_60s_1khz_six_column_log_reads_whole(tmp_path):
+    # Its speed against numpy's readers is benchmarks/bench_rig_log.py's (a ratio, not a
+    # timed test).
+    data = signals(n=60_000)
+    log = read_log(RigLog.from_arrays(**data).to_csv(tmp_path / "big.csv"))
+    assert log.t.size == 60_000 and log.columns == tuple(data)
+    for name, values in data.items():
+        assert np.allclose(getattr(log, name), values, rtol=1e-12, atol=1e-15), name
 
 
 # --- file and header errors ----------------------------------------------------------------------

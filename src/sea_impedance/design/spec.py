@@ -29,13 +29,14 @@ the worst tracking error on the hand motion over the design models (the
 nominal actuator, the vertices of the uncertainty box and a few random
 interior models) subject to the specification's peak sensitivity,
 band-passivity margin, controller-gain bound, velocity caps and band error,
-each evaluated on a frequency grid twice: in continuous time, and as the
-sampled loop sees it (the controller at the Tustin-warped frequency, the
-hold and the computation delay as the dead time ``exp(-s tau)``). SLSQP runs
-briefly from every start and order, and the two best candidates are
-polished. The passivity constraint carries a safety buffer that grows as
-``f^2`` to the top of the band (where the sampled loop departs most from its
-model). The controller is reduced to a minimal realization (or to
+each evaluated by the judge's grid (:class:`~sea_impedance.loop.ModelGrid`,
+which the baseline tuner reads too) twice: in continuous time, and as the
+sampled-data loop runs, exactly (the SEA sampled with a zero-order hold, the
+Tustin controller, the discrete desired-torque filter and the computation
+delay). SLSQP runs briefly from every start and order, and the two best
+candidates are polished. The passivity constraint carries a safety buffer
+that grows as ``f^2`` to the top of the band, for the models the
+verification draws and the design did not see. The controller is reduced to a minimal realization (or to
 ``spec.max_order`` states, :mod:`~sea_impedance.lti.reduction`) and verified by
 :func:`~sea_impedance.analysis.robust.robust_analysis` on models the design did not
 use and in the sampled-data loop at the loop rate with its computation
@@ -67,9 +68,9 @@ from scipy.optimize import minimize
 from ..analysis.metrics import design_metrics
 from ..analysis.robust import RobustReport, robust_analysis
 from ..errors import InfeasibleSpecificationError, InvalidParameterError
-from ..loop import close_loop, controller_response, passivity_margin_deg, rendered_impedance_of
-from ..lti.discretize import NYQUIST_MARGIN
-from ..lti.rational import Rational, convolve_rows, flat_lowpass, rational_of
+from ..loop import ModelGrid, controller_response
+from ..lti.discretize import NYQUIST_MARGIN, default_prewarp_hz
+from ..lti.rational import Rational, flat_lowpass, rational_of
 from ..lti.reduction import ReducedController, reduce_controller
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import G1, G2
@@ -88,9 +89,6 @@ _BOUNDS = ((math.log(2.0), math.log(60.0)), (math.log(0.7), math.log(50.0)),
 _STARTS = ((20.0, 2.0, 1.5, 2.0, 12.0, 13.0, 3.3), (17.0, 1.5, 1.0, 1.5, 9.0, 20.0, 3.4),
            (24.0, 3.7, 1.0, 1.5, 15.0, 13.0, 3.35), (15.0, 6.0, 8.0, 6.0, 25.0, 5.0, 5.0),
            (10.0, 4.0, 6.0, 8.0, 15.0, 3.0, 3.0))
-#: Random interior models added to the nominal and the vertices in the design (passivity is
-#: not decided at the vertices alone); the verification draws others.
-_DESIGN_SAMPLES = 8
 #: Orders of the feedforward low-pass F tried (see the module docstring): a higher order is
 #: flatter in the band but needs a lower corner for the same gain above it.
 FEEDFORWARD_ORDERS = (3, 5)
@@ -128,46 +126,27 @@ class _Problem:
     """The structure, the design models' responses on a grid, and the constraint values."""
 
     def __init__(self, params: SEAParameters, target: ImpedanceTarget, spec: ImpedanceSpec,
-                 models: list[SEAParameters]):
+                 grid: ModelGrid):
         self.params, self.target, self.spec = params, target, spec
         self.order = FEEDFORWARD_ORDERS[-1]
         self.closest = np.zeros(0)     # the least infeasible numbers when optimize finds none
-        top = 0.45 * spec.rate_hz if spec.rate_hz else 2000.0
-        self.f = np.unique(np.concatenate([
-            np.logspace(-1.5, math.log10(top), 400), [spec.frequency_hz],
-            np.linspace(*spec.passivity_band_hz, 60)[1:]]))
-        self.f = self.f[self.f > 0]
-        self.s = 2j * np.pi * self.f
-        self.delay = np.exp(-self.s * spec.delay_s)
-        T = 1.0 / spec.rate_hz if spec.rate_hz else 0.0
-        self.s_warped = (2j / T * np.tan(np.pi * self.f * T) if T else self.s)
-        self.i_hand = int(np.argmin(np.abs(self.f - spec.frequency_hz)))
-        lo, hi = spec.passivity_band_hz
-        self.band = (self.f >= max(lo, 1e-3)) & (self.f <= hi)
+        # The judge's grid and responses (loop/response.py), which the tuner reads too.
+        self.grid = grid
+        self.s = grid.s
+        hi = spec.passivity_band_hz[1]
         # The design's safety buffer on the passivity margin grows as f^2 up to the band's top:
         # at low frequency every model renders the target almost exactly (|S| ~ f^2), and a
         # flat buffer there would buy phase lead with damping the whole band pays for.
-        self.buffer_shape = np.minimum(1.0, (self.f[self.band] / hi) ** 2)
-        self.high = self.f >= spec.gain_band_hz
-        self.track = self.f <= spec.tracking_band_hz
-        self.g1 = np.array([G1(p)(self.s) for p in models])
-        self.g2 = np.array([G2(p)(self.s) for p in models])
-        tau = spec.delay_s
-        pade = Rational([tau**2 / 12, -tau / 2, 1.0], [tau**2 / 12, tau / 2, 1.0]) \
-            if tau > 0 else Rational([1.0], [1.0])
-        loops = [rational_of(G1(p)) * pade for p in models]
-        self.loop_num = np.array([np.pad(g.num, (g.den.size - g.num.size, 0)) for g in loops])
-        self.loop_den = np.array([g.den for g in loops])
+        self.buffer_shape = np.minimum(1.0, (grid.f[grid.band] / hi) ** 2)
         self.G1n, self.G2n = rational_of(G1(params)), rational_of(G2(params))
         self.Pd = Rational(self._pd_coefficients(target), [1.0])
-        self.Kd = -np.polyval(self.Pd.num, self.s)     # tau_d per unit phi_L (W_phi ~ 1 in band)
         w0 = 2 * math.pi * spec.frequency_hz
         self.damping_unit = abs(np.polyval(self.Pd.num, 1j * w0)) / w0 * 1e-2
         self.velocity_cap = spec.velocity_cap(params)
         # Discretizable at the loop rate: poles below rate / (2 NYQUIST_MARGIN) (discretize.py).
         self.pole_limit_hz = (0.98 * spec.rate_hz / (2 * NYQUIST_MARGIN) if spec.rate_hz
                               else 1e4)
-        self.velocity_limits = np.array([p.velocity_limit for p in models])
+        self.velocity_limits = grid.velocity_limits
 
     @staticmethod
     def _pd_coefficients(target: ImpedanceTarget) -> list[float]:
@@ -204,37 +183,21 @@ class _Problem:
     def responses(self, x: np.ndarray, buffer_deg: float = 0.0) -> tuple[np.ndarray, float, float]:
         """Per model (error, peak |S|, passivity margin less the spec's margin and the design
         buffer, velocity); the controller's gain above the control band; the nominal worst
-        error over the tracking band."""
+        error over the tracking band: the judge's figures (:class:`~sea_impedance.loop.ModelGrid`),
+        continuous and in the sampled-data loop."""
         blocks = self.blocks(x)
-        Cfb, Cff, R = (blk(self.s) for blk in blocks)
-        Kt, Ke = Cff + Cfb * (R - 1.0), Cff + Cfb * R
-        # The sampled loop: the Tustin controller responds at the warped frequency, the hold
-        # and the computation delay are the dead time.
-        Cfb_w, Cff_w, R_w = (blk(self.s_warped) for blk in blocks)
-        Kt_w, Ke_w = Cff_w + Cfb_w * (R_w - 1.0), Cff_w + Cfb_w * R_w
-        Kd = self.Kd
-        A, i, band = self.spec.amplitude_rad, self.i_hand, self.band
-        g1, g2 = self.g1, self.g2                       # (models, frequencies)
-        sampled = close_loop(g1, g2, Kt_w, Ke_w, Kd, self.delay, feedback=Cfb_w)
-        S, E = sampled.S, sampled.e
-        cont = close_loop(g1, g2, Kt, Ke, Kd, feedback=Cfb)
-        E0 = cont.e
-        # passive both in the sampled loop and in the continuous one
+        grid = self.grid
+        rate = self.spec.rate_hz
+        loops = []
+        for points in (grid.s, grid.sampled_points(
+                default_prewarp_hz(self.fastest_pole_hz(x), rate) if rate else None)):
+            Cfb, Cff, R = (blk(points) for blk in blocks)
+            loops.append((Cff + Cfb * (R - 1.0), Cff + Cfb * R, Cfb))
         need = self.spec.passivity_margin_deg + buffer_deg * self.buffer_shape
-        s_band = self.s[band]
-        margin = np.minimum(
-            np.min(passivity_margin_deg(rendered_impedance_of(sampled.tau_L[:, band], s_band))
-                   - need, axis=1),
-            np.min(passivity_margin_deg(rendered_impedance_of(cont.tau_L[:, band], s_band))
-                   - need, axis=1))
-        V, V0 = sampled.omega_d[:, i], cont.omega_d[:, i]
-        error = np.maximum(np.abs(E[:, i]), np.abs(E0[:, i]))
-        rows = np.column_stack([error * A, np.max(np.abs(S), axis=1), margin,
-                                np.maximum(np.abs(V), np.abs(V0)) * A])
-        gain = float(np.max(np.abs(np.vstack([Kt, Ke]))[:, self.high]))
-        t = self.track
-        band_error = float(max(np.max(np.abs(E[0, t])), np.max(np.abs(E0[0, t])))) * A
-        return rows, gain, band_error
+        fig = grid.figures(loops[0], loops[1], need)
+        rows = np.column_stack([fig.error_Nm, fig.peak_sensitivity,
+                                np.min(fig.margin_deg, axis=1), fig.velocity_rad_s])
+        return rows, fig.gain, fig.band_error_Nm
 
     def fastest_pole_hz(self, x: np.ndarray) -> float:
         """The fastest pole of the controller structure, Hz."""
@@ -242,19 +205,21 @@ class _Problem:
         return float(max(fc * math.sqrt(r), b * fc, fff, math.exp(x[6])))
 
     def stability(self, x: np.ndarray) -> np.ndarray:
-        """Per model, ``-max Re(pole) / w_c`` of the loop ``C_fb G1`` with the dead time as a
-        second-order Pade approximant: positive when the loop is stable."""
+        """Per model, the slowest decay of the loop ``C_fb G1`` relative to the crossover:
+        ``-max Re(pole) / w_c`` of the continuous loop, or of the sampled-data loop (its
+        poles ``z`` as ``log(z) / T``) when that is smaller; positive when both are stable
+        (:meth:`~sea_impedance.loop.ModelGrid.poles`)."""
         Cfb = self.blocks(x)[0]
         wc = 2 * math.pi * math.exp(x[0])
-        # characteristic polynomial den_C den_GP + num_C num_GP, all models at once
-        num = np.pad(Cfb.num, (Cfb.den.size - Cfb.num.size, 0))
-        char = convolve_rows(self.loop_den, Cfb.den) + convolve_rows(self.loop_num, num)
-        lead = np.flatnonzero(np.any(char != 0.0, axis=0))[0]
-        char = char[:, lead:]
-        k = np.arange(char.shape[1] - 1, -1, -1)
-        char = char * wc ** k
-        out = [-float(np.max(np.roots(c).real)) for c in char]
-        return np.array(out)
+        Ac, Bc, Cc, Dc = Cfb.statespace(wc)
+        rate = self.spec.rate_hz
+        real, radius = self.grid.poles(
+            (Ac, -Bc, Cc, -Dc),
+            default_prewarp_hz(self.fastest_pole_hz(x), rate) if rate else None)
+        margin = -real / wc
+        if rate:
+            margin = np.minimum(margin, -np.log(radius) * rate / wc)
+        return np.asarray(margin)
 
     def constraints(self, y: np.ndarray, margins: dict[str, float]) -> np.ndarray:
         x, t = y[:-1], y[-1]
@@ -498,9 +463,8 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
             "the target is zero (transparency); design_for_spec needs a stiffness, damping or "
             "inertia to render. Use design_impedance_controller for a transparent SEA.")
     weights = weights if weights is not None else Weights.paper(params, target)
-    models = [params, *spec.uncertainty.vertices(params),
-              *spec.uncertainty.samples(params, _DESIGN_SAMPLES, seed=spec.seed + 7919)]
-    problem = _Problem(params, target, spec, models)
+    problem = _Problem(params, target, spec, ModelGrid.for_design(params, target, weights, spec))
+    models = problem.grid.models
     margins = {"sensitivity": spec.max_sensitivity * 0.97,
                "passivity_buffer_deg": 0.1, "velocity": 0.995, "band_error": 0.97,
                "gain": spec.max_controller_gain * 0.97}

@@ -1,24 +1,28 @@
 """Tuning the baselines for a specification: the same objective and constraints as ours.
 
 :func:`tune_baseline` chooses the free gains of a baseline of
-:mod:`~sea_impedance.design.baselines` to minimize the worst 2 Hz tracking error over
-the design models of an :class:`~sea_impedance.model.spec.ImpedanceSpec` (the
-nominal actuator and the vertices of its uncertainty box) subject to what
-:func:`~sea_impedance.design_for_spec` must meet on the same models:
+:mod:`~sea_impedance.design.baselines` to minimize the worst tracking error at
+the hand tone over the design models of an
+:class:`~sea_impedance.model.spec.ImpedanceSpec` (the nominal actuator, the
+vertices of its uncertainty box and a few random interior models) subject to
+what :func:`~sea_impedance.design_for_spec` must meet on the same models:
 
-* the continuous loop stable (eigenvalues of the physical loop);
-* peak sensitivity ``|1 / (1 + G1 d C)| <= max_sensitivity`` with the loop's
-  dead time ``d = exp(-s tau)``, where ``C = K_e - K_tau`` is the feedback
-  part of the controller ``omega_d = K_tau tau_L + K_e e``;
-* band passivity with ``passivity_margin_deg``, with and without the dead
-  time;
+* the loop stable, continuous and sampled at the specification's rate, and
+  the controller within :func:`~sea_impedance.discretize`'s rate rule;
+* peak sensitivity ``|1 / (1 + L)|`` of the sampled-data loop at the
+  specification's rate (the continuous loop without one) at most
+  ``max_sensitivity``;
+* band passivity with ``passivity_margin_deg``, in the continuous loop and
+  the sampled-data one;
 * the nominal velocity cap and every model's velocity limit;
 * the controller gain above ``gain_band_hz``; the nominal band error when
   bounded.
 
-The figures are computed from frequency responses on a grid, as in the
-specification design; the search is Nelder-Mead in the logarithms of the
-gains with an exact penalty (``100 x`` the worst relative violation) from
+The figures are the specification design's: one
+:class:`~sea_impedance.loop.ModelGrid` (the same frequencies, models, desired
+torque and exact sampled-data loop) serves both. The search is Nelder-Mead in
+the logarithms of the gains with an exact penalty (``100 x`` the worst
+relative violation) from
 the practitioner's gains, a few scaled copies of them and the best two of a
 Sobol screen of the whole search box; when no start reaches the feasible
 region, differential evolution searches the whole box too, and a feasible
@@ -43,16 +47,9 @@ from scipy.optimize import differential_evolution, minimize
 from scipy.stats import qmc
 
 from ..errors import InvalidParameterError
-from ..loop import (
-    close_loop,
-    closed_loop_physical,
-    controller_response,
-    passivity_margin_deg,
-    rendered_impedance_of,
-)
+from ..loop import ModelGrid
+from ..lti.discretize import minimum_rate_hz
 from ..model.parameters import ImpedanceTarget, SEAParameters
-from ..model.plant import G1, G2
-from ..model.reference import desired_torque_filter
 from ..model.spec import ImpedanceSpec
 from ..model.weights import Weights
 from . import baselines as bl
@@ -97,61 +94,34 @@ class TunedBaseline:
 
 
 class _Judge:
-    """The design models' responses on a grid and the figures of a controller."""
+    """The figures of a controller on the specification design's grid and models
+    (:meth:`~sea_impedance.loop.ModelGrid.for_design`): one problem for both."""
 
     def __init__(self, params: SEAParameters, target: ImpedanceTarget, spec: ImpedanceSpec,
                  weights: Weights):
         self.params, self.target, self.spec, self.weights = params, target, spec, weights
-        self.models = [params, *spec.uncertainty.vertices(params)]
-        top = 0.45 * spec.rate_hz if spec.rate_hz else 2000.0
-        lo, hi = spec.passivity_band_hz
-        band = np.logspace(math.log10(max(lo, 1e-3)), math.log10(hi), 60)
-        self.f = np.unique(np.concatenate([np.logspace(-1.5, math.log10(top), 300), band,
-                                           [spec.frequency_hz]]))
-        self.s = 2j * np.pi * self.f
-        T = 1.0 / spec.rate_hz if spec.rate_hz else 0.0
-        self.s_warped = 2j / T * np.tan(np.pi * self.f * T) if T else self.s
-        self.delay = np.exp(-self.s * spec.delay_s)
-        self.i = int(np.argmin(np.abs(self.f - spec.frequency_hz)))
-        self.band = np.isin(self.f, band)
-        self.track = self.f <= spec.tracking_band_hz
-        self.high = self.f >= spec.gain_band_hz
-        self.g1 = np.array([G1(p)(self.s) for p in self.models])
-        self.g2 = np.array([G2(p)(self.s) for p in self.models])
-        ref = desired_torque_filter(target, weights.W_phi)
-        self.Kd = np.array([np.asarray(ref(x)).reshape(()) for x in self.s])
-        self.limits = np.array([p.velocity_limit for p in self.models])
+        self.grid = ModelGrid.for_design(params, target, weights, spec)
+        self.velocity_cap = spec.velocity_cap(params)
 
     def figures(self, K: control.StateSpace) -> tuple[float, float]:
         """(worst error over the models, worst relative constraint violation)."""
-        spec, A, i = self.spec, self.spec.amplitude_rad, self.i
-        viol = 0.0
-        for p in self.models:
-            cl = closed_loop_physical(K, params=p, target=self.target, weights=self.weights)
-            top = float(np.max(np.linalg.eigvals(np.asarray(cl.A)).real))
-            if top >= 0.0:
-                return math.inf, math.inf
-        Kc = controller_response(K, self.s)
-        Kw = controller_response(K, self.s_warped)
-        worst, band_error = 0.0, 0.0
-        for delay, Kr in ((self.delay, Kw), (np.ones_like(self.delay), Kc)):
-            Kt, Ke = Kr[:, 0], Kr[:, 1]
-            fig = close_loop(self.g1, self.g2, Kt, Ke, self.Kd, delay)
-            S, tau, E = fig.S, fig.tau_L, fig.e
-            worst = max(worst, float(np.max(np.abs(E[:, i]))) * A)
-            band_error = max(band_error, float(np.max(np.abs(E[0, self.track]))) * A)
-            viol = max(viol, float(np.max(np.abs(S))) / spec.max_sensitivity - 1.0)
-            Z = rendered_impedance_of(tau[:, self.band], self.s[self.band])
-            margin = passivity_margin_deg(Z)
-            viol = max(viol, (spec.passivity_margin_deg - float(np.min(margin))) / 1.0)
-            V = np.abs(fig.omega_d[:, i]) * A
-            viol = max(viol, V[0] / spec.velocity_cap(self.params) - 1.0,
-                       float(np.max(V / self.limits)) - 1.0)
-        gain = float(np.max(np.abs(Kc[self.high])))
-        viol = max(viol, gain / spec.max_controller_gain - 1.0)
+        spec, grid = self.spec, self.grid
+        real, radius = grid.controller_poles(K)
+        if np.max(real) >= 0.0 or np.max(radius) >= 1.0:
+            return math.inf, math.inf
+        fig = grid.controller_figures(K, spec.passivity_margin_deg)
+        V = fig.velocity_rad_s
+        viol = max(float(np.max(fig.peak_sensitivity)) / spec.max_sensitivity - 1.0,
+                   -float(np.min(fig.margin_deg)),
+                   float(V[0]) / self.velocity_cap - 1.0,
+                   float(np.max(V / grid.velocity_limits)) - 1.0,
+                   fig.gain / spec.max_controller_gain - 1.0)
         if spec.max_band_error_Nm is not None:
-            viol = max(viol, band_error / spec.max_band_error_Nm - 1.0)
-        return worst, max(viol, 0.0)
+            viol = max(viol, fig.band_error_Nm / spec.max_band_error_Nm - 1.0)
+        if spec.rate_hz:
+            # the rate rule of discretize: the controller must run at the loop rate
+            viol = max(viol, minimum_rate_hz(K) / spec.rate_hz - 1.0)
+        return float(np.max(fig.error_Nm)), max(viol, 0.0)
 
 
 def _builder(kind: str, params: SEAParameters, target: ImpedanceTarget

@@ -3,7 +3,11 @@
 :mod:`.physical` builds the physical closed loop's state space (the SEA, the
 desired-torque filter and the controller); :mod:`.figures` holds the loop's
 frequency-domain figures (sensitivity, torque, error, velocity command,
-rendered impedance, passivity margin), written once for every consumer.
+rendered impedance, passivity margin), written once for every consumer;
+:mod:`.sampled` the exact sampled-data loop at a rate; :mod:`.response` the
+judge's figures of a controller over a set of models on a specification's
+grid, continuous and sampled, which the specification design and the baseline
+tuner both optimize.
 """
 
 from .figures import (
@@ -25,8 +29,10 @@ from .physical import (
     physical_loop,
     resolve_design,
 )
+from .response import GridFigures, ModelGrid
 
-__all__ = ["DesignLike", "PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS", "LoopFigures", "LoopParts", "PhysicalLoop",
+__all__ = ["DesignLike", "GridFigures", "ModelGrid", "PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS",
+           "LoopFigures", "LoopParts", "PhysicalLoop",
            "as_controller", "close_loop", "closed_loop_physical", "controller_response",
            "passivity_margin_deg", "physical_loop", "rendered_impedance_of", "resolve_design",
            "sensitivity"]

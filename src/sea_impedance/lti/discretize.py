@@ -29,6 +29,9 @@ from ..errors import DimensionError, DiscretizationError, InvalidParameterError
 __all__ = [
     "DiscreteController",
     "discretize",
+    "default_prewarp_hz",
+    "tustin_points",
+    "warped_period",
     "minimum_rate_hz",
     "NYQUIST_MARGIN",
 ]
@@ -170,6 +173,39 @@ def _fastest_pole(sys: control.StateSpace) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(A)))) if A.size else 0.0
 
 
+def default_prewarp_hz(fastest_pole_hz: float, rate_hz: float) -> float | None:
+    """The pre-warp :func:`discretize` uses by default: the fastest pole's frequency when it
+    lies below a quarter of the rate, else None (the plain bilinear map)."""
+    return fastest_pole_hz if 0.0 < fastest_pole_hz < rate_hz / 4.0 else None
+
+
+def warped_period(dt: float, prewarp_hz: float | None) -> float:
+    """Tustin with pre-warp, ``s = (w1 / tan(w1 T / 2)) (z - 1)/(z + 1)``, is the plain
+    bilinear map with this period in place of ``T``: ``w1`` maps exactly."""
+    if prewarp_hz is None:
+        return dt
+    w1 = 2.0 * math.pi * prewarp_hz
+    return 2.0 * math.tan(w1 * dt / 2.0) / w1
+
+
+def tustin_points(frequency_hz: np.ndarray, rate_hz: float,
+                  prewarp_hz: float | None = None) -> np.ndarray:
+    """The points ``s`` where a continuous system responds as its Tustin discretization at
+    ``rate_hz`` (with ``prewarp_hz``) does at ``z = exp(2 pi j f / rate_hz)``.
+
+    ``s = (2 / T_w) j tan(pi f / rate_hz)``, ``T_w`` the pre-warped period.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = tustin_points(np.array([50.0]), 1000.0, prewarp_hz=50.0)
+    >>> bool(np.isclose(s[0], 2j * np.pi * 50.0))
+    True
+    """
+    dt = 1.0 / rate_hz
+    return 2j / warped_period(dt, prewarp_hz) * np.tan(np.pi * np.asarray(frequency_hz) * dt)
+
+
 def minimum_rate_hz(controller: Any, *, nyquist_margin: float = NYQUIST_MARGIN) -> float:
     """Lowest loop rate, Hz, :func:`discretize` accepts for this controller.
 
@@ -269,21 +305,15 @@ def discretize(controller: Any, rate_hz: float, *, method: str = "tustin",
     else:
         if prewarp_hz is not None:
             used_prewarp = finite_float("prewarp_hz (Hz)", prewarp_hz, positive=True)
-        elif 0.0 < fastest / (2.0 * math.pi) < rate / 4.0:
-            used_prewarp = fastest / (2.0 * math.pi)
+        else:
+            used_prewarp = default_prewarp_hz(fastest / (2.0 * math.pi), rate)
         if used_prewarp is not None and used_prewarp >= rate / 2.0:
             raise DiscretizationError(
                 f"prewarp_hz={used_prewarp:.4g} Hz is not below the Nyquist frequency "
                 f"{rate / 2:g} Hz of the {rate:g} Hz loop; choose a pre-warp frequency in "
                 "the controller's band, e.g. its crossover."
             )
-        if used_prewarp is None or n == 0:
-            warped_dt = dt
-        else:
-            w1 = 2.0 * math.pi * used_prewarp
-            warped_dt = 2.0 * math.tan(w1 * dt / 2.0) / w1
-        # Tustin with pre-warp: s = (w1 / tan(w1 T / 2)) (z - 1)/(z + 1), i.e. the
-        # plain bilinear map with the period scaled so that w1 maps exactly.
+        warped_dt = warped_period(dt, used_prewarp if n else None)
         Ad, Bd, Cd, Dd, _ = cont2discrete((A, B, C, D), warped_dt, method="bilinear")
         if n == 0:
             used_prewarp = None

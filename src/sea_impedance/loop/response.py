@@ -1,0 +1,305 @@
+"""The judge's figures of a controller over a set of models on one frequency grid.
+
+:class:`ModelGrid` holds what does not depend on the controller: the
+frequencies of a specification (its hand tone, tracking band, passivity band
+and gain band), the design models' ``G1`` and ``G2`` there, and the desired
+torque. :meth:`ModelGrid.figures` closes the loop (:func:`.figures.close_loop`)
+twice for a controller's responses:
+
+* in continuous time, at ``s = j omega``;
+* as the sampled-data loop runs at the specification's rate, exactly at the
+  sample instants: the SEA sampled with a zero-order hold on the velocity
+  command (``G1`` at ``z = exp(j omega T)``), the hand moving continuously
+  (its torque ``G2(j omega)``, which a steady sinusoid gives at the samples),
+  the Tustin controller (its response at the pre-warped point ``s_w``, which
+  is the discrete controller's at ``z``), the desired-torque filter
+  discretized the same way, and one sample of computation delay ``z^-1``.
+
+It is the same loop :func:`~sea_impedance.loop.sampled.sampled_frequency_response`
+evaluates by state space; the tests hold the two to 1e-9. The specification
+design's objective and the baseline tuner's both read these figures, so that
+a baseline is tuned on the problem every controller is judged on.
+
+References
+----------
+Yu and Zou (2017), eq. (2)-(7). K. J. Astrom and B. Wittenmark,
+*Computer-Controlled Systems*, 3rd ed., Sections 2.3 (zero-order-hold
+sampling) and 8.2 (Tustin's approximation with pre-warping).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.signal import cont2discrete
+
+from ..lti import freqresp
+from ..lti.discretize import default_prewarp_hz, tustin_points, warped_period
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.plant import G1, G2
+from ..model.reference import desired_torque_filter
+from ..model.spec import ImpedanceSpec
+from ..model.weights import Weights
+from .figures import LoopFigures, close_loop, passivity_margin_deg, rendered_impedance_of
+from .physical import controller_response
+from .sampled import _sampled_sea, _sea_matrices
+
+__all__ = ["DESIGN_SAMPLES", "GridFigures", "ModelGrid"]
+
+#: Random interior models added to the nominal and the vertices of the uncertainty box in
+#: a design (passivity is not decided at the vertices alone); verification draws others.
+DESIGN_SAMPLES = 8
+
+#: A controller's ``(K_tau, K_e, feedback)`` at the grid's points (``feedback`` may be None).
+Responses = tuple[np.ndarray, np.ndarray, "np.ndarray | None"]
+
+
+@dataclass(frozen=True)
+class GridFigures:
+    """A controller's figures on a :class:`ModelGrid`, per model (first: the nominal).
+
+    Where both loops are evaluated (a rate is given) each figure is the worse
+    of the continuous loop's and the sampled-data loop's, but the peak
+    sensitivity, which is the sampled loop's (the one that runs).
+
+    Attributes
+    ----------
+    error_Nm : numpy.ndarray
+        ``|e|`` at the hand tone times its amplitude, Nm, per model.
+    peak_sensitivity : numpy.ndarray
+        ``max |S|`` over the grid, per model.
+    margin_deg : numpy.ndarray
+        Passivity margin at each frequency of the passivity band, degrees,
+        shape ``(models, band frequencies)``.
+    velocity_rad_s : numpy.ndarray
+        ``|omega_d|`` at the hand tone times its amplitude, rad/s, per model.
+    gain : float
+        The controller's largest gain above the gain band, (rad/s)/Nm.
+    band_error_Nm : float
+        The nominal model's largest ``|e|`` over the tracking band times the
+        amplitude, Nm.
+    """
+
+    error_Nm: np.ndarray
+    peak_sensitivity: np.ndarray
+    margin_deg: np.ndarray
+    velocity_rad_s: np.ndarray
+    gain: float
+    band_error_Nm: float
+
+
+class ModelGrid:
+    """The frequency grid of a specification and the models' responses on it.
+
+    Parameters
+    ----------
+    models : sequence of SEAParameters
+        The nominal actuator first.
+    target : ImpedanceTarget
+    weights : Weights
+        ``W_phi`` shapes the desired torque, as in every loop of the package.
+    spec : ImpedanceSpec
+        The hand tone (frequency, amplitude), the tracking, passivity and gain
+        bands, the loop rate and computation delay.
+
+    Attributes
+    ----------
+    f : numpy.ndarray
+        Frequencies, Hz: 400 log-spaced from 0.03 Hz to 0.45 of the rate (2 kHz
+        without one), the hand tone and 60 points across the passivity band.
+    s : numpy.ndarray
+        ``2 pi j f``.
+    i_hand : int
+        Index of the hand tone in ``f``.
+    band, track, high : numpy.ndarray of bool
+        The passivity band, the tracking band and the frequencies above the
+        gain band.
+    g1, g2 : numpy.ndarray
+        ``G1`` and ``G2`` at ``s``, shape ``(models, frequencies)``.
+    g1_sampled : numpy.ndarray
+        ``G1`` sampled with a zero-order hold, at ``z``, with the computation
+        delay's ``z^-1`` (``g1`` without a rate).
+    tau_d, tau_d_sampled : numpy.ndarray
+        The desired torque per unit hand position, continuous and as the
+        discrete filter computes it.
+    velocity_limits : numpy.ndarray
+        rad/s, per model.
+    """
+
+    def __init__(self, models: Sequence[SEAParameters], target: ImpedanceTarget,
+                 weights: Weights, spec: ImpedanceSpec):
+        self.models, self.target, self.weights, self.spec = list(models), target, weights, spec
+        rate = spec.rate_hz
+        top = 0.45 * rate if rate else 2000.0
+        f = np.unique(np.concatenate([
+            np.logspace(-1.5, math.log10(top), 400), [spec.frequency_hz],
+            np.linspace(*spec.passivity_band_hz, 60)[1:]]))
+        self.f = f[f > 0]
+        self.s = 2j * np.pi * self.f
+        self.i_hand = int(np.argmin(np.abs(self.f - spec.frequency_hz)))
+        lo, hi = spec.passivity_band_hz
+        self.band = (self.f >= max(lo, 1e-3)) & (self.f <= hi)
+        self.track = self.f <= spec.tracking_band_hz
+        self.high = self.f >= spec.gain_band_hz
+        self.g1 = np.array([G1(p)(self.s) for p in self.models])
+        self.g2 = np.array([G2(p)(self.s) for p in self.models])
+        ref = desired_torque_filter(target, weights.W_phi)
+        self.tau_d = freqresp(ref, self.s)[:, 0, 0]
+        # The SEA from the velocity command to tau_L per model, stacked: continuous, and
+        # sampled with a zero-order hold (its Phi, Gamma).
+        sea = [_sea_matrices(p) for p in self.models]
+        self.sea_A = np.array([m[0] for m in sea])
+        self.sea_B = np.array([m[1] for m in sea])
+        self.sea_C = np.array([m[3] for m in sea])
+        if rate:
+            dt = 1.0 / rate
+            z = np.exp(self.s * dt)
+            held = [_sampled_sea(p, dt, 1.0)[:2] for p in self.models]
+            self.sea_Phi = np.array([m[0] for m in held])
+            self.sea_Gamma = np.array([m[1] for m in held])
+            hold = np.array([freqresp((Phi, Gv, Ct, np.zeros((1, 1))), z)[:, 0, 0]
+                             for (Phi, Gv), Ct in zip(held, self.sea_C, strict=True)])
+            self.g1_sampled = hold / z if spec.computation_delay else hold
+            # The filter is discretized by the plain bilinear map (loop/sampled.py).
+            self.tau_d_sampled = freqresp(ref, tustin_points(self.f, rate))[:, 0, 0]
+        else:
+            self.g1_sampled, self.tau_d_sampled = self.g1, self.tau_d
+        self.velocity_limits = np.array([p.velocity_limit for p in self.models])
+
+    @classmethod
+    def for_design(cls, params: SEAParameters, target: ImpedanceTarget, weights: Weights,
+                   spec: ImpedanceSpec) -> ModelGrid:
+        """The grid over a design's models: the nominal actuator, the vertices of the
+        specification's uncertainty box and :data:`DESIGN_SAMPLES` random interior models
+        (seeded by ``spec.seed``); the specification design and the tuner use these."""
+        models = [params, *spec.uncertainty.vertices(params),
+                  *spec.uncertainty.samples(params, DESIGN_SAMPLES, seed=spec.seed + 7919)]
+        return cls(models, target, weights, spec)
+
+    def sampled_points(self, prewarp_hz: float | None) -> np.ndarray:
+        """Where a continuous controller, discretized by Tustin with this pre-warp, responds
+        as the discrete one does at ``z = exp(2 pi j f T)`` (``s`` without a rate)."""
+        rate = self.spec.rate_hz
+        return tustin_points(self.f, rate, prewarp_hz) if rate else self.s
+
+    def loops(self, continuous: Responses, sampled: Responses) -> tuple[LoopFigures, ...]:
+        """The loop closed for a controller's ``(K_tau, K_e, feedback)`` at ``s`` and at
+        :meth:`sampled_points` (``feedback`` ``K_e - K_tau``, or None to subtract): the
+        sampled-data loop first, then the continuous one when a rate is given.
+
+        Each :class:`~sea_impedance.loop.LoopFigures` is per unit hand position, shape
+        ``(models, frequencies)``; the sampled loop's at the sample instants.
+        """
+        out = [close_loop(self.g1_sampled, self.g2, sampled[0], sampled[1],
+                          self.tau_d_sampled, feedback=sampled[2])]
+        if self.spec.rate_hz:
+            out.append(close_loop(self.g1, self.g2, continuous[0], continuous[1],
+                                  self.tau_d, feedback=continuous[2]))
+        return tuple(out)
+
+    def figures(self, continuous: Responses, sampled: Responses,
+                margin_needed: np.ndarray | float = 0.0) -> GridFigures:
+        """The figures of :meth:`loops`, the worse loop's each.
+
+        ``margin_needed`` (degrees, per band frequency) is subtracted from the
+        passivity margins before the worse loop is taken.
+        """
+        A, i = self.spec.amplitude_rad, self.i_hand
+        band, s_band = self.band, self.s[self.band]
+        loops = self.loops(continuous, sampled)
+        error = np.max([np.abs(lp.e[:, i]) for lp in loops], axis=0) * A
+        velocity = np.max([np.abs(lp.omega_d[:, i]) for lp in loops], axis=0) * A
+        margin = np.min([passivity_margin_deg(rendered_impedance_of(lp.tau_L[:, band], s_band))
+                         - margin_needed for lp in loops], axis=0)
+        band_error = max(float(np.max(np.abs(lp.e[0, self.track]))) for lp in loops) * A
+        gain = float(np.max(np.abs(np.vstack([continuous[0], continuous[1]]))[:, self.high]))
+        return GridFigures(error_Nm=error, peak_sensitivity=np.max(np.abs(loops[0].S), axis=1),
+                           margin_deg=margin, velocity_rad_s=velocity, gain=gain,
+                           band_error_Nm=band_error)
+
+    def controller_responses(self, K: Any) -> tuple[Responses, Responses]:
+        """A continuous controller ``[tau_L, e] -> omega_d``'s responses at ``s`` and, as the
+        Tustin discretization :func:`~sea_impedance.discretize` makes at the specification's
+        rate (pre-warped at the fastest pole), at :meth:`sampled_points`."""
+        Kc = controller_response(K, self.s)
+        rate = self.spec.rate_hz
+        if rate:
+            A = np.asarray(K.A, dtype=float)
+            fastest = float(np.max(np.abs(np.linalg.eigvals(A)))) if A.size else 0.0
+            Kw = controller_response(K, self.sampled_points(
+                default_prewarp_hz(fastest / (2.0 * math.pi), rate)))
+        else:
+            Kw = Kc
+        return (Kc[:, 0], Kc[:, 1], None), (Kw[:, 0], Kw[:, 1], None)
+
+    def controller_poles(self, K: Any) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`poles` of a continuous controller ``[tau_L, e] -> omega_d`` (its feedback
+        ``K_tau - K_e``), discretized as :meth:`controller_responses` says."""
+        A, B, C, D = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
+        n = A.shape[0] if A.size else 0
+        B, C, D = B.reshape(n, 2), C.reshape(1, n), D.reshape(1, 2)
+        feedback = (A.reshape(n, n), B[:, :1] - B[:, 1:], C, D[:, :1] - D[:, 1:])
+        rate = self.spec.rate_hz
+        fastest = float(np.max(np.abs(np.linalg.eigvals(A.reshape(n, n))))) if n else 0.0
+        return self.poles(feedback, default_prewarp_hz(fastest / (2.0 * math.pi), rate)
+                          if rate else None)
+
+    def controller_figures(self, K: Any, margin_needed: np.ndarray | float = 0.0
+                           ) -> GridFigures:
+        """:meth:`figures` of a continuous controller (:meth:`controller_responses`)."""
+        return self.figures(*self.controller_responses(K), margin_needed)
+
+    def poles(self, feedback: tuple[np.ndarray, ...], prewarp_hz: float | None = None
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """Per model, the loop's slowest decay: continuous and sampled.
+
+        ``feedback`` is the controller's part that closes the loop,
+        ``(A, B, C, D)`` from ``tau_L`` to ``omega_d`` with the desired torque
+        at 0 (for ``omega_d = K_tau tau_L + K_e e``: ``K_tau - K_e``); the
+        loop's other poles are the desired-torque filter's and the
+        controller's own, which do not move. Returns the largest real part of
+        the continuous loop's poles (rad/s) and the largest magnitude of the
+        sampled-data loop's (its Tustin discretization with ``prewarp_hz``, the
+        zero-order-hold SEA and the computation delay; ``exp`` of the first at
+        one second without a rate). Stable: negative, and below 1.
+        """
+        Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(m, dtype=float)) for m in feedback)
+        nk = Ak.shape[0] if Ak.size else 0
+        Ak, Bk, Ck = Ak.reshape(nk, nk), Bk.reshape(nk, 1), Ck.reshape(1, nk)
+        A, B, C = self.sea_A, self.sea_B, self.sea_C
+        m = A.shape[0]
+        M = np.zeros((m, 3 + nk, 3 + nk))
+        M[:, :3, :3] = A + float(Dk[0, 0]) * (B @ C)
+        M[:, :3, 3:] = B @ Ck
+        M[:, 3:, :3] = Bk @ C
+        M[:, 3:, 3:] = Ak
+        real = np.max(np.linalg.eigvals(M).real, axis=1)
+        rate = self.spec.rate_hz
+        if not rate:
+            return real, np.exp(real)
+        dt = 1.0 / rate
+        if nk:
+            Ad, Bd, Cd, Dd, _ = cont2discrete((Ak, Bk, Ck, Dk), warped_period(dt, prewarp_hz),
+                                              method="bilinear")
+        else:
+            Ad, Bd, Cd, Dd = Ak, Bk, Ck, Dk
+        Phi, Gam = self.sea_Phi, self.sea_Gamma
+        d = 1 if self.spec.computation_delay else 0
+        N = 3 + nk + d
+        F = np.zeros((m, N, N))
+        Fx = Phi if d else Phi + float(Dd[0, 0]) * (Gam @ C)
+        F[:, :3, :3] = Fx
+        F[:, 3:3 + nk, :3] = Bd @ C
+        F[:, 3:3 + nk, 3:3 + nk] = Ad
+        if d:
+            F[:, :3, N - 1:] = Gam
+            F[:, N - 1:, :3] = float(Dd[0, 0]) * C
+            F[:, N - 1:, 3:3 + nk] = Cd
+        else:
+            F[:, :3, 3:3 + nk] = Gam @ Cd
+        radius = np.max(np.abs(np.linalg.eigvals(F)), axis=1)
+        return real, radius

@@ -1,0 +1,113 @@
+"""The judge's grid (loop.ModelGrid) against the loops it stands for, built independently.
+
+The specification design and the baseline tuner optimize ModelGrid's figures; the
+verification judges with the physical loop's state space (continuous) and the
+sampled-data loop's state space with the hand as an exosystem (loop/sampled.py). Here
+the grid's two loops must equal those, frequency by frequency, to 1e-9: the design
+optimizes exactly what it is judged on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from sea_impedance import ImpedanceTarget, SEAParameters, Weights
+from sea_impedance.design.baselines import cascade_pi
+from sea_impedance.design.tuning import tune_baseline
+from sea_impedance.loop import ModelGrid, closed_loop_physical
+from sea_impedance.loop.sampled import sampled_frequency_response
+from sea_impedance.lti import freqresp
+from sea_impedance.lti.discretize import discretize
+from sea_impedance.model.spec import ImpedanceSpec, ParameterUncertainty
+
+P = SEAParameters.paper()
+TARGETS = [
+    pytest.param(ImpedanceTarget.stiffness(0.6, P), id="stiffness"),
+    # W_phi = (500 / (s + 500))^2: the desired torque is filtered, continuous and discrete.
+    pytest.param(ImpedanceTarget(M_d=0.002, B_d=0.05, K_d=0.3 * P.K_s), id="mass-spring-damper"),
+]
+
+
+def _controller(target):
+    return cascade_pi(P, target, kp=400.0, ki=4000.0)
+
+
+@pytest.mark.parametrize("target", TARGETS)
+@pytest.mark.parametrize("delay", [True, False], ids=["delay", "no-delay"])
+def test_the_grid_is_the_sampled_data_loop_and_the_continuous_one(target, delay):
+    spec = ImpedanceSpec(rate_hz=1000.0, computation_delay=delay,
+                         uncertainty=ParameterUncertainty.uniform(0.1))
+    weights = Weights.paper(P, target)
+    models = [P, P.replace(J_A=1.1 * P.J_A, K_s=0.9 * P.K_s)]
+    grid = ModelGrid(models, target, weights, spec)
+    K = _controller(target)
+    sampled, continuous = grid.loops(*grid.controller_responses(K))
+    dc = discretize(K, spec.rate_hz)
+    for m, p in enumerate(models):
+        # rows [e, omega_d, omega_A, tau_L] per unit phasor at the sample instants
+        ref = sampled_frequency_response(dc, grid.f, params=p, target=target, weights=weights,
+                                         computation_delay=delay)
+        for got, col in ((sampled.e[m], 0), (sampled.omega_d[m], 1), (sampled.tau_L[m], 3)):
+            assert_allclose(got, ref[:, col], rtol=1e-9, atol=1e-9 * np.max(np.abs(ref[:, col])))
+        cl = closed_loop_physical(K, params=p, target=target, weights=weights)
+        G = freqresp(cl, grid.s)[:, :, 0]   # from phi_L to [tau_L, tau_d, e, omega_d, omega_A]
+        for got, col in ((continuous.tau_L[m], 0), (continuous.e[m], 2),
+                         (continuous.omega_d[m], 3)):
+            assert_allclose(got, G[:, col], rtol=1e-9, atol=1e-9 * np.max(np.abs(G[:, col])))
+    # The delay matters at the top of the band, so the check above is not vacuous.
+    assert np.max(np.abs(sampled.tau_L[0] - continuous.tau_L[0])) > 1e-3 * np.max(
+        np.abs(continuous.tau_L[0]))
+
+
+def test_the_design_models_are_the_nominal_the_vertices_and_interior_draws():
+    spec = ImpedanceSpec(uncertainty=ParameterUncertainty.uniform(0.1, ("J_A", "K_s")))
+    target = ImpedanceTarget.stiffness(0.6, P)
+    grid = ModelGrid.for_design(P, target, Weights.paper(P, target), spec)
+    assert grid.models[0] == P and len(grid.models) == 1 + 4 + 8
+    corners = {(round(p.J_A / P.J_A, 9), round(p.K_s / P.K_s, 9)) for p in grid.models[1:5]}
+    assert corners == {(a, b) for a in (0.9, 1.1) for b in (0.9, 1.1)}
+    assert all(0.9 <= p.J_A / P.J_A <= 1.1 and 0.9 <= p.K_s / P.K_s <= 1.1
+               for p in grid.models[5:])
+
+
+def test_the_tuner_judges_on_the_grid_it_reports():
+    # The tuned baseline's reported worst error is the grid's figure for its controller, on
+    # the design models (nominal, vertices and interior draws) of the same specification.
+    target = ImpedanceTarget.stiffness(0.6, P)
+    spec = ImpedanceSpec(uncertainty=ParameterUncertainty.uniform(0.05, ("K_s",)))
+    tuned = tune_baseline("cascade", P, target, spec, scales=(1.0,), screen=0,
+                          max_evaluations=15)
+    grid = ModelGrid.for_design(P, target, Weights.paper(P, target), spec)
+    fig = grid.controller_figures(tuned.controller, spec.passivity_margin_deg)
+    assert tuned.worst_error_Nm == pytest.approx(float(np.max(fig.error_Nm)), rel=1e-12)
+    assert tuned.evaluations > 1
+
+
+@pytest.mark.parametrize("target", TARGETS)
+@pytest.mark.parametrize("delay", [True, False], ids=["delay", "no-delay"])
+def test_the_grid_poles_are_the_loops_poles(target, delay):
+    # Against the physical loop's state space (continuous) and the sampled-data loop's
+    # transition matrix (loop/sampled.py), whose other poles (the desired-torque filter's)
+    # are faster: the slowest decay is the same.
+    from sea_impedance.loop.sampled import sampled_spectral_radius
+
+    spec = ImpedanceSpec(rate_hz=1000.0, computation_delay=delay)
+    weights = Weights.paper(P, target)
+    models = [P, P.replace(J_A=1.1 * P.J_A, K_s=0.9 * P.K_s), P.replace(K_pv=0.5 * P.K_pv)]
+    grid = ModelGrid(models, target, weights, spec)
+    radii = []
+    for kp in (400.0, 40000.0):            # a stable loop, and an unstable one
+        K = cascade_pi(P, target, kp=kp, ki=10 * kp)
+        real, radius = grid.controller_poles(K)
+        radii.append(radius)
+        dc = discretize(K, spec.rate_hz)
+        for m, p in enumerate(models):
+            cl = closed_loop_physical(K, params=p, target=target, weights=weights)
+            want = float(np.max(np.linalg.eigvals(np.asarray(cl.A)).real))
+            assert real[m] == pytest.approx(want, rel=1e-9, abs=1e-9)
+            want = sampled_spectral_radius(dc, params=p, target=target, weights=weights,
+                                           computation_delay=delay)
+            assert radius[m] == pytest.approx(want, rel=1e-9)
+    assert np.max(radii[0]) < 1.0 < np.max(radii[1])
