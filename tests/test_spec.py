@@ -106,3 +106,41 @@ def test_uncertainty_table_in_the_parameter_file(tmp_path):
     bad.write_text("\n".join(lines) + "\n\n[uncertainty]\nK_g = 0.1\n")
     with pytest.raises(InvalidParameterError, match=r"unknown uncertain parameter 'K_g'"):
         si.ParameterUncertainty.from_toml(bad)
+
+
+def test_every_declared_request_option_reaches_its_field_and_shows_its_default(capsys):
+    # The specification options of `design` are generated from ImpedanceSpec's fields: each
+    # sets its field, and its help shows the field's default (written nowhere else).
+    from sea_impedance.cli.main import build_parser
+    from sea_impedance.design_options import impedance_spec_from_args
+    from sea_impedance.model.spec import request_defaults, request_options
+
+    given = {"max_band_error_Nm": ["0.5"], "max_velocity_rad_s": ["7"],
+             "passivity_band_hz": ["0.2", "4"], "passivity_margin_deg": ["1.5"],
+             "uncertainty": ["0.1"], "rate_hz": ["500"], "max_sensitivity": ["1.5"],
+             "max_controller_gain": ["5000"], "max_order": ["6"], "verification_samples": ["3"]}
+    options = request_options()
+    assert {o.field for o in options} == set(given)
+    parser = build_parser()
+    for option in options:
+        spec = impedance_spec_from_args(parser.parse_args(
+            ["design", option.flag, *given[option.field]]))
+        value = getattr(spec, option.field)
+        if option.field == "uncertainty":
+            assert value == si.ParameterUncertainty.uniform(0.1)
+        elif option.nargs:
+            assert value == tuple(float(v) for v in given[option.field])
+        else:
+            assert value == option.kind(given[option.field][0])
+        # every other field keeps its default
+        defaults = request_defaults()
+        for other in options:
+            if other.field != option.field:
+                assert getattr(spec, other.field) == defaults[other.field], (option, other)
+    with pytest.raises(SystemExit):
+        parser.parse_args(["design", "--help"])
+    page = " ".join(capsys.readouterr().out.split())
+    defaults = request_defaults()
+    for option in options:
+        assert " ".join(option.help_text(defaults).split()) in page, option.flag
+    assert "(default 1000)" in page and "above 20 Hz" in page

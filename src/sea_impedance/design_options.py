@@ -186,41 +186,18 @@ def quality_exit_code(result: Any, strict: bool) -> int:
 
 # ------------------------------------------------------------------ specification mode
 
-_SPEC_FLAGS = ("robust", "passivity_band", "passivity_margin", "max_velocity", "rate",
-               "max_sensitivity", "max_gain", "verify_samples", "order", "max_band_error")
-
-
 def add_spec_options(parser: argparse.ArgumentParser) -> None:
-    """Options of the specification mode (no gamma): design_for_spec."""
+    """Options of the specification mode (no gamma): design_for_spec. Generated from the
+    fields of :class:`~sea_impedance.model.spec.ImpedanceSpec` that declare one
+    (:func:`~sea_impedance.model.spec.request_options`), with their defaults."""
+    from .model.spec import request_defaults, request_options
+
+    defaults = request_defaults()
     g = parser.add_argument_group(
         "specification mode (any of these: design for the specification, no gamma needed)")
-    g.add_argument("--robust", type=float, default=None, metavar="R",
-                   help="+-R relative uncertainty on J_A, b_f, K_s, K_pv and K_iv (unless the "
-                        "--params file has an [uncertainty] table)")
-    g.add_argument("--passivity-band", type=float, nargs=2, default=None, metavar=("LO", "HI"),
-                   help="band where the rendered impedance must be passive on every model, Hz "
-                        "(default 0.1 5)")
-    g.add_argument("--passivity-margin", type=float, default=None, metavar="DEG",
-                   help="phase margin inside +-90 deg kept there (default 0)")
-    g.add_argument("--max-velocity", type=float, default=None, metavar="RAD_S",
-                   help="peak velocity command allowed on the nominal actuator for the 2 rad, "
-                        "2 Hz motion (default the actuator's velocity limit)")
-    g.add_argument("--rate", type=float, default=None, metavar="HZ",
-                   help="loop rate the design must hold at, with one sample of delay "
-                        "(default 1000)")
-    g.add_argument("--max-sensitivity", type=float, default=None, metavar="S",
-                   help="peak |S| at the plant input on every model (default 2)")
-    g.add_argument("--max-gain", type=float, default=None, metavar="G",
-                   help="controller gain bound above 20 Hz, (rad/s)/Nm (default 1e4)")
-    g.add_argument("--max-band-error", type=float, default=None, metavar="NM",
-                   help="largest nominal tracking error over 0-5 Hz (2 rad at every "
-                        "frequency), Nm (default: reported, not bounded)")
-    g.add_argument("--order", type=int, default=None, metavar="N",
-                   help="largest number of controller states (balanced truncation, "
-                        "verified; default the minimal realization)")
-    g.add_argument("--verify-samples", type=int, default=None, metavar="N",
-                   help="random models the design is verified on, beside the vertices "
-                        "(default 64)")
+    for option in request_options():
+        g.add_argument(option.flag, type=option.kind, nargs=option.nargs, default=None,
+                       metavar=option.metavar, help=option.help_text(defaults))
 
 
 def impedance_spec_from_args(args: argparse.Namespace) -> Any:
@@ -236,7 +213,10 @@ def impedance_spec_from_args(args: argparse.Namespace) -> Any:
     params_file = getattr(args, "params", None)
     given = [f"--{name.replace('_', '-')}" for name in ("gamma_e", "gamma_u", "we_rolloff_hz")
              if getattr(args, name, None) is not None]
-    if all(getattr(args, name, None) is None for name in _SPEC_FLAGS):
+    from .model.spec import request_options
+
+    options = request_options()
+    if all(getattr(args, option.dest, None) is None for option in options):
         if not params_file or ParameterUncertainty.from_toml(params_file) is None:
             return None
         if given:
@@ -257,14 +237,9 @@ def impedance_spec_from_args(args: argparse.Namespace) -> Any:
         ParameterUncertainty.uniform(args.robust) if args.robust is not None
         else ParameterUncertainty())
     values: dict[str, Any] = {"uncertainty": uncertainty}
-    for flag, name in (("passivity_band", "passivity_band_hz"),
-                       ("passivity_margin", "passivity_margin_deg"),
-                       ("max_velocity", "max_velocity_rad_s"), ("rate", "rate_hz"),
-                       ("max_sensitivity", "max_sensitivity"), ("max_gain", "max_controller_gain"),
-                       ("verify_samples", "verification_samples"), ("order", "max_order"),
-                       ("max_band_error", "max_band_error_Nm")):
-        value = getattr(args, flag, None)
-        if value is not None:
-            values[name] = tuple(value) if flag == "passivity_band" else value
+    for option in options:
+        value = getattr(args, option.dest, None)
+        if value is not None and option.field != "uncertainty":
+            values[option.field] = tuple(value) if option.nargs else value
     return ImpedanceSpec(**values)
 

@@ -14,12 +14,13 @@ import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-
-import control
+from typing import TYPE_CHECKING, Any
 
 from .._validation import finite_float, reject_unknown
 from ..errors import InvalidParameterError
+
+if TYPE_CHECKING:  # imported where used: the command line's --help reads the request's fields
+    import control
 
 __all__ = ["SEAParameters", "ImpedanceTarget", "PAPER_PLATFORM"]
 
@@ -203,11 +204,15 @@ class ImpedanceTarget:
     @property
     def P_d(self) -> control.TransferFunction:
         """tau_d / (-phi_L) = M_d s^2 + B_d s + K_d (improper when M_d or B_d > 0)."""
+        import control
+
         return control.tf([self.M_d, self.B_d, self.K_d], [1.0])
 
     @property
     def Z_d(self) -> control.TransferFunction:
         """Desired impedance tau_d / (-dphi_L/dt) = M_d s + B_d + K_d / s (paper, eq. 7)."""
+        import control
+
         return control.tf([self.M_d, self.B_d, self.K_d], [1.0, 0.0])
 
     def to_dict(self) -> dict[str, float]:

@@ -19,6 +19,7 @@ control of dynamically interacting systems", Int. J. Control 48(1), 1988
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import tomllib
 from collections.abc import Mapping
@@ -32,7 +33,8 @@ from .._validation import finite_float
 from ..errors import InvalidParameterError
 from .parameters import SEAParameters
 
-__all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS"]
+__all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS", "RequestOption",
+           "request_defaults", "request_options"]
 
 #: The fields of :class:`SEAParameters` that enter the SEA dynamics (plant.py); ``r`` and
 #: ``K_g`` do not, and ``velocity_limit`` is a limit, not a model parameter.
@@ -149,6 +151,75 @@ class ParameterUncertainty:
         return dict(self.relative)
 
 
+@dataclass(frozen=True)
+class RequestOption:
+    """How a field of :class:`ImpedanceSpec` is asked for on the command line.
+
+    Declared with the field (its ``metadata``), so that the option, its help
+    and its default are written once: ``sea-impedance design`` and the sweep
+    grids are generated from these (:func:`request_options`).
+
+    Attributes
+    ----------
+    flag : str
+        The option, e.g. ``"--rate"``; its argparse destination is the flag's
+        words joined by underscores.
+    metavar : str or tuple of str
+    help : str
+        What it asks, without the default (added from the field's).
+    nargs : int or None
+    when_none : str
+        The help's wording of a default of None (or of an empty uncertainty).
+    """
+
+    flag: str
+    metavar: str | tuple[str, ...]
+    help: str
+    nargs: int | None = None
+    when_none: str = ""
+    kind: type = float
+    field: str = ""
+
+    @property
+    def dest(self) -> str:
+        return self.flag.lstrip("-").replace("-", "_")
+
+    def help_text(self, defaults: Mapping[str, Any]) -> str:
+        """The help with ``{field}`` placeholders filled from ``defaults`` and the
+        default appended."""
+        return f"{self.help.format(**defaults)} ({self.default_text(defaults[self.field])})"
+
+    def default_text(self, default: Any) -> str:
+        """``"default 1000"``, or the field's wording when its default is None."""
+        if default is None or isinstance(default, ParameterUncertainty):
+            return f"default {self.when_none}"
+        if isinstance(default, tuple):
+            return "default " + " ".join(f"{v:g}" for v in default)
+        return f"default {default:g}"
+
+
+def _asked(flag: str, metavar: str | tuple[str, ...], help: str, **more: Any) -> dict[str, Any]:
+    return {"option": RequestOption(flag, metavar, help, **more)}
+
+
+def request_defaults() -> dict[str, Any]:
+    """Every :class:`ImpedanceSpec` field's default, by name."""
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(ImpedanceSpec):
+        if f.default_factory is not dataclasses.MISSING:
+            out[f.name] = f.default_factory()
+        else:
+            out[f.name] = f.default
+    return out
+
+
+def request_options() -> list[RequestOption]:
+    """The :class:`RequestOption` of every :class:`ImpedanceSpec` field the command line asks
+    for, in the order of the fields (``option.field`` names the field)."""
+    return [dataclasses.replace(f.metadata["option"], field=f.name)
+            for f in dataclasses.fields(ImpedanceSpec) if "option" in f.metadata]
+
+
 def _band(name: str, value: Any) -> tuple[float, float]:
     try:
         lo, hi = value
@@ -221,18 +292,35 @@ class ImpedanceSpec:
     amplitude_rad: float = 2.0
     frequency_hz: float = 2.0
     tracking_band_hz: float = 5.0
-    max_band_error_Nm: float | None = None
-    max_velocity_rad_s: float | None = None
-    passivity_band_hz: tuple[float, float] = (0.1, 5.0)
-    passivity_margin_deg: float = 0.0
-    uncertainty: ParameterUncertainty = field(default_factory=ParameterUncertainty)
-    rate_hz: float | None = 1000.0
+    max_band_error_Nm: float | None = field(default=None, metadata=_asked(
+        "--max-band-error", "NM", "largest nominal tracking error over 0-{tracking_band_hz:g} Hz "
+        "({amplitude_rad:g} rad at every frequency), Nm", when_none="reported, not bounded"))
+    max_velocity_rad_s: float | None = field(default=None, metadata=_asked(
+        "--max-velocity", "RAD_S", "peak velocity command allowed on the nominal actuator for "
+        "the {amplitude_rad:g} rad, {frequency_hz:g} Hz hand motion",
+        when_none="the actuator's velocity limit"))
+    passivity_band_hz: tuple[float, float] = field(default=(0.1, 5.0), metadata=_asked(
+        "--passivity-band", ("LO", "HI"), "band where the rendered impedance must be passive "
+        "on every model, Hz", nargs=2))
+    passivity_margin_deg: float = field(default=0.0, metadata=_asked(
+        "--passivity-margin", "DEG", "phase margin inside +-90 deg kept there"))
+    uncertainty: ParameterUncertainty = field(default_factory=ParameterUncertainty, metadata=_asked(
+        "--robust", "R", "+-R relative uncertainty on J_A, b_f, K_s, K_pv and K_iv; a --params "
+        "file's [uncertainty] table takes its place", when_none="none: the nominal actuator"))
+    rate_hz: float | None = field(default=1000.0, metadata=_asked(
+        "--rate", "HZ", "loop rate the design must hold at, with one sample of delay"))
     computation_delay: bool = True
-    max_sensitivity: float = 2.0
-    max_controller_gain: float = 1e4
+    max_sensitivity: float = field(default=2.0, metadata=_asked(
+        "--max-sensitivity", "S", "peak |S| at the plant input on every model"))
+    max_controller_gain: float = field(default=1e4, metadata=_asked(
+        "--max-gain", "G", "controller gain bound above {gain_band_hz:g} Hz, (rad/s)/Nm"))
     gain_band_hz: float = 20.0
-    max_order: int | None = None
-    verification_samples: int = 64
+    max_order: int | None = field(default=None, metadata=_asked(
+        "--order", "N", "largest number of controller states (balanced truncation, verified)",
+        when_none="the minimal realization", kind=int))
+    verification_samples: int = field(default=64, metadata=_asked(
+        "--verify-samples", "N", "random models the design is verified on, beside the vertices",
+        kind=int))
     seed: int = 0
 
     def __post_init__(self) -> None:

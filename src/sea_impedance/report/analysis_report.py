@@ -13,6 +13,8 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from ..analysis.simulation import SimulationResult
+    from ..design.value import ImpedanceDesign
+    from ..model.spec import ImpedanceSpec
 
 __all__ = ["analyze_design", "analysis_figures", "ANALYSIS_FIGURES", "ROBUST_FIGURES",
            "envelope_figure", "robust_text"]
@@ -25,7 +27,7 @@ ROBUST_FIGURES = ("impedance_envelope.png",)
 """Written as well when the design's spec has an uncertainty (:func:`envelope_figure`)."""
 
 
-def analysis_figures(design: Any, simulation: SimulationResult, *,
+def analysis_figures(design: ImpedanceDesign, simulation: SimulationResult, *,
                      band_hz: float = RELAXED_PASSIVITY_BAND_HZ) -> dict[str, Figure]:
     """The figures of one design, by file name (see :data:`ANALYSIS_FIGURES`).
 
@@ -61,7 +63,7 @@ def analysis_figures(design: Any, simulation: SimulationResult, *,
     }
 
 
-def envelope_figure(design: Any, spec: Any) -> Figure:
+def envelope_figure(design: ImpedanceDesign, spec: ImpedanceSpec) -> Figure:
     """The rendered impedance's envelope over the spec's models against Z_d.
 
     Left the continuous loop, right (when the spec has a loop rate) the
@@ -106,7 +108,7 @@ def robust_text(robust: dict[str, Any]) -> str:
         f"  worst passivity margin {robust['worst_passivity_margin_deg']:.4g} deg"])
 
 
-def analyze_design(design: Any, *, band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
+def analyze_design(design: ImpedanceDesign, *, band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
                    out_dir: Path | None = None, duration: float = 40.0,
                    limbs: Any = None) -> str:
     """Impedance, passivity, poles and hand-motion figures of an :class:`ImpedanceDesign`.

@@ -41,7 +41,7 @@ from ..analysis.frequency import (
 )
 from ..analysis.simulation import SimulationResult
 from ..errors import InvalidParameterError
-from ..loop import as_controller, closed_loop_physical, resolve_design
+from ..loop import DesignLike, as_controller, closed_loop_physical, resolve_design
 from ..model.motion import Sinusoid
 from ..model.paper import (
     HAND_MOTION_AMPLITUDE,
@@ -149,7 +149,7 @@ def case_title(result: SynthesisResult, params: SEAParameters, target: Impedance
     return f"{head}{target_text(target, params, width=width)}\n{bounds_text(result)}"
 
 
-def _design_title(design: Any, name: str = "") -> str:
+def _design_title(design: DesignLike, name: str = "") -> str:
     if not isinstance(design, SynthesisResult):
         raise InvalidParameterError(
             f"a case title needs the design's bounds and verified norms: pass the ImpedanceDesign "
@@ -377,7 +377,7 @@ def plot_weight_influence(target: ImpedanceTarget, W_phi: Any, *, frequency_hz: 
 # --------------------------------------------------------------------------- design figures
 
 
-def hand_motion_figure(result: SimulationResult, design: Any, *, name: str = "",
+def hand_motion_figure(result: SimulationResult, design: DesignLike, *, name: str = "",
                        periods: float = STEADY_STATE_PERIODS,
                        path: str | Path | None = None) -> Figure:
     """Torque tracking and velocities of a design over the last ``periods`` periods of a run.
@@ -412,7 +412,7 @@ def hand_motion_figure(result: SimulationResult, design: Any, *, name: str = "",
     return fig
 
 
-def impedance_figure(design: Any, *, name: str = "", frequency_hz: Any = None,
+def impedance_figure(design: DesignLike, *, name: str = "", frequency_hz: Any = None,
                      band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
                      path: str | Path | None = None) -> Figure:
     """The rendered impedance Z_a of a design beside its desired Z_d (as paper Fig. 7a).
@@ -459,7 +459,7 @@ def _grid_hz(frequency_hz: Any, marker_hz: float) -> np.ndarray:
     return np.union1d(frequency_grid_hz(frequency_hz), [marker_hz])
 
 
-def controller_response(design: Any, frequency_hz: Any) -> dict[str, np.ndarray]:
+def controller_response(design: DesignLike, frequency_hz: Any) -> dict[str, np.ndarray]:
     """K(j 2 pi f) of a design from each input, ``{"tau_L": ..., "e": ...}``, (rad/s)/Nm."""
     K = as_controller(design)
     K = control.ss(K.A, K.B, K.C, K.D, inputs=["tau_L", "e"], outputs=["omega_d"])
@@ -468,7 +468,7 @@ def controller_response(design: Any, frequency_hz: Any) -> dict[str, np.ndarray]
             for name in ("tau_L", "e")}
 
 
-def velocity_response(design: Any, frequency_hz: Any) -> np.ndarray:
+def velocity_response(design: DesignLike, frequency_hz: Any) -> np.ndarray:
     """``omega_d / phi_L`` of a design's physical closed loop at ``frequency_hz``, (rad/s)/rad."""
     w = 2 * np.pi * np.asarray(frequency_hz, dtype=float)
     return frequency_response(closed_loop_physical(design), w, output="omega_d", input="phi_L")

@@ -35,13 +35,16 @@ import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import DiscretizationError, InfeasibleSpecificationError, InvalidParameterError
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.spec import ImpedanceSpec
+
+if TYPE_CHECKING:
+    from ..design.value import ImpedanceDesign
 
 __all__ = ["ComparisonCase", "ComparisonRow", "comparison_cases", "compare_controllers",
            "row_json", "CSV_COLUMNS"]
@@ -154,7 +157,7 @@ def _baselines(params: SEAParameters, target: ImpedanceTarget
     return out
 
 
-def _row(name: str, kind: str, design: Any, spec: ImpedanceSpec, seconds: float,
+def _row(name: str, kind: str, design: ImpedanceDesign, spec: ImpedanceSpec, seconds: float,
          path: Path | None) -> ComparisonRow:
     from ..analysis.robust import loop_rate_needed, robust_analysis
 
@@ -223,7 +226,7 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
     designs: list[tuple[str, Any]] = []
     rows: list[ComparisonRow] = []
 
-    def saved(name: str, design: Any) -> Path | None:
+    def saved(name: str, design: ImpedanceDesign) -> Path | None:
         if out is None:
             return None
         slug = "".join(c if c.isalnum() else "-" for c in name.lower()).strip("-")
