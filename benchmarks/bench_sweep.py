@@ -38,7 +38,7 @@ import numpy as np
 
 
 def _grid(points: int):
-    from sea_impedance.sweep import SweepGrid
+    from sea_impedance.workflows.sweep import SweepGrid
 
     return SweepGrid.from_dict({"kd_fraction": [round(float(v), 6) for v in
                                                 np.linspace(0.1, 1.0, points)],
@@ -47,7 +47,7 @@ def _grid(points: int):
 
 def _timed(grid, out: Path, workers: int) -> dict:
     """One sweep: total time, time to the first row, rows/s after it, the rows' figures."""
-    from sea_impedance.sweep import run_sweep
+    from sea_impedance.workflows.sweep import run_sweep
 
     arrived: list[float] = []
     t0 = time.perf_counter()
@@ -67,7 +67,7 @@ def _child(points: int, plan: list[int], warm: bool) -> None:
     grid = _grid(points)
     with tempfile.TemporaryDirectory() as tmp:
         if warm:
-            from sea_impedance.sweep import run_sweep
+            from sea_impedance.workflows.sweep import run_sweep
 
             for workers in (0, 1):       # this process's design stack, and the forkserver
                 run_sweep(_grid(2), Path(tmp) / f"warm-up{workers}", workers=workers,

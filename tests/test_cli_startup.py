@@ -83,10 +83,10 @@ def test_the_sweep_runner_loads_no_design_code():
     """A sweep on workers designs there: this process imports the grid, the runner and the
     outputs, not python-control or cvxpy (about 1.3 s); ``schedule_from_sweep`` still
     resolves, on first use."""
-    out = _run("import json, sys; import sea_impedance.sweep as s; "
-               "from sea_impedance.sweep import load_grid, run_sweep, read_results; "
+    out = _run("import json, sys; import sea_impedance.workflows.sweep as s; "
+               "from sea_impedance.workflows.sweep import load_grid, run_sweep, read_results; "
                "before = [m for m in sys.argv[1:3] if m in sys.modules]; "
                "f = s.schedule_from_sweep; "
                "print(json.dumps({'loaded': before, 'schedule': f.__module__, "
                "'listed': 'schedule_from_sweep' in dir(s)}))")
-    assert out == {"loaded": [], "schedule": "sea_impedance.sweep.family", "listed": True}
+    assert out == {"loaded": [], "schedule": "sea_impedance.workflows.sweep.family", "listed": True}

@@ -23,7 +23,7 @@ MODULES = [
     "sea_impedance.design.tuning",
     "sea_impedance.analysis.robust",
     "sea_impedance.workflows.compare",
-    "sea_impedance.sweep.outputs",
+    "sea_impedance.workflows.sweep.outputs",
     "sea_impedance.identify.excitation",
 ]
 

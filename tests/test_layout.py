@@ -27,6 +27,13 @@ ALLOWED = {
     "loop": {"lti", "model", "synthesis"},
     "analysis": {"lti", "model", "synthesis", "loop"},
     "design": {"lti", "model", "synthesis", "loop", "analysis"},
+    "identify": {"lti", "model", "synthesis", "loop", "analysis"},
+    "deploy": {"lti", "model", "synthesis", "loop", "analysis", "design"},
+    "report": {"lti", "model", "synthesis", "loop", "analysis", "design"},
+    "workflows": {"lti", "model", "synthesis", "loop", "analysis", "design", "identify",
+                  "deploy", "report"},
+    "cli": {"lti", "model", "synthesis", "loop", "analysis", "design", "identify", "deploy",
+            "report", "workflows"},
 }
 ROOT_HELPERS = {"errors", "_validation", "version"}
 
@@ -73,7 +80,7 @@ def test_generic_synthesis_and_lti_import_no_sea_code_even_inside_functions():
 
 
 def test_numerics_import_no_drawing_at_module_level():
-    for layer in ALLOWED:
+    for layer in ("lti", "model", "synthesis", "loop", "analysis", "design", "identify"):
         for path in _layer_files(layer):
             tree = ast.parse(path.read_text(encoding="utf-8"))
             for node in tree.body:
@@ -84,9 +91,9 @@ def test_numerics_import_no_drawing_at_module_level():
             assert not any(t.startswith("report") for t in _imports(path, top_level_only=True)), path
 
 
-def test_at_most_eight_modules_at_the_package_root():
+def test_the_package_root_holds_only_the_helpers_every_layer_shares():
     modules = sorted(p.name for p in PACKAGE.glob("*.py"))
-    assert len(modules) <= 8, modules
+    assert modules == ["__init__.py", "_compat.py", "_validation.py", "errors.py", "version.py"]
 
 
 @pytest.mark.parametrize("old", sorted(MOVED))

@@ -22,7 +22,7 @@ from sea_impedance.deploy.export_schedule import export_schedule_c
 from sea_impedance.deploy.runtime import DiscreteImpedanceController
 from sea_impedance.deploy.schedule import ScheduledImpedanceController
 from sea_impedance.errors import InvalidParameterError
-from sea_impedance.sweep import schedule_from_sweep
+from sea_impedance.workflows.sweep import schedule_from_sweep
 
 P = si.PAPER_PLATFORM
 RATE = 1000.0
@@ -229,7 +229,7 @@ int main(void)
 
 def test_a_schedule_from_a_sweep_and_the_export_command(tmp_path, capsys):
     from sea_impedance.cli import main
-    from sea_impedance.sweep import load_grid, run_sweep
+    from sea_impedance.workflows.sweep import load_grid, run_sweep
 
     (tmp_path / "grid.toml").write_text("kd_fraction = [0.5, 0.7]\ngamma_e = 0.05\n"
                                         "gamma_u = 30.0\n")

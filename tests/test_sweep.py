@@ -12,9 +12,9 @@ import pytest
 import sea_impedance as si
 from sea_impedance.cli import main
 from sea_impedance.errors import InvalidParameterError
-from sea_impedance.sweep import load_grid, read_results, run_sweep
-from sea_impedance.sweep.grid import SweepGrid
-from sea_impedance.sweep.outputs import pareto_front, write_outputs
+from sea_impedance.workflows.sweep import load_grid, read_results, run_sweep
+from sea_impedance.workflows.sweep.grid import SweepGrid
+from sea_impedance.workflows.sweep.outputs import pareto_front, write_outputs
 
 # 0.6 K_s at gamma_e = 0.01 is infeasible: the z_inf feedthrough alone gives 0.019955
 # (tests/test_cli.py pins that message); the other three points design.
@@ -165,7 +165,7 @@ if __name__ == "__main__":
         multiprocessing.get_context("forkserver").set_forkserver_preload(["numpy"])
         multiprocessing.forkserver.ensure_running()
     from distributed import Client
-    from sea_impedance.sweep.runner import local_cluster
+    from sea_impedance.workflows.sweep.runner import local_cluster
     before = dict(os.environ)
     with local_cluster(2) as cluster, Client(cluster) as client:
         address = cluster.scheduler_address
@@ -228,7 +228,7 @@ def test_the_local_cluster_workers_run_one_blas_thread(tmp_path, case):
 
 _TWO_THREADS = """
 import json, os, threading
-from sea_impedance.sweep import runner
+from sea_impedance.workflows.sweep import runner
 
 before = dict(os.environ)
 barrier = threading.Barrier(2)
@@ -279,7 +279,7 @@ def test_the_workers_start_with_the_design_stack_loaded():
     (a spawned worker would have imported none of them)."""
     from distributed import Client
 
-    from sea_impedance.sweep.runner import local_cluster
+    from sea_impedance.workflows.sweep.runner import local_cluster
     with local_cluster(2) as cluster, Client(cluster) as client:
         loaded = client.run(_stack_loaded)
     assert list(loaded.values()) == [True, True]
@@ -428,7 +428,7 @@ def test_the_example_grids_are_valid(name):
 
 
 def test_a_point_that_cannot_be_designed_returns_its_error():
-    from sea_impedance.sweep.point import design_point, failed_point
+    from sea_impedance.workflows.sweep.point import design_point, failed_point
 
     bad = design_point(["design", "--kd-fraction", "abc"])
     assert bad["json"] is None and bad["row"]["status"] == "InvalidParameterError"

@@ -1,7 +1,7 @@
 """The module paths of the flat layout, kept importable for one release.
 
 The package's modules moved into layer folders (``model/``, ``lti/``, ``loop/``,
-``analysis/``, ``design/``, ``workflows/``, ``report/``). Importing one by its old
+``analysis/``, ``design/``, ``workflows/`` (with the sweeps), ``report/``). Importing one by its old
 path (``sea_impedance.spec_design``) gives the module at its new path
 (``sea_impedance.design.spec``), the same object, with a DeprecationWarning that
 names the new path. ``sea_impedance.design`` and ``sea_impedance.analysis`` are
@@ -33,6 +33,9 @@ MOVED = {
     "human_coupling": "analysis.coupling", "limits": "analysis.limits",
     "sensitivity_floor": "analysis.sensitivity_floor", "plots": "report.plots",
     "report.compare": "workflows.compare", "reproduce": "workflows.reproduce",
+    "design_options": "workflows.design_options",
+    "sweep": "workflows.sweep", **{f"sweep.{m}": f"workflows.sweep.{m}" for m in (
+        "family", "grid", "outputs", "point", "runner", "worker")},
 }
 """Old module path -> new, both under ``sea_impedance``."""
 
@@ -66,6 +69,8 @@ class MovedModuleFinder(importlib.abc.MetaPathFinder):
 
 
 def install() -> None:
-    """Put the finder on ``sys.meta_path`` (once)."""
+    """Put the finder first on ``sys.meta_path`` (once): an old path inside a moved package
+    (``sea_impedance.sweep.grid``) would otherwise be found by the path finder in the moved
+    package's folder and run a second time under the old name."""
     if not any(isinstance(f, MovedModuleFinder) for f in sys.meta_path):
-        sys.meta_path.append(MovedModuleFinder())
+        sys.meta_path.insert(0, MovedModuleFinder())

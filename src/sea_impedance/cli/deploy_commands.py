@@ -22,8 +22,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..design_options import DesignSpec, add_design_file_option, add_design_options
 from ..errors import DiscretizationError, InvalidParameterError
+from ..workflows.design_options import DesignSpec, add_design_file_option, add_design_options
 
 if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
     from ..synthesis import SynthesisResult
@@ -44,7 +44,7 @@ def deploy_design(args: argparse.Namespace) -> DeployDesign:
     Without bounds, the design function chooses them (the paper's for its
     stiffness cases on its platform, else derived from the actuator).
     """
-    from ..design_options import spec_and_design
+    from ..workflows.design_options import spec_and_design
 
     spec, result = spec_and_design(args)
     fields = {f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)}
@@ -93,7 +93,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 def _export_schedule(args: argparse.Namespace) -> int:
     from ..deploy.export_schedule import export_schedule_c
-    from ..sweep import schedule_from_sweep
+    from ..workflows.sweep import schedule_from_sweep
 
     sched = schedule_from_sweep(args.schedule, args.rate)
     checks = sched.check()
@@ -124,7 +124,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     if args.excite is not None:
         return _play_excitation(args)
     if args.design is not None:
-        from ..design_options import spec_and_design
+        from ..workflows.design_options import spec_and_design
 
         spec, design = spec_and_design(args)
         report = run_experiments(spec.params, rate_hz=args.rate, duration=args.duration,

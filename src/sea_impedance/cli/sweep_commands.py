@@ -26,7 +26,7 @@ examples:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from ..sweep import load_grid, run_sweep
+    from ..workflows.sweep import load_grid, run_sweep
 
     grid = load_grid(args.grid)
     result = run_sweep(grid, Path(args.out), workers=args.workers, scheduler=args.scheduler,

@@ -1,2 +1,3 @@
-"""End-to-end runs built on the layers below: the paper's reproduction and the comparison
-of controllers (the sweeps are in :mod:`sea_impedance.sweep`)."""
+"""End-to-end runs built on the layers below: the paper's reproduction, the comparison
+of controllers, the design sweeps on Dask (:mod:`.sweep`) and the design options every
+command and sweep point designs through (:mod:`.design_options`)."""

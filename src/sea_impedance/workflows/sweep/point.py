@@ -3,7 +3,7 @@
 :func:`design_point` takes the ``design`` command line of a point and the
 actuator file's text (so that a worker on another machine needs no shared
 folder), designs it exactly as ``sea-impedance design`` does
-(:func:`~sea_impedance.design_options.design_from_args`), and returns its row of
+(:func:`~sea_impedance.workflows.design_options.design_from_args`), and returns its row of
 ``results.csv`` and its design JSON. A point that cannot be designed (an
 unreachable bound, an infeasible specification, bad values, or any other
 exception of the design) returns its error class and message instead; nothing
@@ -43,12 +43,12 @@ def design_point(argv: list[str], params_text: str | None = None) -> dict[str, A
     Parameters
     ----------
     argv : list of str
-        The ``design`` arguments (:meth:`~sea_impedance.sweep.grid.SweepPoint.argv`),
+        The ``design`` arguments (:meth:`~sea_impedance.workflows.sweep.grid.SweepPoint.argv`),
         without ``--params``.
     params_text : str, optional
         The actuator TOML file's content; default the paper's platform.
     """
-    from ..design.value import design_json
+    from ...design.value import design_json
     from ..design_options import design_from_args
 
     t0 = time.perf_counter()
@@ -83,8 +83,8 @@ def _parse(argv: list[str]) -> Any:
     """``argv`` (``design`` and its options) as the design command's parsed namespace."""
     import argparse
 
+    from ...errors import InvalidParameterError
     from ..design_options import add_design_options, add_spec_options
-    from ..errors import InvalidParameterError
 
     parser = argparse.ArgumentParser(prog="sea-impedance design", exit_on_error=False,
                                      add_help=False)

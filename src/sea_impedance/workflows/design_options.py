@@ -1,7 +1,7 @@
 """The design options of ``sea-impedance design``, and the design they describe.
 
 The commands (:mod:`~sea_impedance.cli`) add these options to their parsers;
-a sweep (:mod:`~sea_impedance.sweep`) writes each of its points as such a
+a sweep (:mod:`~sea_impedance.workflows.sweep`) writes each of its points as such a
 command line, so that both design the same way (:func:`design_from_args`).
 Every command that needs a design either designs one from these options or,
 with ``--design FILE.json``, loads a saved one and never re-designs.
@@ -15,11 +15,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .errors import InvalidParameterError
+from ..errors import InvalidParameterError
 
 if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
-    from .model.parameters import ImpedanceTarget, SEAParameters
-    from .model.weights import Weights
+    from ..model.parameters import ImpedanceTarget, SEAParameters
+    from ..model.weights import Weights
 
 __all__ = ["DesignSpec", "add_design_options", "add_design_file_option", "design_spec_from_args",
            "spec_and_design", "quality_exit_code", "design_from_spec", "add_spec_options",
@@ -85,8 +85,8 @@ def design_option_actions() -> dict[str, argparse.Action]:
 
 def design_spec_from_args(args: argparse.Namespace, *, default_kd: float = 0.6) -> DesignSpec:
     """Turn parsed design options into validated values (raises SeaImpedanceError)."""
-    from .model.parameters import ImpedanceTarget, SEAParameters
-    from .model.weights import Weights, lowpass, performance_weight
+    from ..model.parameters import ImpedanceTarget, SEAParameters
+    from ..model.weights import Weights, lowpass, performance_weight
 
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     if args.kd is not None and args.kd_fraction is not None:
@@ -106,7 +106,7 @@ def design_spec_from_args(args: argparse.Namespace, *, default_kd: float = 0.6) 
     weights = Weights(W_e=performance_weight(args.epsilon, args.peak_sensitivity, args.bandwidth),
                       W_u=1.0 / params.velocity_limit, W_d=args.wd, W_n=args.wn, W_phi=w_phi)
     if args.we_rolloff_hz is not None:
-        from .design.diagnostics import roll_off_error_weight
+        from ..design.diagnostics import roll_off_error_weight
 
         weights = roll_off_error_weight(weights, cutoff_hz=args.we_rolloff_hz,
                                         order=args.we_rolloff_order)
@@ -125,7 +125,7 @@ def design_from_args(args: argparse.Namespace, progress: Any = None) -> tuple[De
     spec = design_spec_from_args(args)
     if ispec is None:
         return spec, design_from_spec(spec)
-    from .design.spec import design_for_spec
+    from ..design.spec import design_for_spec
 
     return spec, design_for_spec(spec.params, spec.target, ispec, weights=spec.weights,
                                  progress=progress)
@@ -133,7 +133,7 @@ def design_from_args(args: argparse.Namespace, progress: Any = None) -> tuple[De
 
 def design_from_spec(spec: DesignSpec) -> Any:
     """Design the controller a :class:`DesignSpec` describes."""
-    from .design.mixed import design_impedance_controller
+    from ..design.mixed import design_impedance_controller
 
     return design_impedance_controller(spec.params, spec.target, weights=spec.weights,
                                        gamma_e=spec.gamma_e, gamma_u=spec.gamma_u)
@@ -157,7 +157,7 @@ def spec_and_design(args: argparse.Namespace) -> tuple[DesignSpec, Any]:
         raise InvalidParameterError(
             f"--design {path} already fixes the actuator, target, weights and controller; "
             f"drop {', '.join(given)} (or drop --design to design anew).")
-    from .design.value import load_design
+    from ..design.value import load_design
 
     design = load_design(path)
     spec = DesignSpec(params=design.params, target=design.target, weights=design.weights,
@@ -190,7 +190,7 @@ def add_spec_options(parser: argparse.ArgumentParser) -> None:
     """Options of the specification mode (no gamma): design_for_spec. Generated from the
     fields of :class:`~sea_impedance.model.spec.ImpedanceSpec` that declare one
     (:func:`~sea_impedance.model.spec.request_options`), with their defaults."""
-    from .model.spec import request_defaults, request_options
+    from ..model.spec import request_defaults, request_options
 
     defaults = request_defaults()
     g = parser.add_argument_group(
@@ -208,12 +208,12 @@ def impedance_spec_from_args(args: argparse.Namespace) -> Any:
     (``--gamma-e``, ``--gamma-u``) with such a file are refused, since they would
     ignore the table.
     """
-    from .model.spec import ImpedanceSpec, ParameterUncertainty
+    from ..model.spec import ImpedanceSpec, ParameterUncertainty
 
     params_file = getattr(args, "params", None)
     given = [f"--{name.replace('_', '-')}" for name in ("gamma_e", "gamma_u", "we_rolloff_hz")
              if getattr(args, name, None) is not None]
-    from .model.spec import request_options
+    from ..model.spec import request_options
 
     options = request_options()
     if all(getattr(args, option.dest, None) is None for option in options):

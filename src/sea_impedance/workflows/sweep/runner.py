@@ -1,6 +1,6 @@
 """Running a sweep: every point designed on Dask (or here), written as it completes.
 
-:func:`run_sweep` sends each point of a :class:`~sea_impedance.sweep.grid.SweepGrid`
+:func:`run_sweep` sends each point of a :class:`~sea_impedance.workflows.sweep.grid.SweepGrid`
 to a Dask cluster: a ``LocalCluster`` of worker processes on this machine
 (listening on 127.0.0.1 only) or an existing scheduler (``tcp://`` or
 ``tls://``; for TLS the certificates come from the user's Dask configuration,
@@ -10,7 +10,7 @@ to a Dask cluster: a ``LocalCluster`` of worker processes on this machine
 ``resume=True`` designs only the points whose id is not yet in the file (also
 after the grid grew). When every point is in, the file is rewritten in grid
 order, ``results.parquet``, the figures and ``report.html`` are written
-(:mod:`~sea_impedance.sweep.outputs`).
+(:mod:`~sea_impedance.workflows.sweep.outputs`).
 
 ``workers=0`` designs the points one after the other in this process: the
 serial run the cluster's results are identical to.
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import InvalidParameterError
+from ...errors import InvalidParameterError
 from .grid import SweepGrid, SweepPoint
 from .point import METRIC_COLUMNS, design_point, failed_point
 
@@ -153,7 +153,7 @@ def _serial(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None
 
 #: What the forkserver imports once, so that every worker forked from it starts with the
 #: design stack loaded (python-control, scipy, cvxpy: about 1.3 s per new interpreter).
-PRELOAD = ("distributed", "sea_impedance.sweep.point", "sea_impedance.design")
+PRELOAD = ("distributed", "sea_impedance.workflows.sweep.point", "sea_impedance.design")
 
 
 _FORKSERVER_LOCK = threading.Lock()
@@ -205,7 +205,7 @@ def local_cluster(n_workers: int) -> Any:
     the user exported, such as ``OPENBLAS_NUM_THREADS=8``, would otherwise win).
 
     Every worker, also one Dask restarts after a crash (spawned, so it imports
-    the design stack itself), runs the preload ``sea_impedance.sweep.worker``,
+    the design stack itself), runs the preload ``sea_impedance.workflows.sweep.worker``,
     which caps BLAS at one thread. The variables Dask writes into this
     process's environment while it starts the workers (its ``pre-spawn-environ``)
     are set back once they are up (a worker restarted later writes them
@@ -227,7 +227,7 @@ def _local_cluster(n_workers: int, forkserver: bool) -> Any:
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                             host="127.0.0.1", dashboard_address=None,
                             worker_dashboard_address=None, env=dict(WORKER_ENV),
-                            preload=["sea_impedance.sweep.worker"])
+                            preload=["sea_impedance.workflows.sweep.worker"])
 
 
 @contextmanager
@@ -313,7 +313,7 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
     Parameters
     ----------
     grid : SweepGrid
-        The points (:func:`~sea_impedance.sweep.grid.load_grid`).
+        The points (:func:`~sea_impedance.workflows.sweep.grid.load_grid`).
     out_dir : path
         The sweep's folder.
     workers : int, optional
