@@ -268,12 +268,23 @@ class _Problem:
                 screened.append((self._merit(y, margins), order, y))
         screened.sort(key=lambda c: c[0])
         best: tuple[np.ndarray, float, int] | None = None
+        # The passivity buffer is a margin for the models the design does not see; when no
+        # numbers hold it, numbers that meet every constraint without it go to the
+        # verification, which judges them on those models.
+        bare = {**margins, "passivity_buffer_deg": 0.0}
+        fallback: tuple[np.ndarray, float, int] | None = None
         for _, order, y0 in screened[:_POLISHED]:
             self.order = order
             y = self._slsqp(y0, margins, _POLISH_ITER)
-            if (np.all(np.isfinite(y)) and np.min(self.constraints(y, margins)) >= -1e-6
+            if not np.all(np.isfinite(y)):
+                continue
+            if (np.min(self.constraints(y, margins)) >= -1e-6
                     and (best is None or y[-1] < best[1])):
                 best = (y[:-1], float(y[-1]), order)
+            elif (np.min(self.constraints(y, bare)) >= -1e-6
+                    and (fallback is None or y[-1] < fallback[1])):
+                fallback = (y[:-1], float(y[-1]), order)
+        best = best if best is not None else fallback
         if best is None:
             self.order = screened[0][1]
             self.closest = screened[0][2]
