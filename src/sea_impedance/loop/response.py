@@ -221,19 +221,24 @@ class ModelGrid:
                            margin_deg=margin, velocity_rad_s=velocity, gain=gain,
                            band_error_Nm=band_error)
 
+    def prewarp_hz(self, K: Any) -> float | None:
+        """The pre-warp :func:`~sea_impedance.discretize` gives a continuous controller at the
+        specification's rate (its fastest pole's frequency; None without a rate or above a
+        quarter of it)."""
+        rate = self.spec.rate_hz
+        A = np.asarray(K.A, dtype=float)
+        if not rate or not A.size:
+            return None
+        fastest = float(np.max(np.abs(np.linalg.eigvals(A))))
+        return default_prewarp_hz(fastest / (2.0 * math.pi), rate)
+
     def controller_responses(self, K: Any) -> tuple[Responses, Responses]:
         """A continuous controller ``[tau_L, e] -> omega_d``'s responses at ``s`` and, as the
         Tustin discretization :func:`~sea_impedance.discretize` makes at the specification's
-        rate (pre-warped at the fastest pole), at :meth:`sampled_points`."""
+        rate (:meth:`prewarp_hz`), at :meth:`sampled_points`."""
         Kc = controller_response(K, self.s)
-        rate = self.spec.rate_hz
-        if rate:
-            A = np.asarray(K.A, dtype=float)
-            fastest = float(np.max(np.abs(np.linalg.eigvals(A)))) if A.size else 0.0
-            Kw = controller_response(K, self.sampled_points(
-                default_prewarp_hz(fastest / (2.0 * math.pi), rate)))
-        else:
-            Kw = Kc
+        Kw = controller_response(K, self.sampled_points(self.prewarp_hz(K))) \
+            if self.spec.rate_hz else Kc
         return (Kc[:, 0], Kc[:, 1], None), (Kw[:, 0], Kw[:, 1], None)
 
     def controller_poles(self, K: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -243,10 +248,7 @@ class ModelGrid:
         n = A.shape[0] if A.size else 0
         B, C, D = B.reshape(n, 2), C.reshape(1, n), D.reshape(1, 2)
         feedback = (A.reshape(n, n), B[:, :1] - B[:, 1:], C, D[:, :1] - D[:, 1:])
-        rate = self.spec.rate_hz
-        fastest = float(np.max(np.abs(np.linalg.eigvals(A.reshape(n, n))))) if n else 0.0
-        return self.poles(feedback, default_prewarp_hz(fastest / (2.0 * math.pi), rate)
-                          if rate else None)
+        return self.poles(feedback, self.prewarp_hz(K))
 
     def controller_figures(self, K: Any, margin_needed: np.ndarray | float = 0.0
                            ) -> GridFigures:
