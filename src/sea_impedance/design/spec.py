@@ -36,7 +36,8 @@ Tustin controller, the discrete desired-torque filter and the computation
 delay). SLSQP runs briefly from every start and order, and the two best
 candidates are polished. The passivity constraint carries a safety buffer
 that grows as ``f^2`` to the top of the band, for the models the
-verification draws and the design did not see. The controller is reduced to a minimal realization (or to
+verification draws and the design did not see. The controller is reduced to
+a minimal realization (or to
 ``spec.max_order`` states, :mod:`~sea_impedance.lti.reduction`) and verified by
 :func:`~sea_impedance.analysis.robust.robust_analysis` on models the design did not
 use and in the sampled-data loop at the loop rate with its computation
@@ -130,6 +131,7 @@ class _Problem:
         self.params, self.target, self.spec = params, target, spec
         self.order = FEEDFORWARD_ORDERS[-1]
         self.closest = np.zeros(0)     # the least infeasible numbers when optimize finds none
+        self._blocks: tuple[tuple[int, bytes], tuple[Rational, Rational, Rational]] | None = None
         # The judge's grid and responses (loop/response.py), which the tuner reads too.
         self.grid = grid
         self.s = grid.s
@@ -162,7 +164,18 @@ class _Problem:
         return [M, B, K] if M else ([B, K] if B else [K])
 
     def blocks(self, x: np.ndarray) -> tuple[Rational, Rational, Rational]:
-        """C_fb, C_ff, R for the numbers x (logs of the positive ones)."""
+        """C_fb, C_ff, R for the numbers x (logs of the positive ones).
+
+        The last result is kept: one evaluation of :meth:`constraints` asks for the
+        same ``x`` twice (:meth:`responses` and :meth:`stability`)."""
+        key = (self.order, np.asarray(x, dtype=float).tobytes())
+        if self._blocks is not None and self._blocks[0] == key:
+            return self._blocks[1]
+        out = self._build_blocks(x)
+        self._blocks = (key, out)
+        return out
+
+    def _build_blocks(self, x: np.ndarray) -> tuple[Rational, Rational, Rational]:
         fc, ai, r, b, fff = np.exp(x[:5])
         beta, wb = x[5] * self.damping_unit, 2 * math.pi * math.exp(x[6])
         wc, wf = 2 * math.pi * fc, 2 * math.pi * fff

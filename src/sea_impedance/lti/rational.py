@@ -18,7 +18,7 @@ from scipy.signal import tf2ss
 
 from ..errors import InvalidParameterError
 
-__all__ = ["Rational", "convolve_rows", "flat_lowpass", "rational_of"]
+__all__ = ["Rational", "flat_lowpass", "rational_of"]
 
 
 class Rational:
@@ -72,14 +72,6 @@ def flat_lowpass(w: float, n: int) -> Rational:
     for _ in range(n):
         den = np.polymul(den, [1.0 / w, 1.0])
     return Rational(num, den)
-
-
-def convolve_rows(rows: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Each row's polynomial times ``c`` (coefficients highest power first)."""
-    out = np.zeros((rows.shape[0], rows.shape[1] + c.size - 1))
-    for k, ck in enumerate(c):
-        out[:, k:k + rows.shape[1]] += ck * rows
-    return out
 
 
 def rational_of(tf: control.TransferFunction) -> Rational:
