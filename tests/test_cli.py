@@ -198,7 +198,7 @@ def test_bad_toml_key_is_named(tmp_path):
 def test_design_defaults_to_paper_bounds(capsys):
     assert main(["design", "--kd-fraction", "0.9"]) == 0
     out = capsys.readouterr().out
-    assert "gamma_inf=0.0222  gamma_2=0.685" in out
+    assert "gamma_e=0.0222  gamma_u=0.685" in out
 
 
 def test_help_explains_commands():

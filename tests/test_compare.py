@@ -48,6 +48,10 @@ def test_each_saved_design_reloads_to_the_figures_of_its_row(compared):
         assert math.isclose(d.metrics.tracking_error_Nm, float(r["tracking_error_Nm"]),
                             rel_tol=1e-9)
         assert d.controller.nstates == int(r["order"])
+        # one type for every kind of controller; its provenance says how it was made
+        want = {"paper": "mixed", "synthesis": "spec"}.get(r["kind"]) or (
+            "tuned" if "tuned" in r["controller"] else "baseline")
+        assert type(d) is si.ImpedanceDesign and d.kind == want, (r["controller"], d.kind)
 
 
 def test_the_specification_design_beats_the_paper_and_the_baselines_on_every_model(compared):

@@ -183,7 +183,8 @@ def test_case_title_names_target_and_bounds(designed):
     assert "$B_d$ = 0 Nm·s/rad" in first and "$M_d$ = 0 kg·m²" in first
     assert second == (f"$\\gamma_e$ asked 0.033, verified {result.hinf_norm:.4g}; "
                       f"$\\gamma_u$ asked 29.9, verified {result.h2_norm:.4g}")
-    minimized = dataclasses.replace(result, gamma_inf=None)
+    minimized = dataclasses.replace(result, provenance=dataclasses.replace(result.provenance,
+                                                                       gamma_e=None))
     assert bounds_text(minimized).startswith("$\\gamma_e$ not asked, verified ")
 
 

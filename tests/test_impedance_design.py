@@ -9,7 +9,7 @@ import pytest
 
 import sea_impedance as si
 from sea_impedance.cli import main
-from sea_impedance.design.value import SCHEMA_VERSION
+from sea_impedance.design.file import SCHEMA_VERSION
 
 PAPER = si.SEAParameters.paper()
 
@@ -151,3 +151,67 @@ def test_cli_uses_a_saved_design_without_redesigning(tmp_path, capsys, monkeypat
     assert metrics2["max_tracking_error"] != metrics["max_tracking_error"]
     assert main(["analyze", "--design", str(path), "--kd-fraction", "0.3"]) == 2
     assert "drop --kd-fraction" in capsys.readouterr().err
+
+
+# -- one value for every kind of controller (issue 23): composed of its parts -----------------
+
+SPEC_FILE = __file__.rsplit("/", 1)[0] + "/data/spec-design-0.3Ks.json"
+
+
+def test_a_mixed_design_is_composed_of_its_parts(damping_design):
+    d = damping_design
+    assert not isinstance(d, si.SynthesisResult)
+    assert isinstance(d.verification, si.Verification) and isinstance(d.provenance, si.Provenance)
+    assert d.kind == "mixed" and d.provenance.solver.stages
+    # the synthesis fields are views of the parts, not copies
+    assert d.hinf_norm == d.verification.hinf_norm and d.gamma_u == d.provenance.gamma_u == 43.4
+    assert d.gamma_2 == d.gamma_u and d.gamma_inf is d.gamma_e is None
+    assert d.solver_info is d.provenance.solver and d.closed_loop is d.verification.closed_loop
+    assert d.provenance.time_s == d.solver_info.time > 0
+    assert d.summary().startswith("mixed H2/H-infinity design (LMIs, solver ")
+
+
+def test_a_given_controller_is_the_same_type_with_its_own_kind(damping_design):
+    given = si.make_design(PAPER, damping_design.target, damping_design.weights,
+                           damping_design.controller)
+    assert type(given) is si.ImpedanceDesign and given.kind == "given"
+    assert given.certified_hinf is None and given.gamma_u is None
+    # verified again, independently of the synthesis: the same closed loop, the same norms
+    assert np.isclose(given.hinf_norm, damping_design.hinf_norm, rtol=1e-9)
+    assert np.isclose(given.h2_norm, damping_design.h2_norm, rtol=1e-9)
+    assert given.summary().splitlines()[0] == "given controller"
+
+
+def test_the_kind_and_time_survive_the_file(damping_design, saved):
+    data = json.loads(saved.read_text())
+    assert data["provenance"] == {"kind": "mixed", "time_s": damping_design.provenance.time_s,
+                                  "h2_minimized": True}
+    loaded = si.load_design(saved)
+    assert loaded.provenance == damping_design.provenance
+
+
+def test_an_older_file_without_provenance_loads_with_the_kind_its_solver_tells():
+    # written by sea-impedance 0.1.0, before the provenance table
+    data = json.loads(open(SPEC_FILE, encoding="utf-8").read())
+    assert "provenance" not in data and data["solver"]["name"] == "SLSQP"
+    design = si.load_design(SPEC_FILE)
+    assert design.kind == "spec" and design.spec is not None
+    first = design.summary().splitlines()[0]
+    assert first.startswith("specification design (SLSQP"), first
+    assert "h2=inf (a direct feedthrough" in design.summary()
+
+
+@pytest.mark.parametrize("kind, message", [
+    ("robust", r"provenance.kind is 'robust'; expected one of mixed, spec, baseline, tuned, given"),
+])
+def test_an_unknown_provenance_kind_is_refused(saved, kind, message):
+    with pytest.raises(si.InvalidParameterError, match=message):
+        si.load_design(_edit(saved, lambda d: d["provenance"].__setitem__("kind", kind)))
+
+
+def test_an_unknown_kind_is_refused_in_python():
+    from sea_impedance.synthesis import SolverInfo
+
+    with pytest.raises(si.InvalidParameterError, match=r"provenance kind 'lmi' is unknown"):
+        si.Provenance(kind="lmi", solver=SolverInfo(name="x", status="y", iterations=0,
+                                                    time=0.0))

@@ -41,10 +41,11 @@ if TYPE_CHECKING:
     from .analysis.robust import RobustReport, loop_rate_needed, robust_analysis
     from .analysis.simulation import SimulationResult, simulate
     from .design.diagnostics import FloorReport, feedthrough_floor, roll_off_error_weight
+    from .design.file import load_design, save_design
     from .design.impedance_plant import GeneralizedPlant, build_impedance_plant
     from .design.mixed import DefaultBounds, default_bounds, design_impedance_controller
     from .design.spec import design_for_spec
-    from .design.value import ImpedanceDesign, load_design, make_design, save_design
+    from .design.value import ImpedanceDesign, Provenance, Verification, make_design
     from .errors import (
         AssumptionError,
         DimensionError,
@@ -100,6 +101,8 @@ __all__ = [
     "h2_norm",
     "design_impedance_controller",
     "ImpedanceDesign",
+    "Provenance",
+    "Verification",
     "make_design",
     "load_design",
     "save_design",
@@ -161,7 +164,8 @@ _NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
     ".analysis.frequency": ("PassivityReport", "closed_loop_poles", "impedance_response", "passivity",
                   "sensitivity_response"),
     ".design.mixed": ("design_impedance_controller", "default_bounds", "DefaultBounds"),
-    ".design.value": ("ImpedanceDesign", "make_design", "load_design", "save_design"),
+    ".design.value": ("ImpedanceDesign", "Provenance", "Verification", "make_design"),
+    ".design.file": ("load_design", "save_design"),
     ".analysis.limits": ("tracking_error_bound",),
     ".analysis.coupling": ("HUMAN_LIMB_RANGES", "CoupledStabilityReport", "HumanLimb",
                         "LimbImpedanceRange", "coupled_stability", "human_limb_range"),

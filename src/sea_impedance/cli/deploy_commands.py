@@ -26,7 +26,7 @@ from ..errors import DiscretizationError, InvalidParameterError
 from ..workflows.design_options import DesignSpec, add_design_file_option, add_design_options
 
 if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
-    from ..synthesis import SynthesisResult
+    from ..design.value import ImpedanceDesign
 
 __all__ = ["add_deploy_commands", "deploy_design", "DeployDesign"]
 
@@ -35,7 +35,7 @@ __all__ = ["add_deploy_commands", "deploy_design", "DeployDesign"]
 class DeployDesign(DesignSpec):
     """A design made from command-line options: the :class:`DesignSpec` and its result."""
 
-    result: SynthesisResult
+    result: ImpedanceDesign
 
 
 def deploy_design(args: argparse.Namespace) -> DeployDesign:

@@ -38,7 +38,6 @@ from ..model.motion import Multisine, Scenario, Sinusoid
 from ..model.paper import PAPER_CASES, PaperCase, paper_case
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.weights import Weights
-from ..synthesis import SynthesisResult
 from .hardware import HardwareConfig, HardwareRun, simulate_hardware
 from .runtime import DEFAULT_ANTIWINDUP_BANDWIDTH, DiscreteImpedanceController
 
@@ -56,7 +55,7 @@ class ExperimentRun:
     ----------
     name : str
     target : ImpedanceTarget
-    result : SynthesisResult
+    result : ImpedanceDesign
         The continuous design.
     run : HardwareRun
         The signals.
@@ -68,7 +67,7 @@ class ExperimentRun:
 
     name: str
     target: ImpedanceTarget
-    result: SynthesisResult = field(repr=False)
+    result: ImpedanceDesign = field(repr=False)
     run: HardwareRun = field(repr=False)
     paper: PaperCase | None
     velocity_limit: float
@@ -254,7 +253,7 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
         hand_peak, T, seed=int(seed), **HAND_MOTION_OPTIONS)
     cfg = config if config is not None else HardwareConfig()
 
-    designs: list[tuple[str, ImpedanceTarget, SynthesisResult, Weights | None]] = []
+    designs: list[tuple[str, ImpedanceTarget, ImpedanceDesign, Weights | None]] = []
     for name in cases:
         case = paper_case(name)
         if not case.is_stiffness:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -23,7 +22,7 @@ from ..synthesis import (
     mixed_synthesis,
 )
 from .impedance_plant import GeneralizedPlant, build_impedance_plant
-from .value import ImpedanceDesign
+from .value import ImpedanceDesign, from_synthesis
 
 __all__ = ["design_impedance_controller", "default_bounds", "DefaultBounds",
            "DEFAULT_BOUND_FACTORS"]
@@ -168,12 +167,7 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
         raise SolverError(_paper_names(str(exc))) from exc
     realized = weights if weights is not None else Weights.paper(params, target)
     metrics = design_metrics(result.controller, params=params, target=target, weights=realized)
-    # The result's fields, typed Any: a dict of mixed values would otherwise be inferred
-    # as the union of its value types and checked against every field.
-    base: dict[str, Any] = {f.name: getattr(result, f.name)
-                            for f in dataclasses.fields(SynthesisResult)}
-    base["metrics"] = metrics
-    return ImpedanceDesign(**base, params=params, target=target, weights=realized)
+    return from_synthesis(result, params, target, realized, metrics)
 
 
 def _paper_names(message: str) -> str:

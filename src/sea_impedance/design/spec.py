@@ -508,8 +508,8 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
         x, _ = found
         reduced = reduce_controller(problem.controller(x), spec.max_order)
         K = reduced.controller
-        design = make_design(params, target, weights, K, solver_name="SLSQP",
-                             solver_status="spec",
+        design = make_design(params, target, weights, K, kind="spec", solver_name="SLSQP",
+                             solver_status="converged",
                              notes=("designed from a specification (design_for_spec): "
                                     "feedforward inversion with a loop-shaped feedback",
                                     _order_note(reduced)))
@@ -550,5 +550,6 @@ def _with_robust(design: ImpedanceDesign, report: RobustReport, info: SpecDesign
     note = (f"specification design: crossover {p['crossover_hz']:.3g} Hz, feedforward "
             f"{p['feedforward_hz']:.3g} Hz, verified on {len(report.models)} models "
             f"({info.design_models} used in the design) in {info.time_s:.1f} s")
+    provenance = dataclasses.replace(design.provenance, spec_info=info, time_s=info.time_s)
     return dataclasses.replace(design, metrics=metrics, notes=design.notes + (note,),
-                               spec=spec, spec_info=info)
+                               spec=spec, provenance=provenance)

@@ -1,32 +1,24 @@
-"""The design value (:class:`ImpedanceDesign`) and its file: plain JSON, read back exactly.
+"""The design value (:class:`ImpedanceDesign`): one type for every kind of controller.
 
-An :class:`ImpedanceDesign` is what every stage after the synthesis takes;
-:func:`make_design` makes one of any controller, verified on its plant.
-The file format is schema ``sea-impedance/design``, version 1.
-
-Nothing in a design file is executed or unpickled: it holds numbers, strings
-and lists only. Floats are written by Python's shortest round-trip ``repr``,
-so the controller matrices and the realized weights are read back bit for
-bit. On loading, the file is checked for consistency (schema and version,
-ports, matrix shapes, finite entries, the physical parameters' own checks)
-and the controller is verified again on the plant rebuilt from the file:
-closed-loop stability, norms and metrics are recomputed, so a controller
-edited by hand changes every result downstream, and the certificate of the
-original design is dropped when the controller is no longer the one designed.
+A design is composed of its parts: the actuator, the target, the weights as
+realized, the request, the controller, its :class:`Verification` on the
+generalized plant (paper eq. 10) and its :class:`Provenance` (how it was made:
+kind, optimizer, bounds, certificates, time), plus its metrics.
+:func:`make_design` makes one of any controller and verifies it there,
+independently of how it was made; :func:`from_synthesis` of a mixed synthesis
+result. The design file is :mod:`sea_impedance.design.file`.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal, get_args
 
 import numpy as np
 
-from ..analysis.metrics import design_metrics
+from ..analysis.metrics import DesignMetrics, design_metrics
 from ..errors import InvalidParameterError
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.spec import ImpedanceSpec
@@ -46,29 +38,148 @@ from .impedance_plant import GeneralizedPlant, build_impedance_plant
 if TYPE_CHECKING:
     import control
 
-__all__ = ["ImpedanceDesign", "make_design", "SCHEMA", "SCHEMA_VERSION", "design_to_dict",
-           "save_design", "load_design", "design_from_dict"]
+    from .spec import SpecDesignInfo
 
-SCHEMA = "sea-impedance/design"
-SCHEMA_VERSION = 1
-_WEIGHTS = ("W_e", "W_u", "W_d", "W_n", "W_phi")
-_PORTS = {"inputs": ["tau_L", "e"], "outputs": ["omega_d"]}
+__all__ = ["ImpedanceDesign", "Verification", "Provenance", "DesignKind", "make_design",
+           "from_synthesis", "verify_on_plant"]
+
+_FILE_NAMES = ("SCHEMA", "SCHEMA_VERSION", "design_to_dict", "design_json", "save_design",
+               "load_design", "design_from_dict")
+
+
+def __getattr__(name: str) -> Any:
+    # The file's names were defined here before the file had a module of its own.
+    if name in _FILE_NAMES:
+        from . import file
+
+        return getattr(file, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _package_version() -> str:
     return __version__
 
 
+DesignKind = Literal["mixed", "spec", "baseline", "tuned", "given"]
+"""How a design's controller was made: ``"mixed"`` (the mixed H2/H-infinity LMIs, paper
+Section 3), ``"spec"`` (:func:`~sea_impedance.design_for_spec`), ``"baseline"`` (a
+textbook controller with its rule's gains), ``"tuned"`` (a baseline structure tuned for a
+specification) or ``"given"`` (a controller handed to :func:`make_design`)."""
+_KINDS = get_args(DesignKind)
+
+
+@dataclass(frozen=True)
+class Verification:
+    """The controller checked on its generalized plant, independently of how it was made.
+
+    Attributes
+    ----------
+    closed_loop : control.StateSpace
+        From ``w`` to ``[z_inf; z_2]`` (paper eq. 10 closed by the controller).
+    stable : bool
+        Every closed-loop pole in the open left half plane.
+    hinf_norm : float
+        H-infinity norm of the error channel (Hamiltonian test; inf when unstable).
+    h2_norm : float
+        H2 norm of the motor-effort channel (Gramian; inf when unstable or when the
+        loop has a direct feedthrough from w to z_2, as a controller with a
+        feedthrough of its own has).
+    peak_frequency : float
+        Where the H-infinity norm is reached, rad/s (nan when unstable).
+    hinf_floor : float
+        The lowest H-infinity norm any controller reaches because of the plant's
+        feedthrough.
+    """
+
+    closed_loop: control.StateSpace
+    stable: bool
+    hinf_norm: float
+    h2_norm: float
+    peak_frequency: float
+    hinf_floor: float
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """Where a design's controller came from: method, optimizer, certificates, time.
+
+    Attributes
+    ----------
+    kind : {"mixed", "spec", "baseline", "tuned", "given"}
+        See :data:`DesignKind`.
+    solver : SolverInfo
+        The optimizer's record: the LMI solver and its stages for a mixed design,
+        ``SLSQP`` for a specification design, ``none`` for a given controller.
+    gamma_e, gamma_u : float or None
+        The bounds asked of a mixed design (paper eqs. 13 and 14).
+    certified_hinf, certified_h2 : float or None
+        The bounds the LMI solution certifies (common Lyapunov matrix); None when no
+        certificate applies.
+    h2_minimized : bool
+        False when the mixed LMIs failed at the H-infinity bound and the controller is
+        the H-infinity one with a roll-off.
+    time_s : float
+        Wall time of the design, s (nan when unknown, as for a file).
+    controller_changed : bool
+        The controller is not the one designed (a design file edited by hand): its
+        verified norms differ from those stored with it and the certificate is dropped.
+    spec_info : SpecDesignInfo or None
+        How a specification design went (not saved).
+    version : str
+        The sea-impedance version that made the design.
+    """
+
+    kind: DesignKind
+    solver: SolverInfo
+    gamma_e: float | None = None
+    gamma_u: float | None = None
+    certified_hinf: float | None = None
+    certified_h2: float | None = None
+    h2_minimized: bool = True
+    time_s: float = float("nan")
+    controller_changed: bool = False
+    spec_info: SpecDesignInfo | None = field(default=None, compare=False)
+    version: str = field(default_factory=_package_version)
+
+    def __post_init__(self) -> None:
+        if self.kind not in _KINDS:
+            raise InvalidParameterError(f"provenance kind {self.kind!r} is unknown; use one "
+                                        f"of {', '.join(_KINDS)}.")
+
+    def describe(self) -> str:
+        """One line: how the controller was made, by what, in how long."""
+        s = self.solver
+        took = "" if math.isnan(self.time_s) else f", {_duration(self.time_s)}"
+        if self.kind == "mixed":
+            return (f"mixed H2/H-infinity design (LMIs, solver {s.name} {s.status}, "
+                    f"{len(s.stages)} solve(s){took})")
+        if self.kind == "spec":
+            info = self.spec_info
+            how = (f" on {info.design_models} design models, {info.attempts} round(s)"
+                   if info is not None else "")
+            return f"specification design ({s.name}{how}{took})"
+        if self.kind == "tuned":
+            return f"baseline structure tuned for a specification{took}"
+        if self.kind == "baseline":
+            return "baseline controller (its rule's gains)"
+        return "given controller"
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds * 1e3:.0f} ms" if seconds < 1.0 else f"{seconds:.1f} s"
+
+
 @dataclass(frozen=True, eq=False)
-class ImpedanceDesign(SynthesisResult):
+class ImpedanceDesign:
     """A designed impedance controller with everything it was designed for: one value.
 
-    It is a :class:`SynthesisResult` (controller, asked, certified and
-    verified norms, solver information, notes, ``metrics``) that also carries
-    the actuator, the target and the weights as realized, so that every later
-    stage (simulation, analysis, deployment, reports) takes the design alone
-    and nothing is rebuilt from defaults. ``save(path)`` writes it as JSON;
-    :func:`sea_impedance.load_design` reads it back exactly.
+    The same type for every kind of controller (a mixed H2/H-infinity design, a
+    specification design, a baseline, a tuned baseline or a given controller):
+    the actuator, the target, the weights as realized, the request, the
+    controller, its verification on the generalized plant, its provenance and
+    its metrics. Every later stage (simulation, analysis, deployment, reports)
+    takes the design alone and nothing is rebuilt from defaults. ``save(path)``
+    writes it as JSON; :func:`sea_impedance.load_design` reads it back exactly.
 
     Attributes
     ----------
@@ -78,50 +189,204 @@ class ImpedanceDesign(SynthesisResult):
         The desired impedance P_d = M_d s^2 + B_d s + K_d.
     weights : Weights
         The weights of the generalized plant (paper Fig. 4), as realized.
-    version : str
-        The sea-impedance version that made the design.
+    controller : control.StateSpace
+        ``[tau_L, e] -> omega_d`` (paper Fig. 4's K).
+    verification : Verification
+        The closed loop on the generalized plant: stability and both norms,
+        computed here, independently of the optimizer.
+    provenance : Provenance
+        How the controller was made (kind, optimizer, bounds, certificates, time).
+    metrics : DesignMetrics
+        The design's quality in physical units (tracking error, worst error in the
+        band, peak velocity command, relaxed-passivity margin; the robust figures of
+        a specification design).
     spec : ImpedanceSpec or None
-        The specification of a design made by
-        :func:`~sea_impedance.design_for_spec` (None for a gamma design).
-    spec_info : SpecDesignInfo or None
-        How that design went (not saved: the parameters chosen, the
-        verification report, the time).
+        The specification a specification design (or a tuned baseline) was made for.
+    notes : tuple of str
+        What a reader should know (the defaults chosen, a truncation, a changed file).
+
+    The fields of a synthesis result (``hinf_norm``, ``gamma_e``, ``solver_info``,
+    ``closed_loop``, ...) are read-only properties over these parts.
     """
 
-    params: SEAParameters = field(kw_only=True)
-    target: ImpedanceTarget = field(kw_only=True)
-    weights: Weights = field(kw_only=True)
-    version: str = field(kw_only=True, default_factory=_package_version)
-    spec: ImpedanceSpec | None = field(kw_only=True, default=None)
-    spec_info: Any = field(kw_only=True, default=None, compare=False)
-    controller_changed: bool = field(kw_only=True, default=False)
-    """True when the controller's verified norms differ from those stored with it (a design
-    file whose controller was edited): its LMI certificate no longer applies."""
+    params: SEAParameters
+    target: ImpedanceTarget
+    weights: Weights
+    controller: control.StateSpace
+    verification: Verification
+    provenance: Provenance
+    metrics: DesignMetrics
+    spec: ImpedanceSpec | None = None
+    notes: tuple[str, ...] = ()
+
+    # The fields of a synthesis result, as read-only views of the parts.
+    @property
+    def closed_loop(self) -> control.StateSpace:
+        """From w to [z_inf; z_2]: ``verification.closed_loop``."""
+        return self.verification.closed_loop
+
+    @property
+    def stable(self) -> bool:
+        """Closed-loop stability on the generalized plant."""
+        return self.verification.stable
+
+    @property
+    def hinf_norm(self) -> float:
+        """The verified H-infinity norm of the error channel."""
+        return self.verification.hinf_norm
+
+    @property
+    def h2_norm(self) -> float:
+        """The verified H2 norm of the motor-effort channel."""
+        return self.verification.h2_norm
+
+    @property
+    def peak_frequency(self) -> float:
+        """Where the H-infinity norm is reached, rad/s."""
+        return self.verification.peak_frequency
+
+    @property
+    def hinf_floor(self) -> float:
+        """The H-infinity floor from the plant's feedthrough."""
+        return self.verification.hinf_floor
 
     @property
     def gamma_e(self) -> float | None:
-        """The bound asked on the error channel (paper eq. 13); ``gamma_inf``."""
-        return self.gamma_inf
+        """The bound asked on the error channel (paper eq. 13)."""
+        return self.provenance.gamma_e
 
     @property
     def gamma_u(self) -> float | None:
-        """The bound asked on the motor-effort channel (paper eq. 14); ``gamma_2``."""
-        return self.gamma_2
+        """The bound asked on the motor-effort channel (paper eq. 14)."""
+        return self.provenance.gamma_u
+
+    @property
+    def gamma_inf(self) -> float | None:
+        """``gamma_e``, by the generic synthesis's name."""
+        return self.provenance.gamma_e
+
+    @property
+    def gamma_2(self) -> float | None:
+        """``gamma_u``, by the generic synthesis's name."""
+        return self.provenance.gamma_u
+
+    @property
+    def certified_hinf(self) -> float | None:
+        """The H-infinity bound the LMIs certify, or None."""
+        return self.provenance.certified_hinf
+
+    @property
+    def certified_h2(self) -> float | None:
+        """The H2 bound the LMIs certify, or None."""
+        return self.provenance.certified_h2
+
+    @property
+    def solver_info(self) -> SolverInfo:
+        """The optimizer's record: ``provenance.solver``."""
+        return self.provenance.solver
+
+    @property
+    def h2_minimized(self) -> bool:
+        """False when the H2 norm was not minimized."""
+        return self.provenance.h2_minimized
+
+    @property
+    def controller_changed(self) -> bool:
+        """The controller is not the one designed (an edited file)."""
+        return self.provenance.controller_changed
+
+    @property
+    def spec_info(self) -> SpecDesignInfo | None:
+        """How a specification design went, or None."""
+        return self.provenance.spec_info
+
+    @property
+    def version(self) -> str:
+        """The sea-impedance version that made the design."""
+        return self.provenance.version
+
+    @property
+    def kind(self) -> DesignKind:
+        """How the controller was made: ``provenance.kind``."""
+        return self.provenance.kind
+
+    @property
+    def method(self) -> str:
+        """``"mixed"`` for a mixed H2/H-infinity design, else the design's kind."""
+        return self.provenance.kind
+
+    @property
+    def controller_poles(self) -> np.ndarray:
+        """The controller's poles, rad/s."""
+        A = np.asarray(self.controller.A, dtype=float)
+        return np.linalg.eigvals(A) if A.size else np.array([])
+
+    @property
+    def closed_loop_poles(self) -> np.ndarray:
+        """The poles of the closed loop on the generalized plant."""
+        return np.linalg.eigvals(np.asarray(self.closed_loop.A, dtype=float))
 
     def plant(self) -> GeneralizedPlant:
         """The generalized plant of this design (paper eq. 10)."""
         return build_impedance_plant(self.params, self.target, self.weights)
 
     def save(self, path: str | Path) -> Path:
-        """Write the design as JSON (see :func:`save_design`); returns the path."""
+        """Write the design as JSON (:func:`sea_impedance.save_design`); returns the path."""
+        from .file import save_design
+
         return save_design(self, path)
+
+    def summary(self) -> str:
+        """A short account: how it was made, what it was asked and certified, what holds."""
+        def fmt(x: float | None) -> str:
+            return "-" if x is None else f"{x:.6g}"
+        p, v = self.provenance, self.verification
+        lines = [p.describe()]
+        if p.kind == "mixed":
+            lines += [f"  asked:     gamma_e={fmt(p.gamma_e)}  gamma_u={fmt(p.gamma_u)}",
+                      f"  certified: hinf<={fmt(p.certified_hinf)}  h2<={fmt(p.certified_h2)}"]
+            if p.solver.status != "optimal":
+                lines.append(f"  note: status {p.solver.status}: the solver stopped short of "
+                             "its accuracy target, so the certified bounds are approximate; "
+                             "the verified norms below are independent of it.")
+        h2 = (f"{v.h2_norm:.6g}" if math.isfinite(v.h2_norm) or not v.stable
+              else "inf (a direct feedthrough from w to the motor-effort channel)")
+        lines += [f"  verified:  hinf={v.hinf_norm:.6g}  h2={h2}  stable={v.stable}",
+                  f"  H-infinity floor from feedthrough: {v.hinf_floor:.6g}",
+                  f"  controller order {self.controller.nstates}, fastest pole "
+                  f"{np.max(np.abs(self.controller_poles)) if self.controller_poles.size else 0:.4g}"
+                  " rad/s"]
+        lines += [f"  note: {note}" for note in self.notes]
+        lines.append(self.metrics.summary())
+        return "\n".join(lines)
+
+
+def verify_on_plant(params: SEAParameters, target: ImpedanceTarget, weights: Weights,
+                    controller: control.StateSpace) -> tuple[control.StateSpace, Verification]:
+    """The controller with the plant's port names, and its :class:`Verification`."""
+    import control
+
+    plant = build_impedance_plant(params, target, weights)
+    K = control.ss(controller.A, controller.B, controller.C, controller.D,
+                   inputs=plant.measurement_names(), outputs=plant.control_names(), name="K")
+    cl = closed_loop(plant, K)
+    stable = is_stable(cl)
+    hinf, w_peak = peak_frequency(cl[:plant.n_zinf, :]) if stable else (np.inf, float("nan"))
+    h2 = h2_norm(cl[plant.n_zinf:, :]) if stable else np.inf
+    b = plant.blocks()
+    floor = hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw)
+    return K, Verification(closed_loop=cl, stable=stable, hinf_norm=float(hinf),
+                           h2_norm=float(h2), peak_frequency=float(w_peak),
+                           hinf_floor=float(floor))
 
 
 def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights,
-                controller: Any, *, gamma_e: float | None = None, gamma_u: float | None = None,
-                certified_hinf: float | None = None, certified_h2: float | None = None,
+                controller: control.StateSpace | SynthesisResult | ImpedanceDesign, *,
+                kind: DesignKind = "given", gamma_e: float | None = None,
+                gamma_u: float | None = None, certified_hinf: float | None = None,
+                certified_h2: float | None = None, solver: SolverInfo | None = None,
                 solver_name: str = "none", solver_status: str = "given",
-                notes: tuple[str, ...] = (),
+                time_s: float = float("nan"), notes: tuple[str, ...] = (),
                 stored_norms: tuple[float | None, float | None] | None = None,
                 version: str | None = None) -> ImpedanceDesign:
     """An :class:`ImpedanceDesign` of a given controller, verified on its plant.
@@ -131,17 +396,13 @@ def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights
     baseline controller). ``stored_norms`` are the verified norms recorded
     with the controller: when the recomputed ones differ, the controller is
     not the one designed, the LMI certificate is dropped and a note says so.
+    ``solver`` is the optimizer's record (else one is made of ``solver_name``
+    and ``solver_status``).
     """
-    import control
-
-    K = controller.controller if isinstance(controller, SynthesisResult) else controller
-    plant = build_impedance_plant(params, target, weights)
-    K = control.ss(K.A, K.B, K.C, K.D, inputs=plant.measurement_names(),
-                   outputs=plant.control_names(), name="K")
-    cl = closed_loop(plant, K)
-    stable = is_stable(cl)
-    hinf, w_peak = peak_frequency(cl[:plant.n_zinf, :]) if stable else (np.inf, float("nan"))
-    h2 = h2_norm(cl[plant.n_zinf:, :]) if stable else np.inf
+    K = controller.controller if isinstance(controller, SynthesisResult | ImpedanceDesign) \
+        else controller
+    K, verification = verify_on_plant(params, target, weights, K)
+    hinf, h2 = verification.hinf_norm, verification.h2_norm
     notes = tuple(notes)
     controller_changed = False
     if stored_norms is not None:
@@ -158,213 +419,29 @@ def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights
         if bound is not None and not value <= bound * (1 + 1e-6):
             notes += (f"the controller does not meet {name}={bound:.6g} (verified "
                       f"{value:.6g})",)
-    b = plant.blocks()
-    floor = hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw)
+    provenance = Provenance(
+        kind=kind, solver=solver or SolverInfo(name=solver_name, status=solver_status,
+                                               iterations=0, time=0.0),
+        gamma_e=gamma_e, gamma_u=gamma_u, certified_hinf=certified_hinf,
+        certified_h2=certified_h2, time_s=time_s, controller_changed=controller_changed,
+        version=version or _package_version())
     metrics = design_metrics(K, params=params, target=target, weights=weights)
-    return ImpedanceDesign(
-        controller=K, closed_loop=cl, method="mixed", gamma_inf=gamma_e, gamma_2=gamma_u,
-        certified_hinf=certified_hinf, certified_h2=certified_h2, hinf_norm=float(hinf),
-        h2_norm=float(h2), stable=stable, hinf_floor=float(floor),
-        solver_info=SolverInfo(name=solver_name, status=solver_status, iterations=0, time=0.0),
-        peak_frequency=w_peak, notes=notes, metrics=metrics, params=params, target=target,
-        weights=weights, version=version or _package_version(),
-        controller_changed=controller_changed)
+    return ImpedanceDesign(params=params, target=target, weights=weights, controller=K,
+                           verification=verification, provenance=provenance, metrics=metrics,
+                           notes=notes)
 
 
-
-def _matrices(sys: control.StateSpace) -> dict[str, Any]:
-    return {name: np.asarray(getattr(sys, name), dtype=float).tolist() for name in "ABCD"}
-
-
-def design_to_dict(design: ImpedanceDesign) -> dict[str, Any]:
-    """The JSON-ready content of a design file."""
-    info = design.solver_info
-    return {
-        "schema": SCHEMA,
-        "schema_version": SCHEMA_VERSION,
-        "package_version": design.version,
-        "params": design.params.to_dict(),
-        "target": design.target.to_dict(),
-        "weights": {name: _matrices(getattr(design.weights, name)) for name in _WEIGHTS},
-        "bounds": {"gamma_e": design.gamma_inf, "gamma_u": design.gamma_2},
-        "certified": {"hinf": design.certified_hinf, "h2": design.certified_h2},
-        "verified": {"hinf": _finite(design.hinf_norm), "h2": _finite(design.h2_norm),
-                     "stable": bool(design.stable)},
-        "hinf_floor": design.hinf_floor,
-        "solver": {"name": info.name, "status": info.status, "iterations": info.iterations,
-                   "time_s": info.time},
-        "notes": list(design.notes),
-        "metrics": design.metrics.to_dict() if design.metrics is not None else None,
-        "spec": design.spec.to_dict() if design.spec is not None else None,
-        "controller": dict(_matrices(design.controller), **_PORTS),
-    }
-
-
-def _finite(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
-
-
-def design_json(design: ImpedanceDesign) -> str:
-    """The text :func:`save_design` writes: the design as JSON (schema version 1)."""
-    return json.dumps(design_to_dict(design), indent=1, allow_nan=False) + "\n"
-
-
-def save_design(design: ImpedanceDesign, path: str | Path) -> Path:
-    """Write ``design`` to ``path`` as JSON (schema version 1); returns the path."""
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(design_json(design), encoding="utf-8")
-    return out
-
-
-def load_design(path: str | Path) -> ImpedanceDesign:
-    """Read a design file written by :func:`save_design` (or ``sea-impedance design --out``).
-
-    Raises
-    ------
-    InvalidParameterError
-        When the file is not a design file of this schema version, or is
-        inconsistent: missing fields, ports that are not ``[tau_L, e] ->
-        omega_d``, matrices of the wrong shape, non-finite entries, or
-        parameters that fail their own checks. The message names the field.
-    """
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InvalidParameterError(f"design file {str(p)!r} does not exist.") from None
-    except UnicodeDecodeError:
-        raise InvalidParameterError(f"design file {str(p)!r} is not UTF-8 text.") from None
-    try:
-        data = json.loads(text, parse_constant=_no_constant)
-    except json.JSONDecodeError as exc:
-        raise InvalidParameterError(f"design file {str(p)!r} is not valid JSON ({exc}).") from None
-    return design_from_dict(data, source=str(p))
-
-
-def _no_constant(name: str) -> None:
-    raise InvalidParameterError(f"the design file holds {name}; every number must be finite.")
-
-
-def _field(data: Any, key: str, where: str) -> Any:
-    if not isinstance(data, dict) or key not in data:
-        raise InvalidParameterError(f"{where}: the field {key!r} is missing.")
-    return data[key]
-
-
-def _matrix(value: Any, shape: tuple[int | None, int | None], where: str) -> np.ndarray:
-    """A finite real matrix of the given shape (None: any size along that axis)."""
-    try:
-        M = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidParameterError(f"{where} is not a matrix of numbers.") from None
-    if M.ndim == 1 and M.size == 0:
-        M = M.reshape(0, 0)
-    if M.ndim != 2:
-        raise InvalidParameterError(f"{where} must be a matrix (a list of rows), got "
-                                    f"{M.ndim} dimension(s).")
-    for axis, want in enumerate(shape):
-        if want is not None and M.shape[axis] != want:
-            raise InvalidParameterError(
-                f"{where} has shape {M.shape[0]}x{M.shape[1]}; expected "
-                f"{'x'.join('n' if s is None else str(s) for s in shape)} "
-                f"({'rows' if axis == 0 else 'columns'} do not match).")
-    if not np.all(np.isfinite(M)):
-        raise InvalidParameterError(f"{where} has non-finite entries; every entry must be finite.")
-    return M
-
-
-def _statespace(value: Any, n_in: int, n_out: int, where: str) -> control.StateSpace:
-    import control
-
-    A = _matrix(_field(value, "A", where), (None, None), f"{where}.A")
-    n = A.shape[0]
-    if A.shape[1] != n:
-        raise InvalidParameterError(f"{where}.A must be square, got {A.shape[0]}x{A.shape[1]}.")
-    B = _matrix(_field(value, "B", where), (n, n_in), f"{where}.B") if n else np.zeros((0, n_in))
-    C = _matrix(_field(value, "C", where), (n_out, n), f"{where}.C") if n else np.zeros((n_out, 0))
-    D = _matrix(_field(value, "D", where), (n_out, n_in), f"{where}.D")
-    return control.ss(A, B, C, D)
-
-
-def design_from_dict(data: Any, *, source: str = "the design") -> ImpedanceDesign:
-    """The design held by the content of a design file (see :func:`load_design`)."""
-    schema = _field(data, "schema", source)
-    if schema != SCHEMA:
-        raise InvalidParameterError(f"{source} is not a sea-impedance design file (schema "
-                                    f"{schema!r}, expected {SCHEMA!r}).")
-    version = _field(data, "schema_version", source)
-    if version != SCHEMA_VERSION:
-        raise InvalidParameterError(
-            f"{source} has design schema version {version!r}; this sea-impedance "
-            f"({__version__}) reads version {SCHEMA_VERSION}. Design it again with this version.")
-    try:
-        params = SEAParameters(**_field(data, "params", source))
-        target = ImpedanceTarget(**_field(data, "target", source))
-    except TypeError as exc:
-        raise InvalidParameterError(f"{source}: params or target has unknown fields ({exc}).") \
-            from None
-    weights_data = _field(data, "weights", source)
-    weights = Weights(**{name: _statespace(_field(weights_data, name, f"{source}: weights"),
-                                           1, 1, f"{source}: weights.{name}")
-                         for name in _WEIGHTS})
-    ctrl = _field(data, "controller", source)
-    for key, want in _PORTS.items():
-        if _field(ctrl, key, f"{source}: controller") != want:
-            raise InvalidParameterError(
-                f"{source}: the controller's {key} are {ctrl[key]!r}; an impedance controller "
-                f"maps {_PORTS['inputs']} to {_PORTS['outputs']}.")
-    K = _statespace(ctrl, 2, 1, f"{source}: controller")
-    bounds = _field(data, "bounds", source)
-    certified = _field(data, "certified", source)
-    solver = _field(data, "solver", source)
-    stored = _field(data, "verified", source)
-    notes = tuple(str(n) for n in _field(data, "notes", source))
-    spec = _spec(data, source)
-    design = make_design(params, target, weights, K,
-                       gamma_e=_optional(bounds, "gamma_e", source),
-                       gamma_u=_optional(bounds, "gamma_u", source),
-                       certified_hinf=_optional(certified, "hinf", source),
-                       certified_h2=_optional(certified, "h2", source),
-                       solver_name=str(_field(solver, "name", source)),
-                       solver_status=str(_field(solver, "status", source)),
-                       notes=notes,
-                       stored_norms=(_optional(stored, "hinf", source),
-                                     _optional(stored, "h2", source)),
-                       version=str(_field(data, "package_version", source)))
-    if spec is None:
-        return design
-    # The robust figures are recorded, not recomputed (seconds per model): kept only while the
-    # controller is the one they were computed for.
-    robust = (_field(data, "metrics", source) or {}).get("robust")
-    unchanged = not design.controller_changed
-    metrics = design.metrics
-    if robust is not None and unchanged and metrics is not None:
-        metrics = dataclasses.replace(metrics, robust=dict(robust))
-    elif robust is not None:
-        design = dataclasses.replace(design, notes=design.notes + (
-            "the recorded robust check no longer applies (the controller changed); run "
-            "robust_analysis again",))
-    return dataclasses.replace(design, spec=spec, metrics=metrics)
-
-
-def _spec(data: Any, source: str) -> ImpedanceSpec | None:
-    value = data.get("spec") if isinstance(data, dict) else None
-    if value is None:
-        return None
-    if not isinstance(value, dict):
-        raise InvalidParameterError(f"{source}: spec must be a table of ImpedanceSpec fields.")
-    try:
-        return ImpedanceSpec.from_dict(value)
-    except TypeError as exc:
-        raise InvalidParameterError(f"{source}: spec is not an ImpedanceSpec ({exc}).") from None
-
-
-def _optional(data: Any, key: str, where: str) -> float | None:
-    value = _field(data, key, where)
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InvalidParameterError(f"{where}: {key} must be a finite number or null, got "
-                                    f"{value!r}.")
-    return float(value)
+def from_synthesis(result: SynthesisResult, params: SEAParameters, target: ImpedanceTarget,
+                   weights: Weights, metrics: DesignMetrics) -> ImpedanceDesign:
+    """The design of a mixed synthesis result: its verification and certificates as they are."""
+    verification = Verification(closed_loop=result.closed_loop, stable=result.stable,
+                                hinf_norm=result.hinf_norm, h2_norm=result.h2_norm,
+                                peak_frequency=result.peak_frequency,
+                                hinf_floor=result.hinf_floor)
+    provenance = Provenance(kind="mixed", solver=result.solver_info, gamma_e=result.gamma_inf,
+                            gamma_u=result.gamma_2, certified_hinf=result.certified_hinf,
+                            certified_h2=result.certified_h2,
+                            h2_minimized=result.h2_minimized, time_s=result.solver_info.time)
+    return ImpedanceDesign(params=params, target=target, weights=weights,
+                           controller=result.controller, verification=verification,
+                           provenance=provenance, metrics=metrics, notes=result.notes)

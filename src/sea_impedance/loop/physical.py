@@ -24,7 +24,7 @@ Yu and Zou (2017), Fig. 3-4, eq. (1)-(3) and (9)-(10).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, TypeAlias
+from typing import Any, Protocol, TypeAlias, runtime_checkable
 
 import control
 import numpy as np
@@ -35,14 +35,25 @@ from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import sea_state_space
 from ..model.reference import shaped_reference
 from ..model.weights import Weights
-from ..synthesis import SynthesisResult
 
-__all__ = ["DesignLike", "PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS", "LoopParts", "PhysicalLoop", "as_controller",
-           "closed_loop_physical", "physical_loop", "resolve_design", "controller_response"]
+__all__ = ["CarriesController", "DesignLike", "PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS", "LoopParts",
+           "PhysicalLoop", "as_controller", "closed_loop_physical", "physical_loop",
+           "resolve_design", "controller_response"]
 
-DesignLike: TypeAlias = SynthesisResult | control.StateSpace | control.TransferFunction
-"""What closes a loop: an :class:`~sea_impedance.ImpedanceDesign` (a SynthesisResult that
-carries its actuator, target and weights), a SynthesisResult, or a bare controller
+
+@runtime_checkable
+class CarriesController(Protocol):
+    """A value that holds a controller ``[tau_L, e] -> omega_d``: an
+    :class:`~sea_impedance.ImpedanceDesign` (which also carries its actuator, target and
+    weights) or a :class:`~sea_impedance.SynthesisResult`."""
+
+    @property
+    def controller(self) -> control.StateSpace: ...
+
+
+DesignLike: TypeAlias = CarriesController | control.StateSpace | control.TransferFunction
+"""What closes a loop: an :class:`~sea_impedance.ImpedanceDesign` (which carries its
+actuator, target and weights), a SynthesisResult, or a bare controller
 ``[tau_L, e] -> omega_d``."""
 
 PHYSICAL_INPUTS = ("phi_L", "d", "n")
@@ -120,13 +131,14 @@ def resolve_design(design: DesignLike, *, params: SEAParameters | None = None,
 
 def as_controller(controller: Any) -> control.StateSpace:
     """The continuous controller ``[tau_L, e] -> omega_d`` of a design or a bare system."""
-    if isinstance(controller, SynthesisResult):
+    if isinstance(controller, CarriesController):
         controller = controller.controller
     if isinstance(controller, control.TransferFunction):
         controller = control.ss(controller)
     if not isinstance(controller, control.StateSpace):
         raise InvalidParameterError(
-            f"controller must be a control.StateSpace, TransferFunction or SynthesisResult, "
+            f"controller must be a control.StateSpace, TransferFunction, SynthesisResult or "
+            f"ImpedanceDesign, "
             f"got {type(controller).__name__}."
         )
     if controller.ninputs != 2 or controller.noutputs != 1:

@@ -40,6 +40,7 @@ from ..analysis.frequency import (
     sensitivity_response,
 )
 from ..analysis.simulation import SimulationResult
+from ..design.value import ImpedanceDesign
 from ..errors import InvalidParameterError
 from ..loop import DesignLike, as_controller, closed_loop_physical, resolve_design
 from ..model.motion import Sinusoid
@@ -121,7 +122,7 @@ def target_text(target: ImpedanceTarget, params: SEAParameters, *,
     return "\n".join(lines)
 
 
-def bounds_text(result: SynthesisResult) -> str:
+def bounds_text(result: SynthesisResult | ImpedanceDesign) -> str:
     """The bounds asked of the synthesis beside the norms verified on its closed loop.
 
     ``"$\\gamma_e$ asked 0.033, verified 0.03211; $\\gamma_u$ asked 29.9,
@@ -138,7 +139,7 @@ def bounds_text(result: SynthesisResult) -> str:
                       one(r"\gamma_u", result.gamma_2, result.h2_norm)])
 
 
-def case_title(result: SynthesisResult, params: SEAParameters, target: ImpedanceTarget, *,
+def case_title(result: SynthesisResult | ImpedanceDesign, params: SEAParameters, target: ImpedanceTarget, *,
                name: str = "", width: int | None = None) -> str:
     """Title lines naming a case: ``name`` and the target, then the bounds.
 
@@ -150,7 +151,7 @@ def case_title(result: SynthesisResult, params: SEAParameters, target: Impedance
 
 
 def _design_title(design: DesignLike, name: str = "") -> str:
-    if not isinstance(design, SynthesisResult):
+    if not isinstance(design, SynthesisResult | ImpedanceDesign):
         raise InvalidParameterError(
             f"a case title needs the design's bounds and verified norms: pass the ImpedanceDesign "
             f"(from design_impedance_controller or load_design), got {type(design).__name__}.")
@@ -203,7 +204,7 @@ def steady_state_window(result: SimulationResult, *,
 # --------------------------------------------------------------------------- paper figures
 
 
-def figure5(result: SynthesisResult, params: SEAParameters, target: ImpedanceTarget,
+def figure5(result: SynthesisResult | ImpedanceDesign, params: SEAParameters, target: ImpedanceTarget,
             weights: Weights | None = None, *, frequency_hz: Any = None,
             path: str | Path | None = None) -> Figure:
     """Paper Fig. 5: the performance weight 1/|W_e| and the sensitivity |S|.
@@ -300,7 +301,7 @@ def figure6(runs: Sequence[tuple[str, SimulationResult]], *,
     return fig
 
 
-def figure7(result: SynthesisResult, params: SEAParameters, target: ImpedanceTarget,
+def figure7(result: SynthesisResult | ImpedanceDesign, params: SEAParameters, target: ImpedanceTarget,
             weights: Weights | None = None, *, general_target: ImpedanceTarget | None = None,
             W_phi: Any = None, frequency_hz: Any = None,
             path: str | Path | None = None) -> Figure:
@@ -447,7 +448,7 @@ def impedance_figure(design: DesignLike, *, name: str = "", frequency_hz: Any = 
 def _cases(kind: str, cases: Any) -> list[tuple[str, Any]]:
     out = list(cases)
     if not out or not all(isinstance(c, tuple) and len(c) == 2 and isinstance(c[0], str)
-                          and isinstance(c[1], SynthesisResult) for c in out):
+                          and isinstance(c[1], SynthesisResult | ImpedanceDesign) for c in out):
         raise InvalidParameterError(
             f"{kind} takes a non-empty list of (case name, ImpedanceDesign) pairs, got "
             f"{out!r:.80}; e.g. [('stiffness-0.6', design)].")

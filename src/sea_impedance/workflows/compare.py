@@ -246,7 +246,7 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
     add("mixed H2/Hinf (paper's method)", "paper",
         lambda: design_impedance_controller(params, target))
     def baseline(make_controller: Callable[[], Any]) -> Callable[[], Any]:
-        return lambda: make_design(params, target, weights, make_controller(),
+        return lambda: make_design(params, target, weights, make_controller(), kind="baseline",
                                    solver_name="baseline", solver_status="given")
     for name, controller in _baselines(params, target):
         try:
@@ -265,8 +265,8 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
         def make(kind: str = kind, tuned: list[Any] = tuned) -> Any:
             t = tune_baseline(kind, params, target, spec, weights=weights)
             tuned.append(t)
-            return make_design(params, target, weights, t.controller, solver_name="baseline",
-                               solver_status="tuned")
+            return make_design(params, target, weights, t.controller, kind="tuned",
+                               solver_name="baseline", solver_status="tuned")
         add(f"{label}, tuned for the spec", "baseline", make)
         gains = ", ".join(f"{k} {v:.4g}" for k, v in tuned[0].gains.items())
         note = f"tuned ({gains}); its constraints " + (

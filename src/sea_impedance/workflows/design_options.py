@@ -157,7 +157,7 @@ def spec_and_design(args: argparse.Namespace) -> tuple[DesignSpec, Any]:
         raise InvalidParameterError(
             f"--design {path} already fixes the actuator, target, weights and controller; "
             f"drop {', '.join(given)} (or drop --design to design anew).")
-    from ..design.value import load_design
+    from ..design.file import load_design
 
     design = load_design(path)
     spec = DesignSpec(params=design.params, target=design.target, weights=design.weights,

@@ -40,7 +40,6 @@ from ..model.paper import (
 )
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.weights import Weights
-from ..synthesis import SynthesisResult
 
 __all__ = ["CaseOutcome", "GeneralCaseDesign", "design_general_case", "reproduce_paper",
            "GENERAL_CASE_GAMMA_U", "GENERAL_CASE_CUTOFFS_HZ"]
@@ -88,7 +87,7 @@ class CaseOutcome:
     case: PaperCase
     target: ImpedanceTarget
     weights: Weights
-    result: SynthesisResult
+    result: ImpedanceDesign
     simulation: Any
     metrics: Any
     passivity: Any
@@ -108,7 +107,7 @@ def _progress(enabled: bool) -> Callable[[str], None]:
 
 
 def _sinusoid_metrics(params: SEAParameters, target: ImpedanceTarget, weights: Weights,
-                      result: SynthesisResult, *, duration: float = SIM_DURATION_S):
+                      result: ImpedanceDesign, *, duration: float = SIM_DURATION_S):
     from ..analysis.simulation import simulate
     from ..model.motion import Sinusoid
 
@@ -169,7 +168,7 @@ def design_general_case(params: SEAParameters, *, order: int = 2,
 
 
 def _case_outcome(case: PaperCase, params: SEAParameters, target: ImpedanceTarget,
-                  weights: Weights, result: SynthesisResult, gamma_e: float | None,
+                  weights: Weights, result: ImpedanceDesign, gamma_e: float | None,
                   gamma_u: float | None, band_hz: float, notes: tuple[str, ...] = ()) -> CaseOutcome:
     from ..analysis.frequency import passivity
     from ..loop import closed_loop_physical
@@ -182,7 +181,7 @@ def _case_outcome(case: PaperCase, params: SEAParameters, target: ImpedanceTarge
                        notes=notes)
 
 
-def _controller_json(result: SynthesisResult) -> dict[str, Any]:
+def _controller_json(result: ImpedanceDesign) -> dict[str, Any]:
     K = result.controller
     return {"A": np.asarray(K.A).tolist(), "B": np.asarray(K.B).tolist(),
             "C": np.asarray(K.C).tolist(), "D": np.asarray(K.D).tolist(),

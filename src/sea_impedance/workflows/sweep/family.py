@@ -25,7 +25,7 @@ def schedule_from_sweep(sweep_dir: str | Path, rate_hz: float, *,
     Every other option of the sweep must have one value among the designed points (a
     schedule is one-dimensional in K_d).
     """
-    from ...design.value import load_design
+    from ...design.file import load_design
 
     root = Path(sweep_dir)
     rows = [r for r in read_results(root) if r["status"] == "ok" and r["design"]]

@@ -48,7 +48,7 @@ def design_point(argv: list[str], params_text: str | None = None) -> dict[str, A
     params_text : str, optional
         The actuator TOML file's content; default the paper's platform.
     """
-    from ...design.value import design_json
+    from ...design.file import design_json
     from ..design_options import design_from_args
 
     t0 = time.perf_counter()

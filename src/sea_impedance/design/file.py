@@ -1,0 +1,288 @@
+"""The design file: a design as plain JSON, read back exactly (schema ``sea-impedance/design``,
+version 1).
+
+Nothing in a design file is executed or unpickled: it holds numbers, strings
+and lists only. Floats are written by Python's shortest round-trip ``repr``,
+so the controller matrices and the realized weights are read back bit for
+bit. On loading, the file is checked for consistency (schema and version,
+ports, matrix shapes, finite entries, the physical parameters' own checks)
+and the controller is verified again on the plant rebuilt from the file:
+closed-loop stability, norms and metrics are recomputed, so a controller
+edited by hand changes every result downstream, and the certificate of the
+original design is dropped when the controller is no longer the one designed.
+
+The ``provenance`` table (the design's kind and time) is optional: files written
+before it existed load as designs of the kind their solver name tells.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, get_args
+
+import numpy as np
+
+from ..errors import InvalidParameterError
+from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.spec import ImpedanceSpec
+from ..model.weights import Weights
+from ..synthesis import SolverInfo, StageInfo
+from ..version import __version__
+from .value import DesignKind, ImpedanceDesign, make_design
+
+if TYPE_CHECKING:
+    import control
+
+__all__ = ["SCHEMA", "SCHEMA_VERSION", "design_to_dict", "design_json", "save_design",
+           "load_design", "design_from_dict"]
+
+SCHEMA = "sea-impedance/design"
+SCHEMA_VERSION = 1
+_WEIGHTS = ("W_e", "W_u", "W_d", "W_n", "W_phi")
+_PORTS = {"inputs": ["tau_L", "e"], "outputs": ["omega_d"]}
+
+
+def _matrices(sys: control.StateSpace) -> dict[str, Any]:
+    return {name: np.asarray(getattr(sys, name), dtype=float).tolist() for name in "ABCD"}
+
+
+def design_to_dict(design: ImpedanceDesign) -> dict[str, Any]:
+    """The JSON-ready content of a design file."""
+    info = design.solver_info
+    return {
+        "schema": SCHEMA,
+        "schema_version": SCHEMA_VERSION,
+        "package_version": design.version,
+        "params": design.params.to_dict(),
+        "target": design.target.to_dict(),
+        "weights": {name: _matrices(getattr(design.weights, name)) for name in _WEIGHTS},
+        "bounds": {"gamma_e": design.gamma_inf, "gamma_u": design.gamma_2},
+        "certified": {"hinf": design.certified_hinf, "h2": design.certified_h2},
+        "verified": {"hinf": _finite(design.hinf_norm), "h2": _finite(design.h2_norm),
+                     "stable": bool(design.stable)},
+        "hinf_floor": design.hinf_floor,
+        "solver": {"name": info.name, "status": info.status, "iterations": info.iterations,
+                   "time_s": info.time,
+                   "stages": [dataclasses.asdict(stage) for stage in info.stages]},
+        "provenance": {"kind": design.provenance.kind,
+                       "time_s": _finite(design.provenance.time_s),
+                       "h2_minimized": design.provenance.h2_minimized},
+        "notes": list(design.notes),
+        "metrics": design.metrics.to_dict() if design.metrics is not None else None,
+        "spec": design.spec.to_dict() if design.spec is not None else None,
+        "controller": dict(_matrices(design.controller), **_PORTS),
+    }
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def design_json(design: ImpedanceDesign) -> str:
+    """The text :func:`save_design` writes: the design as JSON (schema version 1)."""
+    return json.dumps(design_to_dict(design), indent=1, allow_nan=False) + "\n"
+
+
+def save_design(design: ImpedanceDesign, path: str | Path) -> Path:
+    """Write ``design`` to ``path`` as JSON (schema version 1); returns the path."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(design_json(design), encoding="utf-8")
+    return out
+
+
+def load_design(path: str | Path) -> ImpedanceDesign:
+    """Read a design file written by :func:`save_design` (or ``sea-impedance design --out``).
+
+    Raises
+    ------
+    InvalidParameterError
+        When the file is not a design file of this schema version, or is
+        inconsistent: missing fields, ports that are not ``[tau_L, e] ->
+        omega_d``, matrices of the wrong shape, non-finite entries, or
+        parameters that fail their own checks. The message names the field.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InvalidParameterError(f"design file {str(p)!r} does not exist.") from None
+    except UnicodeDecodeError:
+        raise InvalidParameterError(f"design file {str(p)!r} is not UTF-8 text.") from None
+    try:
+        data = json.loads(text, parse_constant=_no_constant)
+    except json.JSONDecodeError as exc:
+        raise InvalidParameterError(f"design file {str(p)!r} is not valid JSON ({exc}).") from None
+    return design_from_dict(data, source=str(p))
+
+
+def _no_constant(name: str) -> None:
+    raise InvalidParameterError(f"the design file holds {name}; every number must be finite.")
+
+
+def _field(data: Any, key: str, where: str) -> Any:
+    if not isinstance(data, dict) or key not in data:
+        raise InvalidParameterError(f"{where}: the field {key!r} is missing.")
+    return data[key]
+
+
+def _matrix(value: Any, shape: tuple[int | None, int | None], where: str) -> np.ndarray:
+    """A finite real matrix of the given shape (None: any size along that axis)."""
+    try:
+        M = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(f"{where} is not a matrix of numbers.") from None
+    if M.ndim == 1 and M.size == 0:
+        M = M.reshape(0, 0)
+    if M.ndim != 2:
+        raise InvalidParameterError(f"{where} must be a matrix (a list of rows), got "
+                                    f"{M.ndim} dimension(s).")
+    for axis, want in enumerate(shape):
+        if want is not None and M.shape[axis] != want:
+            raise InvalidParameterError(
+                f"{where} has shape {M.shape[0]}x{M.shape[1]}; expected "
+                f"{'x'.join('n' if s is None else str(s) for s in shape)} "
+                f"({'rows' if axis == 0 else 'columns'} do not match).")
+    if not np.all(np.isfinite(M)):
+        raise InvalidParameterError(f"{where} has non-finite entries; every entry must be finite.")
+    return M
+
+
+def _statespace(value: Any, n_in: int, n_out: int, where: str) -> control.StateSpace:
+    import control
+
+    A = _matrix(_field(value, "A", where), (None, None), f"{where}.A")
+    n = A.shape[0]
+    if A.shape[1] != n:
+        raise InvalidParameterError(f"{where}.A must be square, got {A.shape[0]}x{A.shape[1]}.")
+    B = _matrix(_field(value, "B", where), (n, n_in), f"{where}.B") if n else np.zeros((0, n_in))
+    C = _matrix(_field(value, "C", where), (n_out, n), f"{where}.C") if n else np.zeros((n_out, 0))
+    D = _matrix(_field(value, "D", where), (n_out, n_in), f"{where}.D")
+    return control.ss(A, B, C, D)
+
+
+def design_from_dict(data: Any, *, source: str = "the design") -> ImpedanceDesign:
+    """The design held by the content of a design file (see :func:`load_design`)."""
+    schema = _field(data, "schema", source)
+    if schema != SCHEMA:
+        raise InvalidParameterError(f"{source} is not a sea-impedance design file (schema "
+                                    f"{schema!r}, expected {SCHEMA!r}).")
+    version = _field(data, "schema_version", source)
+    if version != SCHEMA_VERSION:
+        raise InvalidParameterError(
+            f"{source} has design schema version {version!r}; this sea-impedance "
+            f"({__version__}) reads version {SCHEMA_VERSION}. Design it again with this version.")
+    try:
+        params = SEAParameters(**_field(data, "params", source))
+        target = ImpedanceTarget(**_field(data, "target", source))
+    except TypeError as exc:
+        raise InvalidParameterError(f"{source}: params or target has unknown fields ({exc}).") \
+            from None
+    weights_data = _field(data, "weights", source)
+    weights = Weights(**{name: _statespace(_field(weights_data, name, f"{source}: weights"),
+                                           1, 1, f"{source}: weights.{name}")
+                         for name in _WEIGHTS})
+    ctrl = _field(data, "controller", source)
+    for key, want in _PORTS.items():
+        if _field(ctrl, key, f"{source}: controller") != want:
+            raise InvalidParameterError(
+                f"{source}: the controller's {key} are {ctrl[key]!r}; an impedance controller "
+                f"maps {_PORTS['inputs']} to {_PORTS['outputs']}.")
+    K = _statespace(ctrl, 2, 1, f"{source}: controller")
+    bounds = _field(data, "bounds", source)
+    certified = _field(data, "certified", source)
+    solver = _field(data, "solver", source)
+    stored = _field(data, "verified", source)
+    notes = tuple(str(n) for n in _field(data, "notes", source))
+    spec = _spec(data, source)
+    record = SolverInfo(name=str(_field(solver, "name", source)),
+                        status=str(_field(solver, "status", source)),
+                        iterations=int(solver.get("iterations") or 0),
+                        time=float(solver.get("time_s") or 0.0),
+                        stages=_stages(solver.get("stages") or [], source))
+    kind, time_s, h2_minimized = _provenance(data, record, source)
+    design = make_design(params, target, weights, K, kind=kind,
+                         gamma_e=_optional(bounds, "gamma_e", source),
+                         gamma_u=_optional(bounds, "gamma_u", source),
+                         certified_hinf=_optional(certified, "hinf", source),
+                         certified_h2=_optional(certified, "h2", source),
+                         solver=record, time_s=time_s, notes=notes,
+                         stored_norms=(_optional(stored, "hinf", source),
+                                       _optional(stored, "h2", source)),
+                         version=str(_field(data, "package_version", source)))
+    if not h2_minimized:
+        design = dataclasses.replace(design, provenance=dataclasses.replace(
+            design.provenance, h2_minimized=False))
+    if spec is None:
+        return design
+    # The robust figures are recorded, not recomputed (seconds per model): kept only while the
+    # controller is the one they were computed for.
+    robust = (_field(data, "metrics", source) or {}).get("robust")
+    unchanged = not design.controller_changed
+    metrics = design.metrics
+    if robust is not None and unchanged and metrics is not None:
+        metrics = dataclasses.replace(metrics, robust=dict(robust))
+    elif robust is not None:
+        design = dataclasses.replace(design, notes=design.notes + (
+            "the recorded robust check no longer applies (the controller changed); run "
+            "robust_analysis again",))
+    return dataclasses.replace(design, spec=spec, metrics=metrics)
+
+
+def _stages(value: Any, source: str) -> tuple[StageInfo, ...]:
+    """The LMI solves of the solver record (absent from older files)."""
+    if not isinstance(value, list):
+        raise InvalidParameterError(f"{source}: solver.stages must be a list of solves.")
+    try:
+        return tuple(StageInfo(purpose=str(v["purpose"]), status=str(v["status"]),
+                               iterations=int(v["iterations"]),
+                               setup_time=float(v["setup_time"]),
+                               solve_time=float(v["solve_time"])) for v in value)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InvalidParameterError(f"{source}: solver.stages holds a solve without its "
+                                    f"purpose, status, iterations, setup_time and solve_time "
+                                    f"({exc!r}).") from None
+
+
+def _provenance(data: dict[str, Any], solver: SolverInfo,
+                source: str) -> tuple[DesignKind, float, bool]:
+    """The design's kind, time and whether H2 was minimized; inferred for older files."""
+    value = data.get("provenance")
+    if value is None:
+        # Written before the provenance table: the solver's name and status tell the kind.
+        kind: DesignKind = ("spec" if solver.name == "SLSQP" else
+                            "tuned" if (solver.name, solver.status) == ("baseline", "tuned") else
+                            "baseline" if solver.name == "baseline" else
+                            "given" if solver.name == "none" else "mixed")
+        return kind, float("nan"), True
+    kind = _field(value, "kind", f"{source}: provenance")
+    if kind not in get_args(DesignKind):
+        raise InvalidParameterError(f"{source}: provenance.kind is {kind!r}; expected one of "
+                                    f"{', '.join(get_args(DesignKind))}.")
+    time_s = _optional(value, "time_s", f"{source}: provenance")
+    return kind, math.nan if time_s is None else time_s, bool(value.get("h2_minimized", True))
+
+
+def _spec(data: Any, source: str) -> ImpedanceSpec | None:
+    value = data.get("spec") if isinstance(data, dict) else None
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise InvalidParameterError(f"{source}: spec must be a table of ImpedanceSpec fields.")
+    try:
+        return ImpedanceSpec.from_dict(value)
+    except TypeError as exc:
+        raise InvalidParameterError(f"{source}: spec is not an ImpedanceSpec ({exc}).") from None
+
+
+def _optional(data: Any, key: str, where: str) -> float | None:
+    value = _field(data, key, where)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InvalidParameterError(f"{where}: {key} must be a finite number or null, got "
+                                    f"{value!r}.")
+    return float(value)
