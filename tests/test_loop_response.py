@@ -4,7 +4,10 @@ The specification design and the baseline tuner optimize ModelGrid's figures; th
 verification judges with the physical loop's state space (continuous) and the
 sampled-data loop's state space with the hand as an exosystem (loop/sampled.py). Here
 the grid's two loops must equal those, frequency by frequency, to 1e-9: the design
-optimizes exactly what it is judged on.
+optimizes exactly what it is judged on. The last test feeds one controller through
+every consumer (robust analysis, the design value's metrics, compare's row, the
+specification design's objective; the tuner's is the test above it) and gets the same
+figures to 1e-9.
 """
 
 from __future__ import annotations
@@ -111,3 +114,46 @@ def test_the_grid_poles_are_the_loops_poles(target, delay):
                                            computation_delay=delay)
             assert radius[m] == pytest.approx(want, rel=1e-9)
     assert np.max(radii[0]) < 1.0 < np.max(radii[1])
+
+
+@pytest.mark.parametrize("rate_hz", [None, 1000.0], ids=["continuous", "1kHz"])
+def test_one_controller_through_every_path_gives_the_same_figures(rate_hz):
+    # The one judge: a controller's error and velocity at the hand tone, per model, are the
+    # same figures whichever consumer asks: the robust analysis (the worse of its
+    # continuous loop and its sampled-data loop, each built by state space), the metrics of
+    # the design value (the continuous physical loop), compare's table row, and the
+    # objective the specification design optimizes for its own structure's controller.
+    from sea_impedance.analysis.robust import robust_analysis
+    from sea_impedance.design.spec import _STARTS, _Problem
+    from sea_impedance.design.value import make_design
+    from sea_impedance.workflows.compare import _row
+
+    target = ImpedanceTarget.stiffness(0.6, P)
+    weights = Weights.paper(P, target)
+    spec = ImpedanceSpec(rate_hz=rate_hz, uncertainty=ParameterUncertainty.uniform(
+        0.1, ("J_A", "K_s")), verification_samples=3)
+    K = _controller(target)
+    design = make_design(P, target, weights, K, kind="baseline")
+    report = robust_analysis(design, spec=spec)
+    models = [c.params for c in report.models]
+    grid = ModelGrid(models, target, weights, spec)
+    fig = grid.controller_figures(K)
+    assert len(models) == 1 + 4 + 3
+    assert_allclose(fig.error_Nm, [c.worst("tracking_error_Nm") for c in report.models],
+                    rtol=1e-9)
+    assert_allclose(fig.velocity_rad_s, [c.worst("peak_velocity_rad_s") for c in report.models],
+                    rtol=1e-9)
+    nominal = ModelGrid(models[:1], target, weights, ImpedanceSpec(rate_hz=None))
+    assert design.metrics.tracking_error_Nm == pytest.approx(
+        float(nominal.controller_figures(K).error_Nm[0]), rel=1e-9)
+    row = _row("cascade", "baseline", design, spec, 0.0, None)
+    assert row.worst_model_error_Nm == pytest.approx(float(np.max(fig.error_Nm)), rel=1e-9)
+    assert row.tracking_error_Nm == design.metrics.tracking_error_Nm
+    # the specification design's objective is the judge's figure of the controller it realizes
+    problem = _Problem(P, target, spec, grid)
+    start = _STARTS[0]
+    x = np.array([np.log(v) for v in start[:5]] + [start[5], np.log(start[6])])
+    rows, _, _ = problem.responses(x)
+    judged = grid.controller_figures(problem.controller(x))
+    assert_allclose(rows[:, 0], judged.error_Nm, rtol=1e-9)
+    assert_allclose(rows[:, 3], judged.velocity_rad_s, rtol=1e-9)
