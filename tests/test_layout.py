@@ -137,3 +137,66 @@ def test_the_old_discretize_path_warns_and_leaves_the_packages_function_in_place
     assert any(issubclass(w.category, DeprecationWarning)
                and "moved to sea_impedance.lti.discretize" in str(w.message) for w in caught)
     assert deploy.discretize is moved.discretize
+
+
+def _module_graph() -> dict[str, set[str]]:
+    """Each module's imports of other package modules: at module level, in TYPE_CHECKING
+    blocks and inside functions (``from . import file`` names the module ``file``)."""
+    modules = {".".join(p.relative_to(PACKAGE).with_suffix("").parts): p
+               for p in PACKAGE.rglob("*.py")}
+
+    def module_of(dotted: str) -> str | None:
+        while dotted and dotted not in modules:
+            dotted = dotted.rpartition(".")[0]     # "loop.physical.as_controller" -> module
+        return dotted or None
+
+    graph: dict[str, set[str]] = {}
+    for name, path in modules.items():
+        here = name.split(".")
+        package = here[:-1] if here[-1] != "__init__" else here[:-1]
+        targets = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if not isinstance(node, ast.ImportFrom):
+                continue
+            if node.level:
+                base = ".".join(package[:len(package) - (node.level - 1)])
+                dotted = ".".join(x for x in (base, node.module) if x)
+            elif (node.module or "").startswith("sea_impedance"):
+                dotted = node.module.removeprefix("sea_impedance").lstrip(".")
+            else:
+                continue
+            for alias in node.names:
+                found = module_of(f"{dotted}.{alias.name}" if dotted else alias.name)
+                if found is None or found.endswith("__init__") and dotted:
+                    found = module_of(dotted)
+                if found and found != name and not found.endswith("__init__") \
+                        and found.rpartition(".")[2] != "__init__":
+                    targets.add(found)
+        graph[name] = targets
+    return graph
+
+
+def test_no_two_modules_import_each_other_even_for_types_or_inside_functions():
+    # A cycle of imports (module level, TYPE_CHECKING blocks, or inside functions) ties
+    # modules that can then not be read, tested or moved apart. A package's __init__, which
+    # only hands its modules' names on, is left out.
+    graph = _module_graph()
+    state: dict[str, int] = {}
+    cycles: list[list[str]] = []
+
+    def visit(node: str, stack: list[str]) -> None:
+        state[node] = 1
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == 1:
+                cycles.append(stack[stack.index(nxt):] + [nxt])
+            elif nxt not in state:
+                visit(nxt, [*stack, nxt])
+        state[node] = 2
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    assert not cycles, cycles
+    # the graph is read: the design value imports its provenance, the file its value
+    assert "design.provenance" in graph["design.value"]
+    assert "design.value" in graph["design.file"]

@@ -25,7 +25,7 @@ MOVED = {
     "reference": "model.reference", "motion": "model.motion", "spec": "model.spec",
     "paper": "model.paper", "reduction": "lti.reduction",
     "deploy.sampled_data": "loop.sampled",
-    "generalized": "design.impedance_plant", "impedance_design": "design.value",
+    "generalized": "design.impedance_plant", "impedance_design": "design.file",
     "spec_design": "design.spec", "baselines": "design.baselines",
     "baseline_tuning": "design.tuning", "diagnostics": "design.diagnostics",
     "metrics": "analysis.metrics", "simulation": "analysis.simulation",

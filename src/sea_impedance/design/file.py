@@ -31,67 +31,25 @@ from ..model.spec import ImpedanceSpec
 from ..model.weights import Weights
 from ..synthesis import SolverInfo, StageInfo
 from ..version import __version__
-from .value import DesignKind, ImpedanceDesign, make_design
+from .provenance import DesignKind
+from .value import (
+    _PORTS,
+    _WEIGHTS,
+    SCHEMA,
+    SCHEMA_VERSION,
+    ImpedanceDesign,
+    design_json,
+    design_to_dict,
+    make_design,
+    save_design,
+)
 
 if TYPE_CHECKING:
     import control
 
-__all__ = ["SCHEMA", "SCHEMA_VERSION", "design_to_dict", "design_json", "save_design",
-           "load_design", "design_from_dict"]
+__all__ = ["SCHEMA", "SCHEMA_VERSION", "ImpedanceDesign", "make_design", "design_to_dict",
+           "design_json", "save_design", "load_design", "design_from_dict"]
 
-SCHEMA = "sea-impedance/design"
-SCHEMA_VERSION = 1
-_WEIGHTS = ("W_e", "W_u", "W_d", "W_n", "W_phi")
-_PORTS = {"inputs": ["tau_L", "e"], "outputs": ["omega_d"]}
-
-
-def _matrices(sys: control.StateSpace) -> dict[str, Any]:
-    return {name: np.asarray(getattr(sys, name), dtype=float).tolist() for name in "ABCD"}
-
-
-def design_to_dict(design: ImpedanceDesign) -> dict[str, Any]:
-    """The JSON-ready content of a design file."""
-    info = design.solver_info
-    return {
-        "schema": SCHEMA,
-        "schema_version": SCHEMA_VERSION,
-        "package_version": design.version,
-        "params": design.params.to_dict(),
-        "target": design.target.to_dict(),
-        "weights": {name: _matrices(getattr(design.weights, name)) for name in _WEIGHTS},
-        "bounds": {"gamma_e": design.gamma_inf, "gamma_u": design.gamma_2},
-        "certified": {"hinf": design.certified_hinf, "h2": design.certified_h2},
-        "verified": {"hinf": _finite(design.hinf_norm), "h2": _finite(design.h2_norm),
-                     "stable": bool(design.stable)},
-        "hinf_floor": design.hinf_floor,
-        "solver": {"name": info.name, "status": info.status, "iterations": info.iterations,
-                   "time_s": info.time,
-                   "stages": [dataclasses.asdict(stage) for stage in info.stages]},
-        "provenance": {"kind": design.provenance.kind,
-                       "time_s": _finite(design.provenance.time_s),
-                       "h2_minimized": design.provenance.h2_minimized},
-        "notes": list(design.notes),
-        "metrics": design.metrics.to_dict() if design.metrics is not None else None,
-        "spec": design.spec.to_dict() if design.spec is not None else None,
-        "controller": dict(_matrices(design.controller), **_PORTS),
-    }
-
-
-def _finite(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
-
-
-def design_json(design: ImpedanceDesign) -> str:
-    """The text :func:`save_design` writes: the design as JSON (schema version 1)."""
-    return json.dumps(design_to_dict(design), indent=1, allow_nan=False) + "\n"
-
-
-def save_design(design: ImpedanceDesign, path: str | Path) -> Path:
-    """Write ``design`` to ``path`` as JSON (schema version 1); returns the path."""
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(design_json(design), encoding="utf-8")
-    return out
 
 
 def load_design(path: str | Path) -> ImpedanceDesign:

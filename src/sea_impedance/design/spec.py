@@ -60,7 +60,6 @@ import math
 import time
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import control
 import numpy as np
@@ -77,6 +76,7 @@ from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import G1, G2
 from ..model.spec import ImpedanceSpec
 from ..model.weights import Weights
+from .provenance import SpecDesignInfo
 from .value import ImpedanceDesign, make_design
 
 __all__ = ["design_for_spec", "SpecDesignInfo"]
@@ -96,31 +96,6 @@ FEEDFORWARD_ORDERS = (3, 5)
 #: SLSQP iterations of the screening run from every start and order, and of the polish of
 #: the best screened candidates.
 _SCREEN_ITER, _POLISH_ITER, _POLISHED = 25, 300, 2
-
-
-@dataclass(frozen=True)
-class SpecDesignInfo:
-    """How a specification design went: the numbers chosen, the checks, the time.
-
-    Attributes
-    ----------
-    parameters : dict of str to float
-        The seven numbers of the controller structure (see the module docstring).
-    design_models : int
-        Models the numbers were chosen on (nominal and vertices).
-    attempts : int
-        Design rounds (each failing verification tightens the design margins).
-    robust : RobustReport
-        The verification on models the design did not use, and the sampled loop.
-    time_s : float
-        Wall time, s.
-    """
-
-    parameters: dict[str, float]
-    design_models: int
-    attempts: int
-    robust: RobustReport
-    time_s: float
 
 
 class _Problem:

@@ -6,20 +6,24 @@ generalized plant (paper eq. 10) and its :class:`Provenance` (how it was made:
 kind, optimizer, bounds, certificates, time), plus its metrics.
 :func:`make_design` makes one of any controller and verifies it there,
 independently of how it was made; :func:`from_synthesis` of a mixed synthesis
-result. The design file is :mod:`sea_impedance.design.file`.
+result. The design is written here (:func:`save_design`, schema
+``sea-impedance/design`` version 1: plain JSON, floats by their shortest
+round-trip ``repr``, so matrices and weights read back bit for bit); it is read,
+checked and verified again by :mod:`sea_impedance.design.file`.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, get_args
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..analysis.metrics import DesignMetrics, design_metrics
-from ..errors import InvalidParameterError
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.spec import ImpedanceSpec
 from ..model.weights import Weights
@@ -34,140 +38,16 @@ from ..synthesis import (
 )
 from ..version import __version__
 from .impedance_plant import GeneralizedPlant, build_impedance_plant
+from .provenance import DesignKind, Provenance, Verification
 
 if TYPE_CHECKING:
     import control
 
-    from .spec import SpecDesignInfo
+    from .provenance import SpecDesignInfo
 
 __all__ = ["ImpedanceDesign", "Verification", "Provenance", "DesignKind", "make_design",
-           "from_synthesis", "verify_on_plant"]
-
-_FILE_NAMES = ("SCHEMA", "SCHEMA_VERSION", "design_to_dict", "design_json", "save_design",
-               "load_design", "design_from_dict")
-
-
-def __getattr__(name: str) -> Any:
-    # The file's names were defined here before the file had a module of its own.
-    if name in _FILE_NAMES:
-        from . import file
-
-        return getattr(file, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def _package_version() -> str:
-    return __version__
-
-
-DesignKind = Literal["mixed", "spec", "baseline", "tuned", "given"]
-"""How a design's controller was made: ``"mixed"`` (the mixed H2/H-infinity LMIs, paper
-Section 3), ``"spec"`` (:func:`~sea_impedance.design_for_spec`), ``"baseline"`` (a
-textbook controller with its rule's gains), ``"tuned"`` (a baseline structure tuned for a
-specification) or ``"given"`` (a controller handed to :func:`make_design`)."""
-_KINDS = get_args(DesignKind)
-
-
-@dataclass(frozen=True)
-class Verification:
-    """The controller checked on its generalized plant, independently of how it was made.
-
-    Attributes
-    ----------
-    closed_loop : control.StateSpace
-        From ``w`` to ``[z_inf; z_2]`` (paper eq. 10 closed by the controller).
-    stable : bool
-        Every closed-loop pole in the open left half plane.
-    hinf_norm : float
-        H-infinity norm of the error channel (Hamiltonian test; inf when unstable).
-    h2_norm : float
-        H2 norm of the motor-effort channel (Gramian; inf when unstable or when the
-        loop has a direct feedthrough from w to z_2, as a controller with a
-        feedthrough of its own has).
-    peak_frequency : float
-        Where the H-infinity norm is reached, rad/s (nan when unstable).
-    hinf_floor : float
-        The lowest H-infinity norm any controller reaches because of the plant's
-        feedthrough.
-    """
-
-    closed_loop: control.StateSpace
-    stable: bool
-    hinf_norm: float
-    h2_norm: float
-    peak_frequency: float
-    hinf_floor: float
-
-
-@dataclass(frozen=True)
-class Provenance:
-    """Where a design's controller came from: method, optimizer, certificates, time.
-
-    Attributes
-    ----------
-    kind : {"mixed", "spec", "baseline", "tuned", "given"}
-        See :data:`DesignKind`.
-    solver : SolverInfo
-        The optimizer's record: the LMI solver and its stages for a mixed design,
-        ``SLSQP`` for a specification design, ``none`` for a given controller.
-    gamma_e, gamma_u : float or None
-        The bounds asked of a mixed design (paper eqs. 13 and 14).
-    certified_hinf, certified_h2 : float or None
-        The bounds the LMI solution certifies (common Lyapunov matrix); None when no
-        certificate applies.
-    h2_minimized : bool
-        False when the mixed LMIs failed at the H-infinity bound and the controller is
-        the H-infinity one with a roll-off.
-    time_s : float
-        Wall time of the design, s (nan when unknown, as for a file).
-    controller_changed : bool
-        The controller is not the one designed (a design file edited by hand): its
-        verified norms differ from those stored with it and the certificate is dropped.
-    spec_info : SpecDesignInfo or None
-        How a specification design went (not saved).
-    version : str
-        The sea-impedance version that made the design.
-    """
-
-    kind: DesignKind
-    solver: SolverInfo
-    gamma_e: float | None = None
-    gamma_u: float | None = None
-    certified_hinf: float | None = None
-    certified_h2: float | None = None
-    h2_minimized: bool = True
-    time_s: float = float("nan")
-    controller_changed: bool = False
-    spec_info: SpecDesignInfo | None = field(default=None, compare=False)
-    version: str = field(default_factory=_package_version)
-
-    def __post_init__(self) -> None:
-        if self.kind not in _KINDS:
-            raise InvalidParameterError(f"provenance kind {self.kind!r} is unknown; use one "
-                                        f"of {', '.join(_KINDS)}.")
-
-    def describe(self) -> str:
-        """One line: how the controller was made, by what, in how long."""
-        s = self.solver
-        took = "" if math.isnan(self.time_s) else f", {_duration(self.time_s)}"
-        if self.kind == "mixed":
-            return (f"mixed H2/H-infinity design (LMIs, solver {s.name} {s.status}, "
-                    f"{len(s.stages)} solve(s){took})")
-        if self.kind == "spec":
-            info = self.spec_info
-            how = (f" on {info.design_models} design models, {info.attempts} round(s)"
-                   if info is not None else "")
-            return f"specification design ({s.name}{how}{took})"
-        if self.kind == "tuned":
-            return f"baseline structure tuned for a specification{took}"
-        if self.kind == "baseline":
-            return "baseline controller (its rule's gains)"
-        return "given controller"
-
-
-def _duration(seconds: float) -> str:
-    return f"{seconds * 1e3:.0f} ms" if seconds < 1.0 else f"{seconds:.1f} s"
-
+           "from_synthesis", "verify_on_plant", "SCHEMA", "SCHEMA_VERSION", "design_to_dict",
+           "design_json", "save_design"]
 
 @dataclass(frozen=True, eq=False)
 class ImpedanceDesign:
@@ -331,9 +211,7 @@ class ImpedanceDesign:
         return build_impedance_plant(self.params, self.target, self.weights)
 
     def save(self, path: str | Path) -> Path:
-        """Write the design as JSON (:func:`sea_impedance.save_design`); returns the path."""
-        from .file import save_design
-
+        """Write the design as JSON (:func:`save_design`); returns the path."""
         return save_design(self, path)
 
     def summary(self) -> str:
@@ -424,7 +302,7 @@ def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights
                                                iterations=0, time=0.0),
         gamma_e=gamma_e, gamma_u=gamma_u, certified_hinf=certified_hinf,
         certified_h2=certified_h2, time_s=time_s, controller_changed=controller_changed,
-        version=version or _package_version())
+        version=version or __version__)
     metrics = design_metrics(K, params=params, target=target, weights=weights)
     return ImpedanceDesign(params=params, target=target, weights=weights, controller=K,
                            verification=verification, provenance=provenance, metrics=metrics,
@@ -445,3 +323,60 @@ def from_synthesis(result: SynthesisResult, params: SEAParameters, target: Imped
     return ImpedanceDesign(params=params, target=target, weights=weights,
                            controller=result.controller, verification=verification,
                            provenance=provenance, metrics=metrics, notes=result.notes)
+
+
+# -- the design file's writer (its reader, which verifies again, is design/file.py) ----------
+
+SCHEMA = "sea-impedance/design"
+SCHEMA_VERSION = 1
+_WEIGHTS = ("W_e", "W_u", "W_d", "W_n", "W_phi")
+_PORTS = {"inputs": ["tau_L", "e"], "outputs": ["omega_d"]}
+
+
+def _matrices(sys: control.StateSpace) -> dict[str, Any]:
+    return {name: np.asarray(getattr(sys, name), dtype=float).tolist() for name in "ABCD"}
+
+
+def design_to_dict(design: ImpedanceDesign) -> dict[str, Any]:
+    """The JSON-ready content of a design file."""
+    info = design.solver_info
+    return {
+        "schema": SCHEMA,
+        "schema_version": SCHEMA_VERSION,
+        "package_version": design.version,
+        "params": design.params.to_dict(),
+        "target": design.target.to_dict(),
+        "weights": {name: _matrices(getattr(design.weights, name)) for name in _WEIGHTS},
+        "bounds": {"gamma_e": design.gamma_inf, "gamma_u": design.gamma_2},
+        "certified": {"hinf": design.certified_hinf, "h2": design.certified_h2},
+        "verified": {"hinf": _finite(design.hinf_norm), "h2": _finite(design.h2_norm),
+                     "stable": bool(design.stable)},
+        "hinf_floor": design.hinf_floor,
+        "solver": {"name": info.name, "status": info.status, "iterations": info.iterations,
+                   "time_s": info.time,
+                   "stages": [dataclasses.asdict(stage) for stage in info.stages]},
+        "provenance": {"kind": design.provenance.kind,
+                       "time_s": _finite(design.provenance.time_s),
+                       "h2_minimized": design.provenance.h2_minimized},
+        "notes": list(design.notes),
+        "metrics": design.metrics.to_dict() if design.metrics is not None else None,
+        "spec": design.spec.to_dict() if design.spec is not None else None,
+        "controller": dict(_matrices(design.controller), **_PORTS),
+    }
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def design_json(design: ImpedanceDesign) -> str:
+    """The text :func:`save_design` writes: the design as JSON (schema version 1)."""
+    return json.dumps(design_to_dict(design), indent=1, allow_nan=False) + "\n"
+
+
+def save_design(design: ImpedanceDesign, path: str | Path) -> Path:
+    """Write ``design`` to ``path`` as JSON (schema version 1); returns the path."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(design_json(design), encoding="utf-8")
+    return out
