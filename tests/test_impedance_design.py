@@ -198,7 +198,9 @@ def test_an_older_file_without_provenance_loads_with_the_kind_its_solver_tells()
     assert design.kind == "spec" and design.spec is not None
     first = design.summary().splitlines()[0]
     assert first.startswith("specification design (SLSQP"), first
-    assert "h2=inf (a direct feedthrough" in design.summary()
+    # no weighted norms for a controller that was not designed on them (issue 24)
+    assert "hinf=" not in design.summary() and "h2=" not in design.summary()
+    assert "closed loop on the generalized plant: stable=True" in design.summary()
 
 
 @pytest.mark.parametrize("kind, message", [

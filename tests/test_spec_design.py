@@ -187,3 +187,31 @@ def test_cli_specification_mode(tmp_path, capsys):
     capsys.readouterr()
     assert main(["design", "--kd-fraction", "0.3", "--robust", "0.1", "--gamma-e", "0.05"]) == 2
     assert "drop --gamma-e or the specification options" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_loop_rate_is_a_constraint_of_the_design_on_an_industrial_actuator():
+    # Issue 24's industrial SEA (K_s 300 Nm/rad, J_A 0.05 kg m^2, velocity limit 6 rad/s) at
+    # K_d = 0.5 K_s: the structure's poles met the loop-rate rule (rate >= 2 x 5 x pole), but
+    # the realized and reduced controller had a pole at 124 Hz, and the design ended in
+    # "loop rate 1000 Hz is too low ... needs 1239 Hz". The rule is now a constraint of the
+    # design: the round whose controller breaks it lowers the structure's poles.
+    from sea_impedance.lti.discretize import NYQUIST_MARGIN
+
+    p = si.SEAParameters(K_s=300.0, J_A=0.05, b_f=0.5, K_pv=10.0, K_iv=200.0, r=0.01,
+                         K_g=50.0, velocity_limit=6.0)
+    spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1, ("J_A", "K_s")),
+                            verification_samples=8)
+    messages: list[str] = []
+    design = si.design_for_spec(p, si.ImpedanceTarget.stiffness(0.5, p), spec,
+                                progress=messages.append)
+    fastest_hz = float(np.max(np.abs(np.linalg.eigvals(np.asarray(design.controller.A))))) / (
+        2 * math.pi)
+    assert fastest_hz <= spec.rate_hz / (2 * NYQUIST_MARGIN)
+    r = design.metrics.robust
+    assert r["all_stable"] and r["all_passive"] and r["rate_hz"] == 1000.0
+    assert r["worst_peak_velocity_rad_s"] <= p.velocity_limit
+    # it runs at the rate: discretized by the package's rule, and stable in the sampled loop
+    check = sampled_data_check(design, spec.rate_hz)
+    assert check.stable
+    assert any("loop-rate rule" in m for m in messages), messages

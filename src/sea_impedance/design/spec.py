@@ -121,8 +121,9 @@ class _Problem:
         self.damping_unit = abs(np.polyval(self.Pd.num, 1j * w0)) / w0 * 1e-2
         self.velocity_cap = spec.velocity_cap(params)
         # Discretizable at the loop rate: poles below rate / (2 NYQUIST_MARGIN) (discretize.py).
-        self.pole_limit_hz = (0.98 * spec.rate_hz / (2 * NYQUIST_MARGIN) if spec.rate_hz
-                              else 1e4)
+        # The loop-rate rule's fastest controller pole (rate / (2 NYQUIST_MARGIN)), Hz; the
+        # design keeps its structure's poles below margins["pole"] of it.
+        self.rate_pole_hz = spec.rate_hz / (2 * NYQUIST_MARGIN) if spec.rate_hz else 1e4
         self.velocity_limits = grid.velocity_limits
 
     @staticmethod
@@ -215,7 +216,7 @@ class _Problem:
         band_limit = self.spec.max_band_error_Nm
         return np.concatenate([
             self.stability(x) - 1e-3,
-            [math.log(self.pole_limit_hz / self.fastest_pole_hz(x))],
+            [math.log(margins["pole"] * self.rate_pole_hz / self.fastest_pole_hz(x))],
             t - np.log(rows[:, 0]),
             5.0 * (margins["sensitivity"] - rows[:, 1]),
             rows[:, 2],
@@ -291,8 +292,9 @@ class _Problem:
         checks = [
             ("closed-loop stability on a design model (a stability margin)", stable, 1e-3,
              stable - 1e-3),
-            ("fastest controller pole (Hz)", self.fastest_pole_hz(x), self.pole_limit_hz,
-             math.log(self.pole_limit_hz / self.fastest_pole_hz(x))),
+            ("fastest controller pole (Hz)", self.fastest_pole_hz(x),
+             margins["pole"] * self.rate_pole_hz,
+             math.log(margins["pole"] * self.rate_pole_hz / self.fastest_pole_hz(x))),
             ("peak sensitivity |S| on a design model", float(rows[:, 1].max()),
              spec.max_sensitivity, 5.0 * (margins["sensitivity"] - float(rows[:, 1].max()))),
             ("passivity margin over the passivity band on a design model (deg)",
@@ -378,6 +380,11 @@ def _failures(report: RobustReport, spec: ImpedanceSpec, params: SEAParameters,
 
 
 #: How a failed verification tightens the design margin it names.
+def _fastest_pole_hz(K: control.StateSpace) -> float:
+    A = np.asarray(K.A, dtype=float)
+    return float(np.max(np.abs(np.linalg.eigvals(A)))) / (2 * math.pi) if A.size else 0.0
+
+
 _TIGHTEN = {"sensitivity": lambda v: v * 0.95, "passivity_buffer_deg": lambda v: v + 0.25,
             "velocity": lambda v: v * 0.99, "gain": lambda v: v * 0.9,
             "band_error": lambda v: v * 0.97}
@@ -466,7 +473,7 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
     models = problem.grid.models
     margins = {"sensitivity": spec.max_sensitivity * 0.97,
                "passivity_buffer_deg": 0.1, "velocity": 0.995, "band_error": 0.97,
-               "gain": spec.max_controller_gain * 0.97}
+               "gain": spec.max_controller_gain * 0.97, "pole": 0.98}
     last: list[tuple[str, str, float, float]] = []
     reduced: ReducedController | None = None
     where = ""
@@ -483,6 +490,19 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
         x, _ = found
         reduced = reduce_controller(problem.controller(x), spec.max_order)
         K = reduced.controller
+        fastest = _fastest_pole_hz(K)
+        if spec.rate_hz and fastest > problem.rate_pole_hz:
+            # The realized controller (its blocks' product, reduced) has a pole faster than its
+            # structure's (repeated poles at the limit split apart): the loop-rate rule is a
+            # constraint of the design, so the next round keeps the structure further below it.
+            last = [("pole", f"fastest pole of the realized controller at {spec.rate_hz:g} Hz "
+                     f"(Hz; the rule rate >= 2 x {NYQUIST_MARGIN:g} x pole)", fastest,
+                     problem.rate_pole_hz)]
+            say(f"  the realized controller's fastest pole {fastest:.4g} Hz is above the "
+                f"loop-rate rule's {problem.rate_pole_hz:.4g} Hz: the structure's poles go "
+                "lower")
+            margins["pole"] *= min(0.9, 0.97 * problem.rate_pole_hz / fastest)
+            continue
         design = make_design(params, target, weights, K, kind="spec", solver_name="SLSQP",
                              solver_status="converged",
                              notes=("designed from a specification (design_for_spec): "

@@ -227,13 +227,17 @@ class ImpedanceDesign:
                 lines.append(f"  note: status {p.solver.status}: the solver stopped short of "
                              "its accuracy target, so the certified bounds are approximate; "
                              "the verified norms below are independent of it.")
-        h2 = (f"{v.h2_norm:.6g}" if math.isfinite(v.h2_norm) or not v.stable
-              else "inf (a direct feedthrough from w to the motor-effort channel)")
-        lines += [f"  verified:  hinf={v.hinf_norm:.6g}  h2={h2}  stable={v.stable}",
-                  f"  H-infinity floor from feedthrough: {v.hinf_floor:.6g}",
-                  f"  controller order {self.controller.nstates}, fastest pole "
-                  f"{np.max(np.abs(self.controller_poles)) if self.controller_poles.size else 0:.4g}"
-                  " rad/s"]
+        fastest = np.max(np.abs(self.controller_poles)) if self.controller_poles.size else 0.0
+        if p.kind == "mixed":
+            lines += [f"  verified:  hinf={v.hinf_norm:.6g}  h2={v.h2_norm:.6g}  "
+                      f"stable={v.stable}",
+                      f"  H-infinity floor from feedthrough: {v.hinf_floor:.6g}"]
+        else:
+            # The weighted norms are the mixed design's objective, not this controller's: only
+            # the stability of its loop on the generalized plant is reported here.
+            lines.append(f"  closed loop on the generalized plant: stable={v.stable}")
+        lines.append(f"  controller order {self.controller.nstates}, fastest pole "
+                     f"{fastest:.4g} rad/s")
         lines += [f"  note: {note}" for note in self.notes]
         lines.append(self.metrics.summary())
         return "\n".join(lines)
