@@ -144,3 +144,41 @@ def test_every_declared_request_option_reaches_its_field_and_shows_its_default(c
     for option in options:
         assert " ".join(option.help_text(defaults).split()) in page, option.flag
     assert "(default 1000)" in page and "above 20 Hz" in page
+
+
+# -- defaults from the actuator (issue 24): the paper's scenario only on the paper's platform --
+
+def test_the_defaults_come_from_the_actuator_and_are_the_papers_on_its_platform():
+    from sea_impedance.model.spec import default_amplitude_rad, default_controller_gain
+
+    paper = si.SEAParameters.paper()
+    assert si.ImpedanceSpec.for_actuator(paper) == si.ImpedanceSpec()
+    # issue 24's industrial SEA: 300 Nm/rad, 6 rad/s
+    p = paper.replace(K_s=300.0, J_A=0.05, b_f=0.5, K_pv=10.0, K_iv=200.0,
+                      velocity_limit=6.0)
+    spec = si.ImpedanceSpec.for_actuator(p, rate_hz=2000.0)
+    # 2 rad x 6 / 44 (the paper's motion asks 25.1 of 44 rad/s; this one 3.4 of 6)
+    assert spec.amplitude_rad == pytest.approx(2.0 * 6.0 / 44.0, rel=1e-15)
+    assert 2 * np.pi * 2.0 * spec.amplitude_rad / p.velocity_limit == pytest.approx(
+        2 * np.pi * 2.0 * 2.0 / 44.0)
+    # 1e4 x 0.0484 / 300: the loop gain |C| K_s / omega at 20 Hz bounded where the paper's is
+    assert spec.max_controller_gain == pytest.approx(1e4 * 0.0484 / 300.0, rel=1e-15)
+    assert spec.rate_hz == 2000.0
+    given = si.ImpedanceSpec.for_actuator(p, amplitude_rad=0.1, max_controller_gain=5.0)
+    assert (given.amplitude_rad, given.max_controller_gain) == (0.1, 5.0)
+    assert default_amplitude_rad(paper) == 2.0 and default_controller_gain(paper) == 1e4
+    with pytest.raises(si.InvalidParameterError, match="params must be SEAParameters, got dict"):
+        si.ImpedanceSpec.for_actuator({"K_s": 1.0})
+
+
+def test_a_design_is_judged_on_a_motion_its_actuator_can_make():
+    # A given controller on the industrial SEA: its metrics use the actuator's default motion
+    # (2 rad x 6 / 44 = 0.273 rad at 2 Hz), not the paper's 2 rad (25 rad/s > its 6 rad/s).
+    from sea_impedance.design.baselines import cascade_pi
+
+    p = si.SEAParameters.paper().replace(K_s=300.0, J_A=0.05, b_f=0.5, K_pv=10.0, K_iv=200.0,
+                                         velocity_limit=6.0)
+    target = si.ImpedanceTarget.stiffness(0.5, p)
+    m = si.design_metrics(cascade_pi(p, target, kp=0.01, ki=0.1), params=p, target=target)
+    assert m.amplitude_rad == pytest.approx(2.0 * 6.0 / 44.0) and m.scenario.startswith("0.2727")
+    assert m.desired_torque_Nm == pytest.approx(150.0 * 2.0 * 6.0 / 44.0, rel=1e-6)

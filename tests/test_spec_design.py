@@ -215,3 +215,22 @@ def test_the_loop_rate_is_a_constraint_of_the_design_on_an_industrial_actuator()
     check = sampled_data_check(design, spec.rate_hz)
     assert check.stable
     assert any("loop-rate rule" in m for m in messages), messages
+
+
+@pytest.mark.slow
+def test_with_the_actuators_defaults_the_industrial_sea_tracks_within_one_percent():
+    # The same actuator with the defaults from the actuator (the paper's motion and gain
+    # bound scaled to its 6 rad/s and 300 Nm/rad): 0.273 rad at 2 Hz, gain <= 1.61
+    # (rad/s)/Nm above 20 Hz. On 2 rad at 2 Hz (25 rad/s) its error was 13-19 %.
+    p = si.SEAParameters(K_s=300.0, J_A=0.05, b_f=0.5, K_pv=10.0, K_iv=200.0, r=0.01,
+                         K_g=50.0, velocity_limit=6.0)
+    spec = si.ImpedanceSpec.for_actuator(
+        p, uncertainty=si.ParameterUncertainty.uniform(0.1, ("J_A", "K_s")),
+        verification_samples=8)
+    design = si.design_for_spec(p, si.ImpedanceTarget.stiffness(0.5, p), spec)
+    m, r = design.metrics, design.metrics.robust
+    assert m.amplitude_rad == pytest.approx(0.2727, rel=1e-3)
+    assert m.tracking_error_percent < 1.0, m.summary()
+    assert r["all_stable"] and r["all_passive"]
+    assert r["worst_peak_velocity_rad_s"] <= p.velocity_limit
+    assert r["worst_tracking_error_Nm"] < 0.01 * m.desired_torque_Nm * 2.5

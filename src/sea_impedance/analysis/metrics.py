@@ -33,6 +33,7 @@ from ..errors import InvalidParameterError
 from ..loop import DesignLike, physical_loop
 from ..model.paper import HAND_MOTION_AMPLITUDE, HAND_MOTION_FREQUENCY, RELAXED_PASSIVITY_BAND_HZ
 from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.spec import default_amplitude_rad
 from ..model.weights import Weights
 from .frequency import DEFAULT_PASSIVITY_TOLERANCE_DEG, frequency_response, passivity
 
@@ -373,7 +374,7 @@ def _passivity_margin(loop: control.StateSpace, poles: np.ndarray,
 
 def design_metrics(design: DesignLike, *, params: SEAParameters | None = None,
                    target: ImpedanceTarget | None = None, weights: Weights | None = None,
-                   amplitude_rad: float = HAND_MOTION_AMPLITUDE,
+                   amplitude_rad: float | None = None,
                    frequency_hz: float = HAND_MOTION_FREQUENCY, band_hz: float = 5.0,
                    passivity_band_hz: tuple[float, float] | None = None) -> DesignMetrics:
     """Steady-state tracking error, velocity demand and passivity of a design.
@@ -388,8 +389,10 @@ def design_metrics(design: DesignLike, *, params: SEAParameters | None = None,
         Overrides of the design's own (see :func:`~sea_impedance.loop.resolve_design`);
         ``params`` supplies the velocity limit, only ``W_phi`` of the weights
         is used (it shapes ``tau_d``).
-    amplitude_rad : float
-        Hand-motion amplitude, rad (> 0); default 2 rad as in the paper.
+    amplitude_rad : float, optional
+        Hand-motion amplitude, rad (> 0); default from the actuator
+        (:func:`~sea_impedance.model.spec.default_amplitude_rad`: the paper's 2 rad
+        scaled by the velocity limit; 2 rad on the paper's platform).
     frequency_hz : float
         Hand-motion frequency, Hz (0 < f <= :data:`MAX_FREQUENCY_HZ`); default 2 Hz.
     band_hz : float
@@ -436,17 +439,19 @@ def design_metrics(design: DesignLike, *, params: SEAParameters | None = None,
     (0.0109, 8.85, ())
     """
     label = "amplitude_rad (hand-motion amplitude, rad)"
+    built = physical_loop(design, params=params, target=target, weights=weights)
+    params = built.parts.params
+    frequency_hz = _frequency("frequency_hz", frequency_hz, "hand-motion frequency")
+    if amplitude_rad is None:
+        amplitude_rad = default_amplitude_rad(params)
     amplitude_rad = finite_float(label, amplitude_rad)
     if amplitude_rad <= 0.0:
         raise InvalidParameterError(
             f"{label} must be positive, got {amplitude_rad!r}; give the amplitude in rad, e.g. "
             f"{HAND_MOTION_AMPLITUDE:g} rad as in the paper."
         )
-    frequency_hz = _frequency("frequency_hz", frequency_hz, "hand-motion frequency")
     band_hz = _frequency("band_hz", band_hz, "upper end of the tracking band")
     band = _band(passivity_band_hz)
-    built = physical_loop(design, params=params, target=target, weights=weights)
-    params = built.parts.params
     loop = built.statespace()
     A = np.asarray(loop.A, dtype=float)
     poles = np.linalg.eigvals(A) if A.size else np.array([], dtype=complex)

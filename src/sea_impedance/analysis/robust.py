@@ -392,7 +392,11 @@ def resolve_spec(spec: ImpedanceSpec | None, uncertainty: ParameterUncertainty |
     made for, else :class:`ImpedanceSpec`) with its uncertainty replaced by ``uncertainty``
     when given; both checked."""
     if spec is None:
-        spec = getattr(design, "spec", None) or ImpedanceSpec()
+        spec = getattr(design, "spec", None)
+        own = getattr(design, "params", None)
+        if spec is None:
+            spec = ImpedanceSpec.for_actuator(own) if isinstance(own, SEAParameters) \
+                else ImpedanceSpec()
     if not isinstance(spec, ImpedanceSpec):
         raise InvalidParameterError(f"spec must be an ImpedanceSpec, got {type(spec).__name__}.")
     if uncertainty is not None:

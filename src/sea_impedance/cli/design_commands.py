@@ -54,7 +54,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from ..workflows.compare import compare_controllers
 
     spec = design_spec_from_args(args)
-    ispec = impedance_spec_from_args(args) or ImpedanceSpec()
+    ispec = impedance_spec_from_args(args, spec.params) or ImpedanceSpec.for_actuator(spec.params)
     rows = compare_controllers(spec.params, spec.target, ispec, out_dir=Path(args.out),
                                progress=lambda m: print(m, file=sys.stderr, flush=True))
     print(f"compare {spec.name} (2 Hz errors for the hand motion, Nm)")

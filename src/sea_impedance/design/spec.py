@@ -456,7 +456,7 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
     """
     t0 = time.perf_counter()
     say = progress or (lambda _m: None)
-    spec = spec if spec is not None else ImpedanceSpec()
+    spec = spec if spec is not None else ImpedanceSpec.for_actuator(params)
     if not isinstance(params, SEAParameters):
         raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
     if not isinstance(target, ImpedanceTarget):

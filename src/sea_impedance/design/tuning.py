@@ -217,7 +217,7 @@ def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
     if method not in ("nelder-mead", "global"):
         raise InvalidParameterError(
             f"unknown tuning method {method!r}; choose 'nelder-mead' or 'global'.")
-    spec = spec if spec is not None else ImpedanceSpec()
+    spec = spec if spec is not None else ImpedanceSpec.for_actuator(params)
     if not isinstance(spec, ImpedanceSpec):
         raise InvalidParameterError(f"spec must be an ImpedanceSpec, got {type(spec).__name__}.")
     weights = weights if weights is not None else Weights.paper(params, target)

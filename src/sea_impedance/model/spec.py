@@ -34,7 +34,45 @@ from ..errors import InvalidParameterError
 from .parameters import SEAParameters
 
 __all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS", "RequestOption",
-           "request_defaults", "request_options"]
+           "request_defaults", "request_options", "default_amplitude_rad",
+           "default_controller_gain", "PAPER_VELOCITY_LIMIT", "PAPER_K_S"]
+
+#: The paper's platform (Table 1): velocity limit, rad/s, and spring stiffness, Nm/rad, to
+#: which the paper's hand motion (2 rad, Section 4.1) and gain bound (1e4 (rad/s)/Nm above
+#: 20 Hz) belong; the defaults of another actuator are these, scaled to it.
+PAPER_VELOCITY_LIMIT, PAPER_K_S = 44.0, 0.0484
+
+
+def default_amplitude_rad(params: SEAParameters) -> float:
+    """The hand-motion amplitude of a default specification on this actuator, rad.
+
+    The paper's 2 rad scaled by the velocity limit, ``2 v_lim / (44 rad/s)``: the motion
+    asks the same share of the actuator's velocity as the paper's asks of its own (at 2 Hz
+    it peaks at 0.571 of the limit), so every % error and velocity check is about a motion
+    the actuator can make. On the paper's platform, the paper's 2 rad.
+
+    >>> default_amplitude_rad(SEAParameters.paper())
+    2.0
+    >>> round(default_amplitude_rad(SEAParameters.paper().replace(velocity_limit=6.0)), 4)
+    0.2727
+    """
+    return 2.0 * (params.velocity_limit / PAPER_VELOCITY_LIMIT)
+
+
+def default_controller_gain(params: SEAParameters) -> float:
+    """The controller-gain bound of a default specification above its gain band, (rad/s)/Nm.
+
+    The paper platform's 1e4 scaled by the spring, ``1e4 x 0.0484 / K_s``: ``|C| K_s /
+    omega`` is the size of the loop gain there (``G1 ~ K_s / s`` across the spring), so the
+    bound keeps the loop gain at 20 Hz where the paper's bound keeps it on its platform
+    (3.85), and a torque noise relative to the spring's torques is amplified alike.
+
+    >>> default_controller_gain(SEAParameters.paper())
+    10000.0
+    >>> round(default_controller_gain(SEAParameters.paper().replace(K_s=300.0)), 4)
+    1.6133
+    """
+    return 1e4 * (PAPER_K_S / params.K_s)
 
 #: The fields of :class:`SEAParameters` that enter the SEA dynamics (plant.py); ``r`` and
 #: ``K_g`` do not, and ``velocity_limit`` is a limit, not a model parameter.
@@ -170,6 +208,9 @@ class RequestOption:
     nargs : int or None
     when_none : str
         The help's wording of a default of None (or of an empty uncertainty).
+    from_actuator : str
+        The help's wording of a default :meth:`ImpedanceSpec.for_actuator` derives
+        (empty: the field's own default).
     """
 
     flag: str
@@ -179,6 +220,7 @@ class RequestOption:
     when_none: str = ""
     kind: type = float
     field: str = ""
+    from_actuator: str = ""
 
     @property
     def dest(self) -> str:
@@ -190,7 +232,10 @@ class RequestOption:
         return f"{self.help.format(**defaults)} ({self.default_text(defaults[self.field])})"
 
     def default_text(self, default: Any) -> str:
-        """``"default 1000"``, or the field's wording when its default is None."""
+        """``"default 1000"``, or the field's wording when its default is None or comes
+        from the actuator."""
+        if self.from_actuator:
+            return f"default {self.from_actuator}"
         if default is None or isinstance(default, ParameterUncertainty):
             return f"default {self.when_none}"
         if isinstance(default, tuple):
@@ -237,8 +282,14 @@ def _band(name: str, value: Any) -> tuple[float, float]:
 class ImpedanceSpec:
     """What the controller must do, in physical units.
 
-    Every field has a default; those left as None are derived from the
-    actuator by :meth:`resolved` (never from the paper's platform).
+    Every field has a default. Built directly, the hand motion and the gain
+    bound are the paper's (2 rad at 2 Hz, 1e4 (rad/s)/Nm): the paper's scenario,
+    a preset. :meth:`for_actuator` (which the command line, ``design_for_spec``
+    and ``compare`` use) derives them from the actuator instead
+    (:func:`default_amplitude_rad`, :func:`default_controller_gain`), which gives
+    the paper's values on the paper's platform. The bands (0-5 Hz tracking,
+    0.1-5 Hz passivity, the gain bound above 20 Hz) are those of a human hand's
+    motion, not of an actuator, and are the same on every actuator.
 
     Attributes
     ----------
@@ -294,10 +345,11 @@ class ImpedanceSpec:
     tracking_band_hz: float = 5.0
     max_band_error_Nm: float | None = field(default=None, metadata=_asked(
         "--max-band-error", "NM", "largest nominal tracking error over 0-{tracking_band_hz:g} Hz "
-        "({amplitude_rad:g} rad at every frequency), Nm", when_none="reported, not bounded"))
+        "(the hand motion's amplitude at every frequency), Nm", when_none="reported, not bounded"))
     max_velocity_rad_s: float | None = field(default=None, metadata=_asked(
         "--max-velocity", "RAD_S", "peak velocity command allowed on the nominal actuator for "
-        "the {amplitude_rad:g} rad, {frequency_hz:g} Hz hand motion",
+        "the {frequency_hz:g} Hz hand motion (its amplitude from the actuator: 2 rad x "
+        "velocity limit / 44 rad/s, the paper's 2 rad on its platform)",
         when_none="the actuator's velocity limit"))
     passivity_band_hz: tuple[float, float] = field(default=(0.1, 5.0), metadata=_asked(
         "--passivity-band", ("LO", "HI"), "band where the rendered impedance must be passive "
@@ -313,7 +365,8 @@ class ImpedanceSpec:
     max_sensitivity: float = field(default=2.0, metadata=_asked(
         "--max-sensitivity", "S", "peak |S| at the plant input on every model"))
     max_controller_gain: float = field(default=1e4, metadata=_asked(
-        "--max-gain", "G", "controller gain bound above {gain_band_hz:g} Hz, (rad/s)/Nm"))
+        "--max-gain", "G", "controller gain bound above {gain_band_hz:g} Hz, (rad/s)/Nm",
+        from_actuator="1e4 x 0.0484 / K_s, the paper's 1e4 on its platform"))
     gain_band_hz: float = 20.0
     max_order: int | None = field(default=None, metadata=_asked(
         "--order", "N", "largest number of controller states (balanced truncation, verified)",
@@ -384,6 +437,27 @@ class ImpedanceSpec:
             raise InvalidParameterError(
                 f"ImpedanceSpec.gain_band_hz={self.gain_band_hz:g} Hz is not below the Nyquist "
                 f"frequency {self.rate_hz / 2:g} Hz of rate_hz={self.rate_hz:g}.")
+
+    @classmethod
+    def for_actuator(cls, params: SEAParameters, **fields: Any) -> ImpedanceSpec:
+        """A specification whose defaults come from the actuator; ``fields`` as given.
+
+        The hand-motion amplitude (unless given) is :func:`default_amplitude_rad`, the
+        paper's 2 rad scaled by the velocity limit; the gain bound is
+        :func:`default_controller_gain`, the paper's 1e4 scaled by the spring. On the
+        paper's platform both are the paper's.
+
+        >>> spec = ImpedanceSpec.for_actuator(SEAParameters.paper().replace(
+        ...     K_s=300.0, velocity_limit=6.0))
+        >>> round(spec.amplitude_rad, 4), round(spec.max_controller_gain, 4)
+        (0.2727, 1.6133)
+        """
+        if not isinstance(params, SEAParameters):
+            raise InvalidParameterError(
+                f"params must be SEAParameters, got {type(params).__name__}.")
+        fields.setdefault("amplitude_rad", default_amplitude_rad(params))
+        fields.setdefault("max_controller_gain", default_controller_gain(params))
+        return cls(**fields)
 
     def models(self, params: SEAParameters, samples: int | None = None,
                seed: int | None = None) -> list[tuple[SEAParameters, str]]:

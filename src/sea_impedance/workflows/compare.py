@@ -115,8 +115,8 @@ def comparison_cases(params: SEAParameters, *, robust: float = 0.1,
     uncertainty = ParameterUncertainty.uniform(robust)
 
     def spec(cap: float | None) -> ImpedanceSpec:
-        return ImpedanceSpec(uncertainty=uncertainty, max_velocity_rad_s=cap,
-                             verification_samples=samples)
+        return ImpedanceSpec.for_actuator(params, uncertainty=uncertainty,
+                                          max_velocity_rad_s=cap, verification_samples=samples)
     cases = [ComparisonCase(c.name, c.target(params), spec(c.sim_max_velocity))
              for c in PAPER_CASES if c.is_stiffness]
     cases.append(ComparisonCase(
@@ -217,7 +217,7 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
     if not isinstance(target, ImpedanceTarget):
         raise InvalidParameterError(
             f"target must be an ImpedanceTarget, got {type(target).__name__}.")
-    spec = spec if spec is not None else ImpedanceSpec()
+    spec = spec if spec is not None else ImpedanceSpec.for_actuator(params)
     if not isinstance(spec, ImpedanceSpec):
         raise InvalidParameterError(f"spec must be an ImpedanceSpec, got {type(spec).__name__}.")
     say = progress or (lambda _m: None)

@@ -121,8 +121,8 @@ def design_from_args(args: argparse.Namespace, progress: Any = None) -> tuple[De
     """The design the ``design`` command makes from its parsed options: by
     :func:`~sea_impedance.design_for_spec` when a specification option is given, else the
     mixed H2/H-infinity design; ``progress`` (a callable) follows the specification design."""
-    ispec = impedance_spec_from_args(args)
     spec = design_spec_from_args(args)
+    ispec = impedance_spec_from_args(args, spec.params)
     if ispec is None:
         return spec, design_from_spec(spec)
     from ..design.spec import design_for_spec
@@ -200,7 +200,7 @@ def add_spec_options(parser: argparse.ArgumentParser) -> None:
                        metavar=option.metavar, help=option.help_text(defaults))
 
 
-def impedance_spec_from_args(args: argparse.Namespace) -> Any:
+def impedance_spec_from_args(args: argparse.Namespace, params: Any = None) -> Any:
     """The ImpedanceSpec the specification options describe, or None when none is given.
 
     A ``--params`` file with an ``[uncertainty]`` table (as ``identify`` writes)
@@ -241,5 +241,7 @@ def impedance_spec_from_args(args: argparse.Namespace) -> Any:
         value = getattr(args, option.dest, None)
         if value is not None and option.field != "uncertainty":
             values[option.field] = tuple(value) if option.nargs else value
-    return ImpedanceSpec(**values)
+    # defaults from the actuator (the paper's scenario on the paper's platform)
+    return ImpedanceSpec.for_actuator(params, **values) if params is not None \
+        else ImpedanceSpec(**values)
 
