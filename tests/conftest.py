@@ -27,6 +27,7 @@ LONG_FILES = (
     "test_compare.py",
     "test_every_target.py",
     "test_spec_design.py",
+    "test_industrial_actuator.py",
     "test_realization.py",
     "test_compleib.py",
     "test_synthesis_properties.py",

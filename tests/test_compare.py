@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 
 import control
 import numpy as np
@@ -133,3 +134,31 @@ def test_the_readme_table_is_what_compare_computes(compared):
         assert int(cells[6]) == int(r["order"]) and float(r["loop_rate_hz"]) in rates
         checked += 1
     assert checked == len(names)
+
+
+def test_the_text_table_is_aligned_marks_and_keeps_the_reasons():
+    from sea_impedance.cli.design_commands import comparison_table
+    from sea_impedance.workflows.compare import ComparisonRow
+
+    rows = [ComparisonRow("paper", "paper", 0.0109, worst_model_error_Nm=0.012,
+                          worst_band_error_Nm=0.02, peak_velocity_rad_s=8.85,
+                          passivity_margin_deg=-1.7, all_passive=False,
+                          worst_model_velocity_rad_s=9.0),
+            ComparisonRow("a much longer controller name than the others", "baseline", 0.002,
+                          worst_model_error_Nm=0.003, peak_velocity_rad_s=43.0,
+                          passivity_margin_deg=0.1, all_passive=True,
+                          worst_model_velocity_rad_s=45.0),
+            ComparisonRow("passivity rule", "baseline", math.nan,
+                          note="not designed: no PI torque gains render K_d passively")]
+    text = comparison_table(rows, si.ImpedanceSpec(), 44.0, "K_d=0.6K_s").splitlines()
+    assert "2 rad at 2 Hz" in text[0] and "limit 44" in text[0]
+    header, rule, *body = text[1:]
+    # the rule's dash runs are the columns: names start at a run's start, numbers end at its end
+    runs = [(m.start(), m.end()) for m in re.finditer("-+", rule)]
+    assert len(runs) == 8
+    for row in (header, *body[:3]):
+        assert all(row[a] != " " for a, _ in runs[:2]), row
+        assert all(row[b - 1] != " " for _, b in runs[2:7]), row
+    assert body[0].endswith("✗") and body[1].endswith("↑") and not body[2].endswith(("✗", "↑"))
+    assert len(body[0]) <= len(rule) and body[2].split()[-1] == "-"
+    assert body[3] == "  passivity rule: not designed: no PI torque gains render K_d passively"

@@ -230,3 +230,28 @@ def test_main_cli_export(tmp_path):
     assert main(["export", "--format", "c", "--rate", "1000", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "sea_controller.h").is_file()
     assert main(["export", "--rate", "50", "--out", str(tmp_path)]) == 2
+
+
+@pytest.mark.parametrize("kp, message", [
+    # the controller negated (positive feedback): unstable in continuous time too; a faster
+    # rate cannot help
+    (-400.0, r"and so is the continuous loop: the controller does not stabilize this actuator "
+             r"at any rate .* rather than raising --rate"),
+    # a gain the continuous loop takes but 1 kHz with one sample of delay does not
+    (40000.0, r"while the continuous loop is stable: the rate and the delay destabilize it\. "
+              r"Raise --rate"),
+])
+def test_an_unstable_loop_is_not_exported_and_the_message_says_why(tmp_path, kp, message):
+    from sea_impedance.design.baselines import cascade_pi
+    from sea_impedance.design.value import make_design
+
+    P = si.PAPER_PLATFORM
+    target = si.ImpedanceTarget.stiffness(0.6, P)
+    K = cascade_pi(P, target, kp=abs(kp), ki=10 * abs(kp), feedforward=False)
+    K = -K if kp < 0 else K
+    design = make_design(P, target, si.Weights.paper(P, target), K)
+    path = design.save(tmp_path / "K.json")
+    args = _parser().parse_args(["export", "--design", str(path), "--rate", "1000", "--out",
+                                 str(tmp_path / "c")])
+    with pytest.raises(DiscretizationError, match=message):
+        args.func(args)

@@ -114,8 +114,14 @@ def test_paper_cases_agree_with_the_readme_table(paper_metrics, name):
     assert_allclose(m.tracking_error_percent, 100 * m.tracking_error_Nm / m.desired_torque_Nm,
                     rtol=1e-12)
     assert m.velocity_limit_rad_s == P.velocity_limit == 44.0
-    assert m.passive_ok and m.velocity_ok and m.tracks
-    assert m.warnings() == ()
+    assert m.passive_ok and m.velocity_ok
+    # The paper's own designs track the 2 Hz tone within 68 / 19 / 10 % at 0.3 / 0.6 / 0.9 K_s
+    # (its Fig. 6: 0.0233 / 0.0130 / 0.0060 Nm): above the 10 % threshold the design says so.
+    assert m.tracks == (m.tracking_error_percent < 10.0)
+    assert m.warnings() == (() if m.tracks else (
+        f"the design does not track: the tracking error {m.tracking_error_Nm:.4g} Nm is "
+        f"{m.tracking_error_percent:.3g} % of the {m.desired_torque_Nm:.4g} Nm peak desired "
+        "torque for the hand motion 2 rad at 2 Hz (the warning's threshold is 10 %).",))
     assert m.scenario == "2 rad at 2 Hz"
     assert m.passivity_band_hz == (0.0, 5.0)
 
@@ -262,7 +268,8 @@ def test_stiffer_than_the_spring_exceeds_the_velocity_limit_at_10_hz(stiff_desig
     target, result = stiff_design
     m = design_metrics(result, params=P, target=target, frequency_hz=10.0)
     assert m.peak_velocity_rad_s > m.velocity_limit_rad_s and not m.velocity_ok
-    velocity, passive = m.warnings()
+    velocity, passive, *tracks = m.warnings()
+    assert len(tracks) == 1 and tracks[0].startswith("the design does not track")
     assert_matches(r"^the velocity command peaks at 49\.\d+ rad/s, above the motor velocity limit "
                    r"of 44 rad/s, for the hand motion 2 rad at 10 Hz", velocity)
     assert passive.startswith("not passive in 0-5 Hz")
@@ -278,7 +285,10 @@ def test_soft_target_does_not_track(soft_design):
     assert 110.0 < m.tracking_error_percent < 125.0
     (warning,) = m.warnings()
     assert_matches(r"^the design does not track: the tracking error 0\.02\d+ Nm is 11\d % of the "
-                   r"0\.01936 Nm peak desired torque for the hand motion 2 rad at 2 Hz\.$", warning)
+                   r"0\.01936 Nm peak desired torque for the hand motion 2 rad at 2 Hz \(the "
+                   r"warning's threshold is 10 %\)\.$", warning)
+    # the threshold is the user's: at 150 % this design tracks, at 0.1 % the paper's do not
+    assert dataclasses.replace(m, track_warning_percent=150.0).tracks
 
 
 def test_transparent_target_has_no_percentage():
@@ -305,7 +315,9 @@ def test_to_dict_is_json_and_has_the_required_keys(paper_metrics):
         assert f.name in d
     assert d["passivity_band_hz"] == [0.0, 5.0]
     assert d["tracking_error_Nm"] == m.tracking_error_Nm
-    assert d["velocity_ok"] is True and d["warnings"] == []
+    # 18.8 % of the desired torque (the paper's Fig. 6: 0.0130 Nm): above the 10 % threshold
+    assert d["velocity_ok"] is True and d["track_warning_percent"] == 10.0
+    assert [w[:26] for w in d["warnings"]] == ["the design does not track:"]
     assert d["robust"] is None          # no robust check was made for a gamma design
     for key, value in d.items():
         if key != "robust":
@@ -328,7 +340,7 @@ def test_summary_has_units(paper_metrics):
                     r"velocity command +16\.11 rad/s peak \(limit 44 rad/s\)",
                     r"passivity margin +[0-9.e-]+ deg over 0-5 Hz"):
         assert_matches(pattern, text)
-    assert "warning" not in text
+    assert text.count("warning:") == 1 and "warning: the design does not track" in text
 
 
 # --------------------------------------------------------------------------- errors

@@ -359,3 +359,18 @@ def test_check_log_returns_the_log_and_rejects_other_types():
     assert check_log(log) is log
     with pytest.raises(InvalidParameterError, match="check_log needs a RigLog, got dict"):
         check_log(signals())
+
+
+@pytest.mark.parametrize(("scale", "unit", "limit"), [(60 / (2 * np.pi), "rpm", 20.0),
+                                                      (180 / np.pi, "deg/s", 70.0)])
+def test_a_command_logged_in_rpm_or_deg_s_is_named_against_the_velocity_limit(scale, unit, limit):
+    # |omega_d| <= ~5.4 rad/s: 52 in rpm, 310 in deg/s, both below the 2000 rad/s plausibility
+    # bound and the 5 x limit check; a command above the limit it is clipped to is a unit error
+    s = signals()
+    peak = float(np.max(np.abs(s["omega_d"])))
+    s["omega_d"] = s["omega_d"] * scale
+    with pytest.raises(InvalidParameterError,
+                       match=rf"omega_d \(the velocity command\) peaks at .* rad/s, above the "
+                             rf"velocity limit {limit:g} rad/s .*in {unit} it would peak at "
+                             rf"{peak:.4g} rad/s, within the limit.*rpm \* 2\*pi/60"):
+        RigLog.from_arrays(**s, velocity_limit=limit)

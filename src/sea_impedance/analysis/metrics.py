@@ -37,7 +37,8 @@ from ..model.spec import default_amplitude_rad
 from ..model.weights import Weights
 from .frequency import DEFAULT_PASSIVITY_TOLERANCE_DEG, frequency_response, passivity
 
-__all__ = ["DesignMetrics", "design_metrics", "MAX_FREQUENCY_HZ", "STABILITY_TOLERANCE"]
+__all__ = ["DesignMetrics", "design_metrics", "MAX_FREQUENCY_HZ", "STABILITY_TOLERANCE",
+           "TRACK_WARNING_PERCENT"]
 
 MAX_FREQUENCY_HZ = 100.0
 """Highest hand-motion or band frequency accepted, Hz.
@@ -57,6 +58,9 @@ tolerance classifies it as not stable regardless of the sign of round-off.
 """
 
 _POINTS_PER_DECADE = 200       # grid density of the band-error and passivity sweeps
+#: The tracking error, % of the desired torque, from which a design is said not to track.
+TRACK_WARNING_PERCENT = 10.0
+
 _MIN_BAND_POINTS = 400         # at least this many points in a passivity band
 _POLISHED_MAXIMA = 5           # local maxima of the band error refined by Brent's method
 
@@ -115,6 +119,10 @@ class DesignMetrics:
         Hand-motion frequency of the scenario, Hz.
     scenario : str
         The scenario in words, e.g. ``"2 rad at 2 Hz"``.
+    track_warning_percent : float
+        The tracking error, as a % of the desired torque, from which the design is said
+        not to track (:attr:`tracks`, a warning); default :data:`TRACK_WARNING_PERCENT`.
+        For the scenario's sinusoid the ratio of peaks is the ratio of RMS values.
     """
 
     tracking_error_Nm: float
@@ -135,6 +143,7 @@ class DesignMetrics:
     frequency_hz: float
     scenario: str
     robust: dict[str, Any] | None = None
+    track_warning_percent: float = TRACK_WARNING_PERCENT
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -157,14 +166,16 @@ class DesignMetrics:
 
     @property
     def tracks(self) -> bool:
-        """The loop is stable and the tracking error is below 100 % of the desired torque.
+        """The loop is stable and the tracking error is below ``track_warning_percent`` of
+        the desired torque.
 
         True for a transparent target (zero desired torque), where the
         percentage is undefined; judge it by ``tracking_error_Nm``.
         """
         if not self.stable:
             return False
-        return math.isnan(self.tracking_error_percent) or self.tracking_error_percent < 100.0
+        return (math.isnan(self.tracking_error_percent)
+                or self.tracking_error_percent < self.track_warning_percent)
 
     def warnings(self) -> tuple[str, ...]:
         """Human-readable warnings, one line each; empty when the design is sound.
@@ -208,8 +219,9 @@ class DesignMetrics:
         if not self.tracks:
             out.append(
                 f"the design does not track: the tracking error {self.tracking_error_Nm:.4g} Nm "
-                f"is {self.tracking_error_percent:.0f} % of the {self.desired_torque_Nm:.4g} Nm "
-                f"peak desired torque for the hand motion {self.scenario}."
+                f"is {self.tracking_error_percent:.3g} % of the {self.desired_torque_Nm:.4g} Nm "
+                f"peak desired torque for the hand motion {self.scenario} (the warning's "
+                f"threshold is {self.track_warning_percent:g} %)."
             )
         return tuple(out)
 
@@ -435,8 +447,10 @@ def design_metrics(design: DesignLike, *, params: SEAParameters | None = None,
     >>> target = si.ImpedanceTarget.stiffness(0.6, p)
     >>> r = si.design_impedance_controller(p, target, gamma_e=0.033, gamma_u=29.9)
     >>> m = design_metrics(r)
-    >>> round(m.tracking_error_Nm, 4), round(m.peak_velocity_rad_s, 2), m.warnings()
-    (0.0109, 8.85, ())
+    >>> round(m.tracking_error_Nm, 4), round(m.peak_velocity_rad_s, 2), m.velocity_ok
+    (0.0109, 8.85, True)
+    >>> round(m.tracking_error_percent, 1), m.tracks    # above the 10 % warning threshold
+    (18.8, False)
     """
     label = "amplitude_rad (hand-motion amplitude, rad)"
     built = physical_loop(design, params=params, target=target, weights=weights)

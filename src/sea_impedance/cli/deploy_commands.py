@@ -55,6 +55,19 @@ def _fmt(x: float | None) -> str:
     return "-" if x is None else f"{x:.6g}"
 
 
+def unstable_export_message(check: Any) -> str:
+    """Why a controller is not exported: a loop the controller does not stabilize even in
+    continuous time (a faster rate cannot help), or one the rate and delay destabilize."""
+    head = (f"the sampled-data loop at {check.rate_hz:g} Hz (with a one-sample computation "
+            f"delay) is unstable: spectral radius {check.spectral_radius:.6f} >= 1")
+    if not check.continuous_stable:
+        return (f"{head}, and so is the continuous loop: the controller does not stabilize "
+                "this actuator at any rate (an edited or foreign controller?); design it again "
+                "(sea-impedance design ... --out K.json) rather than raising --rate.")
+    return (f"{head}, while the continuous loop is stable: the rate and the delay destabilize "
+            "it. Raise --rate, or design for this rate (sea-impedance design --rate HZ).")
+
+
 def _cmd_export(args: argparse.Namespace) -> int:
     from ..deploy import discretize, export_c, sampled_data_check
 
@@ -68,10 +81,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     check = sampled_data_check(dc, dc.rate_hz, params=design.params, target=design.target,
                                weights=design.weights, computation_delay=True)
     if not check.stable:
-        raise DiscretizationError(
-            f"the sampled-data loop at {dc.rate_hz:g} Hz (with a one-sample computation delay) is "
-            f"unstable: spectral radius {check.spectral_radius:.6f} >= 1. Raise --rate."
-        )
+        raise DiscretizationError(unstable_export_message(check))
     r = design.result
     description = (
         f"{design.name} (K_d={design.target.K_d:.6g} Nm/rad, B_d={design.target.B_d:.6g} "

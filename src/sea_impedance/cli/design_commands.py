@@ -47,7 +47,6 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    import math
     import sys
 
     from ..model.spec import ImpedanceSpec
@@ -57,18 +56,42 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     ispec = impedance_spec_from_args(args, spec.params) or ImpedanceSpec.for_actuator(spec.params)
     rows = compare_controllers(spec.params, spec.target, ispec, out_dir=Path(args.out),
                                progress=lambda m: print(m, file=sys.stderr, flush=True))
-    print(f"compare {spec.name} (2 Hz errors for the hand motion, Nm)")
-    print(f"{'controller':<52}{'kind':<10}{'nominal':>10}{'worst':>10}{'0-5 Hz':>10}"
-          f"{'omega_d':>9}{'margin':>9}")
-
-    def num(x: float, fmt: str) -> str:
-        return "-" if math.isnan(x) else format(x, fmt)
-    for r in rows:
-        print(f"{r.controller:<52}{r.kind:<10}{num(r.tracking_error_Nm, '.3g'):>10}"
-              f"{num(r.worst_model_error_Nm, '.3g'):>10}{num(r.worst_band_error_Nm, '.3g'):>10}"
-              f"{num(r.peak_velocity_rad_s, '.4g'):>9}{num(r.passivity_margin_deg, '.3g'):>9}")
+    print(comparison_table(rows, ispec, spec.params.velocity_limit, spec.name))
     print(f"wrote {Path(args.out) / 'compare.csv'}, compare.html, impedance.png and designs/")
     return 0
+
+
+def comparison_table(rows: Any, ispec: Any, velocity_limit: float, name: str) -> str:
+    """The comparison as aligned text: one row per controller, with marks ✗ (not passive
+    on every model) and ↑ (over the velocity limit on some model), and the reason of a
+    controller that could not be made."""
+    import math
+
+    def num(x: float, fmt: str) -> str:
+        return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
+    head = ("controller", "kind", "nominal", "worst", f"0-{ispec.tracking_band_hz:g} Hz",
+            "omega_d", "margin", "")
+    table = []
+    for r in rows:
+        marks = ("✗" if r.all_passive is False else "") + (
+            "↑" if r.worst_model_velocity_rad_s > velocity_limit * (1 + 1e-9) else "")
+        table.append((r.controller, r.kind, num(r.tracking_error_Nm, ".3g"),
+                      num(r.worst_model_error_Nm, ".3g"), num(r.worst_band_error_Nm, ".3g"),
+                      num(r.peak_velocity_rad_s, ".4g"), num(r.passivity_margin_deg, ".3g"),
+                      marks))
+    widths = [max(len(row[i]) for row in (head, *table)) for i in range(len(head))]
+
+    def line(cells: tuple[str, ...]) -> str:
+        return "  ".join(c.ljust(w) if i < 2 else c.rjust(w)
+                         for i, (c, w) in enumerate(zip(cells, widths, strict=True))).rstrip()
+    out = [f"compare {name}: errors in Nm for the hand motion {ispec.amplitude_rad:g} rad at "
+           f"{ispec.frequency_hz:g} Hz (nominal, worst model), omega_d in rad/s (limit "
+           f"{velocity_limit:g}), passivity margin in deg; ✗ not passive on every model, "
+           "↑ over the velocity limit on some model",
+           line(head), line(tuple("-" * w for w in widths))]
+    out += [line(row) for row in table]
+    out += [f"  {r.controller}: {r.note}" for r in rows if r.note.startswith("not designed")]
+    return "\n".join(out)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:

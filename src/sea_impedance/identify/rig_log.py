@@ -34,7 +34,8 @@ naming the file, the column, the rows and the fix; it is never repaired:
   (:data:`OMEGA_MAX`, :data:`TAU_MAX`, :data:`PHI_MAX`), which catch rpm,
   deg/s, mNm, degrees and encoder counts;
 * with a ``velocity_limit``: velocities below :data:`VELOCITY_LIMIT_FACTOR`
-  times it, and a command not saturated (:data:`SATURATION_SHARE`);
+  times it, a velocity command within it (:data:`VELOCITY_COMMAND_MARGIN`: a log in
+  rpm or deg/s), and a command not saturated (:data:`SATURATION_SHARE`);
 * a command and a torque that are not constant.
 
 Row numbers in messages are 1-based data rows (the header is not counted);
@@ -75,6 +76,9 @@ TAU_MAX = 1000.0  # Nm, for tau_L
 PHI_MAX = 100.0  # rad (about 16 turns), for phi_L and phi_A
 #: With a velocity limit, a velocity peak above this many times the limit is a unit error.
 VELOCITY_LIMIT_FACTOR = 5.0
+#: With a velocity limit, a velocity command above this many times the limit is a unit error
+#: (the command is limited to it; the margin allows the limiter's rounding).
+VELOCITY_COMMAND_MARGIN = 1.01
 #: |omega_d| >= SATURATION_LEVEL * limit is saturated; refused in more than SATURATION_SHARE of samples.
 SATURATION_LEVEL = 0.999
 SATURATION_SHARE = 0.01
@@ -288,6 +292,18 @@ def _check(log: RigLog, velocity_limit: float | None, lines: np.ndarray | None) 
                 f"{src}: {name} peaks at {peak:g} rad/s, more than {VELOCITY_LIMIT_FACTOR:g} x the "
                 f"velocity limit {velocity_limit:g} rad/s; {fix}.")
     if velocity_limit is not None:
+        peak = float(np.max(np.abs(log.omega_d)))
+        if peak > VELOCITY_COMMAND_MARGIN * velocity_limit:
+            # The command never exceeds the limit it is clipped to: the unit is wrong (or the
+            # limit). rpm is 9.5 x, deg/s 57 x the value in rad/s.
+            guess = "; ".join(f"in {unit} it would peak at {peak * k:.4g} rad/s, within the limit"
+                              for unit, k in (("rpm", 2 * math.pi / 60), ("deg/s", math.pi / 180))
+                              if peak * k <= velocity_limit)
+            raise InvalidParameterError(
+                f"{src}: omega_d (the velocity command) peaks at {peak:g} rad/s, above the "
+                f"velocity limit {velocity_limit:g} rad/s that the command is limited to"
+                f"{' (' + guess + ')' if guess else ''}; {_RPM}, or give the actuator's "
+                "velocity_limit.")
         hit = np.abs(log.omega_d) >= SATURATION_LEVEL * velocity_limit
         if hit.mean() > SATURATION_SHARE:
             raise InvalidParameterError(

@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import DiscretizationError, InfeasibleSpecificationError, InvalidParameterError
+from ..errors import DiscretizationError, InvalidParameterError, SeaImpedanceError
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.spec import ImpedanceSpec
 
@@ -51,7 +51,8 @@ __all__ = ["ComparisonCase", "ComparisonRow", "comparison_cases", "compare_contr
 
 CSV_COLUMNS = ("controller", "kind", "tracking_error_Nm", "worst_band_error_Nm",
                "peak_velocity_rad_s", "passivity_margin_deg", "worst_model_error_Nm",
-               "worst_model_band_error_Nm", "worst_passivity_margin_deg", "all_stable",
+               "worst_model_band_error_Nm", "worst_passivity_margin_deg",
+               "worst_model_velocity_rad_s", "all_stable",
                "all_passive", "order", "loop_rate_hz", "design_time_s", "design", "note")
 
 
@@ -75,6 +76,7 @@ class ComparisonRow:
     worst_model_error_Nm: float = math.nan
     worst_model_band_error_Nm: float = math.nan
     worst_passivity_margin_deg: float = math.nan
+    worst_model_velocity_rad_s: float = math.nan
     all_stable: bool | None = None
     all_passive: bool | None = None
     order: int | None = None
@@ -176,6 +178,7 @@ def _row(name: str, kind: str, design: ImpedanceDesign, spec: ImpedanceSpec, sec
         passivity_margin_deg=m.passivity_margin_deg, worst_model_error_Nm=worst,
         worst_model_band_error_Nm=report.worst("band_error_Nm")[0],
         worst_passivity_margin_deg=report.worst("passivity_margin_deg")[0],
+        worst_model_velocity_rad_s=report.worst("peak_velocity_rad_s")[0],
         all_stable=report.all_stable, all_passive=report.all_passive,
         order=int(design.controller.nstates), loop_rate_hz=loop_rate_needed(design, spec),
         design_time_s=seconds,
@@ -233,9 +236,18 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
         return design.save(out / "designs" / f"{slug}.json")
 
     def add(name: str, kind: str, make: Callable[[], Any]) -> Any:
+        """Design and judge one contestant; one that cannot be made keeps its row, with
+        the reason, and the comparison goes on."""
         say(f"{name}: designing")
         t0 = time.perf_counter()
-        design = make()
+        try:
+            design = make()
+        except SeaImpedanceError as exc:
+            say(f"{name}: not designed ({type(exc).__name__})")
+            rows.append(ComparisonRow(controller=name, kind=kind, tracking_error_Nm=math.nan,
+                                      design_time_s=time.perf_counter() - t0,
+                                      note=f"not designed: {exc}"))
+            return None
         seconds = time.perf_counter() - t0
         say(f"{name}: judging on {len(spec.uncertainty.vertices(params)) + 1} + "
             f"{spec.verification_samples} models")
@@ -249,11 +261,7 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
         return lambda: make_design(params, target, weights, make_controller(), kind="baseline",
                                    solver_name="baseline", solver_status="given")
     for name, controller in _baselines(params, target):
-        try:
-            add(name, "baseline", baseline(controller))
-        except InvalidParameterError as exc:
-            rows.append(ComparisonRow(controller=name, kind="baseline",
-                                      tracking_error_Nm=math.nan, note=str(exc)))
+        add(name, "baseline", baseline(controller))
     stiffness = target.B_d == 0.0 and target.M_d == 0.0
     for kind, label in (("cascade", "PI cascade + feedforward"),
                         ("passivity-rule", "PI cascade, passivity-rule gains"),
@@ -267,18 +275,14 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
             tuned.append(t)
             return make_design(params, target, weights, t.controller, kind="tuned",
                                solver_name="baseline", solver_status="tuned")
-        add(f"{label}, tuned for the spec", "baseline", make)
+        if add(f"{label}, tuned for the spec", "baseline", make) is None:
+            continue
         gains = ", ".join(f"{k} {v:.4g}" for k, v in tuned[0].gains.items())
         note = f"tuned ({gains}); its constraints " + (
             "held" if tuned[0].feasible else f"missed by {tuned[0].violation:.3g}")
         rows[-1] = replace(rows[-1], note="; ".join(n for n in (note, rows[-1].note) if n))
-    spec_design = None
-    try:
-        spec_design = add("specification design", "synthesis",
-                          lambda: design_for_spec(params, target, spec, weights=weights))
-    except InfeasibleSpecificationError as exc:
-        rows.append(ComparisonRow(controller="specification design", kind="synthesis",
-                                  tracking_error_Nm=math.nan, note=str(exc)))
+    spec_design = add("specification design", "synthesis",
+                      lambda: design_for_spec(params, target, spec, weights=weights))
     if spec_design is not None:
         say("limit: best feedforward for the specification design's feedback")
         bound = tracking_error_bound(params, target, spec, feedback=spec_design)

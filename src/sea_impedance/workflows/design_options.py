@@ -10,6 +10,7 @@ with ``--design FILE.json``, loads a saved one and never re-designs.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -71,6 +72,10 @@ def add_design_options(parser: argparse.ArgumentParser, *, default_kd: float = 0
     w.add_argument("--wn", type=float, default=0.1, help="noise weight W_n")
     w.add_argument("--wphi-cutoff", type=float, default=500.0, metavar="RAD_S",
                    help="cutoff of the low-pass W_phi used when B_d or M_d > 0, rad/s")
+    r = parser.add_argument_group("report")
+    r.add_argument("--track-warning", type=float, default=None, metavar="PERCENT",
+                   help="warn that the design does not track from this tracking error, % of "
+                        "the desired torque (default 10)")
 
 
 def design_option_actions() -> dict[str, argparse.Action]:
@@ -124,11 +129,25 @@ def design_from_args(args: argparse.Namespace, progress: Any = None) -> tuple[De
     spec = design_spec_from_args(args)
     ispec = impedance_spec_from_args(args, spec.params)
     if ispec is None:
-        return spec, design_from_spec(spec)
+        return spec, with_track_warning(design_from_spec(spec), args)
     from ..design.spec import design_for_spec
 
-    return spec, design_for_spec(spec.params, spec.target, ispec, weights=spec.weights,
-                                 progress=progress)
+    return spec, with_track_warning(design_for_spec(spec.params, spec.target, ispec,
+                                                    weights=spec.weights, progress=progress),
+                                    args)
+
+
+def with_track_warning(design: Any, args: argparse.Namespace) -> Any:
+    """The design with its metrics' "does not track" threshold from ``--track-warning``."""
+    percent = getattr(args, "track_warning", None)
+    if percent is None:
+        return design
+    from .._validation import finite_float
+
+    percent = finite_float("--track-warning (tracking error, % of the desired torque)",
+                           percent, positive=True)
+    return dataclasses.replace(design, metrics=dataclasses.replace(
+        design.metrics, track_warning_percent=percent))
 
 
 def design_from_spec(spec: DesignSpec) -> Any:
@@ -148,7 +167,7 @@ def spec_and_design(args: argparse.Namespace) -> tuple[DesignSpec, Any]:
     path = getattr(args, "design", None)
     if path is None:
         spec = design_spec_from_args(args)
-        return spec, design_from_spec(spec)
+        return spec, with_track_warning(design_from_spec(spec), args)
     given = [f"--{name.replace('_', '-')}" for name in _REPLACED_BY_DESIGN
              if getattr(args, name, None) is not None]
     given += [f"--{name.replace('_', '-')}" for name in ("bd_fraction", "md_fraction")
@@ -164,7 +183,7 @@ def spec_and_design(args: argparse.Namespace) -> tuple[DesignSpec, Any]:
                       gamma_e=design.gamma_inf, gamma_u=design.gamma_2,
                       name=f"from {path} (K_d={design.target.K_d:.4g}, B_d={design.target.B_d:.4g}"
                            f", M_d={design.target.M_d:.4g})")
-    return spec, design
+    return spec, with_track_warning(design, args)
 
 
 def add_design_file_option(parser: argparse.ArgumentParser) -> None:
