@@ -155,10 +155,10 @@ def test_the_text_table_is_aligned_marks_and_keeps_the_reasons():
     header, rule, *body = text[1:]
     # the rule's dash runs are the columns: names start at a run's start, numbers end at its end
     runs = [(m.start(), m.end()) for m in re.finditer("-+", rule)]
-    assert len(runs) == 8
+    assert len(runs) == 9
     for row in (header, *body[:3]):
         assert all(row[a] != " " for a, _ in runs[:2]), row
-        assert all(row[b - 1] != " " for _, b in runs[2:7]), row
+        assert all(row[b - 1] != " " for _, b in runs[2:8]), row
     assert body[0].endswith("✗") and body[1].endswith("↑") and not body[2].endswith(("✗", "↑"))
     assert len(body[0]) <= len(rule) and body[2].split()[-1] == "-"
     assert body[3] == "  passivity rule: not designed: no PI torque gains render K_d passively"

@@ -52,21 +52,24 @@ def test_the_loop_rate_is_a_constraint_of_the_design_on_an_industrial_actuator()
 
 
 @pytest.mark.slow
-def test_with_the_actuators_defaults_the_industrial_sea_tracks_within_one_percent():
-    # The same actuator with the defaults from the actuator (the paper's motion and gain
-    # bound scaled to its 6 rad/s and 300 Nm/rad): 0.273 rad at 2 Hz, gain <= 1.61
-    # (rad/s)/Nm above 20 Hz. On 2 rad at 2 Hz (25 rad/s) its error was 13-19 %.
-    p = P
+def test_with_the_actuators_defaults_it_is_designed_for_a_broadband_motion_it_can_make():
+    # The defaults from the actuator: the paper's motion and gain bound scaled to its 6 rad/s
+    # and 300 Nm/rad (amplitude 0.273 rad, gain <= 1.61 (rad/s)/Nm above 20 Hz), and, off the
+    # paper's platform, a broadband 1/f motion over 0.1-5 Hz: the design minimizes its worst
+    # RMS error. On the paper's 2 rad at 2 Hz (25 rad/s) the tone's error was 13-19 %.
     spec = si.ImpedanceSpec.for_actuator(
-        p, uncertainty=si.ParameterUncertainty.uniform(0.1, ("J_A", "K_s")),
+        P, uncertainty=si.ParameterUncertainty.uniform(0.1, ("J_A", "K_s")),
         verification_samples=8)
-    design = si.design_for_spec(p, si.ImpedanceTarget.stiffness(0.5, p), spec)
+    design = si.design_for_spec(P, si.ImpedanceTarget.stiffness(0.5, P), spec)
     m, r = design.metrics, design.metrics.robust
-    assert m.amplitude_rad == pytest.approx(0.2727, rel=1e-3)
-    assert m.tracking_error_percent < 1.0, m.summary()
+    assert m.amplitude_rad == pytest.approx(0.2727, rel=1e-3) and r["motion_band_hz"] == [0.1, 5.0]
+    # 1.98 % measured (BLAS- and path-dependent: a margin to 2.5 %)
+    assert r["worst_motion_error_percent"] < 2.5, m.summary()
     assert r["all_stable"] and r["all_passive"]
-    assert r["worst_peak_velocity_rad_s"] <= p.velocity_limit
-    assert r["worst_tracking_error_Nm"] < 0.01 * m.desired_torque_Nm * 2.5
+    assert r["worst_motion_velocity_rad_s"] <= P.velocity_limit
+    assert "broadband motion 0.1-5 Hz (1/f): worst RMS error" in m.summary()
+    # the tone is reported beside it
+    assert m.tracking_error_percent < 5.0
 
 
 @pytest.mark.slow
@@ -87,7 +90,9 @@ def test_compare_keeps_every_row_and_the_reason_of_a_controller_it_cannot_make()
     spec_row = by["specification design"]
     assert spec_row.all_stable and spec_row.all_passive
     assert spec_row.worst_model_velocity_rad_s <= P.velocity_limit
-    assert spec_row.worst_model_error_Nm == min(
-        r.worst_model_error_Nm for r in rows if r.kind != "limit" and r.all_passive)
+    # the design minimizes the worst RMS error on the broadband motion: the best of the
+    # controllers that are passive on every model
+    assert spec_row.worst_motion_error_Nm == min(
+        r.worst_motion_error_Nm for r in rows if r.kind != "limit" and r.all_passive)
     text = comparison_table(rows, spec, P.velocity_limit, "K_d=0.5K_s")
     assert "0.272727 rad at 2 Hz" in text and text.count("not designed: no PI torque gains") == 2

@@ -149,6 +149,18 @@ def test_one_controller_through_every_path_gives_the_same_figures(rate_hz):
     row = _row("cascade", "baseline", design, spec, 0.0, None)
     assert row.worst_model_error_Nm == pytest.approx(float(np.max(fig.error_Nm)), rel=1e-9)
     assert row.tracking_error_Nm == design.metrics.tracking_error_Nm
+    # the broadband motion's figures (RMS error, peak-velocity bound over its lines) too
+    broad = ImpedanceSpec(rate_hz=rate_hz, uncertainty=spec.uncertainty, verification_samples=3,
+                          motion_band_hz=(0.1, 5.0), amplitude_rad=0.5)
+    report_b = robust_analysis(design, spec=broad)
+    fig_b = ModelGrid(models, target, weights, broad).controller_figures(K)
+    assert [c.params for c in report_b.models] == models
+    assert_allclose(fig_b.motion_error_Nm, [c.worst("motion_error_Nm") for c in report_b.models],
+                    rtol=1e-9)
+    assert_allclose(fig_b.motion_velocity_rad_s,
+                    [c.worst("motion_velocity_rad_s") for c in report_b.models], rtol=1e-9)
+    assert report_b.motion_torque_Nm == pytest.approx(fig_b.motion_torque_Nm, rel=1e-9)
+    assert fig_b.broadband and np.array_equal(fig_b.objective_error_Nm, fig_b.motion_error_Nm)
     # the specification design's objective is the judge's figure of the controller it realizes
     problem = _Problem(P, target, spec, grid)
     start = _STARTS[0]

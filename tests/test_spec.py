@@ -115,7 +115,7 @@ def test_every_declared_request_option_reaches_its_field_and_shows_its_default(c
     from sea_impedance.model.spec import request_defaults, request_options
     from sea_impedance.workflows.design_options import impedance_spec_from_args
 
-    given = {"max_band_error_Nm": ["0.5"], "max_velocity_rad_s": ["7"],
+    given = {"max_band_error_Nm": ["0.5"], "motion_band_hz": ["0.2", "3"], "max_velocity_rad_s": ["7"],
              "passivity_band_hz": ["0.2", "4"], "passivity_margin_deg": ["1.5"],
              "uncertainty": ["0.1"], "rate_hz": ["500"], "max_sensitivity": ["1.5"],
              "max_controller_gain": ["5000"], "max_order": ["6"], "verification_samples": ["3"]}
@@ -182,3 +182,36 @@ def test_a_design_is_judged_on_a_motion_its_actuator_can_make():
     m = si.design_metrics(cascade_pi(p, target, kp=0.01, ki=0.1), params=p, target=target)
     assert m.amplitude_rad == pytest.approx(2.0 * 6.0 / 44.0) and m.scenario.startswith("0.2727")
     assert m.desired_torque_Nm == pytest.approx(150.0 * 2.0 * 6.0 / 44.0, rel=1e-6)
+
+
+def test_a_broadband_motion_is_part_of_the_request():
+    p = si.SEAParameters.paper().replace(K_s=300.0, J_A=0.05, b_f=0.5, K_pv=10.0, K_iv=200.0,
+                                         velocity_limit=6.0)
+    spec = si.ImpedanceSpec.for_actuator(p)
+    # off the paper's platform the default motion is broadband: a 1/f multisine over the
+    # human hand's band whose amplitudes sum to the actuator's default amplitude
+    assert spec.motion_band_hz == (0.1, 5.0) and spec.motion_components == 10
+    f, a = spec.motion_lines()
+    assert f.size == 10 and f[0] > 0.1 and f[-1] == pytest.approx(5.0)
+    assert a.sum() == pytest.approx(spec.amplitude_rad) and np.allclose(a * f, (a * f)[0])
+    motion = spec.motion()
+    assert isinstance(motion, si.Multisine) and motion.spectrum == "1/f"
+    # the paper's platform keeps the paper's tone
+    paper = si.ImpedanceSpec.for_actuator(si.SEAParameters.paper())
+    assert paper.motion_band_hz is None and isinstance(paper.motion(), si.Sinusoid)
+    assert paper.motion_lines()[0].tolist() == [2.0]
+    # it is a field like the others: saved and read back
+    assert si.ImpedanceSpec.from_dict(spec.to_dict()) == spec
+
+
+@pytest.mark.parametrize("fields, message", [
+    ({"motion_band_hz": (0.1, 8.0)}, r"motion_band_hz reaches 8 Hz, above the tracking band "
+                                     r"\(5 Hz\); raise tracking_band_hz or narrow"),
+    ({"motion_band_hz": (3.0, 1.0)}, r"motion_band_hz must have lo < hi, got \(3, 1\) Hz"),
+    ({"motion_band_hz": (0.1, 5.0), "motion_components": 0},
+     r"motion_components must be an integer from 1 to 200 \(lines of the broadband motion\), "
+     r"got 0"),
+])
+def test_a_bad_motion_is_refused_with_the_fix(fields, message):
+    with pytest.raises(InvalidParameterError, match=message):
+        si.ImpedanceSpec(**fields)

@@ -276,6 +276,13 @@ class DesignMetrics:
                 f"velocity {r['worst_peak_velocity_rad_s']:.4g} rad/s, worst margin "
                 f"{r['worst_passivity_margin_deg']:.3g} deg, worst |S| "
                 f"{r['worst_peak_sensitivity']:.3g}")
+            if "worst_motion_rms_error_Nm" in r:
+                lo_m, hi_m = r["motion_band_hz"]
+                lines.append(
+                    f"  broadband motion {lo_m:g}-{hi_m:g} Hz (1/f): worst RMS error "
+                    f"{r['worst_motion_rms_error_Nm']:.4g} Nm ({r['worst_motion_error_percent']:.3g} "
+                    f"% of the {r['motion_rms_torque_Nm']:.4g} Nm RMS desired torque), peak "
+                    f"velocity at most {r['worst_motion_velocity_rad_s']:.4g} rad/s")
         lines += [f"  warning: {w}" for w in self.warnings()]
         return "\n".join(lines)
 

@@ -22,6 +22,7 @@ Section 12.2 (sensitivity peak as a robustness margin).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -45,6 +46,7 @@ from ..loop.sampled import (
     sampled_sensitivity,
     sampled_spectral_radius,
 )
+from ..lti import freqresp
 from ..lti.discretize import discretize
 from ..model.parameters import SEAParameters
 from ..model.plant import G1
@@ -106,6 +108,10 @@ class ModelCheck:
     sampled_passivity_margin_deg: float | None = None
     sampled_tracking_error_Nm: float | None = None
     sampled_peak_velocity_rad_s: float | None = None
+    motion_error_Nm: float = math.nan
+    motion_velocity_rad_s: float = math.nan
+    sampled_motion_error_Nm: float | None = None
+    sampled_motion_velocity_rad_s: float | None = None
 
     @property
     def all_stable(self) -> bool:
@@ -118,7 +124,10 @@ class ModelCheck:
                  "peak_velocity_rad_s": (self.peak_velocity_rad_s,
                                          self.sampled_peak_velocity_rad_s),
                  "passivity_margin_deg": (self.passivity_margin_deg,
-                                          self.sampled_passivity_margin_deg)}
+                                          self.sampled_passivity_margin_deg),
+                 "motion_error_Nm": (self.motion_error_Nm, self.sampled_motion_error_Nm),
+                 "motion_velocity_rad_s": (self.motion_velocity_rad_s,
+                                           self.sampled_motion_velocity_rad_s)}
         if name == "band_error_Nm":
             return self.band_error_Nm
         a, b = pairs[name]
@@ -141,6 +150,8 @@ class RobustReport:
 
     models: tuple[ModelCheck, ...]
     spec: ImpedanceSpec
+    motion_torque_Nm: float = math.nan
+    """The RMS desired torque on the spec's motion (nominal), Nm."""
 
     @property
     def nominal(self) -> ModelCheck:
@@ -172,7 +183,17 @@ class RobustReport:
         margin, _ = self.worst("passivity_margin_deg")
         sens, _ = self.worst("peak_sensitivity")
         band, _ = self.worst("band_error_Nm")
-        return {"worst_band_error_Nm": band, "models": len(self.models), "all_stable": self.all_stable,
+        motion = {}
+        if self.spec.motion_band_hz is not None:
+            merr, _ = self.worst("motion_error_Nm")
+            motion = {"motion_band_hz": list(self.spec.motion_band_hz),
+                      "motion_rms_torque_Nm": self.motion_torque_Nm,
+                      "worst_motion_rms_error_Nm": merr,
+                      "worst_motion_error_percent": 100.0 * merr / self.motion_torque_Nm
+                      if self.motion_torque_Nm > 0 else math.nan,
+                      "worst_motion_velocity_rad_s": self.worst("motion_velocity_rad_s")[0]}
+        return {**motion, "worst_band_error_Nm": band, "models": len(self.models),
+                "all_stable": self.all_stable,
                 "all_passive": self.all_passive, "worst_tracking_error_Nm": err,
                 "worst_peak_velocity_rad_s": vel, "worst_passivity_margin_deg": margin,
                 "worst_peak_sensitivity": sens, "rate_hz": self.spec.rate_hz,
@@ -257,6 +278,39 @@ def _sampled_peak(dc: Any, p: SEAParameters, delay: bool) -> float:
 
 def _check(design: DesignLike, params: SEAParameters, kind: str, spec: ImpedanceSpec,
            dc: Any) -> ModelCheck:
+    """One model's check: the tone's figures, and the motion's (its lines) beside them."""
+    c = _tone_check(design, params, kind, spec, dc)
+    f, a = spec.motion_lines()
+    if not c.stable:
+        return dataclasses.replace(c, motion_error_Nm=math.inf, motion_velocity_rad_s=math.inf)
+    loop = physical_loop(design, params=params).statespace()
+    G = freqresp(loop, 2j * np.pi * f)[:, :, 0]       # [tau_L, tau_d, e, omega_d, omega_A]
+    out: dict[str, Any] = {"motion_error_Nm": _rms(G[:, 2], a),
+                           "motion_velocity_rad_s": _peak(G[:, 3], a)}
+    if c.sampled_stable is True:
+        parts = resolve_design(design, params=params)
+        S = sampled_frequency_response(dc, f, params=params, target=parts.target,
+                                       weights=parts.weights,
+                                       computation_delay=spec.computation_delay)
+        out |= {"sampled_motion_error_Nm": _rms(S[:, 0], a),
+                "sampled_motion_velocity_rad_s": _peak(S[:, 1], a)}
+    elif c.sampled_stable is False:
+        out |= {"sampled_motion_error_Nm": math.inf, "sampled_motion_velocity_rad_s": math.inf}
+    return dataclasses.replace(c, **out)
+
+
+def _rms(response: np.ndarray, amplitudes: np.ndarray) -> float:
+    """RMS of the steady state of a sum of sines (Parseval): ``sqrt(sum (a_k |H_k|)^2 / 2)``."""
+    return float(np.sqrt(np.sum((np.abs(response) * amplitudes) ** 2) / 2))
+
+
+def _peak(response: np.ndarray, amplitudes: np.ndarray) -> float:
+    """The peak of a sum of sines for any phases: ``sum a_k |H_k|``."""
+    return float(np.sum(np.abs(response) * amplitudes))
+
+
+def _tone_check(design: DesignLike, params: SEAParameters, kind: str, spec: ImpedanceSpec,
+                dc: Any) -> ModelCheck:
     m = design_metrics(design, params=params, amplitude_rad=spec.amplitude_rad,
                        frequency_hz=spec.frequency_hz, band_hz=spec.tracking_band_hz,
                        passivity_band_hz=spec.passivity_band_hz)
@@ -447,4 +501,12 @@ def robust_analysis(design: DesignLike, uncertainty: ParameterUncertainty | None
         checks.append(_check(design, p, kind, spec, dc))
         if progress is not None and (i % 10 == 0 or i == len(models)):
             progress(f"robust check: {i}/{len(models)} models")
-    return RobustReport(models=tuple(checks), spec=spec)
+    return RobustReport(models=tuple(checks), spec=spec,
+                        motion_torque_Nm=_motion_torque(design, spec))
+
+
+def _motion_torque(design: DesignLike, spec: ImpedanceSpec) -> float:
+    """The RMS desired torque on the spec's motion, Nm (it does not depend on the model)."""
+    f, a = spec.motion_lines()
+    G = freqresp(physical_loop(design).statespace(), 2j * np.pi * f)[:, :, 0]
+    return _rms(G[:, 1], a)

@@ -70,22 +70,26 @@ def comparison_table(rows: Any, ispec: Any, velocity_limit: float, name: str) ->
     def num(x: float, fmt: str) -> str:
         return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
     head = ("controller", "kind", "nominal", "worst", f"0-{ispec.tracking_band_hz:g} Hz",
-            "omega_d", "margin", "")
+            "RMS %", "omega_d", "margin", "")
     table = []
     for r in rows:
         marks = ("✗" if r.all_passive is False else "") + (
             "↑" if r.worst_model_velocity_rad_s > velocity_limit * (1 + 1e-9) else "")
         table.append((r.controller, r.kind, num(r.tracking_error_Nm, ".3g"),
                       num(r.worst_model_error_Nm, ".3g"), num(r.worst_band_error_Nm, ".3g"),
-                      num(r.peak_velocity_rad_s, ".4g"), num(r.passivity_margin_deg, ".3g"),
+                      num(r.worst_motion_error_percent, ".3g"), num(r.peak_velocity_rad_s, ".4g"),
+                      num(r.passivity_margin_deg, ".3g"),
                       marks))
     widths = [max(len(row[i]) for row in (head, *table)) for i in range(len(head))]
 
     def line(cells: tuple[str, ...]) -> str:
         return "  ".join(c.ljust(w) if i < 2 else c.rjust(w)
                          for i, (c, w) in enumerate(zip(cells, widths, strict=True))).rstrip()
+    motion = ("the tone" if ispec.motion_band_hz is None else
+              f"the broadband motion {ispec.motion_band_hz[0]:g}-{ispec.motion_band_hz[1]:g} Hz")
     out = [f"compare {name}: errors in Nm for the hand motion {ispec.amplitude_rad:g} rad at "
-           f"{ispec.frequency_hz:g} Hz (nominal, worst model), omega_d in rad/s (limit "
+           f"{ispec.frequency_hz:g} Hz (nominal, worst model); RMS %: the worst model's RMS "
+           f"error on {motion}, % of the RMS desired torque; omega_d in rad/s (limit "
            f"{velocity_limit:g}), passivity margin in deg; ✗ not passive on every model, "
            "↑ over the velocity limit on some model",
            line(head), line(tuple("-" * w for w in widths))]

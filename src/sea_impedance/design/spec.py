@@ -184,8 +184,8 @@ class _Problem:
             loops.append((Cff + Cfb * (R - 1.0), Cff + Cfb * R, Cfb))
         need = self.spec.passivity_margin_deg + buffer_deg * self.buffer_shape
         fig = grid.figures(loops[0], loops[1], need)
-        rows = np.column_stack([fig.error_Nm, fig.peak_sensitivity,
-                                np.min(fig.margin_deg, axis=1), fig.velocity_rad_s])
+        rows = np.column_stack([fig.objective_error_Nm, fig.peak_sensitivity,
+                                np.min(fig.margin_deg, axis=1), fig.objective_velocity_rad_s])
         return rows, fig.gain, fig.band_error_Nm
 
     def fastest_pole_hz(self, x: np.ndarray) -> float:
@@ -363,11 +363,13 @@ def _failures(report: RobustReport, spec: ImpedanceSpec, params: SEAParameters,
     if sens > spec.max_sensitivity:
         out.append(("sensitivity", "peak sensitivity |S| on every model", sens,
                     spec.max_sensitivity))
-    vel = report.nominal.worst("peak_velocity_rad_s")
+    # the velocity the motion asks: the tone's peak, or the broadband motion's peak bound
+    velocity = "motion_velocity_rad_s" if spec.motion_band_hz is not None \
+        else "peak_velocity_rad_s"
+    vel = report.nominal.worst(velocity)
     if vel > spec.velocity_cap(params) * (1 + 1e-6):
         out.append(("velocity", "nominal peak velocity (rad/s)", vel, spec.velocity_cap(params)))
-    worst_vel = max(m.worst("peak_velocity_rad_s") / m.params.velocity_limit
-                    for m in report.models)
+    worst_vel = max(m.worst(velocity) / m.params.velocity_limit for m in report.models)
     if worst_vel > 1 + 1e-6:
         out.append(("velocity", "peak velocity / limit on every model", worst_vel, 1.0))
     if gain > spec.max_controller_gain * (1 + 1e-6):

@@ -110,7 +110,7 @@ class _Judge:
         if np.max(real) >= 0.0 or np.max(radius) >= 1.0:
             return math.inf, math.inf
         fig = grid.controller_figures(K, spec.passivity_margin_deg)
-        V = fig.velocity_rad_s
+        V = fig.objective_velocity_rad_s
         viol = max(float(np.max(fig.peak_sensitivity)) / spec.max_sensitivity - 1.0,
                    -float(np.min(fig.margin_deg)),
                    float(V[0]) / self.velocity_cap - 1.0,
@@ -121,7 +121,7 @@ class _Judge:
         if spec.rate_hz:
             # the rate rule of discretize: the controller must run at the loop rate
             viol = max(viol, minimum_rate_hz(K) / spec.rate_hz - 1.0)
-        return float(np.max(fig.error_Nm)), max(viol, 0.0)
+        return float(np.max(fig.objective_error_Nm)), max(viol, 0.0)
 
 
 def _builder(kind: str, params: SEAParameters, target: ImpedanceTarget

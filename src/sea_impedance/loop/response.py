@@ -82,6 +82,17 @@ class GridFigures:
     band_error_Nm : float
         The nominal model's largest ``|e|`` over the tracking band times the
         amplitude, Nm.
+    motion_error_Nm : numpy.ndarray
+        The RMS error on the specification's motion (its lines: ``sqrt(sum (a_k
+        |e_k|)^2 / 2)``), Nm, per model; for the tone ``error_Nm / sqrt 2``.
+    motion_velocity_rad_s : numpy.ndarray
+        The motion's peak velocity command, bounded by ``sum a_k |omega_d,k|`` (the
+        peak for any phases), rad/s, per model.
+    motion_torque_Nm : float
+        The RMS desired torque on the motion, nominal model, Nm.
+    broadband : bool
+        The specification asks for a broadband motion (``motion_band_hz``): the
+        objective and the velocity constraint are the motion's, not the tone's.
     """
 
     error_Nm: np.ndarray
@@ -90,6 +101,22 @@ class GridFigures:
     velocity_rad_s: np.ndarray
     gain: float
     band_error_Nm: float
+    motion_error_Nm: np.ndarray
+    motion_velocity_rad_s: np.ndarray
+    motion_torque_Nm: float
+    broadband: bool
+
+    @property
+    def objective_error_Nm(self) -> np.ndarray:
+        """What a design minimizes, per model: the motion's RMS error when broadband, else
+        the tone's peak error."""
+        return self.motion_error_Nm if self.broadband else self.error_Nm
+
+    @property
+    def objective_velocity_rad_s(self) -> np.ndarray:
+        """The velocity a design holds within the limits, per model: the motion's peak
+        bound when broadband, else the tone's."""
+        return self.motion_velocity_rad_s if self.broadband else self.velocity_rad_s
 
 
 class ModelGrid:
@@ -135,12 +162,14 @@ class ModelGrid:
         self.models, self.target, self.weights, self.spec = list(models), target, weights, spec
         rate = spec.rate_hz
         top = 0.45 * rate if rate else 2000.0
+        line_f, self.line_amplitudes = spec.motion_lines()
         f = np.unique(np.concatenate([
-            np.logspace(-1.5, math.log10(top), 400), [spec.frequency_hz],
+            np.logspace(-1.5, math.log10(top), 400), [spec.frequency_hz], line_f,
             np.linspace(*spec.passivity_band_hz, 60)[1:]]))
         self.f = f[f > 0]
         self.s = 2j * np.pi * self.f
         self.i_hand = int(np.argmin(np.abs(self.f - spec.frequency_hz)))
+        self.i_lines = np.array([int(np.argmin(np.abs(self.f - x))) for x in line_f])
         lo, hi = spec.passivity_band_hz
         self.band = (self.f >= max(lo, 1e-3)) & (self.f <= hi)
         self.track = self.f <= spec.tracking_band_hz
@@ -217,9 +246,17 @@ class ModelGrid:
                          - margin_needed for lp in loops], axis=0)
         band_error = max(float(np.max(np.abs(lp.e[0, self.track]))) for lp in loops) * A
         gain = float(np.max(np.abs(np.vstack([continuous[0], continuous[1]]))[:, self.high]))
+        a, il = self.line_amplitudes, self.i_lines
+        motion_error = np.max([np.sqrt(np.sum((np.abs(lp.e[:, il]) * a) ** 2, axis=1) / 2)
+                               for lp in loops], axis=0)
+        motion_velocity = np.max([np.sum(np.abs(lp.omega_d[:, il]) * a, axis=1)
+                                  for lp in loops], axis=0)
+        torque = float(np.sqrt(np.sum((np.abs(self.tau_d[il]) * a) ** 2) / 2))
         return GridFigures(error_Nm=error, peak_sensitivity=np.max(np.abs(loops[0].S), axis=1),
                            margin_deg=margin, velocity_rad_s=velocity, gain=gain,
-                           band_error_Nm=band_error)
+                           band_error_Nm=band_error, motion_error_Nm=motion_error,
+                           motion_velocity_rad_s=motion_velocity, motion_torque_Nm=torque,
+                           broadband=self.spec.motion_band_hz is not None)
 
     def prewarp_hz(self, K: Any) -> float | None:
         """The pre-warp :func:`~sea_impedance.discretize` gives a continuous controller at the

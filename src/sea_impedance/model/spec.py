@@ -31,16 +31,23 @@ import numpy as np
 
 from .._validation import finite_float
 from ..errors import InvalidParameterError
-from .parameters import SEAParameters
+from .motion import Multisine, Sinusoid
+from .parameters import PAPER_PLATFORM, SEAParameters
 
 __all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS", "RequestOption",
            "request_defaults", "request_options", "default_amplitude_rad",
-           "default_controller_gain", "PAPER_VELOCITY_LIMIT", "PAPER_K_S"]
+           "default_controller_gain", "PAPER_VELOCITY_LIMIT", "PAPER_K_S",
+           "DEFAULT_MOTION_BAND_HZ"]
 
 #: The paper's platform (Table 1): velocity limit, rad/s, and spring stiffness, Nm/rad, to
 #: which the paper's hand motion (2 rad, Section 4.1) and gain bound (1e4 (rad/s)/Nm above
 #: 20 Hz) belong; the defaults of another actuator are these, scaled to it.
 PAPER_VELOCITY_LIMIT, PAPER_K_S = 44.0, 0.0484
+
+
+#: The band of a default broadband hand motion off the paper's platform, Hz: a human
+#: hand's interaction band (the paper's Section 4.2 gives 5 Hz as its top).
+DEFAULT_MOTION_BAND_HZ = (0.1, 5.0)
 
 
 def default_amplitude_rad(params: SEAParameters) -> float:
@@ -294,8 +301,19 @@ class ImpedanceSpec:
     Attributes
     ----------
     amplitude_rad, frequency_hz : float
-        The hand motion on which the tracking error is minimized, rad and Hz;
-        default the paper's 2 rad at 2 Hz (Section 4.1).
+        The hand tone, rad and Hz: the motion on which the tracking error is
+        minimized unless ``motion_band_hz`` is given (then the tone is reported
+        beside it, and ``amplitude_rad`` is the broadband motion's too); default
+        the paper's 2 rad at 2 Hz (Section 4.1).
+    motion_band_hz : (float, float) or None
+        The user's broadband hand motion: a multisine of ``motion_components``
+        lines over this band with a 1/f spectrum (equal velocity per line, as in
+        human arm motion) whose amplitudes sum to ``amplitude_rad`` (a bound on
+        ``|phi_L|``). Given, the design minimizes the worst model's RMS error on it
+        and holds the velocity limit for its peak (the sum over the lines, a bound
+        for any phases). Default None: the tone alone.
+    motion_components : int
+        Lines of the broadband motion (default 10).
     tracking_band_hz : float
         Upper end of the band over which the worst tracking error is
         reported, Hz (default 5, the paper's interaction band).
@@ -342,6 +360,12 @@ class ImpedanceSpec:
 
     amplitude_rad: float = 2.0
     frequency_hz: float = 2.0
+    motion_band_hz: tuple[float, float] | None = field(default=None, metadata=_asked(
+        "--motion-band", ("LO", "HI"), "the user's broadband hand motion instead of the tone: "
+        "a 1/f multisine over this band, Hz, its amplitudes summing to the hand-motion "
+        "amplitude; the design minimizes its worst-model RMS error", nargs=2,
+        when_none="the tone alone (from the actuator: 0.1-5 Hz off the paper's platform)"))
+    motion_components: int = 10
     tracking_band_hz: float = 5.0
     max_band_error_Nm: float | None = field(default=None, metadata=_asked(
         "--max-band-error", "NM", "largest nominal tracking error over 0-{tracking_band_hz:g} Hz "
@@ -394,6 +418,19 @@ class ImpedanceSpec:
                 positive=True))
         object.__setattr__(self, "passivity_band_hz",
                            _band("ImpedanceSpec.passivity_band_hz", self.passivity_band_hz))
+        if self.motion_band_hz is not None:
+            band = _band("ImpedanceSpec.motion_band_hz", self.motion_band_hz)
+            if band[1] > self.tracking_band_hz:
+                raise InvalidParameterError(
+                    f"ImpedanceSpec.motion_band_hz reaches {band[1]:g} Hz, above the tracking "
+                    f"band ({self.tracking_band_hz:g} Hz); raise tracking_band_hz or narrow "
+                    "the motion's band.")
+            object.__setattr__(self, "motion_band_hz", band)
+        n = self.motion_components
+        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 200:
+            raise InvalidParameterError(
+                f"ImpedanceSpec.motion_components must be an integer from 1 to 200 (lines of "
+                f"the broadband motion), got {n!r}.")
         margin = finite_float("ImpedanceSpec.passivity_margin_deg (deg)",
                               self.passivity_margin_deg, nonnegative=True)
         if margin >= 90.0:
@@ -445,7 +482,8 @@ class ImpedanceSpec:
         The hand-motion amplitude (unless given) is :func:`default_amplitude_rad`, the
         paper's 2 rad scaled by the velocity limit; the gain bound is
         :func:`default_controller_gain`, the paper's 1e4 scaled by the spring. On the
-        paper's platform both are the paper's.
+        paper's platform both are the paper's; elsewhere the motion is broadband
+        (:data:`DEFAULT_MOTION_BAND_HZ`, a human hand's band), the tone reported beside it.
 
         >>> spec = ImpedanceSpec.for_actuator(SEAParameters.paper().replace(
         ...     K_s=300.0, velocity_limit=6.0))
@@ -457,7 +495,26 @@ class ImpedanceSpec:
                 f"params must be SEAParameters, got {type(params).__name__}.")
         fields.setdefault("amplitude_rad", default_amplitude_rad(params))
         fields.setdefault("max_controller_gain", default_controller_gain(params))
+        if params != PAPER_PLATFORM:
+            fields.setdefault("motion_band_hz", DEFAULT_MOTION_BAND_HZ)
         return cls(**fields)
+
+    def motion(self) -> Sinusoid | Multisine:
+        """The hand motion the design is made and judged for: the broadband multisine of
+        ``motion_band_hz`` when given, else the tone; both run in
+        :func:`~sea_impedance.simulate` too."""
+        if self.motion_band_hz is None:
+            return Sinusoid(amplitude_rad=self.amplitude_rad, frequency_hz=self.frequency_hz)
+        return Multisine(band_hz=self.motion_band_hz, amplitude_rad=self.amplitude_rad,
+                         n_components=self.motion_components, seed=self.seed, spectrum="1/f")
+
+    def motion_lines(self) -> tuple[np.ndarray, np.ndarray]:
+        """The motion's lines: frequencies, Hz, and amplitudes, rad (one line for the tone)."""
+        m = self.motion()
+        if isinstance(m, Sinusoid):
+            return np.array([self.frequency_hz]), np.array([self.amplitude_rad])
+        return np.asarray(m.frequencies_hz, dtype=float), np.asarray(m.amplitudes_rad,
+                                                                      dtype=float)
 
     def models(self, params: SEAParameters, samples: int | None = None,
                seed: int | None = None) -> list[tuple[SEAParameters, str]]:
@@ -483,6 +540,8 @@ class ImpedanceSpec:
         out = {name: getattr(self, name) for name in self.__dataclass_fields__}
         out["uncertainty"] = self.uncertainty.to_dict()
         out["passivity_band_hz"] = list(self.passivity_band_hz)
+        if self.motion_band_hz is not None:
+            out["motion_band_hz"] = list(self.motion_band_hz)
         return out
 
     @classmethod
@@ -496,8 +555,9 @@ class ImpedanceSpec:
         values = dict(data)
         if "uncertainty" in values:
             values["uncertainty"] = ParameterUncertainty(dict(values["uncertainty"]))
-        if "passivity_band_hz" in values:
-            values["passivity_band_hz"] = tuple(values["passivity_band_hz"])
+        for name in ("passivity_band_hz", "motion_band_hz"):
+            if values.get(name) is not None:
+                values[name] = tuple(values[name])
         return cls(**values)
 
 

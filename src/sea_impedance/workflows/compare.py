@@ -52,7 +52,8 @@ __all__ = ["ComparisonCase", "ComparisonRow", "comparison_cases", "compare_contr
 CSV_COLUMNS = ("controller", "kind", "tracking_error_Nm", "worst_band_error_Nm",
                "peak_velocity_rad_s", "passivity_margin_deg", "worst_model_error_Nm",
                "worst_model_band_error_Nm", "worst_passivity_margin_deg",
-               "worst_model_velocity_rad_s", "all_stable",
+               "worst_model_velocity_rad_s", "worst_motion_error_Nm",
+               "worst_motion_error_percent", "all_stable",
                "all_passive", "order", "loop_rate_hz", "design_time_s", "design", "note")
 
 
@@ -77,6 +78,8 @@ class ComparisonRow:
     worst_model_band_error_Nm: float = math.nan
     worst_passivity_margin_deg: float = math.nan
     worst_model_velocity_rad_s: float = math.nan
+    worst_motion_error_Nm: float = math.nan
+    worst_motion_error_percent: float = math.nan
     all_stable: bool | None = None
     all_passive: bool | None = None
     order: int | None = None
@@ -172,13 +175,19 @@ def _row(name: str, kind: str, design: ImpedanceDesign, spec: ImpedanceSpec, sec
         report = robust_analysis(design, spec=replace(spec, rate_hz=None))
         note = f"judged in continuous time only: {exc}"
     worst, _ = report.worst("tracking_error_Nm")
+    motion_error, _ = report.worst("motion_error_Nm")
     return ComparisonRow(
         note=note, controller=name, kind=kind, tracking_error_Nm=m.tracking_error_Nm,
         worst_band_error_Nm=m.worst_band_error_Nm, peak_velocity_rad_s=m.peak_velocity_rad_s,
         passivity_margin_deg=m.passivity_margin_deg, worst_model_error_Nm=worst,
         worst_model_band_error_Nm=report.worst("band_error_Nm")[0],
         worst_passivity_margin_deg=report.worst("passivity_margin_deg")[0],
-        worst_model_velocity_rad_s=report.worst("peak_velocity_rad_s")[0],
+        worst_model_velocity_rad_s=report.worst(
+            "motion_velocity_rad_s" if spec.motion_band_hz is not None
+            else "peak_velocity_rad_s")[0],
+        worst_motion_error_Nm=motion_error,
+        worst_motion_error_percent=100.0 * motion_error / report.motion_torque_Nm
+        if report.motion_torque_Nm > 0 else math.nan,
         all_stable=report.all_stable, all_passive=report.all_passive,
         order=int(design.controller.nstates), loop_rate_hz=loop_rate_needed(design, spec),
         design_time_s=seconds,

@@ -74,7 +74,7 @@ def add_design_options(parser: argparse.ArgumentParser, *, default_kd: float = 0
                    help="cutoff of the low-pass W_phi used when B_d or M_d > 0, rad/s")
     r = parser.add_argument_group("report")
     r.add_argument("--track-warning", type=float, default=None, metavar="PERCENT",
-                   help="warn that the design does not track from this tracking error, % of "
+                   help="warn that the design does not track from this tracking error, %% of "
                         "the desired torque (default 10)")
 
 
