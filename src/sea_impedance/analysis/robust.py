@@ -36,6 +36,8 @@ from ..loop import (
     DesignLike,
     as_controller,
     controller_response,
+    motion_peak,
+    motion_rms,
     passivity_margin_deg,
     physical_loop,
     resolve_design,
@@ -285,28 +287,18 @@ def _check(design: DesignLike, params: SEAParameters, kind: str, spec: Impedance
         return dataclasses.replace(c, motion_error_Nm=math.inf, motion_velocity_rad_s=math.inf)
     loop = physical_loop(design, params=params).statespace()
     G = freqresp(loop, 2j * np.pi * f)[:, :, 0]       # [tau_L, tau_d, e, omega_d, omega_A]
-    out: dict[str, Any] = {"motion_error_Nm": _rms(G[:, 2], a),
-                           "motion_velocity_rad_s": _peak(G[:, 3], a)}
+    out: dict[str, Any] = {"motion_error_Nm": float(motion_rms(G[:, 2], a)),
+                           "motion_velocity_rad_s": float(motion_peak(G[:, 3], a))}
     if c.sampled_stable is True:
         parts = resolve_design(design, params=params)
         S = sampled_frequency_response(dc, f, params=params, target=parts.target,
                                        weights=parts.weights,
                                        computation_delay=spec.computation_delay)
-        out |= {"sampled_motion_error_Nm": _rms(S[:, 0], a),
-                "sampled_motion_velocity_rad_s": _peak(S[:, 1], a)}
+        out |= {"sampled_motion_error_Nm": float(motion_rms(S[:, 0], a)),
+                "sampled_motion_velocity_rad_s": float(motion_peak(S[:, 1], a))}
     elif c.sampled_stable is False:
         out |= {"sampled_motion_error_Nm": math.inf, "sampled_motion_velocity_rad_s": math.inf}
     return dataclasses.replace(c, **out)
-
-
-def _rms(response: np.ndarray, amplitudes: np.ndarray) -> float:
-    """RMS of the steady state of a sum of sines (Parseval): ``sqrt(sum (a_k |H_k|)^2 / 2)``."""
-    return float(np.sqrt(np.sum((np.abs(response) * amplitudes) ** 2) / 2))
-
-
-def _peak(response: np.ndarray, amplitudes: np.ndarray) -> float:
-    """The peak of a sum of sines for any phases: ``sum a_k |H_k|``."""
-    return float(np.sum(np.abs(response) * amplitudes))
 
 
 def _tone_check(design: DesignLike, params: SEAParameters, kind: str, spec: ImpedanceSpec,
@@ -447,8 +439,8 @@ def resolve_spec(spec: ImpedanceSpec | None, uncertainty: ParameterUncertainty |
     when given; both checked."""
     if spec is None:
         spec = getattr(design, "spec", None)
-        own = getattr(design, "params", None)
         if spec is None:
+            own = getattr(design, "params", None)
             spec = ImpedanceSpec.for_actuator(own) if isinstance(own, SEAParameters) \
                 else ImpedanceSpec()
     if not isinstance(spec, ImpedanceSpec):
@@ -509,4 +501,4 @@ def _motion_torque(design: DesignLike, spec: ImpedanceSpec) -> float:
     """The RMS desired torque on the spec's motion, Nm (it does not depend on the model)."""
     f, a = spec.motion_lines()
     G = freqresp(physical_loop(design).statespace(), 2j * np.pi * f)[:, :, 0]
-    return _rms(G[:, 1], a)
+    return float(motion_rms(G[:, 1], a))

@@ -13,6 +13,8 @@ tuner both optimize.
 from .figures import (
     LoopFigures,
     close_loop,
+    motion_peak,
+    motion_rms,
     passivity_margin_deg,
     rendered_impedance_of,
     sensitivity,
@@ -34,5 +36,6 @@ from .response import GridFigures, ModelGrid
 __all__ = ["DesignLike", "GridFigures", "ModelGrid", "PHYSICAL_INPUTS", "PHYSICAL_OUTPUTS",
            "LoopFigures", "LoopParts", "PhysicalLoop",
            "as_controller", "close_loop", "closed_loop_physical", "controller_response",
+           "motion_peak", "motion_rms",
            "passivity_margin_deg", "physical_loop", "rendered_impedance_of", "resolve_design",
            "sensitivity"]

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LoopFigures", "close_loop", "passivity_margin_deg", "rendered_impedance_of",
-           "sensitivity"]
+__all__ = ["LoopFigures", "close_loop", "motion_peak", "motion_rms", "passivity_margin_deg",
+           "rendered_impedance_of", "sensitivity"]
 
 
 def sensitivity(loop_gain: Any) -> np.ndarray:
@@ -44,6 +44,18 @@ def passivity_margin_deg(Z: Any) -> np.ndarray:
     """
     Z = np.asarray(Z)
     return np.degrees(np.arctan2(Z.real, np.abs(Z.imag)))
+
+
+def motion_rms(response: Any, amplitudes: Any) -> np.ndarray:
+    """The RMS of a signal's steady state on a sum of sines (Parseval), from its response
+    per unit amplitude at the lines (last axis): ``sqrt(sum (a_k |H_k|)^2 / 2)``."""
+    return np.sqrt(np.sum((np.abs(response) * amplitudes) ** 2, axis=-1) / 2)
+
+
+def motion_peak(response: Any, amplitudes: Any) -> np.ndarray:
+    """The largest peak of that steady state over all phases of the lines (last axis):
+    ``sum a_k |H_k|``."""
+    return np.sum(np.abs(response) * amplitudes, axis=-1)
 
 
 def rendered_impedance_of(tau_L: Any, s: Any) -> np.ndarray:

@@ -44,7 +44,14 @@ from ..model.plant import G1, G2
 from ..model.reference import desired_torque_filter
 from ..model.spec import ImpedanceSpec
 from ..model.weights import Weights
-from .figures import LoopFigures, close_loop, passivity_margin_deg, rendered_impedance_of
+from .figures import (
+    LoopFigures,
+    close_loop,
+    motion_peak,
+    motion_rms,
+    passivity_margin_deg,
+    rendered_impedance_of,
+)
 from .physical import controller_response
 from .sampled import _sampled_sea, _sea_matrices
 
@@ -247,11 +254,9 @@ class ModelGrid:
         band_error = max(float(np.max(np.abs(lp.e[0, self.track]))) for lp in loops) * A
         gain = float(np.max(np.abs(np.vstack([continuous[0], continuous[1]]))[:, self.high]))
         a, il = self.line_amplitudes, self.i_lines
-        motion_error = np.max([np.sqrt(np.sum((np.abs(lp.e[:, il]) * a) ** 2, axis=1) / 2)
-                               for lp in loops], axis=0)
-        motion_velocity = np.max([np.sum(np.abs(lp.omega_d[:, il]) * a, axis=1)
-                                  for lp in loops], axis=0)
-        torque = float(np.sqrt(np.sum((np.abs(self.tau_d[il]) * a) ** 2) / 2))
+        motion_error = np.max([motion_rms(lp.e[:, il], a) for lp in loops], axis=0)
+        motion_velocity = np.max([motion_peak(lp.omega_d[:, il], a) for lp in loops], axis=0)
+        torque = float(motion_rms(self.tau_d[il], a))
         return GridFigures(error_Nm=error, peak_sensitivity=np.max(np.abs(loops[0].S), axis=1),
                            margin_deg=margin, velocity_rad_s=velocity, gain=gain,
                            band_error_Nm=band_error, motion_error_Nm=motion_error,
