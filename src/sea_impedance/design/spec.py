@@ -69,7 +69,7 @@ from ..analysis.metrics import design_metrics
 from ..analysis.robust import RobustReport, robust_analysis
 from ..errors import InfeasibleSpecificationError, InvalidParameterError
 from ..loop import ModelGrid, controller_response
-from ..lti.discretize import NYQUIST_MARGIN, default_prewarp_hz
+from ..lti.discretize import NYQUIST_MARGIN, default_prewarp_hz, fastest_pole
 from ..lti.rational import Rational, flat_lowpass, rational_of
 from ..lti.reduction import ReducedController, reduce_controller
 from ..model.parameters import ImpedanceTarget, SEAParameters
@@ -382,11 +382,6 @@ def _failures(report: RobustReport, spec: ImpedanceSpec, params: SEAParameters,
 
 
 #: How a failed verification tightens the design margin it names.
-def _fastest_pole_hz(K: control.StateSpace) -> float:
-    A = np.asarray(K.A, dtype=float)
-    return float(np.max(np.abs(np.linalg.eigvals(A)))) / (2 * math.pi) if A.size else 0.0
-
-
 _TIGHTEN = {"sensitivity": lambda v: v * 0.95, "passivity_buffer_deg": lambda v: v + 0.25,
             "velocity": lambda v: v * 0.99, "gain": lambda v: v * 0.9,
             "band_error": lambda v: v * 0.97}
@@ -492,7 +487,7 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
         x, _ = found
         reduced = reduce_controller(problem.controller(x), spec.max_order)
         K = reduced.controller
-        fastest = _fastest_pole_hz(K)
+        fastest = fastest_pole(K) / (2 * math.pi)
         if spec.rate_hz and fastest > problem.rate_pole_hz:
             # The realized controller (its blocks' product, reduced) has a pole faster than its
             # structure's (repeated poles at the limit split apart): the loop-rate rule is a

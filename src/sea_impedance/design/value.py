@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..analysis.metrics import DesignMetrics, design_metrics
+from ..lti.discretize import fastest_pole
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.spec import ImpedanceSpec
 from ..model.weights import Weights
@@ -227,8 +228,6 @@ class ImpedanceDesign:
                 lines.append(f"  note: status {p.solver.status}: the solver stopped short of "
                              "its accuracy target, so the certified bounds are approximate; "
                              "the verified norms below are independent of it.")
-        fastest = np.max(np.abs(self.controller_poles)) if self.controller_poles.size else 0.0
-        if p.kind == "mixed":
             lines += [f"  verified:  hinf={v.hinf_norm:.6g}  h2={v.h2_norm:.6g}  "
                       f"stable={v.stable}",
                       f"  H-infinity floor from feedthrough: {v.hinf_floor:.6g}"]
@@ -237,7 +236,7 @@ class ImpedanceDesign:
             # the stability of its loop on the generalized plant is reported here.
             lines.append(f"  closed loop on the generalized plant: stable={v.stable}")
         lines.append(f"  controller order {self.controller.nstates}, fastest pole "
-                     f"{fastest:.4g} rad/s")
+                     f"{fastest_pole(self.controller):.4g} rad/s")
         lines += [f"  note: {note}" for note in self.notes]
         lines.append(self.metrics.summary())
         return "\n".join(lines)

@@ -38,7 +38,7 @@ import numpy as np
 from scipy.signal import cont2discrete
 
 from ..lti import freqresp
-from ..lti.discretize import default_prewarp_hz, tustin_points, warped_period
+from ..lti.discretize import default_prewarp_hz, fastest_pole, tustin_points, warped_period
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import G1, G2
 from ..model.reference import desired_torque_filter
@@ -268,11 +268,9 @@ class ModelGrid:
         specification's rate (its fastest pole's frequency; None without a rate or above a
         quarter of it)."""
         rate = self.spec.rate_hz
-        A = np.asarray(K.A, dtype=float)
-        if not rate or not A.size:
+        if not rate or not np.asarray(K.A).size:
             return None
-        fastest = float(np.max(np.abs(np.linalg.eigvals(A))))
-        return default_prewarp_hz(fastest / (2.0 * math.pi), rate)
+        return default_prewarp_hz(fastest_pole(K) / (2.0 * math.pi), rate)
 
     def controller_responses(self, K: Any) -> tuple[Responses, Responses]:
         """A continuous controller ``[tau_L, e] -> omega_d``'s responses at ``s`` and, as the

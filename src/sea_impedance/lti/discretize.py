@@ -168,7 +168,9 @@ def _as_continuous(controller: Any) -> control.StateSpace:
     return sys
 
 
-def _fastest_pole(sys: control.StateSpace) -> float:
+def fastest_pole(sys: Any) -> float:
+    """The largest pole magnitude of a state-space system, rad/s (0 without states): the
+    measure of the loop-rate rule."""
     A = np.asarray(sys.A, dtype=float)
     return float(np.max(np.abs(np.linalg.eigvals(A)))) if A.size else 0.0
 
@@ -213,7 +215,7 @@ def minimum_rate_hz(controller: Any, *, nyquist_margin: float = NYQUIST_MARGIN) 
     ``p_i`` (rad/s); 0 for a static gain.
     """
     margin = finite_float("nyquist_margin", nyquist_margin, positive=True)
-    return 2.0 * margin * _fastest_pole(_as_continuous(controller)) / (2.0 * math.pi)
+    return 2.0 * margin * fastest_pole(_as_continuous(controller)) / (2.0 * math.pi)
 
 
 def discretize(controller: Any, rate_hz: float, *, method: str = "tustin",
@@ -279,7 +281,7 @@ def discretize(controller: Any, rate_hz: float, *, method: str = "tustin",
             f"unknown discretization method {method!r}; use 'tustin' or 'zoh'."
         )
     margin = finite_float("nyquist_margin", nyquist_margin, positive=True)
-    fastest = _fastest_pole(sys)
+    fastest = fastest_pole(sys)
     needed = 2.0 * margin * fastest / (2.0 * math.pi)
     if rate < needed:
         raise DiscretizationError(
