@@ -174,7 +174,8 @@ def test_design_with_params_file(tmp_path):
     (["analyze", "--design", "/nonexistent.json"], r"design file ./nonexistent.json. does not exist"),
     (["design", "--kd-fraction", "0.6", "--gamma-e", "0.01"], r"gamma_e=0.01 cannot be met.*0.019955"),
     (["design", "--params", "/nonexistent.toml", "--gamma-e", "0.05"], r"does not exist"),
-    (["design", "--gamma-e", "nan"], r"gamma_e must be finite"),
+    (["design", "--gamma-e", "nan"], r"the command line: --gamma-e = nan must be finite"),
+    (["design", "--robust", "inf"], r"the command line: --robust = inf must be finite"),
 ])
 def test_bad_input_one_line_no_traceback(args, message):
     proc = run_cli(*args)

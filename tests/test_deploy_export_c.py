@@ -19,10 +19,10 @@ import pytest
 
 import sea_impedance as si
 from sea_impedance.cli.deploy_commands import add_deploy_commands, deploy_design
+from sea_impedance.cli.options import add_design_options
 from sea_impedance.deploy import DiscreteImpedanceController, discretize, export_c
 from sea_impedance.deploy.export_c import c_number
 from sea_impedance.errors import DiscretizationError, InvalidParameterError
-from sea_impedance.workflows.design_options import add_design_options
 
 CC = shutil.which("cc")
 CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]

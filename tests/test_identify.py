@@ -327,7 +327,7 @@ def test_identify_command_messages(tmp_path, args, match):
 
 def test_a_parameter_file_with_an_uncertainty_table_asks_for_a_robust_design(tmp_path):
     from sea_impedance.cli.main import build_parser
-    from sea_impedance.workflows.design_options import impedance_spec_from_args
+    from sea_impedance.cli.options import impedance_spec_from_args
 
     path = tmp_path / "my_sea.toml"
     path.write_text("".join(f"{k} = {v!r}\n" for k, v in LIGHT.to_dict().items())

@@ -91,6 +91,21 @@ def test_numerics_import_no_drawing_at_module_level():
             assert not any(t.startswith("report") for t in _imports(path, top_level_only=True)), path
 
 
+def test_only_the_command_line_touches_argparse():
+    """The design request is declared once (workflows.request); the command line alone
+    turns it into argparse options, anywhere in a module (inside functions too)."""
+    users = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if path.relative_to(PACKAGE).parts[0] == "cli":
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            if any(n.split(".")[0] == "argparse" for n in names):
+                users.append(str(path.relative_to(PACKAGE)))
+    assert users == []
+
+
 def test_the_package_root_holds_only_the_helpers_every_layer_shares():
     modules = sorted(p.name for p in PACKAGE.glob("*.py"))
     assert modules == ["__init__.py", "_compat.py", "_validation.py", "errors.py", "version.py"]

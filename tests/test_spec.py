@@ -112,13 +112,14 @@ def test_every_declared_request_option_reaches_its_field_and_shows_its_default(c
     # The specification options of `design` are generated from ImpedanceSpec's fields: each
     # sets its field, and its help shows the field's default (written nowhere else).
     from sea_impedance.cli.main import build_parser
+    from sea_impedance.cli.options import impedance_spec_from_args
     from sea_impedance.model.spec import request_defaults, request_options
-    from sea_impedance.workflows.design_options import impedance_spec_from_args
 
     given = {"max_band_error_Nm": ["0.5"], "motion_band_hz": ["0.2", "3"], "max_velocity_rad_s": ["7"],
              "passivity_band_hz": ["0.2", "4"], "passivity_margin_deg": ["1.5"],
              "uncertainty": ["0.1"], "rate_hz": ["500"], "max_sensitivity": ["1.5"],
-             "max_controller_gain": ["5000"], "max_order": ["6"], "verification_samples": ["3"]}
+             "max_controller_gain": ["5000"], "max_order": ["6"], "verification_samples": ["3"],
+             "amplitude_rad": ["0.5"], "frequency_hz": ["1.5"], "motion_components": ["7"]}
     options = request_options()
     assert {o.field for o in options} == set(given)
     parser = build_parser()

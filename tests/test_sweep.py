@@ -430,11 +430,12 @@ def test_the_example_grids_are_valid(name):
 def test_a_point_that_cannot_be_designed_returns_its_error():
     from sea_impedance.workflows.sweep.point import design_point, failed_point
 
-    bad = design_point(["design", "--kd-fraction", "abc"])
+    bad = design_point({"kd_fraction": "abc"})
     assert bad["json"] is None and bad["row"]["status"] == "InvalidParameterError"
-    assert "bad design option" in bad["row"]["error"] and "abc" in bad["row"]["error"]
-    toml = design_point(["design", "--kd-fraction", "0.6", "--gamma-e", "0.05"],
-                        params_text="J_A = -1.0\n")
+    assert "kd_fraction = 'abc' is not a number" in bad["row"]["error"]
+    both = design_point({"kd_fraction": 0.6, "kd": 0.03})
+    assert "give either --kd or --kd-fraction" in both["row"]["error"]
+    toml = design_point({"kd_fraction": 0.6, "gamma_e": 0.05}, params_text="J_A = -1.0\n")
     assert toml["row"]["status"] == "InvalidParameterError" and "J_A" in toml["row"]["error"]
     lost = failed_point(OSError("worker lost"), 1.5)["row"]
     assert (lost["status"], lost["error"], lost["seconds"]) == ("OSError", "worker lost", 1.5)

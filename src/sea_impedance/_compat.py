@@ -33,7 +33,7 @@ MOVED = {
     "human_coupling": "analysis.coupling", "limits": "analysis.limits",
     "sensitivity_floor": "analysis.sensitivity_floor", "plots": "report.plots",
     "report.compare": "workflows.compare", "reproduce": "workflows.reproduce",
-    "design_options": "workflows.design_options",
+    "design_options": "cli.options",
     "sweep": "workflows.sweep", **{f"sweep.{m}": f"workflows.sweep.{m}" for m in (
         "family", "grid", "outputs", "point", "runner", "worker")},
 }

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import DiscretizationError, InvalidParameterError
-from ..workflows.design_options import DesignSpec, add_design_file_option, add_design_options
+from .options import DesignSpec, add_design_file_option, add_design_options
 
 if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
     from ..design.value import ImpedanceDesign
@@ -44,7 +44,7 @@ def deploy_design(args: argparse.Namespace) -> DeployDesign:
     Without bounds, the design function chooses them (the paper's for its
     stiffness cases on its platform, else derived from the actuator).
     """
-    from ..workflows.design_options import spec_and_design
+    from .options import spec_and_design
 
     spec, result = spec_and_design(args)
     fields = {f.name: getattr(spec, f.name) for f in dataclasses.fields(spec)}
@@ -134,7 +134,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     if args.excite is not None:
         return _play_excitation(args)
     if args.design is not None:
-        from ..workflows.design_options import spec_and_design
+        from .options import spec_and_design
 
         spec, design = spec_and_design(args)
         report = run_experiments(spec.params, rate_hz=args.rate, duration=args.duration,

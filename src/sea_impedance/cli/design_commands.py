@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ..workflows.design_options import (
+from .options import (
     add_design_file_option,
     add_design_options,
     add_spec_options,

@@ -4,7 +4,7 @@ experiment | sweep | excite | identify``.
 Bad input ends with a one-line message on stderr and exit code 2; no traceback.
 The commands live in ``design_commands``, ``deploy_commands``, ``sweep_commands``
 and ``identify_commands``; the design
-options they share, in :mod:`sea_impedance.workflows.design_options`.
+options they share, generated from the declared request, in :mod:`.options`.
 """
 
 from __future__ import annotations

@@ -218,6 +218,8 @@ class RequestOption:
     from_actuator : str
         The help's wording of a default :meth:`ImpedanceSpec.for_actuator` derives
         (empty: the field's own default).
+    group : str
+        The heading it is listed under in ``--help`` (empty: the specification's).
     """
 
     flag: str
@@ -228,6 +230,7 @@ class RequestOption:
     kind: type = float
     field: str = ""
     from_actuator: str = ""
+    group: str = ""
 
     @property
     def dest(self) -> str:
@@ -245,6 +248,8 @@ class RequestOption:
             return f"default {self.from_actuator}"
         if default is None or isinstance(default, ParameterUncertainty):
             return f"default {self.when_none}"
+        if isinstance(default, int) and not isinstance(default, bool):
+            return f"default {default}"
         if isinstance(default, tuple):
             return "default " + " ".join(f"{v:g}" for v in default)
         return f"default {default:g}"
@@ -254,10 +259,11 @@ def _asked(flag: str, metavar: str | tuple[str, ...], help: str, **more: Any) ->
     return {"option": RequestOption(flag, metavar, help, **more)}
 
 
-def request_defaults() -> dict[str, Any]:
-    """Every :class:`ImpedanceSpec` field's default, by name."""
+def request_defaults(declared: Any = None) -> dict[str, Any]:
+    """Every field's default, by name, of a dataclass that declares its options
+    (default :class:`ImpedanceSpec`)."""
     out: dict[str, Any] = {}
-    for f in dataclasses.fields(ImpedanceSpec):
+    for f in dataclasses.fields(ImpedanceSpec if declared is None else declared):
         if f.default_factory is not dataclasses.MISSING:
             out[f.name] = f.default_factory()
         else:
@@ -265,11 +271,13 @@ def request_defaults() -> dict[str, Any]:
     return out
 
 
-def request_options() -> list[RequestOption]:
-    """The :class:`RequestOption` of every :class:`ImpedanceSpec` field the command line asks
-    for, in the order of the fields (``option.field`` names the field)."""
+def request_options(declared: Any = None) -> list[RequestOption]:
+    """The :class:`RequestOption` of every field the command line asks for, in the order of
+    the fields (``option.field`` names the field), of a dataclass that declares them
+    (default :class:`ImpedanceSpec`)."""
     return [dataclasses.replace(f.metadata["option"], field=f.name)
-            for f in dataclasses.fields(ImpedanceSpec) if "option" in f.metadata]
+            for f in dataclasses.fields(ImpedanceSpec if declared is None else declared)
+            if "option" in f.metadata]
 
 
 def _band(name: str, value: Any) -> tuple[float, float]:
@@ -358,14 +366,20 @@ class ImpedanceSpec:
         Seed of those samples.
     """
 
-    amplitude_rad: float = 2.0
-    frequency_hz: float = 2.0
+    amplitude_rad: float = field(default=2.0, metadata=_asked(
+        "--amplitude", "RAD", "the hand motion's amplitude (of the tone; of the broadband "
+        "motion, the sum of its lines' amplitudes), rad",
+        from_actuator="from the actuator: 2 rad x velocity limit / 44 rad/s, the paper's "
+                      "2 rad on its platform"))
+    frequency_hz: float = field(default=2.0, metadata=_asked(
+        "--frequency", "HZ", "the hand tone's frequency, Hz"))
     motion_band_hz: tuple[float, float] | None = field(default=None, metadata=_asked(
         "--motion-band", ("LO", "HI"), "the user's broadband hand motion instead of the tone: "
         "a 1/f multisine over this band, Hz, its amplitudes summing to the hand-motion "
         "amplitude; the design minimizes its worst-model RMS error", nargs=2,
         when_none="the tone alone (from the actuator: 0.1-5 Hz off the paper's platform)"))
-    motion_components: int = 10
+    motion_components: int = field(default=10, metadata=_asked(
+        "--motion-lines", "N", "lines of the broadband motion", kind=int))
     tracking_band_hz: float = 5.0
     max_band_error_Nm: float | None = field(default=None, metadata=_asked(
         "--max-band-error", "NM", "largest nominal tracking error over 0-{tracking_band_hz:g} Hz "

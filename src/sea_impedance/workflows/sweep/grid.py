@@ -12,9 +12,10 @@ relative to the grid file); without it, the paper's platform::
     kd_fraction = [0.3, 0.45, 0.6, 0.75, 0.9]
     gamma_e = [0.03, 0.05]
 
-Each point is the ``design`` command line it stands for
-(:meth:`SweepPoint.argv`), so that a sweep designs, verifies and measures
-every point exactly as ``sea-impedance design`` does. A point's ``id`` is a
+Each point is a :class:`~sea_impedance.workflows.request.DesignRequest`
+(:meth:`SweepPoint.request`), so that a sweep designs, verifies and measures
+every point exactly as ``sea-impedance design`` does with those options
+(:meth:`SweepPoint.argv` writes that command line). A point's ``id`` is a
 hash of its options, which is how ``--resume`` knows a point is done even
 after the grid grew.
 """
@@ -25,22 +26,21 @@ import difflib
 import hashlib
 import itertools
 import json
-import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ...errors import InvalidParameterError
+from ...model.spec import RequestOption
+from ..request import DesignRequest, check_option_value, request_option_table
 
 __all__ = ["SweepGrid", "SweepPoint", "load_grid", "grid_options"]
 
-def grid_options() -> dict[str, Any]:
-    """The ``design`` options a grid may set: underscored name -> its argparse action
+def grid_options() -> dict[str, RequestOption]:
+    """The ``design`` options a grid may set: underscored name -> its declared option
     (``params`` is the grid's own key)."""
-    from ..design_options import design_option_actions
-
-    return {k: v for k, v in design_option_actions().items() if k != "params"}
+    return {k: v for k, v in request_option_table().items() if k != "params"}
 
 
 @dataclass(frozen=True)
@@ -65,6 +65,13 @@ class SweepPoint:
         point's name on disk, so that a resumed sweep of another actuator designs anew."""
         text = json.dumps([sorted(self.options), self.actuator], separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+    def request(self, params_file: str | Path | None = None) -> DesignRequest:
+        """The design request of this point (its actuator from ``params_file``)."""
+        options = dict(self.options)
+        if params_file is not None:
+            options["params"] = params_file
+        return DesignRequest.from_options(options, source=f"sweep point {self.index}")
 
     def argv(self, params_file: str | None = None) -> list[str]:
         """The ``sea-impedance design`` arguments of this point."""
@@ -150,8 +157,8 @@ class SweepGrid:
                 raise InvalidParameterError(
                     f"{source}: {key!r} is not an option of sea-impedance design{hint} "
                     f"Options: {', '.join(sorted(known))}.")
-            action = known[key]
-            if action.nargs is None:           # one number: a list sweeps it
+            option = known[key]
+            if option.nargs is None:           # one number: a list sweeps it
                 values = tuple(raw) if isinstance(raw, list) else (raw,)
             elif isinstance(raw, list) and raw and all(isinstance(v, list) for v in raw):
                 values = tuple(raw)            # several numbers: a list of lists sweeps it
@@ -161,8 +168,8 @@ class SweepGrid:
                 raise InvalidParameterError(f"{source}: {key} = [] has no value; give one or "
                                             "more.")
             for v in values:
-                _check_value(key, v, action, source)
-            if action.type is float:           # 1 and 1.0 are one design, one id
+                check_option_value(option, v, source)
+            if option.kind is float:           # 1 and 1.0 are one design, one id
                 values = tuple([float(x) for x in v] if isinstance(v, list) else
                                v if isinstance(v, bool) else float(v) for v in values)
             if len(set(map(json.dumps, values))) < len(values):
@@ -174,31 +181,6 @@ class SweepGrid:
                 f"{source} sets only params; give at least one design option, e.g. "
                 "kd_fraction = [0.3, 0.6, 0.9].")
         return cls(axes=tuple(axes), params_file=params_file, source=source)
-
-
-def _check_value(key: str, value: Any, action: Any, source: str) -> None:
-    if action.nargs == 0:                      # a flag such as --strict
-        if not isinstance(value, bool):
-            raise InvalidParameterError(f"{source}: {key} is a switch; give true or false, got "
-                                        f"{value!r}.")
-        return
-    items = value if isinstance(value, list) else [value]
-    if isinstance(action.nargs, int) and len(items) != action.nargs:
-        raise InvalidParameterError(
-            f"{source}: {key} takes {action.nargs} numbers (a list of lists sweeps it), got "
-            f"{value!r}.")
-    kind = action.type
-    for item in items:
-        if kind in (float, int):
-            if isinstance(item, bool) or not isinstance(item, int | float):
-                raise InvalidParameterError(f"{source}: {key} = {item!r} is not a number.")
-            if kind is int and not isinstance(item, int):
-                raise InvalidParameterError(f"{source}: {key} = {item!r} must be an integer.")
-            if not math.isfinite(float(item)):
-                raise InvalidParameterError(f"{source}: {key} = {item!r} must be finite.")
-        elif action.choices is not None and item not in action.choices:
-            raise InvalidParameterError(
-                f"{source}: {key} = {item!r}; choose one of {sorted(action.choices)}.")
 
 
 def load_grid(path: str | Path) -> SweepGrid:

@@ -1,9 +1,9 @@
 """One point of a sweep, designed where it runs (a Dask worker or this process).
 
-:func:`design_point` takes the ``design`` command line of a point and the
+:func:`design_point` takes the ``design`` options of a point and the
 actuator file's text (so that a worker on another machine needs no shared
 folder), designs it exactly as ``sea-impedance design`` does
-(:func:`~sea_impedance.workflows.design_options.design_from_args`), and returns its row of
+(:func:`~sea_impedance.workflows.request.design_from_request`), and returns its row of
 ``results.csv`` and its design JSON. A point that cannot be designed (an
 unreachable bound, an infeasible specification, bad values, or any other
 exception of the design) returns its error class and message instead; nothing
@@ -16,6 +16,7 @@ import math
 import os
 import tempfile
 import time
+from collections.abc import Mapping
 from typing import Any
 
 __all__ = ["design_point", "failed_point", "METRIC_COLUMNS"]
@@ -37,31 +38,34 @@ def failed_point(exc: BaseException, seconds: float = 0.0) -> dict[str, Any]:
     return {"row": row, "json": None}
 
 
-def design_point(argv: list[str], params_text: str | None = None) -> dict[str, Any]:
+def design_point(options: Mapping[str, Any], params_text: str | None = None
+                 ) -> dict[str, Any]:
     """Design one point; returns ``{"row": {...}, "json": text or None}``.
 
     Parameters
     ----------
-    argv : list of str
-        The ``design`` arguments (:meth:`~sea_impedance.workflows.sweep.grid.SweepPoint.argv`),
-        without ``--params``.
+    options : mapping of str to value
+        The ``design`` options of the point by their underscored names
+        (:attr:`~sea_impedance.workflows.sweep.grid.SweepPoint.options`), without
+        ``params``: what :meth:`~sea_impedance.workflows.request.DesignRequest.from_options`
+        takes.
     params_text : str, optional
         The actuator TOML file's content; default the paper's platform.
     """
     from ...design.file import design_json
-    from ..design_options import design_from_args
+    from ..request import DesignRequest, design_from_request
 
     t0 = time.perf_counter()
     row: dict[str, Any] = {k: None for k in METRIC_COLUMNS}
     path = None
     try:
+        values = dict(options)
         if params_text is not None:
             fd, path = tempfile.mkstemp(suffix=".toml", prefix="sea-params-")
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 fh.write(params_text)
-            argv = [*argv, "--params", path]
-        args = _parse(argv)
-        _, design = design_from_args(args)
+            values["params"] = path
+        _, design = design_from_request(DesignRequest.from_options(values, source="the point"))
         m = design.metrics
         row.update(status="ok", error="", hinf_norm=_number(design.hinf_norm),
                    h2_norm=_number(design.h2_norm),
@@ -77,24 +81,3 @@ def design_point(argv: list[str], params_text: str | None = None) -> dict[str, A
             os.unlink(path)
     row["seconds"] = time.perf_counter() - t0
     return {"row": row, "json": text}
-
-
-def _parse(argv: list[str]) -> Any:
-    """``argv`` (``design`` and its options) as the design command's parsed namespace."""
-    import argparse
-
-    from ...errors import InvalidParameterError
-    from ..design_options import add_design_options, add_spec_options
-
-    parser = argparse.ArgumentParser(prog="sea-impedance design", exit_on_error=False,
-                                     add_help=False)
-    add_design_options(parser)
-    add_spec_options(parser)
-    try:
-        args, extra = parser.parse_known_args(argv[1:])
-    except argparse.ArgumentError as exc:
-        raise InvalidParameterError(f"bad design option: {exc}") from exc
-    if extra:
-        raise InvalidParameterError(f"unknown design options {extra}; see sea-impedance design "
-                                    "--help.")
-    return args

@@ -145,10 +145,10 @@ class _Writer:
         self._rewrite(rows)
 
 
-def _serial(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None
+def _serial(jobs: list[tuple[SweepPoint, dict[str, Any]]], params_text: str | None
             ) -> Generator[tuple[SweepPoint, dict[str, Any]], None, None]:
-    for point, argv in jobs:
-        yield point, design_point(argv, params_text)
+    for point, options in jobs:
+        yield point, design_point(options, params_text)
 
 
 #: What the forkserver imports once, so that every worker forked from it starts with the
@@ -264,7 +264,7 @@ def _dask_environment_restored() -> Any:
                   "__DASK_PARENT_PID"})
 
 
-def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
+def _on_dask(jobs: list[tuple[SweepPoint, dict[str, Any]]], params_text: str | None,
              workers: int | None, scheduler: str | None
              ) -> Generator[tuple[SweepPoint, dict[str, Any]], None, None]:
     from .outputs import import_in_background
@@ -291,8 +291,8 @@ def _on_dask(jobs: list[tuple[SweepPoint, list[str]]], params_text: str | None,
     else:
         client = Client(scheduler)       # TLS settings from the Dask configuration
     try:
-        futures = {client.submit(design_point, argv, params_text, pure=False,
-                                 key=f"sea-sweep-{point.id}"): point for point, argv in jobs}
+        futures = {client.submit(design_point, options, params_text, pure=False,
+                                 key=f"sea-sweep-{point.id}"): point for point, options in jobs}
         for future in as_completed(futures):
             try:
                 outcome = future.result()
@@ -365,7 +365,7 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
     by_id: dict[str, dict[str, Any]] = {r["point"]: _typed(r, known.get(r["point"]))
                                         for r in old}
     writer = _Writer(out / "results.csv", _columns(grid, old), list(by_id.values()))
-    jobs = [(p, p.argv()) for p in todo]
+    jobs = [(p, dict(p.options)) for p in todo]
     source = (_serial(jobs, params_text) if workers == 0 else
               _on_dask(jobs, params_text, workers, scheduler))
     bar = _bar(len(points), len(points) - len(todo), progress)
