@@ -92,3 +92,23 @@ def test_a_request_built_in_python_is_checked_like_one_from_options():
     # the same request however its specification pairs are ordered
     assert DesignRequest(spec=(("rate", 500.0), ("robust", 0.1))) == DesignRequest(
         spec=[("robust", 0.1), ("rate", 500.0)])
+
+
+def test_a_request_file_gives_the_same_request_and_the_command_line_overrides_it(tmp_path):
+    (tmp_path / "sea.toml").write_text("J_A = 7e-4\n")
+    (tmp_path / "request.toml").write_text(
+        'params = "sea.toml"\nkd_fraction = 0.5\nrobust = 0.1\nmotion_band = [0.1, 3.0]\n')
+    from_file = DesignRequest.from_toml(tmp_path / "request.toml")
+    assert from_file == DesignRequest.from_options(
+        {"params": str(tmp_path / "sea.toml"), "kd_fraction": 0.5, "robust": 0.1,
+         "motion_band": [0.1, 3.0]})
+    parser = build_parser()
+    over = request_from_args(parser.parse_args(
+        ["design", "--request", str(tmp_path / "request.toml"), "--kd-fraction", "0.3"]))
+    assert over == DesignRequest.from_options({**from_file.options(), "kd_fraction": 0.3})
+    (tmp_path / "bad.toml").write_text("robustness = 0.1\n")
+    with pytest.raises(InvalidParameterError, match=r"request file .*bad.toml.*: 'robustness' "
+                                                    r"is not an option.*did you mean 'robust'"):
+        DesignRequest.from_toml(tmp_path / "bad.toml")
+    with pytest.raises(InvalidParameterError, match=r"request file .*none.toml. does not exist"):
+        DesignRequest.from_toml(tmp_path / "none.toml")

@@ -75,6 +75,7 @@ if TYPE_CHECKING:
         hinf_synthesis,
         mixed_synthesis,
     )
+    from .workflows.request import DesignRequest, design_from_request
 
 from .version import __version__ as __version__  # noqa: E402
 
@@ -108,6 +109,8 @@ __all__ = [
     "save_design",
     "default_bounds",
     "design_for_spec",
+    "DesignRequest",
+    "design_from_request",
     "tracking_error_bound",
     "ImpedanceSpec",
     "ParameterUncertainty",
@@ -187,6 +190,7 @@ _NAMES_BY_MODULE: dict[str, tuple[str, ...]] = {
     ".analysis.envelope": ("ImpedanceEnvelope", "impedance_envelope"),
     ".model.spec": ("ImpedanceSpec", "ParameterUncertainty"),
     ".design.spec": ("design_for_spec",),
+    ".workflows.request": ("DesignRequest", "design_from_request"),
     ".analysis.simulation": ("SimulationResult", "simulate"),
     ".synthesis": ("SynthesisResult", "closed_loop", "h2_norm", "h2_synthesis", "hinf_norm",
                    "hinf_synthesis", "mixed_synthesis"),

@@ -9,6 +9,7 @@ from typing import Any
 from .options import (
     add_design_file_option,
     add_design_options,
+    add_request_file_option,
     add_spec_options,
     design_from_args,
     design_spec_from_args,
@@ -132,6 +133,7 @@ def add_design_commands(sub: Any, epilog: str) -> None:
                        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=epilog)
     add_design_options(p)
     add_spec_options(p)
+    add_request_file_option(p)
     p.add_argument("--out", metavar="FILE.json",
                    help="save the design (actuator, target, weights, controller, norms, metrics) "
                         "as JSON, for analyze/export/experiment --design")
@@ -165,5 +167,6 @@ def add_design_commands(sub: Any, epilog: str) -> None:
                                    "JSON, impedance.png and compare.html to --out.")
     add_design_options(p)
     add_spec_options(p)
+    add_request_file_option(p)
     p.add_argument("--out", metavar="DIR", required=True, help="output folder")
     p.set_defaults(func=_cmd_compare)

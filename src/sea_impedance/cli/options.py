@@ -33,8 +33,9 @@ if TYPE_CHECKING:
     from ..model.spec import ImpedanceSpec
 
 __all__ = ["DesignSpec", "add_design_options", "add_design_file_option", "add_spec_options",
-           "request_from_args", "design_spec_from_args", "impedance_spec_from_args",
-           "design_from_args", "spec_and_design", "quality_exit_code", "design_from_spec"]
+           "add_request_file_option", "request_from_args", "design_spec_from_args",
+           "impedance_spec_from_args", "design_from_args", "spec_and_design",
+           "quality_exit_code", "design_from_spec"]
 
 
 def _add(parser: argparse.ArgumentParser, declared: Any) -> None:
@@ -68,12 +69,25 @@ def add_design_file_option(parser: argparse.ArgumentParser) -> None:
                              "never re-designs")
 
 
+def add_request_file_option(parser: argparse.ArgumentParser) -> None:
+    """``--request FILE.toml``: the design options from a file (the command line's win)."""
+    parser.add_argument("--request", metavar="FILE.toml", type=Path, default=None,
+                        help="read the design options from this TOML file (keys: the options' "
+                             "names with underscores, e.g. kd_fraction = 0.5, robust = 0.1; "
+                             "params relative to the file); options given here override it")
+
+
 def request_from_args(args: argparse.Namespace) -> DesignRequest:
-    """The request a parsed command line makes (the options it has and was given)."""
+    """The request a parsed command line makes: the options of its ``--request`` file, if
+    any, and over them the options it was given."""
     table = request_option_table()
-    return DesignRequest.from_options(
-        {k: v for k, v in vars(args).items() if k in table and v is not None},
-        source="the command line", by_flag=True)
+    given = {k: v for k, v in vars(args).items() if k in table and v is not None}
+    path = getattr(args, "request", None)
+    if path is None:
+        return DesignRequest.from_options(given, source="the command line", by_flag=True)
+    DesignRequest.from_options(given, source="the command line", by_flag=True)  # names them
+    return DesignRequest.from_options({**DesignRequest.from_toml(path).options(), **given},
+                                      source="the command line", by_flag=True)
 
 
 def design_spec_from_args(args: argparse.Namespace) -> DesignSpec:

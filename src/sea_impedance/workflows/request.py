@@ -138,6 +138,8 @@ class DesignRequest:
         for option in request_options(DesignRequest):
             if getattr(self, option.field) is not None:
                 check_option_value(option, getattr(self, option.field), "DesignRequest")
+        if self.params is not None:
+            object.__setattr__(self, "params", Path(self.params))
         object.__setattr__(self, "spec", tuple(
             (name, tuple(pairs[name]) if isinstance(pairs[name], list | tuple) else pairs[name])
             for name in declared if name in pairs and pairs[name] is not None))
@@ -169,6 +171,30 @@ class DesignRequest:
             else:
                 spec.append((name, tuple(value) if option.nargs else value))
         return cls(**own, spec=tuple(spec))
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> DesignRequest:
+        """A request from a TOML file whose keys are option names, as in a sweep grid but
+        one value each; ``params`` is relative to the file::
+
+            params = "my_sea.toml"
+            kd_fraction = 0.5
+            robust = 0.1
+            motion_band = [0.1, 3.0]
+        """
+        import tomllib
+
+        path = Path(path)
+        if not path.is_file():
+            raise InvalidParameterError(f"request file {str(path)!r} does not exist.")
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except tomllib.TOMLDecodeError as exc:
+            raise InvalidParameterError(
+                f"request file {str(path)!r} is not valid TOML: {exc}") from exc
+        if isinstance(data.get("params"), str):
+            data["params"] = str(path.parent / data["params"])
+        return cls.from_options(data, source=f"request file {str(path)!r}")
 
     def options(self) -> dict[str, Any]:
         """The options given (those that differ from the declared defaults), by name."""
