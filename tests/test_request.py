@@ -39,7 +39,7 @@ def test_every_option_of_the_request_reaches_its_field_and_shows_its_default(cap
     page = norm(capsys.readouterr().out)
     for option in options:
         assert norm(option.help_text(defaults)) in page, option.flag
-    assert "--epsilon EPS W_e low-frequency error ratio (default 0.005)" in page
+    assert "--epsilon EPS W_e low-frequency error ratio (default 0.005, the paper's Table 1)" in page
     assert "% of the desired torque (default 10)" in page
 
 
@@ -112,3 +112,29 @@ def test_a_request_file_gives_the_same_request_and_the_command_line_overrides_it
         DesignRequest.from_toml(tmp_path / "bad.toml")
     with pytest.raises(InvalidParameterError, match=r"request file .*none.toml. does not exist"):
         DesignRequest.from_toml(tmp_path / "none.toml")
+
+
+def test_the_request_without_weights_uses_the_librarys_one_default(tmp_path):
+    import numpy as np
+
+    from sea_impedance.errors import WeightError
+    from sea_impedance.model.weights import Weights
+
+    (tmp_path / "sea.toml").write_text("J_A = 0.05\nb_f = 0.5\nK_s = 300.0\nK_pv = 10.0\n"
+                                       "K_iv = 200.0\nr = 0.05\nK_g = 1.0\n"
+                                       "velocity_limit = 6.0\n")
+    for options in ({"kd_fraction": 0.5}, {"kd_fraction": 0.5, "bd_fraction": 1.0}):
+        spec = DesignRequest.from_options({"params": str(tmp_path / "sea.toml"),
+                                           **options}).design_spec()
+        default = Weights.for_actuator(spec.params, spec.target)
+        for name in ("W_e", "W_u", "W_d", "W_n", "W_phi"):
+            a, b = getattr(spec.weights, name), getattr(default, name)
+            assert all(np.array_equal(x, y) for x, y in zip((a.A, a.B, a.C, a.D),
+                                                            (b.A, b.B, b.C, b.D), strict=True)), name
+    assert float(default.W_u.D[0, 0]) == 1 / 6.0
+    given = DesignRequest(kd_fraction=0.5, epsilon=0.01, wn=0.2).design_spec().weights
+    assert float(given.W_n.D[0, 0]) == 0.2
+    assert abs(float(given.W_e.D[0, 0]) - 1.0) < 1e-12   # 1/M, Table 1's M
+    with pytest.raises(WeightError, match=r"unknown Table 1 weight\(s\) \['eps'\]; use "
+                                          r"epsilon, M, omega_0"):
+        Weights.for_actuator(spec.params, eps=0.1)

@@ -101,7 +101,7 @@ def feedthrough_floor(params: SEAParameters, target: ImpedanceTarget,
     ----------
     Yu and Zou (2017), eq. (10): A11 = -(P_d + G2) W_phi W_e, A13 = G2 W_n W_e.
     """
-    weights = weights if weights is not None else Weights.paper(params, target)
+    weights = weights if weights is not None else Weights.for_actuator(params, target)
     plant = build_impedance_plant(params, target, weights)
     b = plant.blocks()
     floor = hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw, strictly_proper=True)

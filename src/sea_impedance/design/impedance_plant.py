@@ -79,7 +79,7 @@ def build_impedance_plant(params: SEAParameters, target: ImpedanceTarget,
     target : ImpedanceTarget
         Desired impedance P_d = M_d s^2 + B_d s + K_d.
     weights : Weights, optional
-        Defaults to :meth:`Weights.paper` for this target.
+        Defaults to :meth:`Weights.for_actuator` for this target.
 
     Returns
     -------
@@ -96,7 +96,7 @@ def build_impedance_plant(params: SEAParameters, target: ImpedanceTarget,
     if not isinstance(target, ImpedanceTarget):
         raise InvalidParameterError(f"target must be an ImpedanceTarget, got {type(target).__name__}.")
     if weights is None:
-        weights = Weights.paper(params, target)
+        weights = Weights.for_actuator(params, target)
     if not isinstance(weights, Weights):
         raise InvalidParameterError(f"weights must be a Weights value, got {type(weights).__name__}.")
 

@@ -165,7 +165,7 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
                                            best_achievable=exc.best_achievable) from exc
     except SolverError as exc:
         raise SolverError(_paper_names(str(exc))) from exc
-    realized = weights if weights is not None else Weights.paper(params, target)
+    realized = weights if weights is not None else Weights.for_actuator(params, target)
     metrics = design_metrics(result.controller, params=params, target=target, weights=realized)
     return from_synthesis(result, params, target, realized, metrics)
 

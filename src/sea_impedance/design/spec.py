@@ -421,7 +421,7 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
     weights : Weights, optional
         ``W_phi`` shapes the desired torque (as in every design); the others
         only report the paper's norms of the result. Default
-        :meth:`Weights.paper` for this actuator and target.
+        :meth:`Weights.for_actuator` for this actuator and target.
     attempts : int
         Design rounds: each failed verification tightens the design margins.
     progress : callable, optional
@@ -465,7 +465,7 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
         raise InvalidParameterError(
             "the target is zero (transparency); design_for_spec needs a stiffness, damping or "
             "inertia to render. Use design_impedance_controller for a transparent SEA.")
-    weights = weights if weights is not None else Weights.paper(params, target)
+    weights = weights if weights is not None else Weights.for_actuator(params, target)
     problem = _Problem(params, target, spec, ModelGrid.for_design(params, target, weights, spec))
     models = problem.grid.models
     margins = {"sensitivity": spec.max_sensitivity * 0.97,

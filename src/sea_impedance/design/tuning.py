@@ -178,7 +178,7 @@ def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
     spec : ImpedanceSpec, optional
         Default :class:`ImpedanceSpec`.
     weights : Weights, optional
-        Its ``W_phi`` shapes the desired torque; default :meth:`Weights.paper`.
+        Its ``W_phi`` shapes the desired torque; default :meth:`Weights.for_actuator`.
     scales : sequence of float
         Starts: the practitioner's gains times each scale.
     screen : int
@@ -220,7 +220,7 @@ def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
     spec = spec if spec is not None else ImpedanceSpec.for_actuator(params)
     if not isinstance(spec, ImpedanceSpec):
         raise InvalidParameterError(f"spec must be an ImpedanceSpec, got {type(spec).__name__}.")
-    weights = weights if weights is not None else Weights.paper(params, target)
+    weights = weights if weights is not None else Weights.for_actuator(params, target)
     build, x0, box = _builder(kind, params, target)
     judge = _Judge(params, target, spec, weights)
     count = 0

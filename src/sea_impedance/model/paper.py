@@ -11,11 +11,19 @@ from dataclasses import dataclass
 from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
 
 __all__ = ["PaperCase", "PAPER_CASES", "paper_case", "paper_bounds", "HAND_MOTION_AMPLITUDE",
-           "HAND_MOTION_FREQUENCY", "RELAXED_PASSIVITY_BAND_HZ"]
+           "HAND_MOTION_FREQUENCY", "RELAXED_PASSIVITY_BAND_HZ", "TABLE_1_WEIGHTS"]
 
 HAND_MOTION_AMPLITUDE = 2.0      # rad, simulated hand motion phi_L = 2 sin(2 pi 2 t)
 HAND_MOTION_FREQUENCY = 2.0      # Hz
 RELAXED_PASSIVITY_BAND_HZ = 5.0  # Hz, "below 5 Hz" (Section 4.2)
+
+#: The paper's Table 1 weights, by the keywords of :meth:`~sea_impedance.Weights.paper`:
+#: W_e's low-frequency error ratio ``epsilon``, high-frequency gain ``1/M`` and bandwidth
+#: ``omega_0`` (rad/s, eq. 16), the disturbance and noise scales ``W_d`` (rad/s) and
+#: ``W_n`` (rad), and the cutoff of W_phi's low-pass for damping and inertia targets
+#: (rad/s).
+TABLE_1_WEIGHTS: dict[str, float] = {"epsilon": 0.005, "M": 1.0, "omega_0": 60.0,
+                                     "W_d": 0.1, "W_n": 0.1, "W_phi_cutoff": 500.0}
 
 
 @dataclass(frozen=True)

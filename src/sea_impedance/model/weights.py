@@ -17,9 +17,11 @@ import numpy as np
 
 from .._validation import finite_float
 from ..errors import InvalidParameterError, WeightError
+from .paper import TABLE_1_WEIGHTS as _T1
 from .parameters import ImpedanceTarget, SEAParameters
 
 __all__ = ["Weights", "performance_weight", "lowpass", "makeweight", "as_weight"]
+
 
 
 # What each weight of the paper's Fig. 4 acts on, with its unit (for messages).
@@ -226,13 +228,15 @@ class Weights:
 
     @classmethod
     def paper(cls, params: SEAParameters | None = None, target: ImpedanceTarget | None = None,
-              *, epsilon: float = 0.005, M: float = 1.0, omega_0: float = 60.0,
-              W_d: float = 0.1, W_n: float = 0.1) -> Weights:
-        """The paper's Table 1 weights.
+              *, epsilon: float = _T1["epsilon"], M: float = _T1["M"],
+              omega_0: float = _T1["omega_0"], W_d: float = _T1["W_d"],
+              W_n: float = _T1["W_n"], W_phi_cutoff: float = _T1["W_phi_cutoff"]) -> Weights:
+        """The paper's Table 1 weights (:data:`~sea_impedance.model.paper.TABLE_1_WEIGHTS`),
+        any of them changed by keyword.
 
         W_u is the reciprocal of ``params.velocity_limit`` (44 rad/s in the
-        paper); W_phi is 1 for a pure stiffness target and (500/(s+500))^2
-        otherwise.
+        paper); W_phi is 1 for a pure stiffness target and
+        ``(c/(s+c))^2``, ``c = W_phi_cutoff`` (500 rad/s), otherwise.
         """
         params = params if params is not None else SEAParameters.paper()
         if not isinstance(params, SEAParameters):
@@ -240,9 +244,35 @@ class Weights:
         if target is not None and not isinstance(target, ImpedanceTarget):
             raise WeightError(f"target must be an ImpedanceTarget or None, got "
                               f"{type(target).__name__}.")
-        w_phi: Any = 1.0 if (target is None or target.is_stiffness) else lowpass(500.0, 2)
+        w_phi: Any = (1.0 if (target is None or target.is_stiffness)
+                      else lowpass(W_phi_cutoff, 2))
         return cls(W_e=performance_weight(epsilon, M, omega_0), W_u=1.0 / params.velocity_limit,
                    W_d=W_d, W_n=W_n, W_phi=w_phi)
+
+    @classmethod
+    def for_actuator(cls, params: SEAParameters, target: ImpedanceTarget | None = None,
+                     **table: float) -> Weights:
+        """The weights a design uses when it is given none: the one rule of every default.
+
+        W_u is ``1 / params.velocity_limit`` (the actuator's limit); W_phi is 1 for a
+        stiffness target and Table 1's low-pass otherwise (a proper ``P_d W_phi``).
+        W_e, W_d and W_n are Table 1's on every actuator: they are set against a unit hand
+        motion (the plant's first input, 1 rad), not against the actuator's torques; they
+        are not (yet) scaled to an actuator's own bandwidths. ``table`` changes any of
+        :data:`~sea_impedance.model.paper.TABLE_1_WEIGHTS` by its keyword. On the paper's
+        platform these are :meth:`paper`'s weights.
+
+        >>> w = Weights.for_actuator(SEAParameters.paper().replace(velocity_limit=6.0))
+        >>> round(float(w.W_u.D[0, 0]), 4)
+        0.1667
+        """
+        if not isinstance(params, SEAParameters):
+            raise WeightError(f"params must be SEAParameters, got {type(params).__name__}.")
+        unknown = sorted(set(table) - set(_T1))
+        if unknown:
+            raise WeightError(f"unknown Table 1 weight(s) {unknown}; use "
+                              f"{', '.join(_T1)}.")
+        return cls.paper(params, target, **table)
 
     def replace(self, **changes: Any) -> Weights:
         fields = {n: getattr(self, n) for n in ("W_e", "W_u", "W_d", "W_n", "W_phi")}

@@ -234,7 +234,7 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
         raise InvalidParameterError(f"spec must be an ImpedanceSpec, got {type(spec).__name__}.")
     say = progress or (lambda _m: None)
     out = Path(out_dir) if out_dir is not None else None
-    weights = Weights.paper(params, target)
+    weights = Weights.for_actuator(params, target)
     designs: list[tuple[str, Any]] = []
     rows: list[ComparisonRow] = []
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InvalidParameterError
+from ..model.paper import TABLE_1_WEIGHTS
 from ..model.spec import RequestOption, request_defaults, request_options
 
 if TYPE_CHECKING:  # imported where used, so that --help does not load python-control
@@ -43,7 +44,16 @@ SPEC_GROUP = "specification mode (any of these: design for the specification, no
 
 _ACTUATOR = "actuator and target"
 _BOUNDS = "norm bounds (paper eq. 13-14)"
-_WEIGHTS = "weights (paper Table 1 by default)"
+_WEIGHTS = "weights (by default Weights.for_actuator: the paper's Table 1, W_u = 1/velocity limit)"
+
+
+def _table_1(key: str) -> str:
+    return f"{TABLE_1_WEIGHTS[key]:g}, the paper's Table 1"
+
+
+# The request's weight options -> the keywords of Weights.for_actuator.
+_WEIGHT_KEYWORDS = {"epsilon": "epsilon", "peak_sensitivity": "M", "bandwidth": "omega_0",
+                    "wd": "W_d", "wn": "W_n", "wphi_cutoff": "W_phi_cutoff"}
 
 
 def _asked(flag: str, metavar: str, help: str, group: str, **more: Any) -> dict[str, Any]:
@@ -99,24 +109,29 @@ class DesignRequest:
     gamma_u: float | None = field(default=None, metadata=_asked(
         "--gamma-u", "G", "bound on ||T_{{w,Wu u}}||_2; alone, the H-infinity norm is "
         "minimized", _BOUNDS, when_none="see --gamma-e"))
-    epsilon: float = field(default=0.005, metadata=_asked(
-        "--epsilon", "EPS", "W_e low-frequency error ratio", _WEIGHTS))
-    peak_sensitivity: float = field(default=1.0, metadata=_asked(
-        "--peak-sensitivity", "M", "W_e high-frequency gain 1/M", _WEIGHTS))
-    bandwidth: float = field(default=60.0, metadata=_asked(
-        "--bandwidth", "RAD_S", "W_e bandwidth omega_0, rad/s", _WEIGHTS))
+    epsilon: float | None = field(default=None, metadata=_asked(
+        "--epsilon", "EPS", "W_e low-frequency error ratio", _WEIGHTS,
+        when_none=_table_1("epsilon")))
+    peak_sensitivity: float | None = field(default=None, metadata=_asked(
+        "--peak-sensitivity", "M", "W_e high-frequency gain 1/M", _WEIGHTS,
+        when_none=_table_1("M")))
+    bandwidth: float | None = field(default=None, metadata=_asked(
+        "--bandwidth", "RAD_S", "W_e bandwidth omega_0, rad/s", _WEIGHTS,
+        when_none=_table_1("omega_0")))
     we_rolloff_hz: float | None = field(default=None, metadata=_asked(
         "--we-rolloff-hz", "HZ", "multiply W_e by a low-pass at this frequency (removes the "
         "H-inf floor)", _WEIGHTS, when_none="none"))
     we_rolloff_order: int = field(default=2, metadata=_asked(
         "--we-rolloff-order", "N", "order of that low-pass", _WEIGHTS, kind=int))
-    wd: float = field(default=0.1, metadata=_asked(
-        "--wd", "W", "disturbance weight W_d", _WEIGHTS))
-    wn: float = field(default=0.1, metadata=_asked(
-        "--wn", "W", "noise weight W_n", _WEIGHTS))
-    wphi_cutoff: float = field(default=500.0, metadata=_asked(
+    wd: float | None = field(default=None, metadata=_asked(
+        "--wd", "W", "disturbance weight W_d", _WEIGHTS,
+        when_none=_table_1("W_d")))
+    wn: float | None = field(default=None, metadata=_asked(
+        "--wn", "W", "noise weight W_n", _WEIGHTS,
+        when_none=_table_1("W_n")))
+    wphi_cutoff: float | None = field(default=None, metadata=_asked(
         "--wphi-cutoff", "RAD_S", "cutoff of the low-pass W_phi used when B_d or M_d > 0, "
-        "rad/s", _WEIGHTS))
+        "rad/s", _WEIGHTS, when_none=_table_1("W_phi_cutoff")))
     track_warning: float | None = field(default=None, metadata=_asked(
         "--track-warning", "PERCENT", "warn that the design does not track from this "
         "tracking error, % of the desired torque", "report", when_none="10"))
@@ -207,7 +222,7 @@ class DesignRequest:
     def design_spec(self) -> DesignSpec:
         """The actuator, target, weights and bounds of the request, validated."""
         from ..model.parameters import ImpedanceTarget, SEAParameters
-        from ..model.weights import Weights, lowpass, performance_weight
+        from ..model.weights import Weights
 
         params = SEAParameters.from_toml(self.params) if self.params else SEAParameters.paper()
         if self.kd is not None and self.kd_fraction is not None:
@@ -223,11 +238,9 @@ class DesignRequest:
                                  M_d=self.md_fraction * params.J_A)
         if not target.is_stiffness:
             name += f", B_d={self.bd_fraction:g}b_f, M_d={self.md_fraction:g}J_A"
-        w_phi: Any = 1.0 if target.is_stiffness else lowpass(self.wphi_cutoff, 2)
-        weights = Weights(W_e=performance_weight(self.epsilon, self.peak_sensitivity,
-                                                 self.bandwidth),
-                          W_u=1.0 / params.velocity_limit, W_d=self.wd, W_n=self.wn,
-                          W_phi=w_phi)
+        weights = Weights.for_actuator(params, target, **{
+            keyword: getattr(self, name) for name, keyword in _WEIGHT_KEYWORDS.items()
+            if getattr(self, name) is not None})
         if self.we_rolloff_hz is not None:
             from ..design.diagnostics import roll_off_error_weight
 
