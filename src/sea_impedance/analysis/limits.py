@@ -112,16 +112,16 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import control
 import cvxpy as cp
 import numpy as np
 
 from .._validation import finite_float
 from ..errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
 from ..loop import sensitivity
+from ..loop.sampled import held_sea
 from ..lti import freqresp, siso_response, state_matrices
 from ..model.parameters import ImpedanceTarget, SEAParameters
-from ..model.plant import G1, G2
+from ..model.plant import G2
 from ..model.reference import desired_torque_filter
 from ..model.spec import ImpedanceSpec
 from ..model.weights import Weights
@@ -140,20 +140,11 @@ __all__ = ["ErrorBound", "SensitivityFloor", "min_sensitivity", "tracking_error_
 
 
 def sea_plant(params: SEAParameters, spec: ImpedanceSpec) -> Any:
-    """The loop's plant from the velocity command to ``tau_L``: the sampled G1 with its delay.
-
-    ``G1`` (plant.py, eq. 2) sampled with a zero-order hold at ``spec.rate_hz``
-    and, with ``spec.computation_delay``, one sample of delay ``z^-1``; the
-    continuous G1 when ``spec.rate_hz`` is None.
-    """
-    g1 = control.ss(G1(params))
-    if spec.rate_hz is None:
-        return g1
-    dt = 1.0 / spec.rate_hz
-    gd = control.sample_system(g1, dt, method="zoh")
-    if spec.computation_delay:
-        gd = gd * control.tf([1.0], [1.0, 0.0], dt)
-    return gd
+    """The loop's plant from the velocity command to ``tau_L`` at ``spec``'s rate and delay:
+    :func:`~sea_impedance.loop.sampled.held_sea`, the engine's held SEA (G1, plant.py eq. 2,
+    sampled with a zero-order hold, one sample late with ``spec.computation_delay``); the
+    continuous G1 when ``spec.rate_hz`` is None."""
+    return held_sea(params, spec.rate_hz, spec.computation_delay)
 
 
 def _desired_torque(target: ImpedanceTarget, weights: Weights, spec: ImpedanceSpec) -> complex:
@@ -346,7 +337,7 @@ def tracking_error_bound(params: SEAParameters, target: ImpedanceTarget,
         does) and bound what any feedforward reaches with it.
     weights : Weights, optional
         ``W_phi`` of the desired torque; default the feedback's (an
-        ImpedanceDesign carries them), else :meth:`Weights.paper`.
+        ImpedanceDesign carries them), else :meth:`Weights.for_actuator`.
     basis : int
         Laguerre functions per model (any feedback), default 16.
     pole_hz : float, optional
@@ -415,7 +406,7 @@ def tracking_error_bound(params: SEAParameters, target: ImpedanceTarget,
         if not model_list:
             raise InvalidParameterError("models is empty; give at least one SEAParameters.")
     if weights is None:
-        weights = getattr(feedback, "weights", None) or Weights.paper(params, target)
+        weights = getattr(feedback, "weights", None) or Weights.for_actuator(params, target)
     if not isinstance(weights, Weights):
         raise InvalidParameterError(f"weights must be Weights, got {type(weights).__name__}.")
 

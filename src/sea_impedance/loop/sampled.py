@@ -47,7 +47,7 @@ from .physical import PHYSICAL_OUTPUTS, DesignLike, LoopParts, physical_loop, re
 
 __all__ = ["SampledDataCheck", "sampled_data_check", "discrete_loop",
            "sampled_frequency_response", "sampled_sensitivity", "sampled_spectral_radius",
-           "sampled_coupled_loop"]
+           "sampled_coupled_loop", "held_sea"]
 
 
 @dataclass(frozen=True)
@@ -136,6 +136,23 @@ def _sampled_sea(params: SEAParameters, dt: float, omega: float) -> tuple[np.nda
     M[:3, 5:6] = Bv
     Md = la.expm(M * dt)
     return Md[:3, :3], Md[:3, 5:6], Md[:3, 3:5]
+
+
+def held_sea(params: SEAParameters, rate_hz: float | None, computation_delay: bool = True
+             ) -> control.StateSpace:
+    """The SEA from the velocity command to ``tau_L`` as the controller sees it.
+
+    Continuous (``rate_hz`` None), or held by a zero-order hold at ``rate_hz``, the
+    exact sampling every sampled loop of this module uses (:func:`_sampled_sea`), with
+    one sample of computation delay ``z^-1`` when ``computation_delay``.
+    """
+    A, Bv, _, C, *_ = _sea_matrices(params)
+    if rate_hz is None:
+        return control.ss(A, Bv, C, np.zeros((1, 1)))
+    dt = 1.0 / rate_hz
+    Phi, Gamma = _sampled_sea(params, dt, 1.0)[:2]
+    held = control.ss(Phi, Gamma, C, np.zeros((1, 1)), dt)
+    return held * control.tf([1.0], [1.0, 0.0], dt) if computation_delay else held
 
 
 @dataclass(frozen=True)
