@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..analysis.metrics import DesignMetrics, design_metrics
+from ..lti import poles
 from ..lti.discretize import fastest_pole
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.spec import ImpedanceSpec
@@ -199,13 +200,12 @@ class ImpedanceDesign:
     @property
     def controller_poles(self) -> np.ndarray:
         """The controller's poles, rad/s."""
-        A = np.asarray(self.controller.A, dtype=float)
-        return np.linalg.eigvals(A) if A.size else np.array([])
+        return poles(self.controller)
 
     @property
     def closed_loop_poles(self) -> np.ndarray:
         """The poles of the closed loop on the generalized plant."""
-        return np.linalg.eigvals(np.asarray(self.closed_loop.A, dtype=float))
+        return poles(self.closed_loop)
 
     def plant(self) -> GeneralizedPlant:
         """The generalized plant of this design (paper eq. 10)."""

@@ -15,11 +15,21 @@ import numpy as np
 
 from ..errors import DimensionError, InvalidParameterError
 
-__all__ = ["db", "freqresp", "phase_deg", "siso_response", "state_matrices"]
+__all__ = ["db", "freqresp", "phase_deg", "poles", "siso_response", "state_matrices"]
 
 Matrices = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 _CHUNK = 4096          # points per batched solve: 4096 x 30 x 30 complex is 59 MB
+
+
+def poles(sys: Any) -> np.ndarray:
+    """The poles of a system: the eigenvalues of its ``A`` (none for a static gain).
+
+    >>> poles((np.array([[-2.0]]), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1))))
+    array([-2.])
+    """
+    A = state_matrices(sys)[0]
+    return np.linalg.eigvals(A) if A.size else np.array([])
 
 
 def state_matrices(sys: Any) -> Matrices:

@@ -8,6 +8,8 @@ from typing import Any
 import control
 import numpy as np
 
+from ..lti import poles
+
 __all__ = ["SynthesisResult", "SolverInfo", "StageInfo"]
 
 
@@ -101,12 +103,13 @@ class SynthesisResult:
 
     @property
     def controller_poles(self) -> np.ndarray:
-        A = np.asarray(self.controller.A, dtype=float)
-        return np.linalg.eigvals(A) if A.size else np.array([])
+        """The controller's poles, rad/s."""
+        return poles(self.controller)
 
     @property
     def closed_loop_poles(self) -> np.ndarray:
-        return np.linalg.eigvals(np.asarray(self.closed_loop.A, dtype=float))
+        """The poles of the closed loop on the generalized plant."""
+        return poles(self.closed_loop)
 
     def summary(self) -> str:
         """A short human-readable account of the result."""
