@@ -157,9 +157,23 @@ def _design(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult:
                              gamma_2=ask.gamma_2, solver=ask.solver, t_start=ask.t_start,
                              notes=notes)
     if ask.algorithm != "lmi":
-        by_riccati = _riccati_design(gp, reduced, ask, notes)
-        if by_riccati is not None:
+        by_riccati, consistent = _riccati_design(gp, reduced, ask, notes)
+        if by_riccati is not None and (consistent or ask.algorithm == "riccati"):
             return by_riccati
+        if by_riccati is not None:
+            # The Riccati test said "no" at a level it later passed below: its level is not
+            # known to be optimal. The LMIs decide; the better verified controller is kept.
+            try:
+                by_lmi = _lmi_route(gp, reduced, ask, notes)
+            except _DESIGN_ERRORS:
+                return by_riccati
+            return by_lmi if by_lmi.hinf_norm < by_riccati.hinf_norm else by_riccati
+    return _lmi_route(gp, reduced, ask, notes)
+
+
+def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: _Ask,
+               notes: tuple[str, ...]) -> SynthesisResult:
+    """The LMI design of the plant as given, then of its regularizations (see :func:`_design`)."""
     singular = singular_structure(reduced)
     optimizing = ask.optimizes(gp)
     best: SynthesisResult | None = None
@@ -209,8 +223,9 @@ def _design(gp: GeneralizedPlant, ask: _Ask) -> SynthesisResult:
 
 
 def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: _Ask,
-                    notes: tuple[str, ...]) -> SynthesisResult | None:
-    """The H-infinity optimum by Riccati gamma-iteration, verified on ``gp``; None if unusable.
+                    notes: tuple[str, ...]) -> tuple[SynthesisResult | None, bool]:
+    """The H-infinity optimum by Riccati gamma-iteration, verified on ``gp``, and whether its
+    bisection was consistent (:attr:`RiccatiSolution.consistent`); None if unusable.
 
     Only for a regular plant (see ``riccati.py``). The central controllers at
     the back-offs of ``riccati.BACK_OFFS`` are checked in turn; a singular
@@ -228,14 +243,20 @@ def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: _Ask,
             stage = StageInfo("gamma-iteration, two Riccati equations", "optimal", sol.tests,
                               0.0, time.perf_counter() - t0)
             try:
-                return verified_result(
+                result = verified_result(
                     gp, K, method="hinf", gamma_inf=None, gamma_2=None, cert_hinf=sol.gamma,
                     cert_h2=None, floor=floor, solver="RICCATI", status="optimal",
                     stages=[stage], t_start=ask.t_start, origin="the Riccati solution",
                     notes=notes + (f"central controller of the Riccati solution at gamma="
                                    f"{sol.gamma:.6g}; the lowest level that passed the Riccati "
                                    f"test is {sol.upper:.6g}, the highest that failed "
-                                   f"{sol.lower:.6g} ({sol.tests} tests)",))
+                                   f"{sol.lower:.6g} ({sol.tests} tests)",)
+                    + (() if sol.consistent else (
+                        "the Riccati test failed at a level above one it passed, so this "
+                        "level may be above the optimum" + (
+                            "; the LMIs checked it" if ask.algorithm == "auto" else
+                            ' (algorithm="auto" checks it by the LMIs)'),)))
+                return result, sol.consistent
             except VerificationError as exc:
                 failures.append(f"at gamma={sol.gamma:.6g}: {exc}")
     except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
@@ -247,7 +268,7 @@ def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: _Ask,
                "rank), has zeros on the imaginary axis, or no level up to 1e12 passed")
         raise SolverError(f"the Riccati route found no verified controller ({why}); use "
                           'algorithm="lmi" (or "auto"), which also solves singular plants.')
-    return None
+    return None, True
 
 
 def _confirmed(res: SynthesisResult) -> bool:

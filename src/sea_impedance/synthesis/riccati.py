@@ -50,6 +50,9 @@ class RiccatiSolution:
     ``upper`` is the lowest level that passed the Riccati test, ``lower`` the
     highest that failed it (or the feedthrough floor); ``gamma >= upper`` is the
     level of this controller. ``tests`` counts the Riccati tests so far.
+    ``consistent`` is False when a level below ``lower`` passed the test after
+    all (:data:`PROBES`): the test gave a false "no" on the way, so ``upper`` is
+    not known to be near the optimum and the caller must not trust it alone.
     """
 
     Ak: np.ndarray
@@ -60,6 +63,7 @@ class RiccatiSolution:
     lower: float
     upper: float
     tests: int
+    consistent: bool = True
 
 
 @dataclass(frozen=True)
@@ -125,11 +129,15 @@ def _normalize(blk: PlantBlocks) -> _Normalized:
                        D22=y_of @ blk.Dyu @ u_of, u_of=u_of, y_of=y_of)
 
 
-def _ric(H: np.ndarray, n: int) -> np.ndarray | None:
-    """The stabilizing solution of the Riccati equation of Hamiltonian ``H``, or None.
+def _ric(H: np.ndarray, n: int) -> tuple[np.ndarray, bool] | None:
+    """The stabilizing solution ``X >= 0`` of the Riccati equation of Hamiltonian ``H`` and
+    whether that was borderline, or None.
 
-    None when ``H`` has eigenvalues on (or numerically at) the imaginary axis or
-    the stable invariant subspace is not a graph over the first n coordinates.
+    None when ``H`` has eigenvalues on (or numerically at) the imaginary axis, the stable
+    invariant subspace is not a graph over the first n coordinates, or ``X`` is not
+    positive semidefinite (:func:`_psd`). Borderline: ``X`` is zero to its rounding but
+    has eigenvalues below zero, so the test cannot tell a zero ``X`` from a small
+    indefinite one (:func:`riccati_hinf` decides by the controller).
     """
     try:
         # The size against which a real part counts as zero: that of H balanced by a diagonal
@@ -145,10 +153,18 @@ def _ric(H: np.ndarray, n: int) -> np.ndarray | None:
     if np.min(np.abs(ev.real)) < 1e-10 * scale:
         return None
     U1, U2 = Z[:n, :n], Z[n:, :n]
-    if np.linalg.cond(U1) > 1e12:
+    cond = float(np.linalg.cond(U1))
+    if cond > 1e12:
         return None
     X = np.linalg.solve(U1.T, U2.T).T
-    return (X + X.T) / 2
+    X = (X + X.T) / 2
+    # The stable subspace is known to about eps |H| / gap, its gap to the unstable one at
+    # least twice the smallest |real part|; X = U2 U1^-1 multiplies that by cond(U1)(1+|X|).
+    gap = 2.0 * float(np.min(np.abs(ev.real))) / scale
+    floor = 100.0 * np.finfo(float).eps / gap * cond * (1.0 + float(np.linalg.norm(X, 2)))
+    if _psd(X):
+        return X, False
+    return (X, True) if _zero(X, floor) else None
 
 
 def _psd(X: np.ndarray) -> bool:
@@ -160,6 +176,17 @@ def _psd(X: np.ndarray) -> bool:
     """
     ev = np.linalg.eigvalsh(X)
     return bool(ev.size == 0 or ev[0] >= -1e-6 * max(float(np.max(np.abs(ev))), 1e-300))
+
+
+def _zero(X: np.ndarray, floor: float) -> bool:
+    """Every eigenvalue of X within ``floor``: X may be zero, its signs rounding.
+
+    A zero solution (an exactly measured disturbance gives ``Y = 0``) comes out
+    of the Schur solve as rounding of either sign, which a slow pole (a
+    near-integrator weight: a small spectral gap) magnifies past any relative
+    test; ``floor`` bounds that rounding (:func:`_ric`).
+    """
+    return bool(np.max(np.abs(np.linalg.eigvalsh(X))) <= floor)
 
 
 def _blocks(nz: _Normalized) -> tuple[int, int, int, int, int]:
@@ -192,21 +219,23 @@ def _riccati_pair(nz: _Normalized, gamma: float):
     Ax = A - B @ Ri @ D1d.T @ C1
     Hx = np.block([[Ax, -B @ Ri @ B.T],
                    [-C1.T @ C1 + C1.T @ D1d @ Ri @ D1d.T @ C1, -Ax.T]])
-    X = _ric(Hx, n)
-    if X is None or not _psd(X):
+    xs = _ric(Hx, n)
+    if xs is None:
         return None
+    X, x_borderline = xs
     Ay = A.T - C.T @ Rti @ Dd1 @ B1.T
     Hy = np.block([[Ay, -C.T @ Rti @ C],
                    [-B1 @ B1.T + B1 @ Dd1.T @ Rti @ Dd1 @ B1.T, -Ay.T]])
-    Y = _ric(Hy, n)
-    if Y is None or not _psd(Y):
+    ys = _ric(Hy, n)
+    if ys is None:
         return None
+    Y, y_borderline = ys
     rho = float(np.max(np.abs(np.linalg.eigvals(X @ Y)))) if n else 0.0
     if rho >= g2 * (1.0 - 1e-9):
         return None
     F = -Ri @ (D1d.T @ C1 + B.T @ X)
     L = -(B1 @ Dd1.T + Y @ C.T) @ Rti
-    return X, Y, F, L
+    return X, Y, F, L, x_borderline or y_borderline
 
 
 _Matrices = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -215,7 +244,7 @@ _Matrices = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 def _central(nz: _Normalized, gamma: float, pair) -> _Matrices | None:
     """The central controller (Q = 0) of the normalized plant at ``gamma``."""
     n, nw, nu, nzo, ny = _blocks(nz)
-    X, Y, F, L = pair
+    X, Y, F, L, _ = pair
     A, B2, C2, D11 = nz.A, nz.B2, nz.C2, nz.D11
     B = np.hstack([nz.B1, B2])
     g2 = gamma * gamma
@@ -257,10 +286,42 @@ def _back(nz: _Normalized, Ak, Bk, Ck, Dk) -> _Matrices | None:
     return Ak, Bk @ nz.y_of, nz.u_of @ Ck, nz.u_of @ Dk @ nz.y_of
 
 
+def _reaches(blk: PlantBlocks, nz: _Normalized, gamma: float, pair) -> bool:
+    """Whether the central controller at ``gamma`` stabilizes the plant and keeps its
+    H-infinity norm below ``gamma`` (to 1e-6): a proof that the level is achievable."""
+    from .norms import hinf_norm
+
+    central = _central(nz, gamma, pair)
+    out = _back(nz, *central) if central is not None else None
+    if out is None or not all(np.all(np.isfinite(M)) for M in out):
+        return False
+    Ak, Bk, Ck, Dk = out
+    nu = blk.Bu.shape[1]
+    try:
+        E = np.linalg.inv(np.eye(nu) - Dk @ blk.Dyu)     # u = E (Ck xk + Dk Cy x + Dk Dyw w)
+    except np.linalg.LinAlgError:
+        return False
+    Ux, Uk, Uw = E @ Dk @ blk.Cy, E @ Ck, E @ Dk @ blk.Dyw
+    Yx, Yk, Yw = blk.Cy + blk.Dyu @ Ux, blk.Dyu @ Uk, blk.Dyw + blk.Dyu @ Uw
+    A = np.block([[blk.A + blk.Bu @ Ux, blk.Bu @ Uk], [Bk @ Yx, Ak + Bk @ Yk]])
+    B = np.vstack([blk.Bw + blk.Bu @ Uw, Bk @ Yw])
+    C = np.hstack([blk.Cinf + blk.Dinf_u @ Ux, blk.Dinf_u @ Uk])
+    D = blk.Dinf_w + blk.Dinf_u @ Uw
+    if not np.all(np.isfinite(A)) or np.max(np.linalg.eigvals(A).real) >= 0:
+        return False
+    import control
+
+    return bool(hinf_norm(control.ss(A, B, C, D)) <= gamma * (1.0 + 1e-6))
+
+
 # Back-offs above the lowest level that passed, tried in turn until a central controller
 # can be formed and (in the caller) passes the independent check.
 BACK_OFFS = (0.5, 1.0, 2.0, 5.0, 25.0)
 _MAX_TESTS = 200
+
+# Relative steps below the bisection's highest failed level that must fail as well: a pass
+# there shows a false "no" on the way (the feasible levels are an interval [optimum, inf)).
+PROBES = (0.01, 0.05, 0.2)
 
 
 def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
@@ -287,7 +348,11 @@ def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
     def ok(gamma: float):
         nonlocal tests
         tests += 1
-        return _riccati_pair(nz, gamma)
+        pair = _riccati_pair(nz, gamma)
+        if pair is None or not pair[-1]:
+            return pair
+        # A borderline solution: the level is reached if its central controller reaches it.
+        return pair if _reaches(blk, nz, gamma, pair) else None
 
     # Levels below 1e-9 of the plant's own size are zero to working precision (an optimum
     # of 0 is reached when the disturbance is measured exactly): not searched below.
@@ -318,6 +383,11 @@ def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
             lower = mid
         else:
             upper = mid
+    # The bisection trusts every "no"; a false one (rounding near a slow pole) would stop it
+    # above the optimum. Levels below the bracket must fail too.
+    floor = hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw)
+    consistent = all(ok(lower * (1.0 - f)) is None for f in PROBES
+                     if lower * (1.0 - f) > max(floor, limit))
     for back_off in BACK_OFFS:
         gamma = upper * (1.0 + back_off * tolerance)
         pair = ok(gamma)
@@ -330,4 +400,5 @@ def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
         if out is None or not all(np.all(np.isfinite(M)) for M in out):
             continue
         Ak, Bk, Ck, Dk = out
-        yield RiccatiSolution(Ak, Bk, Ck, Dk, gamma=gamma, lower=lower, upper=upper, tests=tests)
+        yield RiccatiSolution(Ak, Bk, Ck, Dk, gamma=gamma, lower=lower, upper=upper, tests=tests,
+                              consistent=consistent)
