@@ -593,7 +593,7 @@ def test_cli_help_exits_zero(argv, capsys):
 
 @pytest.mark.parametrize("argv,needle", [
     (["design", "--gamma-e", "-1"], "gamma_e"),
-    (["design", "--gamma-e", "nan"], "gamma_e"),
+    (["design", "--gamma-e", "nan"], "--gamma-e = nan must be finite"),
     (["design", "--kd-fraction", "-0.5", "--gamma-e", "0.05"], "K_d"),
     (["design", "--params", "/nonexistent.toml", "--gamma-e", "0.05"], "does not exist"),
     (["design", "--kd", "0.01", "--kd-fraction", "0.5", "--gamma-e", "0.05"], "--kd"),

@@ -32,6 +32,7 @@ import numpy as np
 from .._validation import finite_float
 from ..errors import InvalidParameterError
 from .motion import Multisine, Sinusoid
+from .paper import HAND_MOTION_AMPLITUDE, HAND_MOTION_FREQUENCY, RELAXED_PASSIVITY_BAND_HZ
 from .parameters import PAPER_PLATFORM, SEAParameters
 
 __all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS", "RequestOption",
@@ -42,12 +43,12 @@ __all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS", "RequestOp
 #: The paper's platform (Table 1): velocity limit, rad/s, and spring stiffness, Nm/rad, to
 #: which the paper's hand motion (2 rad, Section 4.1) and gain bound (1e4 (rad/s)/Nm above
 #: 20 Hz) belong; the defaults of another actuator are these, scaled to it.
-PAPER_VELOCITY_LIMIT, PAPER_K_S = 44.0, 0.0484
+PAPER_VELOCITY_LIMIT, PAPER_K_S = PAPER_PLATFORM.velocity_limit, PAPER_PLATFORM.K_s
 
 
 #: The band of a default broadband hand motion off the paper's platform, Hz: a human
 #: hand's interaction band (the paper's Section 4.2 gives 5 Hz as its top).
-DEFAULT_MOTION_BAND_HZ = (0.1, 5.0)
+DEFAULT_MOTION_BAND_HZ = (0.1, RELAXED_PASSIVITY_BAND_HZ)
 
 
 def default_amplitude_rad(params: SEAParameters) -> float:
@@ -63,7 +64,7 @@ def default_amplitude_rad(params: SEAParameters) -> float:
     >>> round(default_amplitude_rad(SEAParameters.paper().replace(velocity_limit=6.0)), 4)
     0.2727
     """
-    return 2.0 * (params.velocity_limit / PAPER_VELOCITY_LIMIT)
+    return HAND_MOTION_AMPLITUDE * (params.velocity_limit / PAPER_VELOCITY_LIMIT)
 
 
 def default_controller_gain(params: SEAParameters) -> float:
@@ -366,12 +367,12 @@ class ImpedanceSpec:
         Seed of those samples.
     """
 
-    amplitude_rad: float = field(default=2.0, metadata=_asked(
+    amplitude_rad: float = field(default=HAND_MOTION_AMPLITUDE, metadata=_asked(
         "--amplitude", "RAD", "the hand motion's amplitude (of the tone; of the broadband "
         "motion, the sum of its lines' amplitudes), rad",
         from_actuator="from the actuator: 2 rad x velocity limit / 44 rad/s, the paper's "
                       "2 rad on its platform"))
-    frequency_hz: float = field(default=2.0, metadata=_asked(
+    frequency_hz: float = field(default=HAND_MOTION_FREQUENCY, metadata=_asked(
         "--frequency", "HZ", "the hand tone's frequency, Hz"))
     motion_band_hz: tuple[float, float] | None = field(default=None, metadata=_asked(
         "--motion-band", ("LO", "HI"), "the user's broadband hand motion instead of the tone: "
@@ -380,7 +381,7 @@ class ImpedanceSpec:
         when_none="the tone alone (from the actuator: 0.1-5 Hz off the paper's platform)"))
     motion_components: int = field(default=10, metadata=_asked(
         "--motion-lines", "N", "lines of the broadband motion", kind=int))
-    tracking_band_hz: float = 5.0
+    tracking_band_hz: float = RELAXED_PASSIVITY_BAND_HZ
     max_band_error_Nm: float | None = field(default=None, metadata=_asked(
         "--max-band-error", "NM", "largest nominal tracking error over 0-{tracking_band_hz:g} Hz "
         "(the hand motion's amplitude at every frequency), Nm", when_none="reported, not bounded"))
@@ -389,7 +390,8 @@ class ImpedanceSpec:
         "the {frequency_hz:g} Hz hand motion (its amplitude from the actuator: 2 rad x "
         "velocity limit / 44 rad/s, the paper's 2 rad on its platform)",
         when_none="the actuator's velocity limit"))
-    passivity_band_hz: tuple[float, float] = field(default=(0.1, 5.0), metadata=_asked(
+    passivity_band_hz: tuple[float, float] = field(
+        default=(0.1, RELAXED_PASSIVITY_BAND_HZ), metadata=_asked(
         "--passivity-band", ("LO", "HI"), "band where the rendered impedance must be passive "
         "on every model, Hz", nargs=2))
     passivity_margin_deg: float = field(default=0.0, metadata=_asked(
