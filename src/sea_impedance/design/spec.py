@@ -157,11 +157,11 @@ class _Problem:
         wc, wf = 2 * math.pi * fc, 2 * math.pi * fff
         wi, z, p, wlp = wc / ai, wc / math.sqrt(r), wc * math.sqrt(r), b * wc
         shape = (Rational([1.0, wi], [1.0, 0.0]) * Rational([1.0 / z, 1.0], [1.0 / p, 1.0])
-                 * Rational([1.0], np.polymul([1.0 / wlp, 1.0], [1.0 / wlp, 1.0])))
+                 * Rational([1.0], np.convolve([1.0 / wlp, 1.0], [1.0 / wlp, 1.0])))
         gain = 1.0 / abs(shape(np.array([1j * wc]))[0] * self.G1n(np.array([1j * wc]))[0])
         Cfb = Rational(gain * shape.num, shape.den)
         F = flat_lowpass(wf, self.order)
-        sB = Rational([beta * wf, 0.0, 0.0], np.polymul([1.0, wb], [1.0, wf]))
+        sB = Rational([beta * wf, 0.0, 0.0], np.convolve([1.0, wb], [1.0, wf]))
         inv_pd = Rational([1.0], self.Pd.num)
         one = Rational([1.0], [1.0])
         R = F * (one + sB * inv_pd)

@@ -21,6 +21,16 @@ from ..errors import InvalidParameterError
 __all__ = ["Rational", "flat_lowpass", "rational_of"]
 
 
+def _poly_add(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The sum of two coefficient arrays, highest power first (``np.polyadd`` without its
+    polynomial objects: the blocks are rebuilt thousands of times in a design)."""
+    if a.size < b.size:
+        a, b = b, a
+    out = a.copy()
+    out[a.size - b.size:] += b
+    return out
+
+
 class Rational:
     """A rational function num(s)/den(s), coefficients highest power first."""
 
@@ -29,12 +39,12 @@ class Rational:
         self.den = np.atleast_1d(np.asarray(den, dtype=float))
 
     def __mul__(self, other: Rational) -> Rational:
-        return Rational(np.polymul(self.num, other.num), np.polymul(self.den, other.den))
+        return Rational(np.convolve(self.num, other.num), np.convolve(self.den, other.den))
 
     def __add__(self, other: Rational) -> Rational:
-        return Rational(np.polyadd(np.polymul(self.num, other.den),
-                                    np.polymul(other.num, self.den)),
-                         np.polymul(self.den, other.den))
+        return Rational(_poly_add(np.convolve(self.num, other.den),
+                                  np.convolve(other.num, self.den)),
+                        np.convolve(self.den, other.den))
 
     def __call__(self, s: np.ndarray) -> np.ndarray:
         return np.polyval(self.num, s) / np.polyval(self.den, s)
@@ -70,7 +80,7 @@ def flat_lowpass(w: float, n: int) -> Rational:
     num = [math.comb(n, k) / w**k for k in range(n - 1)][::-1]
     den = np.array([1.0])
     for _ in range(n):
-        den = np.polymul(den, [1.0 / w, 1.0])
+        den = np.convolve(den, [1.0 / w, 1.0])
     return Rational(num, den)
 
 
