@@ -79,7 +79,8 @@ def test_damping_target_below_what_is_reachable_names_the_verified_best():
 def test_industrial_actuator_designs_with_derived_bounds(recheck, kd, bd, md):
     target = _target(INDUSTRIAL, kd, bd, md)
     res = si.design_impedance_controller(INDUSTRIAL, target)
-    recheck(build_impedance_plant(INDUSTRIAL, target), res, hinf_bound=res.gamma_inf,
+    # its own weights: Table 1 scaled to this actuator, W_e's bandwidth fitted to 1 kHz
+    recheck(build_impedance_plant(INDUSTRIAL, target, res.weights), res, hinf_bound=res.gamma_inf,
             h2_bound=res.certified_h2)
     assert res.notes[0].startswith("no bounds given: gamma_e = ")
     assert "lowest H-infinity norm this actuator and target reach" in res.notes[0]

@@ -90,3 +90,40 @@ def test_no_candidate_fast_enough_gives_infinity(paper_design):
 def test_bad_input_is_named(paper_design, kwargs, message):
     with pytest.raises(InvalidParameterError, match=message):
         si.loop_rate_needed(paper_design, **kwargs)
+
+
+# -- the paper's method off the paper's platform: W_e's bandwidth fitted to the loop rate --
+
+SEA_300 = P.replace(J_A=0.05, b_f=0.5, K_s=300.0, K_pv=10.0, K_iv=200.0, velocity_limit=6.0,
+                    r=0.05, K_g=1.0)
+
+
+@pytest.fixture(scope="module")
+def fitted_and_first():
+    """K_d = 0.6 K_s on a 300 Nm/rad SEA: the default design (fitted to 1 kHz) and the first
+    one, with Table 1 scaled to the actuator and no fitting (rate_hz=None)."""
+    target = si.ImpedanceTarget(K_d=0.6 * SEA_300.K_s)
+    return (si.design_impedance_controller(SEA_300, target),
+            si.design_impedance_controller(SEA_300, target, rate_hz=None))
+
+
+def test_the_default_mixed_design_runs_at_its_loop_rate_and_tracks_better(fitted_and_first):
+    fitted, first = fitted_and_first
+    # The first design needs about 600 Hz: the rate leaves room, and the fitted bandwidth
+    # uses it (the error goes about as one over W_e's bandwidth).
+    assert minimum_rate_hz(first.controller) < 700.0
+    assert 0.8 * 1000.0 <= minimum_rate_hz(fitted.controller) <= 1000.0
+    assert fitted.metrics.tracking_error_Nm < 0.85 * first.metrics.tracking_error_Nm
+    assert fitted.metrics.stable and fitted.metrics.passivity_margin_deg >= 0.0
+    note = fitted.notes[-1]
+    assert note.startswith("W_e's bandwidth fitted to the 1000 Hz loop") and "kept" in note
+    # its weights are Table 1's but for the bandwidth: the design file carries them
+    w0 = -float(np.asarray(fitted.weights.W_e.A)[0, 0]) / 0.005     # pole at eps * omega_0
+    assert w0 > 1.2 * -float(np.asarray(first.weights.W_e.A)[0, 0]) / 0.005
+
+
+def test_a_slower_loop_gets_a_slower_controller():
+    target = si.ImpedanceTarget(K_d=0.6 * SEA_300.K_s)
+    slow = si.design_impedance_controller(SEA_300, target, rate_hz=400.0)
+    assert minimum_rate_hz(slow.controller) <= 400.0
+    assert "fitted to the 400 Hz loop" in slow.notes[-1]

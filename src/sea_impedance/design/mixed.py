@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -10,7 +11,7 @@ import numpy as np
 from .._validation import finite_float
 from ..analysis.metrics import design_metrics
 from ..errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
-from ..model.parameters import ImpedanceTarget, SEAParameters
+from ..model.parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
 from ..model.weights import Weights
 from ..synthesis import (
     SynthesisResult,
@@ -73,10 +74,26 @@ def default_bounds(params: SEAParameters, target: ImpedanceTarget,
     return DefaultBounds(None, None, "derived from the actuator", lowest_hinf=best)
 
 
+#: The loop rate a mixed design is fitted to when none is given, Hz.
+DEFAULT_RATE_HZ = 1000.0
+
+#: Where the fitted bandwidth puts the controller's fastest pole: this share of what the
+#: loop-rate rule allows (the pole moves with W_e's bandwidth, about 3.3 times it).
+RATE_FIT = 0.9
+
+#: Designs beyond the first that fit the bandwidth to the loop rate.
+FIT_DESIGNS = 2
+
+#: A fitted design is kept only if its tracking error is at most this many times the
+#: first's (narrowing the bandwidth for the rate costs some tracking; no more than this).
+ERROR_GIVEN_FOR_RATE = 1.5
+
+
 def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, *,
                                 weights: Weights | None = None, gamma_e: float | None = None,
                                 gamma_u: float | None = None, solver: str = "CLARABEL",
-                                tolerance: float = 0.002) -> ImpedanceDesign:
+                                tolerance: float = 0.002,
+                                rate_hz: float | None = DEFAULT_RATE_HZ) -> ImpedanceDesign:
     """Design a mixed H2/H-infinity impedance controller for an SEA.
 
     Parameters
@@ -84,7 +101,18 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
     params : SEAParameters
     target : ImpedanceTarget
     weights : Weights, optional
-        Defaults to the paper's Table 1 weights for this actuator and target.
+        Default :meth:`Weights.for_actuator` (the paper's Table 1 on its platform,
+        scaled to the actuator's bandwidth elsewhere), then fitted to ``rate_hz``.
+    rate_hz : float or None
+        The loop rate the controller will run at, Hz (default 1000). With the default
+        weights off the paper's platform, W_e's bandwidth (and W_phi's cutoff) are
+        refitted (at most two more designs) so that a stiffness target's controller has
+        its fastest pole just inside the loop-rate rule at this rate
+        (:func:`~sea_impedance.lti.discretize.minimum_rate_hz`): the mixed design's
+        tracking error goes about as one over that bandwidth, and the rate is what
+        bounds it. A refitted design is kept when the rate runs it and, if the first
+        ran too, it warns no more than the first and tracks within 1.5 times its error;
+        the notes say what was tried. None: the weights as they are.
     gamma_e : float, optional
         Bound on ||T_{w, W_e e}||_inf (paper eq. 13). Without it the
         H-infinity norm is minimized under ``gamma_u``.
@@ -106,6 +134,15 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
         motion, 2 rad at 2 Hz): tracking error, worst error over 0-5 Hz, peak
         velocity command against the limit, relaxed-passivity margin.
     """
+    if not isinstance(params, SEAParameters):
+        raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
+    if not isinstance(target, ImpedanceTarget):
+        raise InvalidParameterError(
+            f"target must be an ImpedanceTarget, got {type(target).__name__}.")
+    if weights is None and rate_hz is not None and params != PAPER_PLATFORM:
+        return _at_the_loop_rate(params, target, finite_float("rate_hz", rate_hz, positive=True),
+                                 gamma_e=gamma_e, gamma_u=gamma_u, solver=solver,
+                                 tolerance=tolerance)
     gamma_e = None if gamma_e is None else finite_float("gamma_e", gamma_e, positive=True)
     gamma_u = None if gamma_u is None else finite_float("gamma_u", gamma_u, positive=True)
     for name, value in (("gamma_e", gamma_e), ("gamma_u", gamma_u)):
@@ -117,7 +154,8 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
         if chosen.lowest_hinf is None:
             paper = design_impedance_controller(params, target, weights=weights,
                                                 gamma_e=chosen.gamma_e, gamma_u=chosen.gamma_u,
-                                                solver=solver, tolerance=tolerance)
+                                                solver=solver, tolerance=tolerance,
+                                                rate_hz=rate_hz)
             return dataclasses.replace(paper, notes=(f"no bounds given: {chosen.reason}",)
                                        + paper.notes)
         lowest = chosen.lowest_hinf
@@ -127,7 +165,7 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
             try:
                 derived = design_impedance_controller(params, target, weights=weights,
                                                       gamma_e=bound, solver=solver,
-                                                      tolerance=tolerance)
+                                                      tolerance=tolerance, rate_hz=rate_hz)
             except InfeasibleSpecificationError as exc:
                 last = exc
                 continue
@@ -168,6 +206,72 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
     realized = weights if weights is not None else Weights.for_actuator(params, target)
     metrics = design_metrics(result.controller, params=params, target=target, weights=realized)
     return from_synthesis(result, params, target, realized, metrics)
+
+
+def _at_the_loop_rate(params: SEAParameters, target: ImpedanceTarget, rate_hz: float, *,
+                      gamma_e: float | None, gamma_u: float | None, solver: str,
+                      tolerance: float) -> ImpedanceDesign:
+    """The default weights' design, its W_e bandwidth fitted to the loop rate (see
+    :func:`design_impedance_controller`)."""
+    from ..lti.discretize import minimum_rate_hz
+    from ..model.paper import TABLE_1_WEIGHTS
+    from ..model.weights import bandwidth_ratio
+
+    def design(omega_0: float) -> ImpedanceDesign:
+        scale = omega_0 / TABLE_1_WEIGHTS["omega_0"]
+        weights = Weights.for_actuator(params, target, omega_0=omega_0,
+                                       W_phi_cutoff=TABLE_1_WEIGHTS["W_phi_cutoff"] * scale)
+        return design_impedance_controller(params, target, weights=weights, gamma_e=gamma_e,
+                                           gamma_u=gamma_u, solver=solver, tolerance=tolerance,
+                                           rate_hz=None)
+
+    first_w0 = TABLE_1_WEIGHTS["omega_0"] * bandwidth_ratio(params)
+    first = design(first_w0)
+    tried = [(first_w0, minimum_rate_hz(first.controller), first)]
+    kept, why = first, ""
+    if not target.is_stiffness:
+        # A damping or inertia target's fastest pole comes from W_phi and the B_d s term,
+        # not from W_e's bandwidth: nothing to fit.
+        return dataclasses.replace(first, notes=first.notes + (
+            f"W_e's bandwidth: Table 1 scaled to this actuator ({first_w0:.4g} rad/s); the "
+            f"controller needs a {tried[0][1]:.4g} Hz loop (rate asked {rate_hz:g} Hz; for a "
+            "damping or inertia target the bandwidth does not set it)",))
+    # The fastest pole grows with the bandwidth as a power (about 1): fitted from the
+    # designs so far, at most two more.
+    exponent = 1.0
+    for _ in range(FIT_DESIGNS):
+        w_last, need_last, _d = tried[-1]
+        if need_last <= 0:
+            break                  # a static controller: no pole to fit
+        if len(tried) > 1:
+            (w_a, need_a, _), (w_b, need_b, _) = tried[-2], tried[-1]
+            if w_a != w_b and need_a > 0 and need_b > 0 and need_a != need_b:
+                exponent = min(max(math.log(need_b / need_a) / math.log(w_b / w_a), 0.5), 3.0)
+        w0 = w_last * (RATE_FIT * rate_hz / need_last) ** (1.0 / exponent)
+        if math.isclose(w0, w_last, rel_tol=0.03):
+            break
+        try:
+            fitted = design(w0)
+        except (InfeasibleSpecificationError, SolverError) as exc:
+            why = f"; at {w0:.4g} rad/s no design ({type(exc).__name__})"
+            break
+        need = minimum_rate_hz(fitted.controller)
+        tried.append((w0, need, fitted))
+        first_runs = tried[0][1] <= rate_hz
+        if need <= rate_hz and (not first_runs or (
+                len(fitted.metrics.warnings()) <= len(first.metrics.warnings())
+                and fitted.metrics.tracking_error_percent
+                <= ERROR_GIVEN_FOR_RATE * first.metrics.tracking_error_percent)):
+            kept = fitted
+            if need >= RATE_FIT * 0.9 * rate_hz:
+                break              # close enough to the rate: the widest it runs
+    kept_w0, kept_need = next((w, n) for w, n, d in tried if d is kept)
+    note = (f"W_e's bandwidth fitted to the {rate_hz:g} Hz loop (the loop-rate rule): Table 1 "
+            f"scaled to this actuator, {first_w0:.4g} rad/s, needs {tried[0][1]:.4g} Hz; "
+            + ", ".join(f"{w:.4g} rad/s needs {n:.4g} Hz" for w, n, _ in tried[1:])
+            + (f"{'; ' if len(tried) > 1 else ''}kept {kept_w0:.4g} rad/s ({kept_need:.4g} Hz)")
+            + why)
+    return dataclasses.replace(kept, notes=kept.notes + (note,))
 
 
 def _paper_names(message: str) -> str:

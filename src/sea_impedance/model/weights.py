@@ -8,6 +8,7 @@ the spec-based factory follows the idea of MATLAB's ``makeweight``.
 
 from __future__ import annotations
 
+import math
 import reprlib
 from dataclasses import dataclass
 from typing import Any
@@ -18,9 +19,28 @@ import numpy as np
 from .._validation import finite_float
 from ..errors import InvalidParameterError, WeightError
 from .paper import TABLE_1_WEIGHTS as _T1
-from .parameters import ImpedanceTarget, SEAParameters
+from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
 
-__all__ = ["Weights", "performance_weight", "lowpass", "makeweight", "as_weight"]
+__all__ = ["Weights", "performance_weight", "lowpass", "makeweight", "as_weight",
+           "bandwidth_ratio", "velocity_loop_frequency"]
+
+
+def velocity_loop_frequency(params: SEAParameters) -> float:
+    """The natural frequency of the actuator's velocity loop with its spring, rad/s:
+    ``sqrt((K_iv + K_s) / J_A)``, the pole pair of G1 (plant.py, eq. 2), 44.9 rad/s on the
+    paper's platform."""
+    return math.sqrt((params.K_iv + params.K_s) / params.J_A)
+
+
+def bandwidth_ratio(params: SEAParameters) -> float:
+    """How much faster the actuator is than the paper's platform:
+    :func:`velocity_loop_frequency` over the paper's (1 on the paper's platform).
+
+    >>> round(bandwidth_ratio(SEAParameters.paper().replace(
+    ...     J_A=0.05, K_s=300.0, K_iv=200.0)), 3)
+    2.228
+    """
+    return velocity_loop_frequency(params) / velocity_loop_frequency(PAPER_PLATFORM)
 
 
 
@@ -254,13 +274,17 @@ class Weights:
                      **table: float) -> Weights:
         """The weights a design uses when it is given none: the one rule of every default.
 
-        W_u is ``1 / params.velocity_limit`` (the actuator's limit); W_phi is 1 for a
-        stiffness target and Table 1's low-pass otherwise (a proper ``P_d W_phi``).
-        W_e, W_d and W_n are Table 1's on every actuator: they are set against a unit hand
-        motion (the plant's first input, 1 rad), not against the actuator's torques; they
-        are not (yet) scaled to an actuator's own bandwidths. ``table`` changes any of
-        :data:`~sea_impedance.model.paper.TABLE_1_WEIGHTS` by its keyword. On the paper's
-        platform these are :meth:`paper`'s weights.
+        On the paper's platform, :meth:`paper`'s (Table 1). On another actuator, Table 1's
+        shapes scaled to its own bandwidth: W_e's bandwidth ``omega_0`` and W_phi's cutoff
+        are Table 1's 60 and 500 rad/s times :func:`bandwidth_ratio` (the actuator's
+        velocity-loop natural frequency over the paper's 44.9 rad/s), so that the error is
+        weighed over the same share of what the actuator can follow (the tracking error
+        of the mixed design goes as ``1 / omega_0``: on a 300 Nm/rad SEA at K_d = 0.5 K_s,
+        28 % of the desired torque with 60 rad/s, 14 % scaled). W_u is
+        ``1 / params.velocity_limit``; W_e's ``epsilon`` and ``M``, W_d and W_n are Table
+        1's (they are set against a unit hand motion, not against the actuator's
+        torques). ``table`` sets any of
+        :data:`~sea_impedance.model.paper.TABLE_1_WEIGHTS` by its keyword instead.
 
         >>> w = Weights.for_actuator(SEAParameters.paper().replace(velocity_limit=6.0))
         >>> round(float(w.W_u.D[0, 0]), 4)
@@ -272,6 +296,10 @@ class Weights:
         if unknown:
             raise WeightError(f"unknown Table 1 weight(s) {unknown}; use "
                               f"{', '.join(_T1)}.")
+        if params != PAPER_PLATFORM:
+            k = bandwidth_ratio(params)
+            table = {"omega_0": _T1["omega_0"] * k, "W_phi_cutoff": _T1["W_phi_cutoff"] * k,
+                     **table}
         return cls.paper(params, target, **table)
 
     def replace(self, **changes: Any) -> Weights:

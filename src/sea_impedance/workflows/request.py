@@ -44,10 +44,14 @@ SPEC_GROUP = "specification mode (any of these: design for the specification, no
 
 _ACTUATOR = "actuator and target"
 _BOUNDS = "norm bounds (paper eq. 13-14)"
-_WEIGHTS = "weights (by default Weights.for_actuator: the paper's Table 1, W_u = 1/velocity limit)"
+_WEIGHTS = ("weights (by default Weights.for_actuator: the paper's Table 1 scaled to the "
+            "actuator's bandwidth, W_u = 1/velocity limit)")
 
 
 def _table_1(key: str) -> str:
+    if key in ("omega_0", "W_phi_cutoff"):      # scaled to the actuator (Weights.for_actuator)
+        return (f"{TABLE_1_WEIGHTS[key]:g} (the paper's Table 1) x the actuator's velocity-loop "
+                "frequency / the paper's 44.9 rad/s")
     return f"{TABLE_1_WEIGHTS[key]:g}, the paper's Table 1"
 
 
