@@ -126,7 +126,7 @@ def test_cli_uses_a_saved_design_without_redesigning(tmp_path, capsys, monkeypat
     def no_synthesis(*args, **kwargs):
         raise AssertionError("a command given --design ran an LMI synthesis")
 
-    monkeypatch.setattr("sea_impedance.synthesis.api.lmi_design", no_synthesis)
+    monkeypatch.setattr("sea_impedance.synthesis.routes.lmi_design", no_synthesis)
 
     def run_all(tag: str) -> tuple[str, str, dict]:
         assert main(["analyze", "--design", str(path)]) == 0

@@ -1,0 +1,206 @@
+"""The routes of one synthesis: the Riccati solution, the LMIs, and their order.
+
+:func:`design` is what every public synthesis function runs for one request
+(:class:`Ask`): the plant reduced to its minimal part; for a regular plant the
+Riccati gamma-iteration first, verified and kept when its bisection was
+consistent (else the LMIs decide and the better verified controller is kept);
+then the LMI design of the plant as given and of its regularizations
+(``regularize.py``). Every controller that leaves here passed the independent
+check (``pipeline.verified_result``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..errors import InfeasibleSpecificationError, SolverError, VerificationError
+from .assumptions import hinf_floor
+from .pipeline import lmi_design, static_design, verified_result
+from .plant import GeneralizedPlant
+from .regularize import minimal_plant, regularized_plant, singular_structure
+from .result import StageInfo, SynthesisResult
+from .riccati import riccati_hinf
+
+__all__ = ["Ask", "design", "DESIGN_ERRORS", "confirmed"]
+
+# Relative sizes of the regularization tried when the plant as given fails or is singular.
+REGULARIZATION = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
+DESIGN_ERRORS = (SolverError, VerificationError)
+
+
+@dataclass(frozen=True)
+class Ask:
+    """One synthesis request: the method, the bounds fixed, the solver options."""
+
+    method: str
+    gamma_inf: float | None
+    gamma_2: float | None
+    solver: str
+    tolerance: float
+    t_start: float
+    algorithm: str = "lmi"
+
+    def optimizes(self, gp: GeneralizedPlant) -> bool:
+        """True unless every channel of the plant has a fixed bound (a feasibility problem)."""
+        return (gp.n_zinf > 0 and self.gamma_inf is None) or (gp.n_z2 > 0 and self.gamma_2 is None)
+
+    def value(self, res: SynthesisResult) -> float:
+        """The verified value of what is optimized."""
+        return res.hinf_norm if self.gamma_inf is None and res.method != "h2" else res.h2_norm
+
+    def with_bounds(self, gamma_inf: float | None, gamma_2: float | None) -> Ask:
+        return Ask(self.method, gamma_inf, gamma_2, self.solver, self.tolerance, self.t_start,
+                    self.algorithm)
+
+
+def design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
+    """The best verified controller over the plant as given and its regularizations.
+
+    The plant is first reduced to its minimal part (modes no input excites or
+    no output sees make the LMI solution unbounded and change no closed-loop
+    transfer). When the LMI solve of that plant fails numerically, is not
+    accurate, or the plant is singular (rank-deficient ``D_yw`` or ``D_zu``),
+    the regularized plants of ``regularize.py`` are solved with decreasing
+    ``eps`` and the best controller verified on the user's plant is kept.
+
+    Raises InfeasibleSpecificationError when the plant as given is reported
+    infeasible, else the last SolverError or VerificationError.
+    """
+    reduced = minimal_plant(gp)
+    notes: tuple[str, ...] = ()
+    if reduced.nstates < gp.nstates:
+        notes = (f"designed on the plant's minimal part ({reduced.nstates} of {gp.nstates} "
+                 "states: the others are neither excited nor seen), verified on the whole plant",)
+    if reduced.nstates == 0:
+        return static_design(reduced, gp, method=ask.method, gamma_inf=ask.gamma_inf,
+                             gamma_2=ask.gamma_2, solver=ask.solver, t_start=ask.t_start,
+                             notes=notes)
+    if ask.algorithm != "lmi":
+        by_riccati, consistent = _riccati_design(gp, reduced, ask, notes)
+        if by_riccati is not None and (consistent or ask.algorithm == "riccati"):
+            return by_riccati
+        if by_riccati is not None:
+            # The Riccati test said "no" at a level it later passed below: its level is not
+            # known to be optimal. The LMIs decide; the better verified controller is kept.
+            try:
+                by_lmi = _lmi_route(gp, reduced, ask, notes)
+            except DESIGN_ERRORS:
+                return by_riccati
+            return by_lmi if by_lmi.hinf_norm < by_riccati.hinf_norm else by_riccati
+    return _lmi_route(gp, reduced, ask, notes)
+
+
+def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
+               notes: tuple[str, ...]) -> SynthesisResult:
+    """The LMI design of the plant as given, then of its regularizations (see :func:`design`)."""
+    singular = singular_structure(reduced)
+    optimizing = ask.optimizes(gp)
+    best: SynthesisResult | None = None
+    failures: list[str] = []
+
+    def attempt(design: GeneralizedPlant, label: str, extra: tuple[str, ...]) -> SynthesisResult:
+        return lmi_design(design, gp, method=ask.method, gamma_inf=ask.gamma_inf,
+                          gamma_2=ask.gamma_2, solver=ask.solver, tolerance=ask.tolerance,
+                          t_start=ask.t_start, notes=notes + extra)
+
+    try:
+        best = attempt(reduced, "as given", ())
+        if not optimizing or confirmed(best):
+            return best
+    except DESIGN_ERRORS as exc:
+        failures.append(f"as given: {exc}")
+    for states in ((False, True) if singular else (True,)):
+        previous: SynthesisResult | None = None
+        for eps in REGULARIZATION:
+            label = f"regularized, eps={eps:g}" + (", every state" if states else "")
+            note = (f"solved {label} ({'; '.join(singular) or 'unbounded LMI solution'}); the "
+                    "certified bounds hold for the plant as given",)
+            try:
+                res = attempt(regularized_plant(reduced, eps, states=states), label, note)
+            except InfeasibleSpecificationError as exc:
+                failures.append(f"{label}: {exc}")
+                continue   # the regularization itself may cost more than a tight bound allows
+            except DESIGN_ERRORS as exc:
+                failures.append(f"{label}: {exc}")
+                if previous is not None:
+                    break
+                continue
+            if not optimizing:
+                return res
+            if best is None or ask.value(res) < ask.value(best) * (1 - ask.tolerance):
+                best = res   # a larger eps is kept unless a smaller one is noticeably better
+            if previous is not None and ask.value(res) > ask.value(previous) * (1 - ask.tolerance):
+                break   # converged: a smaller eps no longer helps
+            previous = res
+        if best is not None and confirmed(best):
+            return best
+    if best is not None:
+        return best
+    raise SolverError(
+        f"the LMI solver {ask.solver} found no controller that passes the independent check, "
+        "for the plant as given nor regularized (" + " | ".join(failures) + ").")
+
+
+def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
+                    notes: tuple[str, ...]) -> tuple[SynthesisResult | None, bool]:
+    """The H-infinity optimum by Riccati gamma-iteration, verified on ``gp``, and whether its
+    bisection was consistent (:attr:`RiccatiSolution.consistent`); None if unusable.
+
+    Only for a regular plant (see ``riccati.py``). The central controllers at
+    the back-offs of ``riccati.BACK_OFFS`` are checked in turn; a singular
+    plant, or no controller that passes, is left to the LMIs (and with
+    ``algorithm="riccati"`` raises).
+    """
+    t0 = time.perf_counter()
+    blk = gp.blocks()
+    floor = hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw)
+    failures: list[str] = []
+    try:
+        for sol in riccati_hinf(reduced.blocks(), tolerance=ask.tolerance):
+            K = control.ss(sol.Ak, sol.Bk, sol.Ck, sol.Dk, inputs=gp.measurement_names(),
+                           outputs=gp.control_names(), name="K")
+            stage = StageInfo("gamma-iteration, two Riccati equations", "optimal", sol.tests,
+                              0.0, time.perf_counter() - t0)
+            try:
+                result = verified_result(
+                    gp, K, method="hinf", gamma_inf=None, gamma_2=None, cert_hinf=sol.gamma,
+                    cert_h2=None, floor=floor, solver="RICCATI", status="optimal",
+                    stages=[stage], t_start=ask.t_start, origin="the Riccati solution",
+                    notes=notes + (f"central controller of the Riccati solution at gamma="
+                                   f"{sol.gamma:.6g}; the lowest level that passed the Riccati "
+                                   f"test is {sol.upper:.6g}, the highest that failed "
+                                   f"{sol.lower:.6g} ({sol.tests} tests)",)
+                    + (() if sol.consistent else (
+                        "the Riccati test failed at a level above one it passed, so this "
+                        "level may be above the optimum" + (
+                            "; the LMIs checked it" if ask.algorithm == "auto" else
+                            ' (algorithm="auto" checks it by the LMIs)'),)))
+                return result, sol.consistent
+            except VerificationError as exc:
+                failures.append(f"at gamma={sol.gamma:.6g}: {exc}")
+    except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
+        failures.append(f"the Riccati computation failed ({type(exc).__name__}: {exc})")
+    if ask.algorithm == "riccati":
+        # Each controller yielded is returned or leaves a failure: none means none was formed.
+        why = ("; ".join(failures) if failures else
+               "the plant is singular (D_zu without full column rank or D_yw without full row "
+               "rank), has zeros on the imaginary axis, or no level up to 1e12 passed")
+        raise SolverError(f"the Riccati route found no verified controller ({why}); use "
+                          'algorithm="lmi" (or "auto"), which also solves singular plants.')
+    return None, True
+
+
+def confirmed(res: SynthesisResult) -> bool:
+    """Whether no LMI solve behind a result broke down and its own solve ended optimal.
+
+    Otherwise the optimum is not confirmed: in poor coordinates a solve can
+    report success far above the optimum while the refining solves break down.
+    """
+    return res.solver_info.status == "optimal" and all(
+        stage.status in ("optimal", "optimal_inaccurate") for stage in res.solver_info.stages)
+
+
