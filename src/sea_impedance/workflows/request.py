@@ -174,15 +174,9 @@ class DesignRequest:
         own: dict[str, Any] = {}
         spec: list[tuple[str, Any]] = []
         for name, value in values.items():
-            if name not in table:
-                close = difflib.get_close_matches(name, list(table), n=1)
-                hint = f"; did you mean {close[0]!r}?" if close else ""
-                raise InvalidParameterError(
-                    f"{source}: {name!r} is not an option of sea-impedance design{hint} "
-                    f"Options: {', '.join(sorted(table))}.")
+            option = option_named(name, table, source)
             if value is None:
                 continue
-            option = table[name]
             check_option_value(option, value, source, by_flag=by_flag)
             if option.group:
                 own[option.field] = (Path(value) if option.kind is Path else
@@ -305,6 +299,17 @@ def request_option_table() -> dict[str, RequestOption]:
     (their ``group`` set) and the specification's. What the command line, a sweep grid and
     :meth:`DesignRequest.from_options` accept."""
     return {o.dest: o for o in (*request_options(DesignRequest), *request_options())}
+
+
+def option_named(name: str, table: Mapping[str, RequestOption], source: str) -> RequestOption:
+    """The option of that name, or an error naming the closest one and every option."""
+    if name not in table:
+        close = difflib.get_close_matches(name, list(table), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise InvalidParameterError(
+            f"{source}: {name!r} is not an option of sea-impedance design{hint} "
+            f"Options: {', '.join(sorted(table))}.")
+    return table[name]
 
 
 def check_option_value(option: RequestOption, value: Any, source: str, *,

@@ -22,7 +22,6 @@ after the grid grew.
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import itertools
 import json
@@ -33,7 +32,7 @@ from typing import Any
 
 from ...errors import InvalidParameterError
 from ...model.spec import RequestOption
-from ..request import DesignRequest, check_option_value, request_option_table
+from ..request import DesignRequest, check_option_value, option_named, request_option_table
 
 __all__ = ["SweepGrid", "SweepPoint", "load_grid", "grid_options"]
 
@@ -151,13 +150,7 @@ class SweepGrid:
                         f"{source}: params file {str(params_file)!r} does not exist (paths are "
                         "relative to the grid file).")
                 continue
-            if key not in known:
-                close = difflib.get_close_matches(key, list(known), n=1)
-                hint = f"; did you mean {close[0]!r}?" if close else ""
-                raise InvalidParameterError(
-                    f"{source}: {key!r} is not an option of sea-impedance design{hint} "
-                    f"Options: {', '.join(sorted(known))}.")
-            option = known[key]
+            option = option_named(key, known, source)
             if option.nargs is None:           # one number: a list sweeps it
                 values = tuple(raw) if isinstance(raw, list) else (raw,)
             elif isinstance(raw, list) and raw and all(isinstance(v, list) for v in raw):
