@@ -68,3 +68,26 @@ def reject_unknown(kind: str, given: Mapping[str, Any], allowed: list[str]) -> N
         raise InvalidParameterError(
             f"unknown {kind} key(s) {unknown}; the accepted keys are {sorted(allowed)}."
         )
+
+
+def read_toml(path: Any, what: str) -> dict[str, Any]:
+    """The TOML file's table; ``what`` names the file in the errors ("parameter file",
+    "grid file", ...), which say what is wrong with it and how to fix it."""
+    import tomllib
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InvalidParameterError(f"{what} {str(path)!r} does not exist.") from None
+    except IsADirectoryError:
+        raise InvalidParameterError(
+            f"{what} {str(path)!r} is a directory; give the TOML file.") from None
+    except UnicodeDecodeError:
+        raise InvalidParameterError(
+            f"{what} {str(path)!r} is not UTF-8 text; save it as a UTF-8 TOML file.") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameterError(f"{what} {str(path)!r} is not valid TOML: {exc}.") from None
+    except OSError as exc:
+        raise InvalidParameterError(f"{what} {str(path)!r} cannot be read: {exc}.") from None

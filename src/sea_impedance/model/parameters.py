@@ -10,13 +10,12 @@ parameters), equations (2)-(3) (G1, G2), (6)-(7) (P_d, Z_d).
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .._validation import finite_float, reject_unknown
+from .._validation import finite_float, read_toml, reject_unknown
 from ..errors import InvalidParameterError
 
 if TYPE_CHECKING:  # imported where used: the command line's --help reads the request's fields
@@ -119,20 +118,7 @@ class SEAParameters:
         An ``[uncertainty]`` table, if any, is read by
         :meth:`~sea_impedance.ParameterUncertainty.from_toml`.
         """
-        path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise InvalidParameterError(f"parameter file {str(path)!r} does not exist.") from None
-        except IsADirectoryError:
-            raise InvalidParameterError(
-                f"parameter file {str(path)!r} is a directory; give the TOML file.") from None
-        except UnicodeDecodeError:
-            raise InvalidParameterError(
-                f"parameter file {str(path)!r} is not UTF-8 text; save it as a UTF-8 TOML "
-                "file.") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise InvalidParameterError(f"parameter file {str(path)!r} is not valid TOML: {exc}.") from None
+        data = read_toml(path, "parameter file")
         table: Mapping[str, Any] = {k: v for k, v in data.items() if k != "uncertainty"}
         if "sea" in data and isinstance(data["sea"], Mapping):
             table = data["sea"]

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import finite_float
+from .._validation import finite_float, read_toml
 from ..errors import InvalidParameterError
 from .motion import Multisine, Sinusoid
 from .paper import HAND_MOTION_AMPLITUDE, HAND_MOTION_FREQUENCY, RELAXED_PASSIVITY_BAND_HZ
@@ -143,14 +142,7 @@ class ParameterUncertainty:
         The table maps field names to relative half-widths, e.g.
         ``K_s = 0.1`` for +-10 % on the spring stiffness.
         """
-        path = Path(path)
-        if not path.exists():
-            raise InvalidParameterError(f"parameter file {str(path)!r} does not exist.")
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-            raise InvalidParameterError(
-                f"parameter file {str(path)!r} cannot be read as TOML: {exc}.") from None
+        data = read_toml(path, "parameter file")
         table = data.get("uncertainty")
         if table is None:
             return None

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .._validation import read_toml
 from ..errors import InvalidParameterError
 from ..model.paper import TABLE_1_WEIGHTS
 from ..model.spec import RequestOption, request_defaults, request_options
@@ -195,16 +196,8 @@ class DesignRequest:
             robust = 0.1
             motion_band = [0.1, 3.0]
         """
-        import tomllib
-
         path = Path(path)
-        if not path.is_file():
-            raise InvalidParameterError(f"request file {str(path)!r} does not exist.")
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as exc:
-            raise InvalidParameterError(
-                f"request file {str(path)!r} is not valid TOML: {exc}") from exc
+        data = read_toml(path, "request file")
         if isinstance(data.get("params"), str):
             data["params"] = str(path.parent / data["params"])
         return cls.from_options(data, source=f"request file {str(path)!r}")

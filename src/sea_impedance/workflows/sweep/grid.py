@@ -25,11 +25,11 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..._validation import read_toml
 from ...errors import InvalidParameterError
 from ...model.spec import RequestOption
 from ..request import DesignRequest, check_option_value, option_named, request_option_table
@@ -179,10 +179,5 @@ class SweepGrid:
 def load_grid(path: str | Path) -> SweepGrid:
     """Read a grid TOML file (see the module docstring)."""
     path = Path(path)
-    if not path.is_file():
-        raise InvalidParameterError(f"grid file {str(path)!r} does not exist.")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise InvalidParameterError(f"grid file {str(path)!r} is not valid TOML: {exc}") from exc
+    data = read_toml(path, "grid file")
     return SweepGrid.from_dict(data, base=path.parent, source=f"grid file {str(path)!r}")
