@@ -78,8 +78,9 @@ def test_damping_target_below_what_is_reachable_names_the_verified_best():
                                         (0.9, 0.5, 0.1)])
 def test_industrial_actuator_designs_with_derived_bounds(recheck, kd, bd, md):
     target = _target(INDUSTRIAL, kd, bd, md)
-    res = si.design_impedance_controller(INDUSTRIAL, target)
-    # its own weights: Table 1 scaled to this actuator, W_e's bandwidth fitted to 1 kHz
+    # The bounds derived from the actuator (the bandwidth's fit to the loop rate, which
+    # designs two or three times, is tests/test_loop_rate.py's)
+    res = si.design_impedance_controller(INDUSTRIAL, target, rate_hz=None)
     recheck(build_impedance_plant(INDUSTRIAL, target, res.weights), res, hinf_bound=res.gamma_inf,
             h2_bound=res.certified_h2)
     assert res.notes[0].startswith("no bounds given: gamma_e = ")

@@ -105,7 +105,8 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
         scaled to the actuator's bandwidth elsewhere), then fitted to ``rate_hz``.
     rate_hz : float or None
         The loop rate the controller will run at, Hz (default 1000). With the default
-        weights off the paper's platform, W_e's bandwidth (and W_phi's cutoff) are
+        weights and no bounds off the paper's platform (bounds given are read against
+        the weights as they are), W_e's bandwidth (and W_phi's cutoff) are
         refitted (at most two more designs) so that a stiffness target's controller has
         its fastest pole just inside the loop-rate rule at this rate
         (:func:`~sea_impedance.lti.discretize.minimum_rate_hz`): the mixed design's
@@ -139,7 +140,8 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
     if not isinstance(target, ImpedanceTarget):
         raise InvalidParameterError(
             f"target must be an ImpedanceTarget, got {type(target).__name__}.")
-    if weights is None and rate_hz is not None and params != PAPER_PLATFORM:
+    if (weights is None and gamma_e is None and gamma_u is None and rate_hz is not None
+            and params != PAPER_PLATFORM):
         return _at_the_loop_rate(params, target, finite_float("rate_hz", rate_hz, positive=True),
                                  gamma_e=gamma_e, gamma_u=gamma_u, solver=solver,
                                  tolerance=tolerance)
