@@ -217,12 +217,11 @@ def _at_the_loop_rate(params: SEAParameters, target: ImpedanceTarget, rate_hz: f
     :func:`design_impedance_controller`)."""
     from ..lti.discretize import minimum_rate_hz
     from ..model.paper import TABLE_1_WEIGHTS
-    from ..model.weights import bandwidth_ratio
+    from ..model.weights import bandwidth_ratio, scaled_bandwidths
 
     def design(omega_0: float) -> ImpedanceDesign:
-        scale = omega_0 / TABLE_1_WEIGHTS["omega_0"]
-        weights = Weights.for_actuator(params, target, omega_0=omega_0,
-                                       W_phi_cutoff=TABLE_1_WEIGHTS["W_phi_cutoff"] * scale)
+        weights = Weights.for_actuator(
+            params, target, **scaled_bandwidths(omega_0 / TABLE_1_WEIGHTS["omega_0"]))
         return design_impedance_controller(params, target, weights=weights, gamma_e=gamma_e,
                                            gamma_u=gamma_u, solver=solver, tolerance=tolerance,
                                            rate_hz=None)

@@ -22,7 +22,7 @@ from .paper import TABLE_1_WEIGHTS as _T1
 from .parameters import PAPER_PLATFORM, ImpedanceTarget, SEAParameters
 
 __all__ = ["Weights", "performance_weight", "lowpass", "makeweight", "as_weight",
-           "bandwidth_ratio", "velocity_loop_frequency"]
+           "bandwidth_ratio", "velocity_loop_frequency", "scaled_bandwidths"]
 
 
 def velocity_loop_frequency(params: SEAParameters) -> float:
@@ -30,6 +30,12 @@ def velocity_loop_frequency(params: SEAParameters) -> float:
     ``sqrt((K_iv + K_s) / J_A)``, the pole pair of G1 (plant.py, eq. 2), 44.9 rad/s on the
     paper's platform."""
     return math.sqrt((params.K_iv + params.K_s) / params.J_A)
+
+
+def scaled_bandwidths(scale: float) -> dict[str, float]:
+    """Table 1's W_e bandwidth and W_phi cutoff times ``scale``, by the keywords of
+    :meth:`Weights.paper`: the two move together (W_phi stays as far above W_e)."""
+    return {"omega_0": _T1["omega_0"] * scale, "W_phi_cutoff": _T1["W_phi_cutoff"] * scale}
 
 
 def bandwidth_ratio(params: SEAParameters) -> float:
@@ -297,9 +303,7 @@ class Weights:
             raise WeightError(f"unknown Table 1 weight(s) {unknown}; use "
                               f"{', '.join(_T1)}.")
         if params != PAPER_PLATFORM:
-            k = bandwidth_ratio(params)
-            table = {"omega_0": _T1["omega_0"] * k, "W_phi_cutoff": _T1["W_phi_cutoff"] * k,
-                     **table}
+            table = {**scaled_bandwidths(bandwidth_ratio(params)), **table}
         return cls.paper(params, target, **table)
 
     def replace(self, **changes: Any) -> Weights:

@@ -342,7 +342,8 @@ def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
     if not regular(blk) or blk.Cinf.shape[0] == 0 or blk.A.shape[0] == 0:
         return
     nz = _normalize(blk)
-    lower = hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw)   # Parrott: no level at or below it
+    floor = hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw)   # Parrott: no level at or below it
+    lower = floor
     tests = 0
 
     def ok(gamma: float):
@@ -385,7 +386,6 @@ def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
             upper = mid
     # The bisection trusts every "no"; a false one (rounding near a slow pole) would stop it
     # above the optimum. Levels below the bracket must fail too.
-    floor = hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw)
     consistent = all(ok(lower * (1.0 - f)) is None for f in PROBES
                      if lower * (1.0 - f) > max(floor, limit))
     for back_off in BACK_OFFS:
