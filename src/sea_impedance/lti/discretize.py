@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol, TypeAlias
 
 import control
 import numpy as np
@@ -49,6 +49,18 @@ discretized continuous designs.
 _METHODS = ("tustin", "zoh")
 
 
+class HasController(Protocol):
+    """Anything with a continuous ``controller``, e.g. a ``SynthesisResult`` or an
+    ``ImpedanceDesign`` (named by its attribute: this layer imports no SEA code)."""
+
+    @property
+    def controller(self) -> control.StateSpace: ...
+
+
+#: What :func:`discretize` and :func:`minimum_rate_hz` accept as the controller.
+Controller: TypeAlias = control.StateSpace | control.TransferFunction | HasController
+
+
 def _readonly(a: Any, shape: tuple[int, int]) -> np.ndarray:
     out = np.array(a, dtype=float).reshape(shape)
     out.flags.writeable = False
@@ -62,22 +74,52 @@ class DiscreteController:
     ``x[k+1] = Ad x[k] + Bd y[k]``, ``u[k] = Cd x[k] + Dd y[k]`` with
     ``y = [tau_L (Nm), e (Nm)]`` and ``u = omega_d`` (rad/s) for the SEA.
 
+    Built by :func:`discretize`; the constructor checks and stores the
+    matrices as read-only float arrays of the shapes ``Dd`` implies.
+
     Attributes
     ----------
     Ad, Bd, Cd, Dd : numpy.ndarray
         Discrete state-space matrices (read-only), in the coordinates of the
-        continuous source.
+        continuous source: shapes ``(n, n)``, ``(n, m)``, ``(p, n)``,
+        ``(p, m)``; ``Bd`` and ``Dd`` map the inputs' units (Nm) to the
+        output's (rad/s).
     dt : float
-        Sample period, s.
+        Sample period, s (positive).
     method : str
         ``"tustin"`` or ``"zoh"``.
     prewarp_hz : float or None
-        Frequency, Hz, where the Tustin map is exact (None for ZOH).
+        Frequency, Hz, where the Tustin map is exact (None for ZOH, for a
+        static gain, and for the plain bilinear map).
     source : control.StateSpace
         The continuous controller that was discretized.
     velocity_limit : float or None
         Motor velocity limit, rad/s, the runtime saturates the output at
         (None when not given; the runtime then asks for one).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``dt`` is not a positive finite number, ``method`` is not
+        ``"tustin"`` or ``"zoh"``, or ``prewarp_hz`` or ``velocity_limit`` is
+        given and not a positive finite number.
+    DimensionError
+        If a matrix has a size other than its shape needs, or non-finite
+        entries.
+
+    See Also
+    --------
+    discretize : Build one from a continuous controller.
+
+    Examples
+    --------
+    >>> import control
+    >>> K = control.ss(control.tf([100.0], [1.0, 100.0]))
+    >>> d = discretize(K, 1000.0, velocity_limit=44.0)
+    >>> d.method, round(d.prewarp_hz, 3), d.rate_hz, d.nstates
+    ('tustin', 15.915, 1000.0, 1)
+    >>> d.Ad.flags.writeable
+    False
     """
 
     Ad: np.ndarray
@@ -127,14 +169,17 @@ class DiscreteController:
 
     @property
     def nstates(self) -> int:
+        """Number of states ``n``."""
         return int(self.Ad.shape[0])
 
     @property
     def ninputs(self) -> int:
+        """Number of inputs ``m`` (2 for the SEA: ``tau_L``, ``e``)."""
         return int(self.Dd.shape[1])
 
     @property
     def noutputs(self) -> int:
+        """Number of outputs ``p`` (1 for the SEA: ``omega_d``)."""
         return int(self.Dd.shape[0])
 
     @property
@@ -143,7 +188,14 @@ class DiscreteController:
         return np.linalg.eigvals(self.Ad) if self.nstates else np.array([], dtype=complex)
 
     def to_statespace(self) -> control.StateSpace:
-        """The controller as a discrete-time python-control ``StateSpace``."""
+        """The controller as a discrete-time python-control ``StateSpace``.
+
+        Returns
+        -------
+        control.StateSpace
+            ``(Ad, Bd, Cd, Dd)`` with sample time ``dt`` (s) and the input and
+            output labels of ``source``.
+        """
         return control.ss(self.Ad, self.Bd, self.Cd, self.Dd, self.dt,
                           inputs=list(self.source.input_labels),
                           outputs=list(self.source.output_labels))
@@ -176,14 +228,62 @@ def fastest_pole(sys: Any) -> float:
 
 
 def default_prewarp_hz(fastest_pole_hz: float, rate_hz: float) -> float | None:
-    """The pre-warp :func:`discretize` uses by default: the fastest pole's frequency when it
-    lies below a quarter of the rate, else None (the plain bilinear map)."""
+    """The pre-warp :func:`discretize` uses by default.
+
+    Parameters
+    ----------
+    fastest_pole_hz : float
+        Magnitude of the controller's fastest pole, Hz (``max|p_i| / (2 pi)``;
+        0 for a static gain).
+    rate_hz : float
+        Loop rate, Hz.
+
+    Returns
+    -------
+    float or None
+        ``fastest_pole_hz`` (Hz) when ``0 < fastest_pole_hz < rate_hz / 4``,
+        else None (the plain bilinear map).
+
+    Examples
+    --------
+    >>> default_prewarp_hz(26.0, 1000.0), default_prewarp_hz(300.0, 1000.0)
+    (26.0, None)
+    """
     return fastest_pole_hz if 0.0 < fastest_pole_hz < rate_hz / 4.0 else None
 
 
 def warped_period(dt: float, prewarp_hz: float | None) -> float:
-    """Tustin with pre-warp, ``s = (w1 / tan(w1 T / 2)) (z - 1)/(z + 1)``, is the plain
-    bilinear map with this period in place of ``T``: ``w1`` maps exactly."""
+    """The period that turns the plain bilinear map into Tustin with pre-warping.
+
+    Tustin with pre-warp, ``s = (w1 / tan(w1 T / 2)) (z - 1)/(z + 1)``, is the
+    plain bilinear map ``s = (2 / T_w) (z - 1)/(z + 1)`` with
+    ``T_w = 2 tan(w1 T / 2) / w1`` in place of ``T``: ``w1`` maps exactly.
+
+    Parameters
+    ----------
+    dt : float
+        Sample period ``T``, s.
+    prewarp_hz : float or None
+        Pre-warp frequency ``w1 / (2 pi)``, Hz, below the Nyquist frequency
+        ``1 / (2 dt)``; None for the plain bilinear map.
+
+    Returns
+    -------
+    float
+        ``T_w``, s; ``dt`` itself when ``prewarp_hz`` is None.
+
+    References
+    ----------
+    K. J. Astrom and B. Wittenmark, *Computer-Controlled Systems*, 3rd ed.,
+    Section 8.2.
+
+    Examples
+    --------
+    >>> warped_period(1e-3, None)
+    0.001
+    >>> f"{warped_period(1e-3, 50.0):.6g}"
+    '0.00100831'
+    """
     if prewarp_hz is None:
         return dt
     w1 = 2.0 * math.pi * prewarp_hz
@@ -195,7 +295,23 @@ def tustin_points(frequency_hz: np.ndarray, rate_hz: float,
     """The points ``s`` where a continuous system responds as its Tustin discretization at
     ``rate_hz`` (with ``prewarp_hz``) does at ``z = exp(2 pi j f / rate_hz)``.
 
-    ``s = (2 / T_w) j tan(pi f / rate_hz)``, ``T_w`` the pre-warped period.
+    ``s = (2 / T_w) j tan(pi f / rate_hz)``, ``T_w`` the pre-warped period
+    (:func:`warped_period`).
+
+    Parameters
+    ----------
+    frequency_hz : numpy.ndarray
+        Frequencies ``f``, Hz, below the Nyquist frequency ``rate_hz / 2``.
+    rate_hz : float
+        Loop rate, Hz.
+    prewarp_hz : float, optional
+        Pre-warp frequency, Hz; None (default) for the plain bilinear map.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex points on the imaginary axis, rad/s, the shape of
+        ``frequency_hz``.
 
     Examples
     --------
@@ -208,25 +324,52 @@ def tustin_points(frequency_hz: np.ndarray, rate_hz: float,
     return 2j / warped_period(dt, prewarp_hz) * np.tan(np.pi * np.asarray(frequency_hz) * dt)
 
 
-def minimum_rate_hz(controller: Any, *, nyquist_margin: float = NYQUIST_MARGIN) -> float:
+def minimum_rate_hz(controller: Controller, *, nyquist_margin: float = NYQUIST_MARGIN) -> float:
     """Lowest loop rate, Hz, :func:`discretize` accepts for this controller.
 
     ``2 * nyquist_margin * max|p_i| / (2 pi)`` over the controller poles
     ``p_i`` (rad/s); 0 for a static gain.
+
+    Parameters
+    ----------
+    controller : control.StateSpace, control.TransferFunction or SynthesisResult
+        Continuous controller, or any object with a ``controller`` attribute
+        holding one.
+    nyquist_margin : float
+        Margin factor over the Nyquist rate, positive; default
+        :data:`NYQUIST_MARGIN` (5).
+
+    Returns
+    -------
+    float
+        The lowest accepted rate, Hz.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``controller`` is not a continuous-time system with finite entries,
+        or ``nyquist_margin`` is not a positive finite number.
+
+    Examples
+    --------
+    >>> import control
+    >>> round(minimum_rate_hz(control.tf([100.0], [1.0, 100.0])), 2)
+    159.15
     """
     margin = finite_float("nyquist_margin", nyquist_margin, positive=True)
     return 2.0 * margin * fastest_pole(_as_continuous(controller)) / (2.0 * math.pi)
 
 
-def discretize(controller: Any, rate_hz: float, *, method: str = "tustin",
+def discretize(controller: Controller, rate_hz: float, *, method: str = "tustin",
                prewarp_hz: float | None = None, velocity_limit: float | None = None,
                nyquist_margin: float = NYQUIST_MARGIN) -> DiscreteController:
     """Discretize a continuous controller for a loop running at ``rate_hz``.
 
     Parameters
     ----------
-    controller : control.StateSpace or SynthesisResult
-        Continuous controller (for the SEA: ``[tau_L, e] -> omega_d``).
+    controller : control.StateSpace, control.TransferFunction or SynthesisResult
+        Continuous controller (for the SEA: ``[tau_L, e] -> omega_d``), or any
+        object with a ``controller`` attribute holding one.
     rate_hz : float
         Loop rate, Hz (sample period ``dt = 1 / rate_hz`` s).
     method : {"tustin", "zoh"}
@@ -255,6 +398,8 @@ def discretize(controller: Any, rate_hz: float, *, method: str = "tustin",
     Returns
     -------
     DiscreteController
+        The discretized controller at ``dt = 1 / rate_hz`` s, with the
+        pre-warp used (None for ZOH, a static gain or the plain bilinear map).
 
     Raises
     ------
@@ -263,7 +408,15 @@ def discretize(controller: Any, rate_hz: float, *, method: str = "tustin",
         pole in rad/s and Hz and the lowest acceptable rate), or if
         ``prewarp_hz`` is not below the Nyquist frequency.
     InvalidParameterError
-        For an unknown method or a controller that is not continuous-time.
+        For an unknown method, a controller that is not a continuous-time
+        system with finite entries, a ``rate_hz``, ``nyquist_margin``,
+        ``prewarp_hz`` or ``velocity_limit`` that is not a positive finite
+        number, or a ``prewarp_hz`` with ``method="zoh"``.
+
+    References
+    ----------
+    K. J. Astrom and B. Wittenmark, *Computer-Controlled Systems*, 3rd ed.,
+    Sections 8.2 (Tustin with pre-warping) and 2.3 (zero-order-hold sampling).
 
     Examples
     --------

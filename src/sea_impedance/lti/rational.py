@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any
 
 import control
 import numpy as np
 import scipy.linalg as la
+from numpy.typing import ArrayLike
 from scipy.signal import tf2ss
 
 from ..errors import InvalidParameterError
@@ -32,9 +32,37 @@ def _poly_add(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 class Rational:
-    """A rational function num(s)/den(s), coefficients highest power first."""
+    """A rational function ``num(s) / den(s)``, coefficients highest power first.
 
-    def __init__(self, num: Any, den: Any):
+    ``r1 * r2`` and ``r1 + r2`` are the product and the sum (not reduced: common
+    factors stay); ``r(s)`` evaluates at the points ``s`` (e.g. ``1j * omega``,
+    rad/s) without a state space.
+
+    Parameters
+    ----------
+    num, den : array_like
+        Numerator and denominator coefficients, highest power of ``s`` first
+        (a scalar is a constant); stored as 1-D float arrays.
+
+    Attributes
+    ----------
+    num, den : numpy.ndarray
+        The coefficients, highest power first.
+
+    See Also
+    --------
+    rational_of : The :class:`Rational` of a SISO ``control.TransferFunction``.
+
+    Examples
+    --------
+    >>> r = Rational([1.0], [1.0, 1.0])          # 1 / (s + 1)
+    >>> complex(r(1j))
+    (0.5-0.5j)
+    >>> (r * r).den, (r + r).num
+    (array([1., 2., 1.]), array([2., 2.]))
+    """
+
+    def __init__(self, num: ArrayLike, den: ArrayLike) -> None:
         self.num = np.atleast_1d(np.asarray(num, dtype=float))
         self.den = np.atleast_1d(np.asarray(den, dtype=float))
 
@@ -50,7 +78,40 @@ class Rational:
         return np.polyval(self.num, s) / np.polyval(self.den, s)
 
     def statespace(self, scale: float) -> tuple[np.ndarray, ...]:
-        """A balanced realization (A, B, C, D); ``scale`` (rad/s) normalizes the frequency."""
+        """A state-space realization ``(A, B, C, D)``, scaled for numerical conditioning.
+
+        ``H(s) = Hn(s / scale)``: ``Hn`` is realized by
+        ``scipy.signal.tf2ss`` (controllable canonical form), its ``A``
+        balanced by a diagonal similarity (``scipy.linalg.matrix_balance``,
+        not a Gramian-balanced realization), then ``A`` and ``B`` are scaled
+        by ``scale``. Numerator coefficients below ``1e-13`` times the largest
+        (after normalization) are taken as exact cancellations and zeroed.
+
+        Parameters
+        ----------
+        scale : float
+            Frequency, rad/s, that normalizes ``s`` (a typical corner of the
+            function, e.g. its fastest pole); must be positive.
+
+        Returns
+        -------
+        A, B, C, D : numpy.ndarray
+            Shapes ``(n, n)``, ``(n, 1)``, ``(1, n)``, ``(1, 1)`` with ``n``
+            the degree of the denominator (leading zeros trimmed); a constant
+            gives ``n = 1`` with ``A = B = C = 0`` (``tf2ss``'s realization).
+
+        Raises
+        ------
+        InvalidParameterError
+            If the function is improper (numerator degree above the
+            denominator's): it has no state-space realization.
+
+        Examples
+        --------
+        >>> A, B, C, D = Rational([1.0, 0.0], [1.0, 10.0]).statespace(10.0)
+        >>> A, B, C, D
+        (array([[-10.]]), array([[10.]]), array([[-1.]]), array([[1.]]))
+        """
         den = np.trim_zeros(self.den, "f")
         num = np.concatenate([np.zeros(max(den.size - self.num.size, 0)), self.num])
         if np.any(num[:num.size - den.size] != 0.0):
@@ -75,8 +136,32 @@ class Rational:
 
 
 def flat_lowpass(w: float, n: int) -> Rational:
-    """``N(s/w) / (1 + s/w)^n`` with ``N`` the binomial series of the denominator cut at
-    degree ``n - 2``: unity to order ``s^(n-2)``, relative degree 2."""
+    """A low-pass of relative degree 2 that is unity to order ``s^(n-2)``.
+
+    ``N(s/w) / (1 + s/w)^n`` with ``N`` the binomial series of the
+    denominator cut at degree ``n - 2``, so that the function is
+    ``1 + O(s^(n-1))`` at low frequency and rolls off as ``s^-2`` above ``w``.
+
+    Parameters
+    ----------
+    w : float
+        Corner frequency of the ``n`` real poles, rad/s (positive).
+    n : int
+        Number of poles, at least 2 (``n = 2`` is ``1 / (1 + s/w)^2``).
+
+    Returns
+    -------
+    Rational
+        Numerator of degree ``n - 2``, denominator of degree ``n``.
+
+    Examples
+    --------
+    >>> f = flat_lowpass(100.0, 3)         # (1 + 3 s/w) / (1 + s/w)^3
+    >>> f.num, f.den.size
+    (array([0.03, 1.  ]), 4)
+    >>> float(f(0.0)), round(abs(complex(f(100j))), 4)
+    (1.0, 1.118)
+    """
     num = [math.comb(n, k) / w**k for k in range(n - 1)][::-1]
     den = np.array([1.0])
     for _ in range(n):
@@ -85,5 +170,24 @@ def flat_lowpass(w: float, n: int) -> Rational:
 
 
 def rational_of(tf: control.TransferFunction) -> Rational:
-    """The SISO transfer function ``tf`` as a :class:`Rational`."""
+    """The SISO transfer function ``tf`` as a :class:`Rational`.
+
+    Parameters
+    ----------
+    tf : control.TransferFunction
+        A SISO transfer function (of a MIMO one, only the channel ``(0, 0)``
+        is read, without a check).
+
+    Returns
+    -------
+    Rational
+        The same numerator and denominator coefficients.
+
+    Examples
+    --------
+    >>> import control
+    >>> r = rational_of(control.tf([2.0], [1.0, 3.0]))
+    >>> r.num, r.den
+    (array([2.]), array([1., 3.]))
+    """
     return Rational(np.asarray(tf.num[0][0], dtype=float), np.asarray(tf.den[0][0], dtype=float))

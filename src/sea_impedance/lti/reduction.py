@@ -35,17 +35,39 @@ __all__ = ["ReducedController", "reduce_controller"]
 class ReducedController:
     """A reduced controller and what the reduction cost.
 
+    Returned by :func:`reduce_controller`.
+
     Attributes
     ----------
     controller : control.StateSpace
-        The reduced controller (same inputs and outputs).
+        The reduced controller (same inputs, outputs, labels and name; its
+        units those of the original).
     original_order, minimal_order : int
         States before, and after removing uncontrollable or unobservable ones.
     hankel_values : numpy.ndarray
-        Hankel singular values of the stable part of the minimal realization.
+        Hankel singular values of the stable part of the controller, largest
+        first (in the unit of its gain; exact zeros for stable states that are
+        uncontrollable or unobservable).
     error_bound : float
         ``2 sum`` of the discarded Hankel singular values: a bound on the
-        H-infinity norm of the change (0 when nothing stable was truncated).
+        H-infinity norm of the change, in the unit of the controller's gain
+        (0 up to round-off when nothing stable was truncated).
+
+    References
+    ----------
+    K. Glover, "All optimal Hankel-norm approximations of linear
+    multivariable systems and their L-infinity error bounds", Int. J.
+    Control 39(6), 1115-1193, 1984.
+
+    Examples
+    --------
+    ``100 / ((s + 1)(s + 100))`` truncated to its slow pole:
+
+    >>> import control
+    >>> G = control.ss(control.tf([100.0], [1.0, 101.0, 100.0]))
+    >>> r = reduce_controller(G, 1)
+    >>> r.controller.nstates, r.hankel_values.round(4), round(r.error_bound, 4)
+    (1, array([0.5049, 0.0049]), 0.0097)
     """
 
     controller: control.StateSpace
@@ -87,7 +109,15 @@ def reduce_controller(K: control.StateSpace, order: int | None = None, *,
         Largest number of states wanted; default the minimal realization.
         It cannot be below the number of marginally stable states (kept).
     tol : float
-        Relative tolerance of the minimal realization.
+        Relative tolerance of the minimal realization (default ``1e-9``): of
+        the rank of the Krylov bases of the marginally stable part, and of the
+        Hankel singular values to the largest for the stable part.
+
+    Returns
+    -------
+    ReducedController
+        The reduced controller, its orders before and after the minimal
+        realization, the Hankel singular values and the error bound.
 
     Raises
     ------
@@ -104,6 +134,13 @@ def reduce_controller(K: control.StateSpace, order: int | None = None, *,
     >>> r = reduce_controller(control.parallel(K, K))
     >>> r.original_order, r.minimal_order, r.controller.nstates
     (4, 2, 2)
+
+    Truncated to one state, the controller keeps its integrator and loses its
+    pole at -3:
+
+    >>> r = reduce_controller(K, 1)
+    >>> r.controller.nstates, round(r.error_bound, 4)
+    (1, 0.1111)
     """
     if order is not None and (isinstance(order, bool) or not isinstance(order, int)
                               or order < 1):

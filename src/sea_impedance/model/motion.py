@@ -40,12 +40,61 @@ class Scenario(Protocol):
 
     ``phi_L(t)`` returns the handle position in rad at the times ``t`` (s);
     ``derivatives(t)`` returns ``(phi_L, dphi_L/dt, d2phi_L/dt2)`` in rad,
-    rad/s and rad/s^2, or None when they are not known exactly (a recording).
+    rad/s and rad/s², or None when they are not known exactly (a recording).
+    The protocol is runtime-checkable: ``isinstance(obj, Scenario)`` tests
+    that ``obj`` has both methods (not their signatures).
+
+    Parameters
+    ----------
+    *args, **kwargs
+        None: a protocol is a type, not instantiated (``Scenario()`` raises
+        ``TypeError``).
+
+    Returns
+    -------
+    Scenario
+        Never constructed: use :class:`Sinusoid`, :class:`Multisine`, :class:`Chirp`,
+        :class:`RecordedMotion` or any object with the two methods.
+
+    Examples
+    --------
+    >>> from sea_impedance import RecordedMotion, Scenario, Sinusoid
+    >>> isinstance(Sinusoid(), Scenario)
+    True
+    >>> isinstance(RecordedMotion([0.0, 1.0], [0.0, 0.5]), Scenario)
+    True
     """
 
-    def phi_L(self, t: np.ndarray) -> np.ndarray: ...
+    def phi_L(self, t: np.ndarray) -> np.ndarray:
+        """Handle position at the times ``t``, rad.
 
-    def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None: ...
+        Parameters
+        ----------
+        t : array_like
+            Times, s (any shape).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``phi_L(t)``, rad, the shape of ``t``.
+        """
+        ...
+
+    def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The exact ``(phi_L, dphi_L/dt, d2phi_L/dt2)`` at the times ``t``, or None.
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s (any shape).
+
+        Returns
+        -------
+        tuple of numpy.ndarray, or None
+            Position (rad), velocity (rad/s) and acceleration (rad/s²), each
+            the shape of ``t``; None when they are not known exactly.
+        """
+        ...
 
 
 @dataclass(frozen=True)
@@ -58,11 +107,30 @@ class Sinusoid:
     Attributes
     ----------
     amplitude_rad : float
-        Amplitude A, rad (> 0).
+        Amplitude A, rad (> 0; default 2).
     frequency_hz : float
-        Frequency f, Hz (> 0).
+        Frequency f, Hz (> 0; default 2).
     phase_rad : float
-        Phase at t = 0, rad.
+        Phase at t = 0, rad (default 0).
+
+    Raises
+    ------
+    InvalidParameterError
+        If the amplitude or the frequency is not a finite positive number, or
+        the phase is not finite.
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4.1 (``phi_L = 2 sin(2 pi 2 t)`` rad).
+
+    Examples
+    --------
+    >>> from sea_impedance import Sinusoid
+    >>> hand = Sinusoid()
+    >>> float(hand.phi_L(0.125))
+    2.0
+    >>> round(float(hand.derivatives(0.0)[1]), 3)  # peak velocity 2 rad x 4 pi rad/s
+    25.133
     """
 
     amplitude_rad: float = 2.0
@@ -82,12 +150,35 @@ class Sinusoid:
         return 2.0 * math.pi * self.frequency_hz
 
     def phi_L(self, t: np.ndarray) -> np.ndarray:
-        """Handle position at the times ``t`` (s), rad."""
+        """Handle position at the times ``t`` (s), rad.
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s (any shape).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``A sin(2 pi f t + phase)``, rad, the shape of ``t``.
+        """
         return self.amplitude_rad * np.sin(self.omega * np.asarray(t, dtype=float)
                                            + self.phase_rad)
 
     def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(phi_L, dphi_L/dt, d2phi_L/dt2)`` exactly, rad, rad/s, rad/s^2."""
+        """``(phi_L, dphi_L/dt, d2phi_L/dt2)`` exactly, rad, rad/s, rad/s².
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s (any shape).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Position (rad), velocity (rad/s) and acceleration (rad/s²), each
+            the shape of ``t``.
+        """
         arg = self.omega * np.asarray(t, dtype=float) + self.phase_rad
         a, w = self.amplitude_rad, self.omega
         return a * np.sin(arg), a * w * np.cos(arg), -a * w * w * np.sin(arg)
@@ -119,7 +210,7 @@ class Multisine:
         Frequency band ``(f_lo, f_hi)``, Hz, ``0 <= f_lo < f_hi``. The default
         (0, 5) is the paper's human-motion band (Section 4.2).
     amplitude_rad : float
-        Sum of the amplitudes, a bound on |phi_L|, rad (> 0).
+        Sum of the amplitudes, a bound on ``|phi_L|``, rad (> 0).
     n_components : int
         Number of sines (>= 1).
     seed : int
@@ -128,6 +219,25 @@ class Multisine:
         How the amplitude is shared between the components.
     fade_in_s : float
         Length of the raised-cosine fade-in, s (>= 0; 0 is none).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``band_hz`` is not a pair with ``0 <= f_lo < f_hi``, the amplitude
+        is not a finite positive number, ``fade_in_s`` is negative,
+        ``n_components`` is not an integer >= 1, ``seed`` is not an integer
+        >= 0, or ``spectrum`` is not ``"flat"`` or ``"1/f"``.
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4.2 (human motion below 5 Hz).
+
+    Examples
+    --------
+    >>> from sea_impedance import Multisine
+    >>> hand = Multisine(band_hz=(0.0, 4.0), n_components=4, spectrum="1/f")
+    >>> hand.frequencies_hz.tolist(), hand.amplitudes_rad.round(3).tolist()
+    ([1.0, 2.0, 3.0, 4.0], [0.48, 0.24, 0.16, 0.12])
     """
 
     band_hz: tuple[float, float] = (0.0, 5.0)
@@ -185,7 +295,29 @@ class Multisine:
         """The multisine of ``options`` scaled so that max ``|phi_L|`` over the run is ``peak_rad``.
 
         The maximum is taken on a grid of at least 40 points per period of the
-        highest component over ``[0, duration_s]``.
+        highest component over ``[0, duration_s]`` (and at least 2001 points).
+
+        Parameters
+        ----------
+        peak_rad : float
+            The largest ``|phi_L|`` over the run, rad, > 0.
+        duration_s : float
+            Length of the run, s, > 0.
+        **options
+            The other fields of :class:`Multisine` (``band_hz``,
+            ``n_components``, ``seed``, ``spectrum``, ``fade_in_s``); an
+            ``amplitude_rad`` is ignored.
+
+        Returns
+        -------
+        Multisine
+            The multisine, its ``amplitude_rad`` chosen to reach ``peak_rad``.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``peak_rad`` or ``duration_s`` is not a finite positive number,
+            or the constructor refuses ``options``.
 
         Examples
         --------
@@ -219,11 +351,34 @@ class Multisine:
         return self._amps
 
     def phi_L(self, t: np.ndarray) -> np.ndarray:
-        """Handle position at the times ``t`` (s), rad."""
+        """Handle position at the times ``t`` (s), rad.
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s (any shape).
+
+        Returns
+        -------
+        numpy.ndarray
+            The sum of the sines (times the fade-in), rad, the shape of ``t``.
+        """
         return self.derivatives(t)[0]
 
     def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(phi_L, dphi_L/dt, d2phi_L/dt2)`` exactly, rad, rad/s, rad/s^2."""
+        """``(phi_L, dphi_L/dt, d2phi_L/dt2)`` exactly, rad, rad/s, rad/s².
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s (any shape).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Position (rad), velocity (rad/s) and acceleration (rad/s²), each
+            the shape of ``t``, the fade-in included.
+        """
         t = np.asarray(t, dtype=float)
         w = 2 * np.pi * self._freqs
         arg = np.multiply.outer(t, w) + self._phases
@@ -256,6 +411,21 @@ class Chirp:
         Amplitude A, rad (> 0).
     sweep_time_s : float
         Duration of the sweep, s (> 0).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``f0_hz`` is negative, or ``f1_hz``, the amplitude or the sweep
+        time is not a finite positive number (every field must be finite).
+
+    Examples
+    --------
+    >>> from sea_impedance import Chirp
+    >>> sweep = Chirp(f0_hz=0.1, f1_hz=5.0, amplitude_rad=1.0, sweep_time_s=10.0)
+    >>> round(float(sweep.derivatives(0.0)[1]), 4)  # 2 pi f0 A, rad/s
+    0.6283
+    >>> round(float(sweep.derivatives(20.0)[1]), 4)  # at f1 after the sweep
+    -31.4159
     """
 
     f0_hz: float = 0.1
@@ -272,11 +442,34 @@ class Chirp:
                                                 positive=True))
 
     def phi_L(self, t: np.ndarray) -> np.ndarray:
-        """Handle position at the times ``t`` (s), rad."""
+        """Handle position at the times ``t`` (s), rad.
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s (any shape).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``A sin(theta(t))``, rad, the shape of ``t``.
+        """
         return self.derivatives(t)[0]
 
     def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(phi_L, dphi_L/dt, d2phi_L/dt2)`` exactly, rad, rad/s, rad/s^2."""
+        """``(phi_L, dphi_L/dt, d2phi_L/dt2)`` exactly, rad, rad/s, rad/s².
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s (any shape).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Position (rad), velocity (rad/s) and acceleration (rad/s²), each
+            the shape of ``t``.
+        """
         t = np.asarray(t, dtype=float)
         T, f0, f1 = self.sweep_time_s, self.f0_hz, self.f1_hz
         rate = (f1 - f0) / T                          # Hz/s
@@ -302,7 +495,25 @@ class RecordedMotion:
     phi_L_rad : numpy.ndarray
         Handle position at those times, rad, finite.
     source : str
-        Where the data came from (file name), for messages and reports.
+        Where the data came from (file name), for messages and reports
+        (default ``"array"``).
+
+    Raises
+    ------
+    InvalidParameterError
+        If the arrays are not numbers, hold fewer than two samples or a
+        non-finite value, or the times do not strictly increase.
+    DimensionError
+        If ``time_s`` and ``phi_L_rad`` differ in length.
+
+    Examples
+    --------
+    >>> from sea_impedance import RecordedMotion
+    >>> rec = RecordedMotion(time_s=[0.0, 0.5, 1.0], phi_L_rad=[0.0, 1.0, 0.0])
+    >>> rec.duration, rec.phi_L([0.25, 0.75]).tolist()
+    (1.0, [0.5, 0.5])
+    >>> print(rec.derivatives(0.25))
+    None
     """
 
     time_s: np.ndarray
@@ -335,11 +546,23 @@ class RecordedMotion:
         Other columns are ignored; blank lines are skipped. Errors name the
         file line (the header is line 1).
 
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV file (UTF-8, a byte-order mark allowed).
+
+        Returns
+        -------
+        RecordedMotion
+            The recording, its ``source`` the file name.
+
         Raises
         ------
         InvalidParameterError
-            If the file is missing, lacks a column, or holds a value that is not
-            a finite number, or if the times do not strictly increase.
+            If the file is missing, unreadable or empty, lacks a column, has a
+            row of the wrong length, or holds a value that is not a finite
+            number, or if it has fewer than two rows or the times do not
+            strictly increase.
         """
         path = Path(path)
         where = f"motion file {str(path)!r}"
@@ -391,7 +614,23 @@ class RecordedMotion:
         return float(self.time_s[-1] - self.time_s[0])
 
     def phi_L(self, t: np.ndarray) -> np.ndarray:
-        """Handle position at the times ``t`` (s, from the first sample), rad."""
+        """Handle position at the times ``t`` (s, from the first sample), rad.
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s, from 0 (the first sample) to :attr:`duration`.
+
+        Returns
+        -------
+        numpy.ndarray
+            The recording linearly interpolated at ``t``, rad.
+
+        Raises
+        ------
+        InvalidParameterError
+            If a time lies outside ``[0, duration]``.
+        """
         t = np.asarray(t, dtype=float)
         if t.size and (t.min() < 0.0 or t.max() > self.duration * (1 + 1e-12)):
             raise InvalidParameterError(
@@ -401,7 +640,13 @@ class RecordedMotion:
         return np.interp(t + self.time_s[0], self.time_s, self.phi_L_rad)
 
     def derivatives(self, t: np.ndarray) -> None:
-        """None: a recording has no exact derivatives."""
+        """None: a recording has no exact derivatives.
+
+        Parameters
+        ----------
+        t : array_like
+            Times, s (unused).
+        """
         return None
 
 
@@ -438,15 +683,36 @@ def ideal_desired_torque(target: ImpedanceTarget, scenario: Scenario,
     Unlike the implementable ``-P_d W_phi phi_L`` this needs the derivatives
     of the motion, which the analytic scenarios provide exactly.
 
+    Parameters
+    ----------
+    target : ImpedanceTarget
+        The desired impedance ``P_d = M_d s^2 + B_d s + K_d``.
+    scenario : Scenario
+        The hand motion.
+    t : numpy.ndarray
+        Times, s.
+
     Returns
     -------
     numpy.ndarray or None
-        None when the target has damping or inertia and the scenario has no
-        exact derivatives (a recording).
+        The torque, N·m, the shape of ``t``; None when the target has damping
+        or inertia and the scenario has no exact derivatives (a recording).
+
+    See Also
+    --------
+    sea_impedance.desired_torque_filter : The implementable desired torque.
 
     References
     ----------
-    Yu and Zou (2017), eq. (5)-(6).
+    Yu & Zou (2017), Eq. (5)-(6).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sea_impedance import ImpedanceTarget, Sinusoid
+    >>> from sea_impedance.model.motion import ideal_desired_torque
+    >>> ideal_desired_torque(ImpedanceTarget(K_d=0.04), Sinusoid(), np.array([0.125])).tolist()
+    [-0.08]
     """
     t = np.asarray(t, dtype=float)
     if target.is_stiffness:

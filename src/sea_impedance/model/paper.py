@@ -19,7 +19,7 @@ RELAXED_PASSIVITY_BAND_HZ = 5.0  # Hz, "below 5 Hz" (Section 4.2)
 
 #: The paper's Table 1 weights, by the keywords of :meth:`~sea_impedance.Weights.paper`:
 #: W_e's low-frequency error ratio ``epsilon``, high-frequency gain ``1/M`` and bandwidth
-#: ``omega_0`` (rad/s, eq. 16), the disturbance and noise scales ``W_d`` (rad/s) and
+#: ``omega_0`` (rad/s, eq. 20), the disturbance and noise scales ``W_d`` (rad/s) and
 #: ``W_n`` (rad), and the cutoff of W_phi's low-pass for damping and inertia targets
 #: (rad/s).
 TABLE_1_WEIGHTS: dict[str, float] = {"epsilon": 0.005, "M": 1.0, "omega_0": 60.0,
@@ -30,20 +30,41 @@ TABLE_1_WEIGHTS: dict[str, float] = {"epsilon": 0.005, "M": 1.0, "omega_0": 60.0
 class PaperCase:
     """One design case of the paper with the figures it reports.
 
+    The four cases are :data:`PAPER_CASES`; the numbers are quoted, not
+    computed.
+
     Attributes
     ----------
     name : str
         Short identifier, e.g. ``"stiffness-0.3"``.
     K_d_fraction, B_d_fraction, M_d_fraction : float
-        Target as fractions of K_s, b_f and J_A.
+        Target as fractions of K_s, b_f and J_A (dimensionless):
+        ``K_d = K_d_fraction K_s`` and so on.
     gamma_e, gamma_u : float or None
-        Norm bounds of the paper (None where the paper gives none).
+        The paper's bounds on the H-infinity norm of ``w -> e~`` (Eq. 15) and
+        the H2 norm of ``w -> u~`` (Eq. 16), of the weighted channels (None
+        where the paper gives none).
     sim_max_error, sim_max_velocity, sim_max_desired_torque : float or None
-        Simulation figures: worst tracking error (Nm), maximum control input
-        (rad/s), maximum desired torque (Nm).
+        Simulation figures (Section 4.1, the hand motion 2 sin(2 pi 2 t)
+        rad): worst tracking error (N·m), maximum control input (rad/s),
+        maximum desired torque (N·m); None where the paper gives none.
     exp_max_torque, exp_max_velocity, exp_max_error : float
-        Experiment figures: maximum interaction torque (Nm), maximum velocity
-        (rad/s), worst tracking error (Nm).
+        Experiment figures (Section 4.3): maximum interaction torque (N·m),
+        maximum velocity (rad/s), worst tracking error (N·m).
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4 ("Simulation and results", "Experiment and
+    results").
+
+    Examples
+    --------
+    >>> from sea_impedance import SEAParameters, paper_case
+    >>> case = paper_case("stiffness-0.6")
+    >>> case.gamma_e, case.gamma_u, case.is_stiffness
+    (0.033, 29.9, True)
+    >>> round(case.target(SEAParameters.paper()).K_d, 5)
+    0.02904
     """
 
     name: str
@@ -60,12 +81,32 @@ class PaperCase:
     exp_max_error: float
 
     def target(self, params: SEAParameters) -> ImpedanceTarget:
+        """The case's desired impedance on an actuator.
+
+        Parameters
+        ----------
+        params : SEAParameters
+            The actuator whose ``K_s`` (N·m/rad), ``b_f`` (N·m/(rad/s)) and
+            ``J_A`` (kg·m²) the fractions scale.
+
+        Returns
+        -------
+        ImpedanceTarget
+            ``K_d = K_d_fraction K_s``, ``B_d = B_d_fraction b_f``,
+            ``M_d = M_d_fraction J_A``.
+
+        Raises
+        ------
+        InvalidParameterError
+            If a fraction is negative (the target refuses it).
+        """
         return ImpedanceTarget(K_d=self.K_d_fraction * params.K_s,
                                B_d=self.B_d_fraction * params.b_f,
                                M_d=self.M_d_fraction * params.J_A)
 
     @property
     def is_stiffness(self) -> bool:
+        """True when the case is a pure stiffness (no damping or inertia fraction)."""
         return self.B_d_fraction == 0.0 and self.M_d_fraction == 0.0
 
 
@@ -87,6 +128,37 @@ def paper_bounds(params: SEAParameters, target: ImpedanceTarget
 
     The bounds belong to the paper's actuator (Table 1): on any other actuator
     the same fractions of K_s call for other bounds, so None is returned.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator; only :data:`~sea_impedance.PAPER_PLATFORM` (equal
+        fields) has bounds.
+    target : ImpedanceTarget
+        The desired impedance, matched to a case's ``K_d``, ``B_d`` and ``M_d``
+        within a relative 1e-9.
+
+    Returns
+    -------
+    tuple of (float or None, float or None), or None
+        ``(gamma_e, gamma_u)`` of the matching case; None when the actuator is
+        not the paper's, or no case with a bound matches (the general case
+        has none).
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4.1 (the bounds of the stiffness cases).
+
+    Examples
+    --------
+    >>> from sea_impedance import ImpedanceTarget, SEAParameters
+    >>> from sea_impedance.model.paper import paper_bounds
+    >>> p = SEAParameters.paper()
+    >>> paper_bounds(p, ImpedanceTarget.stiffness(0.9, p))
+    (0.0222, 0.685)
+    >>> other = p.replace(K_s=300.0)
+    >>> print(paper_bounds(other, ImpedanceTarget.stiffness(0.9, other)))
+    None
     """
     import math
 
@@ -103,7 +175,32 @@ def paper_bounds(params: SEAParameters, target: ImpedanceTarget
 
 
 def paper_case(name: str) -> PaperCase:
-    """Look up a case by name (``stiffness-0.3``, ``stiffness-0.6``, ``stiffness-0.9``, ``general``)."""
+    """Look up a case by name (``stiffness-0.3``, ``stiffness-0.6``, ``stiffness-0.9``, ``general``).
+
+    Parameters
+    ----------
+    name : str
+        The case's :attr:`PaperCase.name`.
+
+    Returns
+    -------
+    PaperCase
+        The case of :data:`PAPER_CASES` with that name.
+
+    Raises
+    ------
+    InvalidParameterError
+        If no case has that name.
+
+    Examples
+    --------
+    >>> from sea_impedance import paper_case
+    >>> case = paper_case("general")
+    >>> case.K_d_fraction, case.B_d_fraction, case.M_d_fraction
+    (0.9, 0.5, 0.1)
+    >>> case.exp_max_error
+    0.0727
+    """
     for case in PAPER_CASES:
         if case.name == name:
             return case

@@ -4,7 +4,7 @@ References
 ----------
 N. Yu and W. Zou, "Impedance control of a cable-driven SEA with mixed
 H2/H-infinity synthesis", Assembly Automation 37(3), 2017: Table 1 (platform
-parameters), equations (2)-(3) (G1, G2), (6)-(7) (P_d, Z_d).
+parameters), Eq. (2)-(3) (G1, G2), Eq. (6)-(7) (P_d, Z_d).
 """
 
 from __future__ import annotations
@@ -39,24 +39,52 @@ class SEAParameters:
     the transmission; they do not enter the paper's linear model, which is
     written on the joint side, but are kept for conversions and reports.
 
+    Every field must be given (there are no defaults: start from
+    :meth:`paper` and :meth:`replace` what differs). Each is stored as a
+    float; all are positive except ``b_f``, which may be 0.
+
     Attributes
     ----------
     J_A : float
-        Motor-side inertia, kg m^2.
+        Motor-side inertia, kg·m², > 0.
     b_f : float
-        Motor-side viscous damping, Nm/(rad/s).
+        Motor-side viscous damping, N·m/(rad/s), >= 0 (0 if negligible).
     K_s : float
-        Spring stiffness, Nm/rad.
+        Spring stiffness, N·m/rad, > 0.
     K_pv : float
-        Proportional gain of the motor velocity loop, Nm/(rad/s).
+        Proportional gain of the motor velocity loop, N·m/(rad/s), > 0.
     K_iv : float
-        Integral gain of the motor velocity loop, Nm/rad (the paper writes Nm/(rad/s)).
+        Integral gain of the motor velocity loop, N·m/rad (the paper writes
+        N·m/(rad/s)), > 0.
     r : float
-        Radius of the motor output shaft, m.
+        Radius of the motor output shaft, m, > 0.
     K_g : float
-        Gear ratio of the gear head (dimensionless, e.g. 14 for 14:1).
+        Gear ratio of the gear head (dimensionless, e.g. 14 for 14:1), > 0.
     velocity_limit : float
-        Motor velocity limit, rad/s; used for W_u and for saturation.
+        Motor velocity limit, rad/s, > 0; used for W_u and for saturation.
+
+    Raises
+    ------
+    InvalidParameterError
+        If a field is missing, is not a finite real number (a string, a
+        boolean, NaN or infinity), or is not positive (``b_f``: is negative).
+
+    See Also
+    --------
+    ImpedanceTarget : The impedance to render on this actuator.
+
+    References
+    ----------
+    Yu & Zou (2017), Table 1 (the paper's platform) and Fig. 3.
+
+    Examples
+    --------
+    >>> from sea_impedance import SEAParameters
+    >>> p = SEAParameters.paper()
+    >>> p.K_s, p.velocity_limit
+    (0.0484, 44.0)
+    >>> p.replace(K_s=300.0).K_s
+    300.0
     """
 
     J_A: float = _unit("kg m^2", "motor-side inertia")
@@ -91,13 +119,44 @@ class SEAParameters:
 
     @classmethod
     def paper(cls) -> SEAParameters:
-        """The cable-driven SEA platform of the paper's Table 1."""
+        """The cable-driven SEA platform of the paper's Table 1.
+
+        Returns
+        -------
+        SEAParameters
+            ``J_A = 6.90e-4`` kg·m², ``b_f = 0.0059`` N·m/(rad/s), ``K_s = 2 x
+            0.0242`` N·m/rad (two springs), ``K_pv = 0.0457`` N·m/(rad/s),
+            ``K_iv = 1.3455`` N·m/rad, ``r = 7.25e-3`` m, ``K_g = 14`` and
+            ``velocity_limit = 44`` rad/s (the paper's motor velocity threshold).
+
+        References
+        ----------
+        Yu & Zou (2017), Table 1 and Section 4.
+        """
         return cls(J_A=6.90e-4, b_f=0.0059, K_s=2 * 0.0242, K_pv=0.0457, K_iv=1.3455,
                    r=7.25e-3, K_g=14.0, velocity_limit=44.0)
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> SEAParameters:
-        """Build from a mapping whose keys are the field names; unknown keys are refused."""
+        """Build from a mapping whose keys are the field names; unknown keys are refused.
+
+        Parameters
+        ----------
+        values : mapping of str to float
+            Every field of :class:`SEAParameters` by name, in its unit (e.g. a
+            TOML table); each value is validated as in the constructor.
+
+        Returns
+        -------
+        SEAParameters
+            The actuator.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``values`` is not a mapping, has a key that is not a field, lacks
+            a field, or holds a value the constructor refuses.
+        """
         if not isinstance(values, Mapping):
             raise InvalidParameterError(
                 f"SEA parameters must be a table of name = value pairs, got {type(values).__name__}."
@@ -115,8 +174,27 @@ class SEAParameters:
     def from_toml(cls, path: str | Path) -> SEAParameters:
         """Read parameters from a TOML file (top level or a ``[sea]`` table).
 
-        An ``[uncertainty]`` table, if any, is read by
+        The fields are read from the file's ``[sea]`` table when it has one,
+        else from its top-level keys. An ``[uncertainty]`` table, if any, is
+        not read here but by
         :meth:`~sea_impedance.ParameterUncertainty.from_toml`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The TOML file (UTF-8).
+
+        Returns
+        -------
+        SEAParameters
+            The actuator.
+
+        Raises
+        ------
+        InvalidParameterError
+            If the file does not exist, cannot be read or is not valid TOML, or
+            if its table is refused by :meth:`from_mapping` (unknown, missing or
+            invalid fields).
         """
         data = read_toml(path, "parameter file")
         table: Mapping[str, Any] = {k: v for k, v in data.items() if k != "uncertainty"}
@@ -125,10 +203,34 @@ class SEAParameters:
         return cls.from_mapping(table)
 
     def to_dict(self) -> dict[str, float]:
+        """The fields by name, in their units (the inverse of :meth:`from_mapping`).
+
+        Returns
+        -------
+        dict of str to float
+            ``{"J_A": ..., "b_f": ..., ..., "velocity_limit": ...}``.
+        """
         return dataclasses.asdict(self)
 
     def replace(self, **changes: float) -> SEAParameters:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes : float
+            New values of fields, by name, in their units.
+
+        Returns
+        -------
+        SEAParameters
+            The changed copy; ``self`` is unchanged.
+
+        Raises
+        ------
+        InvalidParameterError
+            If a keyword is not a field, or a new value is refused by the
+            constructor.
+        """
         reject_unknown("SEA parameter", changes, [f.name for f in dataclasses.fields(self)])
         return dataclasses.replace(self, **changes)
 
@@ -138,16 +240,41 @@ PAPER_PLATFORM = SEAParameters.paper()
 
 @dataclass(frozen=True)
 class ImpedanceTarget:
-    """Desired impedance P_d(s) = M_d s^2 + B_d s + K_d (paper, eq. 6).
+    """Desired impedance :math:`P_d(s) = M_d s^2 + B_d s + K_d` (paper, Eq. 6).
 
     Attributes
     ----------
     K_d : float
-        Virtual stiffness, Nm/rad.
+        Virtual stiffness, N·m/rad, >= 0.
     B_d : float
-        Virtual damping, Nm/(rad/s).
+        Virtual damping, N·m/(rad/s), >= 0 (default 0).
     M_d : float
-        Virtual inertia, kg m^2.
+        Virtual inertia, kg·m², >= 0 (default 0).
+
+    Raises
+    ------
+    InvalidParameterError
+        If a field is not a finite real number or is negative (a negative
+        virtual stiffness, damping or inertia is not passive).
+
+    See Also
+    --------
+    ImpedanceTarget.stiffness : A pure stiffness as a fraction of ``K_s``.
+
+    References
+    ----------
+    Yu & Zou (2017), Eq. (6) (:math:`P_d`) and Eq. (7) (:math:`Z_d`).
+    N. Hogan, "Impedance control: an approach to manipulation", ASME J. Dyn.
+    Syst. Meas. Control 107(1), 1985.
+
+    Examples
+    --------
+    >>> from sea_impedance import ImpedanceTarget, SEAParameters
+    >>> target = ImpedanceTarget(K_d=0.04, B_d=0.003)
+    >>> target.is_stiffness, target.relative_degree_needed
+    (False, 1)
+    >>> round(ImpedanceTarget.stiffness(0.6, SEAParameters.paper()).K_d, 5)
+    0.02904
     """
 
     K_d: float
@@ -167,7 +294,31 @@ class ImpedanceTarget:
 
     @classmethod
     def stiffness(cls, fraction: float, params: SEAParameters) -> ImpedanceTarget:
-        """Pure stiffness ``fraction * params.K_s``, as in the paper's stiffness cases."""
+        """Pure stiffness ``fraction * params.K_s``, as in the paper's stiffness cases.
+
+        Parameters
+        ----------
+        fraction : float
+            The virtual stiffness as a fraction of the spring's, >= 0
+            (dimensionless; the paper's cases are 0.3, 0.6 and 0.9).
+        params : SEAParameters
+            The actuator whose ``K_s`` (N·m/rad) is scaled.
+
+        Returns
+        -------
+        ImpedanceTarget
+            ``K_d = fraction * params.K_s`` N·m/rad, ``B_d = M_d = 0``.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``fraction`` is not a finite number or is negative, or if
+            ``params`` is not an :class:`SEAParameters`.
+
+        References
+        ----------
+        Yu & Zou (2017), Section 4.1 (the stiffness cases).
+        """
         fraction = finite_float(
             "stiffness fraction of K_s", fraction, nonnegative=True,
             range_hint="give a fraction >= 0, e.g. 0.6, since K_d = fraction * K_s and a "
@@ -189,17 +340,26 @@ class ImpedanceTarget:
 
     @property
     def P_d(self) -> control.TransferFunction:
-        """tau_d / (-phi_L) = M_d s^2 + B_d s + K_d (improper when M_d or B_d > 0)."""
+        """tau_d / (-phi_L) = M_d s^2 + B_d s + K_d, N·m/rad (paper, Eq. 6; improper when
+        M_d or B_d > 0)."""
         import control
 
         return control.tf([self.M_d, self.B_d, self.K_d], [1.0])
 
     @property
     def Z_d(self) -> control.TransferFunction:
-        """Desired impedance tau_d / (-dphi_L/dt) = M_d s + B_d + K_d / s (paper, eq. 7)."""
+        """Desired impedance tau_d / (-dphi_L/dt) = M_d s + B_d + K_d / s, N·m/(rad/s)
+        (paper, Eq. 7)."""
         import control
 
         return control.tf([self.M_d, self.B_d, self.K_d], [1.0, 0.0])
 
     def to_dict(self) -> dict[str, float]:
+        """The fields by name, in their units.
+
+        Returns
+        -------
+        dict of str to float
+            ``{"K_d": ..., "B_d": ..., "M_d": ...}``.
+        """
         return dataclasses.asdict(self)

@@ -9,7 +9,8 @@ hardware stand-in.
 
 References
 ----------
-Yu and Zou (2017), eq. (5)-(7) and Section 3.2 (W_phi).
+Yu and Zou (2017), Eq. (5)-(7), Eq. (10) (where ``-P_d W_phi`` enters the
+error) and Section 3.2 (W_phi).
 """
 
 from __future__ import annotations
@@ -32,7 +33,9 @@ def _w_phi(W_phi: Any) -> control.StateSpace:
     return as_weight("W_phi", W_phi)
 
 
-def shaped_reference(target: ImpedanceTarget, W_phi: Any) -> control.StateSpace:
+def shaped_reference(target: ImpedanceTarget,
+                     W_phi: Weights | float | control.TransferFunction | control.StateSpace
+                     ) -> control.StateSpace:
     """``phi_L -> [W_phi phi_L; P_d W_phi phi_L]``, realized on the states of ``W_phi``.
 
     ``P_d W_phi`` is realized through the derivatives of the output of
@@ -42,14 +45,48 @@ def shaped_reference(target: ImpedanceTarget, W_phi: Any) -> control.StateSpace:
     Parameters
     ----------
     target : ImpedanceTarget
-    W_phi : Weights, number, TransferFunction or StateSpace
-        The shaping of the hand motion (a :class:`Weights` supplies its ``W_phi``).
+        The desired impedance ``P_d = M_d s^2 + B_d s + K_d``.
+    W_phi : Weights, float, control.TransferFunction or control.StateSpace
+        The shaping of the hand motion, dimensionless (a :class:`Weights`
+        supplies its ``W_phi``); validated by :func:`as_weight`.
+
+    Returns
+    -------
+    control.StateSpace
+        Input ``phi_L`` (rad); outputs ``phi_f = W_phi phi_L`` (rad) and
+        ``Pd_phi_f = P_d W_phi phi_L`` (N·m); the states of ``W_phi``.
 
     Raises
     ------
+    InvalidParameterError
+        If ``target`` is not an :class:`ImpedanceTarget`.
     WeightError
         When ``P_d W_phi`` is improper (a damping target needs W_phi of
-        relative degree 1, an inertia target of relative degree 2).
+        relative degree 1, an inertia target of relative degree 2), or when
+        ``W_phi`` is not a valid weight (not proper, stable, finite, SISO).
+
+    See Also
+    --------
+    desired_torque_filter : Its second output, negated.
+
+    References
+    ----------
+    Yu & Zou (2017), Eq. (6), Eq. (10) and Section 3.2.
+
+    Examples
+    --------
+    A general target (the paper's last case) needs a W_phi of relative degree 2:
+
+    >>> from sea_impedance import ImpedanceTarget, lowpass
+    >>> from sea_impedance.model.reference import shaped_reference
+    >>> target = ImpedanceTarget(K_d=0.04, B_d=0.003, M_d=6.9e-5)
+    >>> sys = shaped_reference(target, lowpass(500.0, 2))
+    >>> sys.nstates, sys.output_labels
+    (2, ['phi_f', 'Pd_phi_f'])
+    >>> shaped_reference(target, 1.0)
+    Traceback (most recent call last):
+    ...
+    sea_impedance.errors.WeightError: P_d W_phi is improper: ...
     """
     if not isinstance(target, ImpedanceTarget):
         raise InvalidParameterError(
@@ -81,21 +118,42 @@ def shaped_reference(target: ImpedanceTarget, W_phi: Any) -> control.StateSpace:
                       inputs=["phi_L"], outputs=["phi_f", "Pd_phi_f"], name="shaped_reference")
 
 
-def desired_torque_filter(target: ImpedanceTarget, W_phi: Any) -> control.StateSpace:
-    """The filter ``phi_L -> tau_d = -(P_d W_phi) phi_L`` (rad -> Nm), eq. (5)-(7).
+def desired_torque_filter(target: ImpedanceTarget,
+                          W_phi: Weights | float | control.TransferFunction | control.StateSpace
+                          ) -> control.StateSpace:
+    """The filter ``phi_L -> tau_d = -(P_d W_phi) phi_L`` (rad -> N·m), Eq. (5)-(7).
 
     Parameters
     ----------
     target : ImpedanceTarget
-    W_phi : Weights, number, TransferFunction or StateSpace
+        The desired impedance ``P_d = M_d s^2 + B_d s + K_d``.
+    W_phi : Weights, float, control.TransferFunction or control.StateSpace
         The shaping of the hand motion; pass the design's weights
         (``design.weights``). A pure stiffness target is usually designed with
         ``W_phi = 1`` (then ``tau_d = -K_d phi_L``).
 
+    Returns
+    -------
+    control.StateSpace
+        SISO, input ``phi_L`` (rad), output ``tau_d`` (N·m), on the states of
+        ``W_phi``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``target`` is not an :class:`ImpedanceTarget`.
+    WeightError
+        If ``P_d W_phi`` is improper or ``W_phi`` is not a valid weight (see
+        :func:`shaped_reference`).
+
+    References
+    ----------
+    Yu & Zou (2017), Eq. (5)-(7) and Eq. (10).
+
     Examples
     --------
     >>> import sea_impedance as si
-    >>> F = desired_torque_filter(si.ImpedanceTarget(K_d=0.03), 1.0)
+    >>> F = si.desired_torque_filter(si.ImpedanceTarget(K_d=0.03), 1.0)
     >>> float(F.D[0, 0])
     -0.03
     """

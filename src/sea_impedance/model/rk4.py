@@ -36,7 +36,61 @@ def integrate(a_p: float, a_w: float, a_x: float, b_v: float, b_phi: float, fr: 
     period ``k``, substep ``j`` is read at ``phi[base + 2 (k m + j) + {0, 1, 2}]``
     (the half-substep grid). ``state`` (``phi_A, omega, xi``) is advanced;
     ``out[2 k]`` and ``out[2 k + 1]`` receive ``phi_A`` and ``omega`` at the
-    start of period ``k``.
+    start of period ``k``. Nothing is checked (the function must stay
+    compilable by numba).
+
+    Parameters
+    ----------
+    a_p : float
+        Acceleration per motor position, 1/s² (``-K_s / J_A``).
+    a_w : float
+        Acceleration per motor velocity, 1/s (``-(b_f + K_pv) / J_A``).
+    a_x : float
+        Acceleration per integral state, 1/s² (``K_iv / J_A``).
+    b_v : float
+        Acceleration per velocity command, 1/s (``K_pv / J_A``).
+    b_phi : float
+        Acceleration per hand position, 1/s² (``K_s / J_A``).
+    fr : float
+        Coulomb friction over the inertia, rad/s² (0: no friction).
+    inv_wc : float
+        Inverse of the friction's velocity scale, s/rad.
+    vlim : float
+        Saturation of the command, rad/s (``math.inf``: none).
+    h : float
+        Substep, s.
+    m : int
+        Substeps per period.
+    cmd : sequence of float
+        Velocity command of each period, rad/s.
+    phi : sequence of float
+        Hand position, rad, on the half-substep grid (step ``h / 2``): at
+        least ``base + 2 m len(cmd) + 1`` points.
+    base : int
+        Index in ``phi`` of the first period's start.
+    state : mutable sequence of float
+        ``[phi_A, omega, xi]`` (rad, rad/s, rad), advanced in place past the
+        last period.
+    out : mutable sequence of float
+        At least ``2 len(cmd)`` entries, written in place.
+
+    See Also
+    --------
+    periods : The same over a whole command, compiled when it can be.
+    sea_impedance.model.plant.SeaMotion : Where the coefficients come from.
+
+    Examples
+    --------
+    One 1 ms period of a 1 rad/s command on the paper's platform (the
+    coefficients of :class:`~sea_impedance.model.plant.SeaMotion`, rounded),
+    from rest:
+
+    >>> from sea_impedance.model.rk4 import integrate
+    >>> state, out = [0.0, 0.0, 0.0], [0.0, 0.0]
+    >>> integrate(-70.14, -74.78, 1950.0, 66.23, 70.14, 0.0, 100.0, 44.0, 1e-4, 10,
+    ...           [1.0], [0.0] * 21, 0, state, out)
+    >>> round(state[1], 3)
+    0.065
     """
     hh = 0.5 * h
     h6 = h / 6.0
@@ -92,7 +146,23 @@ _COMPILED: list[Callable[..., None] | None] = []
 def compiled() -> Callable[..., None] | None:
     """:func:`integrate` compiled by numba (once per process, cached on disk), or None.
 
-    None when numba is not installed or ``SEA_IMPEDANCE_JIT`` is ``0``.
+    None when numba is not installed or ``SEA_IMPEDANCE_JIT`` is ``0``. The
+    environment variable is read at every call; the numba function is built
+    once (compiled at its first call) and kept for the process.
+
+    Returns
+    -------
+    callable or None
+        The numba dispatcher of :func:`integrate`, or None.
+
+    Examples
+    --------
+    >>> import os
+    >>> from unittest import mock
+    >>> from sea_impedance.model.rk4 import compiled
+    >>> with mock.patch.dict(os.environ, {"SEA_IMPEDANCE_JIT": "0"}):
+    ...     print(compiled())
+    None
     """
     if os.environ.get("SEA_IMPEDANCE_JIT", "1").strip() == "0":
         return None
@@ -110,10 +180,47 @@ def periods(coefficients: Sequence[float], m: int, cmd: np.ndarray, phi: np.ndar
             state: MutableSequence[float]) -> np.ndarray:
     """:func:`integrate` over a whole command, compiled when it can be.
 
-    ``coefficients`` are ``a_p, a_w, a_x, b_v, b_phi, fr, inv_wc, vlim, h``;
-    ``phi`` is the hand position on the half-substep grid from the first
-    period. Returns the ``(len(cmd), 2)`` array of ``phi_A`` and ``omega`` at
-    the start of each period; ``state`` is advanced past the last.
+    Compiled by numba when :func:`compiled` gives it (the first call in a
+    process compiles, or loads the disk cache), else run as it is; both give
+    the same result to rounding.
+
+    Parameters
+    ----------
+    coefficients : sequence of float
+        ``a_p, a_w, a_x, b_v, b_phi, fr, inv_wc, vlim, h`` of :func:`integrate`
+        (e.g. ``SeaMotion.coefficients``).
+    m : int
+        Substeps per period.
+    cmd : numpy.ndarray
+        ``(n,)`` velocity command of each period, rad/s.
+    phi : numpy.ndarray
+        Hand position, rad, on the half-substep grid (step ``h / 2``) from the
+        first period's start: at least ``2 m n + 1`` points.
+    state : mutable sequence of float
+        ``[phi_A, omega, xi]`` (rad, rad/s, rad), advanced in place past the
+        last period.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n, 2)``: ``phi_A`` (rad) and ``omega`` (rad/s) at the start of each
+        period.
+
+    Examples
+    --------
+    0.1 s of a 1 rad/s command in 1 ms periods, uncompiled here
+    (``SEA_IMPEDANCE_JIT=0``) so that the example does not wait for numba:
+
+    >>> import os
+    >>> from unittest import mock
+    >>> import numpy as np
+    >>> from sea_impedance.model.rk4 import periods
+    >>> coefficients = (-70.14, -74.78, 1950.0, 66.23, 70.14, 0.0, 100.0, 44.0, 1e-4)
+    >>> state = [0.0, 0.0, 0.0]
+    >>> with mock.patch.dict(os.environ, {"SEA_IMPEDANCE_JIT": "0"}):
+    ...     out = periods(coefficients, 10, np.ones(100), np.zeros(2001), state)
+    >>> out.shape, round(state[1], 3)
+    ((100, 2), 1.001)
     """
     n = int(np.size(cmd))
     a_p, a_w, a_x, b_v, b_phi, fr, inv_wc, vlim, h = (float(c) for c in coefficients)

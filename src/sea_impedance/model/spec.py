@@ -24,7 +24,7 @@ import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,6 +33,9 @@ from ..errors import InvalidParameterError
 from .motion import Multisine, Sinusoid
 from .paper import HAND_MOTION_AMPLITUDE, HAND_MOTION_FREQUENCY, RELAXED_PASSIVITY_BAND_HZ
 from .parameters import PAPER_PLATFORM, SEAParameters
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
 
 __all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS", "RequestOption",
            "request_defaults", "request_options", "default_amplitude_rad",
@@ -58,6 +61,24 @@ def default_amplitude_rad(params: SEAParameters) -> float:
     it peaks at 0.571 of the limit), so every % error and velocity check is about a motion
     the actuator can make. On the paper's platform, the paper's 2 rad.
 
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator (its ``velocity_limit``, rad/s).
+
+    Returns
+    -------
+    float
+        The amplitude, rad.
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4.1 (2 rad at 2 Hz, the 44 rad/s threshold).
+
+    Examples
+    --------
+    >>> from sea_impedance import SEAParameters
+    >>> from sea_impedance.model.spec import default_amplitude_rad
     >>> default_amplitude_rad(SEAParameters.paper())
     2.0
     >>> round(default_amplitude_rad(SEAParameters.paper().replace(velocity_limit=6.0)), 4)
@@ -74,6 +95,20 @@ def default_controller_gain(params: SEAParameters) -> float:
     bound keeps the loop gain at 20 Hz where the paper's bound keeps it on its platform
     (3.85), and a torque noise relative to the spring's torques is amplified alike.
 
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator (its ``K_s``, N·m/rad).
+
+    Returns
+    -------
+    float
+        The gain bound, (rad/s)/(N·m).
+
+    Examples
+    --------
+    >>> from sea_impedance import SEAParameters
+    >>> from sea_impedance.model.spec import default_controller_gain
     >>> default_controller_gain(SEAParameters.paper())
     10000.0
     >>> round(default_controller_gain(SEAParameters.paper().replace(K_s=300.0)), 4)
@@ -98,11 +133,21 @@ class ParameterUncertainty:
     ----------
     relative : mapping of str to float
         Field name (one of :data:`DYNAMIC_FIELDS`) to its relative half-width,
-        ``0 <= r < 1`` (e.g. 0.1 for +-10 %).
+        dimensionless, ``0 <= r < 1`` (e.g. 0.1 for +-10 %); default empty
+        (no uncertainty). Stored as a dict sorted by name, the zero
+        half-widths dropped.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``relative`` is not a mapping, names a field outside
+        :data:`DYNAMIC_FIELDS`, or holds a half-width that is not a finite
+        number in ``[0, 1)``.
 
     Examples
     --------
-    >>> u = ParameterUncertainty.uniform(0.1)
+    >>> from sea_impedance import ParameterUncertainty, SEAParameters
+    >>> u = ParameterUncertainty.uniform(0.1)  # +-10 % on J_A, b_f, K_s, K_pv, K_iv
     >>> len(u.vertices(SEAParameters.paper()))
     32
     """
@@ -132,7 +177,25 @@ class ParameterUncertainty:
     @classmethod
     def uniform(cls, relative: float, fields: tuple[str, ...] = DYNAMIC_FIELDS
                 ) -> ParameterUncertainty:
-        """The same ``+-relative`` on each of ``fields`` (default all dynamic fields)."""
+        """The same ``+-relative`` on each of ``fields`` (default all dynamic fields).
+
+        Parameters
+        ----------
+        relative : float
+            The relative half-width, dimensionless, ``0 <= relative < 1``.
+        fields : tuple of str
+            The uncertain fields (default :data:`DYNAMIC_FIELDS`).
+
+        Returns
+        -------
+        ParameterUncertainty
+            The uncertainty set.
+
+        Raises
+        ------
+        InvalidParameterError
+            If the constructor refuses a field or ``relative``.
+        """
         return cls({name: relative for name in fields})
 
     @classmethod
@@ -141,6 +204,23 @@ class ParameterUncertainty:
 
         The table maps field names to relative half-widths, e.g.
         ``K_s = 0.1`` for +-10 % on the spring stiffness.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The TOML parameter file (UTF-8).
+
+        Returns
+        -------
+        ParameterUncertainty or None
+            The uncertainty set, or None when the file has no
+            ``[uncertainty]`` table.
+
+        Raises
+        ------
+        InvalidParameterError
+            If the file does not exist, cannot be read or is not valid TOML, if
+            ``uncertainty`` is not a table, or if the constructor refuses it.
         """
         data = read_toml(path, "parameter file")
         table = data.get("uncertainty")
@@ -158,7 +238,19 @@ class ParameterUncertainty:
         return not self.relative
 
     def vertices(self, params: SEAParameters) -> list[SEAParameters]:
-        """The ``2^k`` corners of the uncertainty box around ``params``."""
+        """The ``2^k`` corners of the uncertainty box around ``params``.
+
+        Parameters
+        ----------
+        params : SEAParameters
+            The nominal actuator.
+
+        Returns
+        -------
+        list of SEAParameters
+            The ``2^k`` actuators with each uncertain field at
+            ``p (1 - r)`` or ``p (1 + r)``; empty when no field is uncertain.
+        """
         names = list(self.relative)
         out = []
         for signs in itertools.product((-1.0, 1.0), repeat=len(names)):
@@ -167,7 +259,27 @@ class ParameterUncertainty:
         return out if names else []
 
     def samples(self, params: SEAParameters, n: int, seed: int = 0) -> list[SEAParameters]:
-        """``n`` points drawn uniformly from the box by ``numpy.random.default_rng(seed)``."""
+        """``n`` points drawn uniformly from the box by ``numpy.random.default_rng(seed)``.
+
+        Parameters
+        ----------
+        params : SEAParameters
+            The nominal actuator.
+        n : int
+            Number of points, >= 0.
+        seed : int
+            Seed of the generator (default 0).
+
+        Returns
+        -------
+        list of SEAParameters
+            ``n`` actuators; empty when no field is uncertain.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``n`` is not an integer >= 0.
+        """
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:
             raise InvalidParameterError(f"the number of samples must be an integer >= 0, got {n!r}.")
         if not self.relative:
@@ -180,12 +292,49 @@ class ParameterUncertainty:
 
     def models(self, params: SEAParameters, samples: int, seed: int = 0
                ) -> list[tuple[SEAParameters, str]]:
-        """The models of the set and their kinds: ``params`` (``"nominal"``), the
-        :meth:`vertices` (``"vertex"``) and ``samples`` :meth:`samples` (``"random"``)."""
+        """The models of the set and their kinds, the nominal first.
+
+        ``params`` (``"nominal"``), the :meth:`vertices` (``"vertex"``) and
+        ``samples`` :meth:`samples` (``"random"``).
+
+        Parameters
+        ----------
+        params : SEAParameters
+            The nominal actuator.
+        samples : int
+            Number of random interior points, >= 0.
+        seed : int
+            Seed of those points (default 0).
+
+        Returns
+        -------
+        list of (SEAParameters, str)
+            Each model with its kind; ``[(params, "nominal")]`` alone when no
+            field is uncertain.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``samples`` is not an integer >= 0.
+
+        Examples
+        --------
+        >>> from sea_impedance import ParameterUncertainty, SEAParameters
+        >>> u = ParameterUncertainty({"K_s": 0.1, "J_A": 0.2})
+        >>> [kind for _, kind in u.models(SEAParameters.paper(), samples=2)]
+        ['nominal', 'vertex', 'vertex', 'vertex', 'vertex', 'random', 'random']
+        """
         return ([(params, "nominal")] + [(p, "vertex") for p in self.vertices(params)]
                 + [(p, "random") for p in self.samples(params, samples, seed)])
 
     def to_dict(self) -> dict[str, float]:
+        """The half-widths by field name (the constructor's argument).
+
+        Returns
+        -------
+        dict of str to float
+            A copy of :attr:`relative`.
+        """
         return dict(self.relative)
 
 
@@ -203,16 +352,31 @@ class RequestOption:
         The option, e.g. ``"--rate"``; its argparse destination is the flag's
         words joined by underscores.
     metavar : str or tuple of str
+        The value's name in ``--help`` (a tuple for ``nargs`` values).
     help : str
-        What it asks, without the default (added from the field's).
+        What it asks, without the default (added from the field's); may hold
+        ``{field}`` placeholders filled by :meth:`help_text`.
     nargs : int or None
+        Number of values (argparse's ``nargs``; default None: one).
     when_none : str
         The help's wording of a default of None (or of an empty uncertainty).
+    kind : type
+        The type argparse converts each value to (default ``float``).
+    field : str
+        The field it sets; filled in by :func:`request_options` (default
+        empty).
     from_actuator : str
         The help's wording of a default :meth:`ImpedanceSpec.for_actuator` derives
         (empty: the field's own default).
     group : str
         The heading it is listed under in ``--help`` (empty: the specification's).
+
+    Examples
+    --------
+    >>> from sea_impedance.model.spec import RequestOption
+    >>> option = RequestOption("--rate", "HZ", "loop rate, Hz", field="rate_hz")
+    >>> option.dest, option.help_text({"rate_hz": 1000.0})
+    ('rate', 'loop rate, Hz (default 1000)')
     """
 
     flag: str
@@ -227,16 +391,42 @@ class RequestOption:
 
     @property
     def dest(self) -> str:
+        """The argparse destination: the flag without dashes, ``-`` as ``_``."""
         return self.flag.lstrip("-").replace("-", "_")
 
     def help_text(self, defaults: Mapping[str, Any]) -> str:
-        """The help with ``{field}`` placeholders filled from ``defaults`` and the
-        default appended."""
+        """The help with ``{field}`` placeholders filled from ``defaults`` and the default appended.
+
+        Parameters
+        ----------
+        defaults : mapping of str to object
+            Every field's default by name (:func:`request_defaults`); it must
+            hold :attr:`field` and every placeholder.
+
+        Returns
+        -------
+        str
+            ``"<help> (<default_text>)"``.
+        """
         return f"{self.help.format(**defaults)} ({self.default_text(defaults[self.field])})"
 
-    def default_text(self, default: Any) -> str:
-        """``"default 1000"``, or the field's wording when its default is None or comes
-        from the actuator."""
+    def default_text(self, default: float | tuple[float, ...] | ParameterUncertainty | None
+                     ) -> str:
+        """``"default 1000"``, or the field's wording when its default is None or comes from the actuator.
+
+        Parameters
+        ----------
+        default : float, tuple of float, ParameterUncertainty or None
+            The field's default. An integer is written as it is, a float and
+            the entries of a tuple with ``:g``; None or a
+            :class:`ParameterUncertainty` take :attr:`when_none`.
+
+        Returns
+        -------
+        str
+            ``"default "`` and :attr:`from_actuator` when it is set, else the
+            default written as above.
+        """
         if self.from_actuator:
             return f"default {self.from_actuator}"
         if default is None or isinstance(default, ParameterUncertainty):
@@ -252,9 +442,27 @@ def _asked(flag: str, metavar: str | tuple[str, ...], help: str, **more: Any) ->
     return {"option": RequestOption(flag, metavar, help, **more)}
 
 
-def request_defaults(declared: Any = None) -> dict[str, Any]:
-    """Every field's default, by name, of a dataclass that declares its options
-    (default :class:`ImpedanceSpec`)."""
+def request_defaults(declared: type[DataclassInstance] | None = None) -> dict[str, Any]:
+    """Every field's default, by name, of a dataclass that declares its options.
+
+    Parameters
+    ----------
+    declared : dataclass type or None
+        The dataclass (default None: :class:`ImpedanceSpec`).
+
+    Returns
+    -------
+    dict of str to object
+        Each field's default, a ``default_factory`` called; a field without
+        a default maps to ``dataclasses.MISSING``.
+
+    Examples
+    --------
+    >>> from sea_impedance.model.spec import request_defaults
+    >>> defaults = request_defaults()
+    >>> defaults["rate_hz"], defaults["passivity_band_hz"]
+    (1000.0, (0.1, 5.0))
+    """
     out: dict[str, Any] = {}
     for f in dataclasses.fields(ImpedanceSpec if declared is None else declared):
         if f.default_factory is not dataclasses.MISSING:
@@ -264,10 +472,26 @@ def request_defaults(declared: Any = None) -> dict[str, Any]:
     return out
 
 
-def request_options(declared: Any = None) -> list[RequestOption]:
-    """The :class:`RequestOption` of every field the command line asks for, in the order of
-    the fields (``option.field`` names the field), of a dataclass that declares them
-    (default :class:`ImpedanceSpec`)."""
+def request_options(declared: type[DataclassInstance] | None = None) -> list[RequestOption]:
+    """The :class:`RequestOption` of every field the command line asks for, in the order of the fields.
+
+    Parameters
+    ----------
+    declared : dataclass type or None
+        The dataclass that declares them in its fields' ``metadata["option"]``
+        (default None: :class:`ImpedanceSpec`).
+
+    Returns
+    -------
+    list of RequestOption
+        One per declared field, its ``field`` set to the field's name.
+
+    Examples
+    --------
+    >>> from sea_impedance.model.spec import request_options
+    >>> [(o.flag, o.field) for o in request_options()][:2]
+    [('--amplitude', 'amplitude_rad'), ('--frequency', 'frequency_hz')]
+    """
     return [dataclasses.replace(f.metadata["option"], field=f.name)
             for f in dataclasses.fields(ImpedanceSpec if declared is None else declared)
             if "option" in f.metadata]
@@ -356,7 +580,38 @@ class ImpedanceSpec:
         Random interior models (beside the vertices) on which the design is
         verified, none of them used by the design (default 64).
     seed : int
-        Seed of those samples.
+        Seed of those samples and of the broadband motion's phases (default 0).
+
+    Raises
+    ------
+    InvalidParameterError
+        If a value is out of its range: a positive field not a finite
+        positive number, a band not a pair ``lo < hi``, a motion band above
+        ``tracking_band_hz``, ``frequency_hz`` above it, ``motion_components``
+        not from 1 to 200, a margin not below 90 degrees, an uncertainty not
+        a :class:`ParameterUncertainty`, ``max_sensitivity <= 1``, a count not
+        an integer in range, or ``gain_band_hz`` not below the Nyquist
+        frequency of ``rate_hz``.
+
+    See Also
+    --------
+    ImpedanceSpec.for_actuator : The defaults derived from an actuator.
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4.1 (the hand motion and the velocity
+    threshold) and Section 4.2 (relaxed passivity below 5 Hz); J. E. Colgate
+    and N. Hogan, "Robust control of dynamically interacting systems", Int.
+    J. Control 48(1), 1988 (passivity).
+
+    Examples
+    --------
+    >>> from sea_impedance import ImpedanceSpec
+    >>> spec = ImpedanceSpec()
+    >>> spec.motion()
+    Sinusoid(amplitude_rad=2.0, frequency_hz=2.0, phase_rad=0.0)
+    >>> spec.delay_s  # half a sample of hold and one of computation at 1 kHz, s
+    0.0015
     """
 
     amplitude_rad: float = field(default=HAND_MOTION_AMPLITUDE, metadata=_asked(
@@ -493,6 +748,28 @@ class ImpedanceSpec:
         paper's platform both are the paper's; elsewhere the motion is broadband
         (:data:`DEFAULT_MOTION_BAND_HZ`, a human hand's band), the tone reported beside it.
 
+        Parameters
+        ----------
+        params : SEAParameters
+            The actuator.
+        **fields
+            Any fields of :class:`ImpedanceSpec`, in their units; they take the
+            place of the derived defaults.
+
+        Returns
+        -------
+        ImpedanceSpec
+            The specification.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``params`` is not an :class:`SEAParameters`, or the constructor
+            refuses a field.
+
+        Examples
+        --------
+        >>> from sea_impedance import ImpedanceSpec, SEAParameters
         >>> spec = ImpedanceSpec.for_actuator(SEAParameters.paper().replace(
         ...     K_s=300.0, velocity_limit=6.0))
         >>> round(spec.amplitude_rad, 4), round(spec.max_controller_gain, 4)
@@ -508,16 +785,32 @@ class ImpedanceSpec:
         return cls(**fields)
 
     def motion(self) -> Sinusoid | Multisine:
-        """The hand motion the design is made and judged for: the broadband multisine of
-        ``motion_band_hz`` when given, else the tone; both run in
-        :func:`~sea_impedance.simulate` too."""
+        """The hand motion the design is made and judged for.
+
+        The broadband multisine of ``motion_band_hz`` when given (1/f spectrum,
+        ``motion_components`` lines, phases from ``seed``), else the tone; both
+        run in :func:`~sea_impedance.simulate` too.
+
+        Returns
+        -------
+        Sinusoid or Multisine
+            The motion, its amplitude ``amplitude_rad``.
+        """
         if self.motion_band_hz is None:
             return Sinusoid(amplitude_rad=self.amplitude_rad, frequency_hz=self.frequency_hz)
         return Multisine(band_hz=self.motion_band_hz, amplitude_rad=self.amplitude_rad,
                          n_components=self.motion_components, seed=self.seed, spectrum="1/f")
 
     def motion_lines(self) -> tuple[np.ndarray, np.ndarray]:
-        """The motion's lines: frequencies, Hz, and amplitudes, rad (one line for the tone)."""
+        """The motion's lines: frequencies, Hz, and amplitudes, rad (one line for the tone).
+
+        Returns
+        -------
+        frequencies : numpy.ndarray
+            ``(k,)``, Hz.
+        amplitudes : numpy.ndarray
+            ``(k,)``, rad.
+        """
         m = self.motion()
         if isinstance(m, Sinusoid):
             return np.array([self.frequency_hz]), np.array([self.amplitude_rad])
@@ -526,14 +819,45 @@ class ImpedanceSpec:
 
     def models(self, params: SEAParameters, samples: int | None = None,
                seed: int | None = None) -> list[tuple[SEAParameters, str]]:
-        """The models an analysis over the uncertainty runs on (see
-        :meth:`ParameterUncertainty.models`); ``samples`` and ``seed`` default to
-        ``verification_samples`` and ``seed``."""
+        """The models an analysis over the uncertainty runs on (see :meth:`ParameterUncertainty.models`).
+
+        Parameters
+        ----------
+        params : SEAParameters
+            The nominal actuator.
+        samples : int or None
+            Random interior points (default None: ``verification_samples``).
+        seed : int or None
+            Their seed (default None: ``seed``).
+
+        Returns
+        -------
+        list of (SEAParameters, str)
+            The nominal actuator, the vertices and the random points, each
+            with its kind (``"nominal"``, ``"vertex"``, ``"random"``).
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``samples`` is not an integer >= 0.
+        """
         return self.uncertainty.models(params, self.verification_samples if samples is None
                                        else samples, self.seed if seed is None else seed)
 
     def velocity_cap(self, params: SEAParameters) -> float:
-        """The nominal peak velocity allowed, rad/s (never above the actuator's limit)."""
+        """The nominal peak velocity allowed, rad/s (never above the actuator's limit).
+
+        Parameters
+        ----------
+        params : SEAParameters
+            The actuator (its ``velocity_limit``, rad/s).
+
+        Returns
+        -------
+        float
+            ``min(max_velocity_rad_s, velocity_limit)``, or ``velocity_limit``
+            when ``max_velocity_rad_s`` is None, rad/s.
+        """
         cap = params.velocity_limit if self.max_velocity_rad_s is None else self.max_velocity_rad_s
         return min(cap, params.velocity_limit)
 
@@ -545,6 +869,13 @@ class ImpedanceSpec:
         return (0.5 + (1.0 if self.computation_delay else 0.0)) / self.rate_hz
 
     def to_dict(self) -> dict[str, Any]:
+        """The fields by name, as plain data (the inverse of :meth:`from_dict`).
+
+        Returns
+        -------
+        dict of str to object
+            Every field; the uncertainty as its mapping, the bands as lists.
+        """
         out = {name: getattr(self, name) for name in self.__dataclass_fields__}
         out["uncertainty"] = self.uncertainty.to_dict()
         out["passivity_band_hz"] = list(self.passivity_band_hz)
@@ -554,7 +885,26 @@ class ImpedanceSpec:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> ImpedanceSpec:
-        """Inverse of :meth:`to_dict` (unknown keys are refused)."""
+        """Inverse of :meth:`to_dict` (unknown keys are refused).
+
+        Parameters
+        ----------
+        data : mapping of str to object
+            Fields by name, as :meth:`to_dict` writes them (the uncertainty as
+            a mapping, the bands as sequences); missing ones take their
+            defaults.
+
+        Returns
+        -------
+        ImpedanceSpec
+            The specification.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``data`` has a key that is not a field, or the constructor or
+            :class:`ParameterUncertainty` refuses a value.
+        """
         names = set(cls.__dataclass_fields__)
         unknown = sorted(set(data) - names)
         if unknown:
