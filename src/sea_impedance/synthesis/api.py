@@ -17,7 +17,7 @@ References
 ----------
 C. Scherer, P. Gahinet, M. Chilali, "Multiobjective output-feedback control via
 LMI optimization", IEEE TAC 42(7), 1997; C. Scherer, "Mixed H2/H-infinity
-control", Trends in Control, 1995; Yu and Zou (2017), eq. (13)-(14).
+control", Trends in Control, 1995; Yu and Zou (2017), eq. (15)-(16).
 """
 
 from __future__ import annotations
@@ -317,7 +317,8 @@ def _options(solver: str, tolerance: float) -> tuple[str, float]:
     return solver.upper(), tol
 
 
-def hinf_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None, *,
+def hinf_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = None,
+                   n_ctrl: int | None = None, *,
                    solver: str = "CLARABEL", tolerance: float = 0.002,
                    algorithm: str = "auto") -> SynthesisResult:
     """Near-optimal H-infinity output-feedback controller, by Riccati equations or LMI.
@@ -325,16 +326,20 @@ def hinf_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None,
     Parameters
     ----------
     P : control.StateSpace or GeneralizedPlant
-        Inputs ``[w; u]``, outputs ``[z; y]``; all of ``z`` is the H-infinity channel.
-    n_meas, n_ctrl : int
-        Number of measurements ``y`` and controls ``u`` (needed for a StateSpace).
-    solver : str
-        CVXPY conic solver; ``"CLARABEL"`` by default.
-    tolerance : float
+        Continuous-time plant, inputs ``[w; u]``, outputs ``[z; y]``; all of ``z``
+        is the H-infinity channel (a GeneralizedPlant's ``z_inf`` and ``z_2``
+        together).
+    n_meas, n_ctrl : int, optional
+        Number of measurements ``y`` and controls ``u`` (the last outputs and
+        inputs); needed for a StateSpace, checked against a GeneralizedPlant.
+    solver : {"CLARABEL", "SCS", "CVXOPT", "MOSEK"}, optional
+        CVXPY conic solver (case-insensitive, must be installed); ``"CLARABEL"``
+        by default.
+    tolerance : float, optional
         Relative back-off of the optimized bound before the final, centering
-        solve (the default 0.002 returns a controller within 0.2 % of the
-        optimum found by the LMI).
-    algorithm : {"auto", "riccati", "lmi"}
+        solve, in (0, 0.5) (the default 0.002 returns a controller within 0.2 %
+        of the optimum found).
+    algorithm : {"auto", "riccati", "lmi"}, optional
         ``"riccati"``: gamma-iteration on the two Riccati equations of Glover and
         Doyle (1988), for regular plants (``D_zu`` of full column rank, ``D_yw``
         of full row rank, no imaginary-axis zeros); ``solver`` is then unused.
@@ -347,14 +352,49 @@ def hinf_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None,
     SynthesisResult
         ``certified_hinf`` is the gamma reached; ``hinf_norm`` is the verified norm.
         ``solver_info.name`` is ``"RICCATI"`` when the Riccati route answered.
+        Norms in the units of ``z`` per unit of ``w``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``solver`` is unknown or not installed, ``tolerance`` is not a finite
+        number in (0, 0.5), or ``algorithm`` is unknown.
+    DimensionError
+        If ``P`` is neither a ``control.StateSpace`` nor a ``GeneralizedPlant``,
+        ``n_meas`` or ``n_ctrl`` is missing for a StateSpace or contradicts a
+        GeneralizedPlant's partition, or the sizes do not fit the plant.
+    AssumptionError
+        If the plant is not stabilizable from ``u`` or not detectable from ``y``.
+    SolverError
+        If no route gives a controller that passes the independent check (with
+        ``algorithm="riccati"``: if the Riccati route gives none).
+
+    See Also
+    --------
+    mixed_synthesis : with an H2 channel and bounds.
+
+    References
+    ----------
+    K. Glover, J. C. Doyle (1988), Systems & Control Letters 11:167-172, and
+    Doyle, Glover, Khargonekar & Francis (1989), "State-space solutions to
+    standard H2 and H-infinity control problems", IEEE TAC 34(8):831-847 (the
+    Riccati route); P. Gahinet, P. Apkarian (1994), "A linear matrix inequality
+    approach to H-infinity control", Int. J. Robust Nonlinear Control 4:421-448,
+    and Scherer, Gahinet & Chilali (1997), IEEE TAC 42(7):896-911 (the LMI route,
+    in the change of variables of the latter).
 
     Examples
     --------
+    A disturbance ``d`` on the state, measured with noise ``n``, and ``z = [x; u]``:
+
     >>> import control
-    >>> P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 1.0], [1.0, 0.0]])
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
     >>> res = hinf_synthesis(P, n_meas=1, n_ctrl=1)
     >>> res.stable and res.hinf_norm <= res.certified_hinf
     True
+    >>> res.solver_info.name, round(res.hinf_norm, 4)      # optimum 0.7321, plus 0.1 %
+    ('RICCATI', 0.7329)
     """
     solver, tol = _options(solver, tolerance)
     if algorithm not in _ALGORITHMS:
@@ -366,13 +406,74 @@ def hinf_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None,
                        tolerance=tol, algorithm=algorithm)
 
 
-def h2_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None, *,
+def h2_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = None,
+                 n_ctrl: int | None = None, *,
                  solver: str = "CLARABEL", tolerance: float = 0.002) -> SynthesisResult:
-    """Near-optimal H2 output-feedback controller by LMI.
+    r"""Near-optimal H2 output-feedback controller by LMI.
 
     All of ``z`` is the H2 channel. The controller's feedthrough is restricted
     to values that keep the H2 norm finite. ``certified_h2`` is the H2 bound
     reached; ``h2_norm`` is the verified norm.
+
+    Parameters
+    ----------
+    P : control.StateSpace or GeneralizedPlant
+        Continuous-time plant, inputs ``[w; u]``, outputs ``[z; y]``; all of ``z``
+        is the H2 channel (a GeneralizedPlant's ``z_inf`` and ``z_2`` together).
+    n_meas, n_ctrl : int, optional
+        Number of measurements ``y`` and controls ``u`` (the last outputs and
+        inputs); needed for a StateSpace, checked against a GeneralizedPlant.
+    solver : {"CLARABEL", "SCS", "CVXOPT", "MOSEK"}, optional
+        CVXPY conic solver (case-insensitive, must be installed); ``"CLARABEL"``
+        by default.
+    tolerance : float, optional
+        Relative back-off of the optimized bound before the final, centering
+        solve, in (0, 0.5) (the default 0.002 returns a controller within 0.2 %
+        of the optimum found).
+
+    Returns
+    -------
+    SynthesisResult
+        ``certified_h2`` is the H2 bound reached and ``h2_norm`` the verified norm
+        (units of ``z`` per unit of ``w``, times s^-1/2); ``hinf_norm`` is the
+        H-infinity norm of the same channel.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``solver`` is unknown or not installed, or ``tolerance`` is not a
+        finite number in (0, 0.5).
+    DimensionError
+        If ``P`` is neither a ``control.StateSpace`` nor a ``GeneralizedPlant``,
+        ``n_meas`` or ``n_ctrl`` is missing for a StateSpace or contradicts a
+        GeneralizedPlant's partition, or the sizes do not fit the plant.
+    AssumptionError
+        If the plant is not stabilizable from ``u`` or not detectable from ``y``,
+        or no controller feedthrough cancels ``z``'s feedthrough from ``w`` (the
+        H2 norm would be infinite for every controller).
+    SolverError
+        If no controller passes the independent check.
+
+    See Also
+    --------
+    mixed_synthesis : with an H-infinity channel and bounds.
+
+    References
+    ----------
+    Scherer, Gahinet & Chilali (1997), "Multiobjective output-feedback control via
+    LMI optimization", IEEE TAC 42(7):896-911, Section IV.
+
+    Examples
+    --------
+    A disturbance ``d`` on the state, measured with noise ``n``, and ``z = [x; u]``;
+    the LQG optimum is :math:`\sqrt{6\sqrt{2} - 8} = 0.6966`:
+
+    >>> import control
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> res = h2_synthesis(P, n_meas=1, n_ctrl=1)
+    >>> res.stable, round(res.h2_norm, 4)                  # the optimum plus 0.2 %
+    (True, 0.698)
     """
     solver, tol = _options(solver, tolerance)
     gp = _as_plant(P, n_meas, n_ctrl, None, "h2")
@@ -380,7 +481,8 @@ def h2_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None, *
                        tolerance=tol)
 
 
-def mixed_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None,
+def mixed_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = None,
+                    n_ctrl: int | None = None,
                     n_z2: int | None = None, *, gamma_inf: float | None = None,
                     gamma_2: float | None = None, solver: str = "CLARABEL",
                     tolerance: float = 0.002) -> SynthesisResult:
@@ -389,24 +491,80 @@ def mixed_synthesis(P: Any, n_meas: int | None = None, n_ctrl: int | None = None
     Parameters
     ----------
     P : control.StateSpace or GeneralizedPlant
-        Inputs ``[w; u]``, outputs ``[z_inf; z_2; y]``.
-    n_meas, n_ctrl, n_z2 : int
-        Sizes of ``y``, ``u`` and ``z_2`` (needed for a StateSpace).
+        Continuous-time plant, inputs ``[w; u]``, outputs ``[z_inf; z_2; y]``; both
+        channels must be non-empty.
+    n_meas, n_ctrl, n_z2 : int, optional
+        Sizes of ``y``, ``u`` and ``z_2`` (the last outputs and inputs); needed for
+        a StateSpace, checked against a GeneralizedPlant.
     gamma_inf : float, optional
-        Bound on ||T_{w z_inf}||_inf. Alone: minimize the H2 norm under it.
+        Bound on ||T_{w z_inf}||_inf, units of ``z_inf`` per unit of ``w``, in
+        (0, 1e12]. Alone: minimize the H2 norm under it.
     gamma_2 : float, optional
-        Bound on ||T_{w z_2}||_2. Alone: minimize the H-infinity norm under it.
-        With both: find a controller meeting both.
+        Bound on ||T_{w z_2}||_2, units of ``z_2`` per unit of ``w`` times s^-1/2,
+        in (0, 1e12]. Alone: minimize the H-infinity norm under it.
+        With both: find a controller meeting both. With neither: minimize the
+        H-infinity norm (the H2 norm only finite).
+    solver : {"CLARABEL", "SCS", "CVXOPT", "MOSEK"}, optional
+        CVXPY conic solver (case-insensitive, must be installed); ``"CLARABEL"``
+        by default.
+    tolerance : float, optional
+        Relative back-off of the optimized bound before the final, centering
+        solve, in (0, 0.5) (default 0.002).
+
+    Returns
+    -------
+    SynthesisResult
+        The verified controller; ``certified_hinf`` and ``certified_h2`` are the
+        LMI bounds (the bound asked, or the optimum reached), ``hinf_norm`` and
+        ``h2_norm`` the verified norms of ``z_inf`` and ``z_2``. When the mixed LMIs
+        cannot meet ``gamma_inf`` alone, the result may be the H-infinity
+        controller with a roll-off (``h2_minimized`` False, said in ``notes``).
 
     Raises
     ------
+    InvalidParameterError
+        If a bound is not a positive finite number up to 1e12, ``solver`` is
+        unknown or not installed, or ``tolerance`` is not a finite number in
+        (0, 0.5).
+    DimensionError
+        If ``P`` is neither a ``control.StateSpace`` nor a ``GeneralizedPlant``,
+        a size is missing for a StateSpace or contradicts a GeneralizedPlant's
+        partition, or either channel is empty.
+    AssumptionError
+        If the plant is not stabilizable from ``u`` or not detectable from ``y``,
+        or no controller feedthrough cancels ``z_2``'s feedthrough from ``w``.
     InfeasibleSpecificationError
-        When the bounds cannot be met; ``best_achievable`` holds the best
-        value found for the bound that failed.
+        When the bounds cannot be met (``gamma_inf`` at or below the feedthrough
+        floor, or the LMIs infeasible and no relaxed design meets them);
+        ``quantity`` names the bound that failed and ``best_achievable`` holds
+        the best value found for it.
+    SolverError
+        If the LMI solves fail numerically and no relaxed problem gives a value.
+
+    See Also
+    --------
+    hinf_synthesis, h2_synthesis : one channel.
 
     References
     ----------
-    Scherer, Gahinet and Chilali (1997), Section IV; Yu and Zou (2017), eq. (13)-(14).
+    Scherer, Gahinet and Chilali (1997), "Multiobjective output-feedback control
+    via LMI optimization", IEEE TAC 42(7):896-911, Section IV; C. Scherer (1995),
+    "Mixed H2/H-infinity control", in *Trends in Control*, Springer; Yu & Zou
+    (2017), Eq. (15)-(16) (the two bounds).
+
+    Examples
+    --------
+    The same ``z = [x; u]`` in both channels; the H2 norm minimized with the
+    H-infinity norm at most 1:
+
+    >>> import control
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])
+    >>> res = mixed_synthesis(P, n_meas=1, n_ctrl=1, n_z2=2, gamma_inf=1.0)
+    >>> res.stable, res.hinf_norm <= 1.0
+    (True, True)
+    >>> round(res.certified_h2, 2), round(res.h2_norm, 2)   # the LMI bound, the verified norm
+    (0.82, 0.7)
     """
     solver, tol = _options(solver, tolerance)
     g_inf = _bound("gamma_inf", gamma_inf)

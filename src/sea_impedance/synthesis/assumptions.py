@@ -39,7 +39,39 @@ def _uncontrollable_unstable_modes(A: np.ndarray, B: np.ndarray, tol: float) -> 
 
 
 def check_stabilizable_detectable(blk: PlantBlocks, *, tol: float = 1e-12) -> None:
-    """Raise AssumptionError if (A, Bu) is not stabilizable or (Cy, A) not detectable."""
+    """Raise AssumptionError if (A, Bu) is not stabilizable or (Cy, A) not detectable.
+
+    The Popov-Belevitch-Hautus rank test of ``[lambda I - A, Bu]`` (and of its
+    dual for ``Cy``) at every eigenvalue with ``Re(lambda) >= 0``, made in
+    coordinates balanced by a diagonal similarity, relative to the largest
+    singular value, so that badly scaled but valid plants pass.
+
+    Parameters
+    ----------
+    blk : PlantBlocks
+        Blocks of the generalized plant (:meth:`GeneralizedPlant.blocks`).
+    tol : float, optional
+        Relative rank tolerance of the test (default 1e-12): a mode fails when the
+        smallest singular value is at most ``tol`` times the largest.
+
+    Raises
+    ------
+    AssumptionError
+        If an eigenvalue with ``Re >= 0`` cannot be moved by ``u`` (not
+        stabilizable) or is not seen by ``y`` (not detectable); the message names
+        the modes.
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[1.0]], [[1.0, 0.0]], [[1.0], [1.0]], [[0.0, 1.0], [1.0, 0.0]])
+    >>> blk = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1).blocks()
+    >>> check_stabilizable_detectable(blk)          # the pole at s = 1 is not driven by u
+    Traceback (most recent call last):
+        ...
+    sea_impedance.errors.AssumptionError: the plant is not stabilizable from the control input: ...
+    """
     if blk.A.shape[0] == 0:
         return
     bad = _uncontrollable_unstable_modes(blk.A, blk.Bu, tol)
@@ -76,6 +108,40 @@ def hinf_floor(Dinf_w: np.ndarray, Dinf_u: np.ndarray, Dyw: np.ndarray, *,
     Parrott's theorem the smallest norm over ``D_k`` is
     ``max(||U^T Dinf_w||, ||Dinf_w V||)`` with U spanning range(Dinf_u)^perp and V
     spanning null(D_yw). For a strictly proper controller it is ``||Dinf_w||``.
+
+    Parameters
+    ----------
+    Dinf_w : numpy.ndarray
+        Feedthrough from ``w`` to ``z_inf``, shape ``(n_zinf, n_w)``.
+    Dinf_u : numpy.ndarray
+        Feedthrough from ``u`` to ``z_inf``, shape ``(n_zinf, n_u)``.
+    Dyw : numpy.ndarray
+        Feedthrough from ``w`` to ``y``, shape ``(n_y, n_w)``.
+    strictly_proper : bool, optional
+        Bound for strictly proper controllers (``D_k = 0``) instead of every
+        controller (default False).
+
+    Returns
+    -------
+    float
+        The floor, in the units of ``z_inf`` per unit of ``w``; 0 when there is no
+        ``z_inf`` channel.
+
+    References
+    ----------
+    S. Parrott (1978), "On a quotient norm and the Sz.-Nagy-Foias lifting
+    theorem", J. Functional Analysis 30:311-328; K. Zhou, J. C. Doyle, K. Glover
+    (1996), *Robust and Optimal Control*, Prentice Hall (matrix dilation, and the
+    H-infinity problem with ``D11 != 0``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Dinf_w, Dinf_u, Dyw = np.array([[1.0, 0.5]]), np.array([[1.0]]), np.array([[1.0, 0.0]])
+    >>> hinf_floor(Dinf_w, Dinf_u, Dyw)     # u cancels the first w, not the unmeasured second
+    0.5
+    >>> round(hinf_floor(Dinf_w, Dinf_u, Dyw, strictly_proper=True), 4)   # ||Dinf_w||
+    1.118
     """
     if Dinf_w.size == 0:
         return 0.0
@@ -92,8 +158,49 @@ def h2_feedthrough_parametrization(Dh2_w: np.ndarray, Dh2_u: np.ndarray, Dyw: np
                                    n_u: int, n_y: int) -> tuple[np.ndarray, np.ndarray]:
     """All D_k with Dh2_w + Dh2_u D_k D_yw = 0, as ``vec(D_k) = d0 + N theta``.
 
-    Raises AssumptionError when no such D_k exists (the H2 norm would be
-    infinite for every controller).
+    A controller feedthrough ``D_k`` keeps the H2 norm of the ``z_2`` channel
+    finite only if it cancels that channel's feedthrough from ``w``. ``vec`` is
+    column-major (Fortran order).
+
+    Parameters
+    ----------
+    Dh2_w : numpy.ndarray
+        Feedthrough from ``w`` to ``z_2``, shape ``(n_z2, n_w)``.
+    Dh2_u : numpy.ndarray
+        Feedthrough from ``u`` to ``z_2``, shape ``(n_z2, n_u)``.
+    Dyw : numpy.ndarray
+        Feedthrough from ``w`` to ``y``, shape ``(n_y, n_w)``.
+    n_u, n_y : int
+        Numbers of controls and measurements (the shape of ``D_k``).
+
+    Returns
+    -------
+    d0 : numpy.ndarray
+        A particular solution, shape ``(n_u * n_y,)`` (least squares, zero when
+        ``Dh2_w`` is empty).
+    N : numpy.ndarray
+        Orthonormal basis of the solutions of the homogeneous equation, shape
+        ``(n_u * n_y, k)``; the identity when every ``D_k`` is admissible, ``k = 0``
+        when ``D_k = d0`` is the only one.
+
+    Raises
+    ------
+    AssumptionError
+        If no ``D_k`` cancels ``Dh2_w`` (residual above 1e-9 relative): the H2 norm
+        is infinite for every controller.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> d0, N = h2_feedthrough_parametrization(np.array([[1.0, 0.0]]), np.array([[1.0]]),
+    ...                                        np.array([[1.0, 0.0]]), 1, 1)
+    >>> d0, N.shape                          # only D_k = -1 cancels it
+    (array([-1.]), (1, 0))
+    >>> h2_feedthrough_parametrization(np.array([[1.0, 1.0]]), np.array([[1.0]]),
+    ...                                np.array([[1.0, 0.0]]), 1, 1)
+    Traceback (most recent call last):
+        ...
+    sea_impedance.errors.AssumptionError: the H2 channel's feedthrough Dh2_w cannot be cancelled ...
     """
     if Dh2_w.size == 0:
         return np.zeros(n_u * n_y), np.eye(n_u * n_y)

@@ -14,14 +14,43 @@ __all__ = ["closed_loop"]
 def closed_loop(plant: GeneralizedPlant, controller: control.StateSpace) -> control.StateSpace:
     """The closed loop from w to [z_inf; z_2] with ``u = K y``.
 
+    The lower linear fractional transformation of the plant by the controller,
+    ``D_yu`` included (``u = (I - D_k D_yu)^-1 (C_k x_k + D_k C_y x + D_k D_yw w)``).
     The closed-loop states are ``[x_plant; x_controller]``.
+
+    Parameters
+    ----------
+    plant : GeneralizedPlant
+        The plant ``[w; u] -> [z_inf; z_2; y]``.
+    controller : control.StateSpace
+        Continuous-time controller from the ``n_y`` measurements to the ``n_u``
+        controls (a static gain has no states).
+
+    Returns
+    -------
+    control.StateSpace
+        From ``w`` to ``[z_inf; z_2]``, with the plant's signal names, of order
+        ``plant.nstates + controller.nstates``.
 
     Raises
     ------
     DimensionError
         If the controller's sizes do not fit the plant's ``y`` and ``u``.
     AssumptionError
-        If the loop is ill posed (``I - D_k D_yu`` singular).
+        If the loop is ill posed (``I - D_k D_yu`` singular: condition number above 1e12).
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant, hinf_norm
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> cl = closed_loop(gp, control.ss([], [], [], [[-0.5]]))   # u = -0.5 y
+    >>> cl.A, cl.ninputs, cl.noutputs
+    (array([[-1.5]]), 2, 2)
+    >>> round(hinf_norm(cl), 4)
+    0.7676
     """
     if not isinstance(plant, GeneralizedPlant):
         raise DimensionError(f"plant must be a GeneralizedPlant, got {type(plant).__name__}.")

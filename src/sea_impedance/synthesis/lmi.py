@@ -3,16 +3,19 @@
 The change of variables of Scherer, Gahinet and Chilali (1997) turns the
 closed-loop matrix inequalities into LMIs in ``(X, Y, Ahat, Bhat, Chat, Dhat)``
 sharing one Lyapunov matrix (the common-Lyapunov mixed problem of Scherer
-1995). With ``v`` those variables,
+1995). With ``v`` those variables::
 
     A(v) = [[A X + Bu Chat, A + Bu Dhat Cy], [Ahat, Y A + Bhat Cy]]
     B(v) = [[Bw + Bu Dhat Dyw], [Y Bw + Bhat Dyw]]
     C(v) = [C X + Dzu Chat, C + Dzu Dhat Cy],   D(v) = Dzw + Dzu Dhat Dyw
     X(v) = [[X, I], [I, Y]]
 
-H-infinity (||T_inf|| < gamma):  [[He A(v), B(v), Cinf(v)^T], [*, -gamma I, D1(v)^T],
-[*, *, -gamma I]] < 0. H2 (||T_2||_2^2 < nu): [[He A(v), B(v)], [*, -I]] < 0,
-[[X(v), Ch2(v)^T], [*, Q]] > 0, trace Q < nu, D2(v) = 0.
+The constraints, H-infinity and H2::
+
+    ||T_inf|| < gamma:   [[He A(v), B(v), Cinf(v)^T], [*, -gamma I, D1(v)^T],
+                          [*, *, -gamma I]] < 0
+    ||T_2||_2^2 < nu:    [[He A(v), B(v)], [*, -I]] < 0,
+                         [[X(v), Ch2(v)^T], [*, Q]] > 0,  trace Q < nu,  D2(v) = 0
 
 References
 ----------
@@ -42,7 +45,49 @@ _INFEASIBLE = ("infeasible", "infeasible_inaccurate")
 
 @dataclass(frozen=True)
 class LMIData:
-    """Plant blocks in the coordinates the LMI is solved in (no D_yu)."""
+    """Plant blocks in the coordinates the LMI is solved in (no D_yu).
+
+    The blocks of :class:`~sea_impedance.synthesis.PlantBlocks` after the scalings
+    of :func:`~sea_impedance.synthesis.scaling.scaled_data` (dimensionless, scaled
+    units), without ``D_yu``, which is shifted out of the loop and restored on the
+    controller (:func:`~sea_impedance.synthesis.scaling.unscale_controller`).
+
+    Attributes
+    ----------
+    A : numpy.ndarray
+        State matrix, ``(n, n)``.
+    Bw, Bu : numpy.ndarray
+        Input matrices of ``w`` and ``u``, ``(n, n_w)`` and ``(n, n_u)``.
+    Cinf, Dinf_w, Dinf_u : numpy.ndarray
+        ``z_inf`` from ``x``, ``w`` and ``u`` (``n_zinf`` rows; none for a pure H2
+        problem).
+    Ch2, Dh2_w, Dh2_u : numpy.ndarray
+        ``z_2`` from ``x``, ``w`` and ``u`` (``n_z2`` rows; none for a pure
+        H-infinity problem).
+    Cy, Dyw : numpy.ndarray
+        ``y`` from ``x`` and ``w``, ``(n_y, n)`` and ``(n_y, n_w)``.
+    dk_offset : numpy.ndarray
+        ``d0`` of the admissible controller feedthroughs
+        ``vec(D_k) = d0 + N theta`` (column-major), ``(n_u * n_y,)``.
+    dk_basis : numpy.ndarray
+        ``N``, ``(n_u * n_y, k)``; the identity when every ``D_k`` is admissible.
+
+    See Also
+    --------
+    sea_impedance.synthesis.pipeline.admissible_feedthroughs : ``d0`` and ``N``.
+
+    Examples
+    --------
+    >>> import control
+    >>> import numpy as np
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> b = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1).blocks()
+    >>> data = LMIData(*b[:11], dk_offset=np.zeros(1), dk_basis=np.eye(1))   # any D_k
+    >>> data.sizes                           # n, n_w, n_u, n_zinf, n_z2, n_y
+    (1, 2, 1, 2, 0, 1)
+    """
 
     A: np.ndarray
     Bw: np.ndarray
@@ -60,11 +105,24 @@ class LMIData:
 
     @property
     def sizes(self) -> tuple[int, int, int, int, int, int]:
+        """``(n, n_w, n_u, n_zinf, n_z2, n_y)``."""
         return (self.A.shape[0], self.Bw.shape[1], self.Bu.shape[1], self.Cinf.shape[0],
                 self.Ch2.shape[0], self.Cy.shape[0])
 
     def transformed(self, T: np.ndarray) -> LMIData:
-        """The same plant in state coordinates x = T x_new."""
+        """The same plant in state coordinates x = T x_new.
+
+        Parameters
+        ----------
+        T : numpy.ndarray
+            Invertible state transformation, ``(n, n)``.
+
+        Returns
+        -------
+        LMIData
+            ``A = T^-1 A T``, ``Bw = T^-1 Bw``, ``Bu = T^-1 Bu``, ``C = C T`` for
+            ``Cinf``, ``Ch2`` and ``Cy``; the feedthroughs unchanged.
+        """
         Ti = np.linalg.inv(T)
         return LMIData(A=Ti @ self.A @ T, Bw=Ti @ self.Bw, Bu=Ti @ self.Bu, Cinf=self.Cinf @ T,
                        Dinf_w=self.Dinf_w, Dinf_u=self.Dinf_u, Ch2=self.Ch2 @ T,
@@ -75,6 +133,54 @@ class LMIData:
 
 @dataclass(frozen=True)
 class LMISolution:
+    """The variables of one LMI solve, in the data's scaled coordinates.
+
+    The change of variables of Scherer, Gahinet & Chilali (1997):
+    :func:`recover_controller` maps them back to the controller.
+
+    Attributes
+    ----------
+    X, Y : numpy.ndarray
+        The two symmetric Lyapunov blocks, ``(n, n)``.
+    Ahat, Bhat, Chat, Dhat : numpy.ndarray
+        The transformed controller variables, ``(n, n)``, ``(n, n_y)``,
+        ``(n_u, n)``, ``(n_u, n_y)`` (``Dhat`` is the controller feedthrough
+        ``D_k``).
+    gamma : float or None
+        H-infinity bound, scaled units; None without an H-infinity channel or
+        after a failed solve.
+    nu : float or None
+        H2 bound squared, scaled units; None without an H2 channel or after a
+        failed solve.
+    status : str
+        CVXPY's status (``"optimal"``, ``"optimal_inaccurate"``, ``"infeasible"``,
+        ...; ``"solver_error"`` for a breakdown). Unless ``"optimal"`` or
+        ``"optimal_inaccurate"``, every matrix is zero.
+    iterations : int
+        Interior-point iterations (-1 when unknown).
+    solve_time, setup_time : float
+        Time of the solve and of loading the data, s.
+
+    References
+    ----------
+    C. Scherer, P. Gahinet, M. Chilali (1997), "Multiobjective output-feedback
+    control via LMI optimization", IEEE TAC 42(7):896-911, Section IV.
+
+    Examples
+    --------
+    >>> import control
+    >>> import numpy as np
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> b = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1).blocks()
+    >>> data = LMIData(*b[:11], dk_offset=np.zeros(1), dk_basis=np.eye(1))   # any D_k
+    >>> sol = solve_lmi(data, hinf=True, h2=False, gamma=None, nu=None, objective="gamma",
+    ...                 bound=None)
+    >>> sol.status, round(sol.gamma, 4), sol.nu
+    ('optimal', 0.7321, None)
+    """
+
     X: np.ndarray
     Y: np.ndarray
     Ahat: np.ndarray
@@ -225,21 +331,62 @@ def solve_lmi(data: LMIData, *, hinf: bool, h2: bool, gamma: float | None, nu: f
               solver: str = "CLARABEL") -> LMISolution:
     """Solve one LMI problem.
 
+    The problem is a parametrized CVXPY problem, compiled once per structure
+    (sizes, constraints, objective) and cached, so that repeated solves only load
+    new data.
+
     Parameters
     ----------
+    data : LMIData
+        The plant in the coordinates of the solve.
     hinf, h2 : bool
         Which constraints to impose.
     gamma, nu : float or None
-        Fixed bounds; ``None`` makes the bound a variable.
+        Fixed bounds, scaled units (``nu`` is the H2 bound squared); ``None`` makes
+        the bound a variable.
     objective : {"gamma", "nu", "center"}
         Minimize gamma, minimize nu (= H2 bound squared), or, with both bounds
         fixed, maximize the distance of X(v) from singularity (which keeps
         the recovered controller well conditioned).
     bound : float or None
-        Upper bound on the mean eigenvalue of X and Y (needed by "center",
-        which would otherwise be unbounded).
-    margin : float
-        Strictness margin of the inequalities.
+        Upper bound on the mean eigenvalue of X and Y,
+        ``trace X + trace Y <= 2 n bound`` (needed by "center", which would
+        otherwise be unbounded); None for no bound.
+    margin : float, optional
+        Strictness margin of the inequalities (default 1e-7).
+    solver : str, optional
+        CVXPY conic solver (default ``"CLARABEL"``).
+
+    Returns
+    -------
+    LMISolution
+        The variables and status; a failed or infeasible solve is reported by its
+        status (zero matrices), not raised.
+
+    Raises
+    ------
+    ValueError
+        If ``objective`` is not one of the three.
+
+    References
+    ----------
+    Scherer, Gahinet & Chilali (1997), IEEE TAC 42(7), Section IV (the LMIs of
+    the module docstring); C. Scherer (1995), "Mixed H2/H-infinity control", in
+    *Trends in Control*, Springer (the common Lyapunov matrix).
+
+    Examples
+    --------
+    >>> import control
+    >>> import numpy as np
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> b = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1).blocks()
+    >>> data = LMIData(*b[:11], dk_offset=np.zeros(1), dk_basis=np.eye(1))   # any D_k
+    >>> sol = solve_lmi(data, hinf=True, h2=False, gamma=None, nu=None, objective="gamma",
+    ...                 bound=None)
+    >>> sol.status, round(sol.gamma, 4)       # the optimal H-infinity level
+    ('optimal', 0.7321)
     """
     t0 = time.perf_counter()
     n, nw, nu_, n1, n2, ny = data.sizes
@@ -290,7 +437,33 @@ def _sym(M: np.ndarray) -> np.ndarray:
 
 
 def balancing_transform(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
-    """T with T^-1 X T^-T = T^T Y T = diagonal (both equal), for X, Y > 0."""
+    """T with T^-1 X T^-T = T^T Y T = diagonal (both equal), for X, Y > 0.
+
+    In the new coordinates ``x = T x_new`` both Lyapunov blocks become
+    ``Sigma = diag(sqrt(eig(X Y)))`` (ascending). Eigenvalues are clipped at a tiny
+    fraction of the largest, so nearly singular blocks give a finite ``T``.
+
+    Parameters
+    ----------
+    X, Y : numpy.ndarray
+        Symmetric positive definite matrices, ``(n, n)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        The transformation ``T``, ``(n, n)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> X, Y = np.diag([4.0, 1.0]), np.diag([1.0, 9.0])
+    >>> T = balancing_transform(X, Y)
+    >>> Ti = np.linalg.inv(T)
+    >>> np.round(Ti @ X @ Ti.T, 6), np.round(T.T @ Y @ T, 6)
+    (array([[2., 0.],
+           [0., 3.]]), array([[2., 0.],
+           [0., 3.]]))
+    """
     wx, Ux = np.linalg.eigh(X)
     wx = np.clip(wx, 1e-12 * max(wx.max(), 1e-300), None)
     L = Ux * np.sqrt(wx)                      # X = L L^T
@@ -303,7 +476,49 @@ def recover_controller(data: LMIData, sol: LMISolution):
     """Controller matrices (Ak, Bk, Ck, Dk) from the LMI variables.
 
     Uses M N^T = I - X Y factored by an SVD so that both factors share the
-    conditioning of I - X Y.
+    conditioning of I - X Y, then inverts the change of variables:
+    ``Dk = Dhat``, ``Ck = (Chat - Dk Cy X) M^-T``, ``Bk = N^-1 (Bhat - Y Bu Dk)``,
+    ``Ak = N^-1 (Ahat - Y (A + Bu Dk Cy) X - N Bk Cy X - Y Bu Ck M^T) M^-T``.
+
+    Parameters
+    ----------
+    data : LMIData
+        The plant the LMI was solved for.
+    sol : LMISolution
+        A successful solve of ``data``.
+
+    Returns
+    -------
+    Ak, Bk, Ck, Dk : numpy.ndarray
+        The controller in the scaled coordinates of ``data`` (order ``n``,
+        without ``D_yu``): ``(n, n)``, ``(n, n_y)``, ``(n_u, n)``, ``(n_u, n_y)``.
+
+    Raises
+    ------
+    SolverError
+        If ``I - X Y`` is singular to working precision (smallest singular value at
+        most 1e-14 of ``max(1, largest)``), as at an optimum on the boundary.
+
+    References
+    ----------
+    Scherer, Gahinet & Chilali (1997), IEEE TAC 42(7), Section IV.
+
+    Examples
+    --------
+    >>> import control
+    >>> import numpy as np
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> b = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1).blocks()
+    >>> data = LMIData(*b[:11], dk_offset=np.zeros(1), dk_basis=np.eye(1))   # any D_k
+    >>> sol = solve_lmi(data, hinf=True, h2=False, gamma=0.8, nu=None, objective="center",
+    ...                 bound=10.0)
+    >>> Ak, Bk, Ck, Dk = recover_controller(data, sol)
+    >>> from sea_impedance.synthesis import closed_loop, hinf_norm
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> hinf_norm(closed_loop(gp, control.ss(Ak, Bk, Ck, Dk))) < 0.8
+    True
     """
     A, Bu, Cy = data.A, data.Bu, data.Cy
     X, Y = sol.X, sol.Y

@@ -42,7 +42,32 @@ def _matrices(sys: control.StateSpace) -> tuple[np.ndarray, ...]:
 
 
 def spectral_abscissa(sys: control.StateSpace) -> float:
-    """Largest real part of the poles (``-inf`` for a static gain)."""
+    """Largest real part of the poles of a continuous-time system.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time system (a ``control.TransferFunction`` is converted).
+
+    Returns
+    -------
+    float
+        ``max Re(eig(A))``, rad/s; ``-inf`` for a static gain (no states).
+
+    Raises
+    ------
+    DimensionError
+        If ``sys`` is not a state space or transfer function, is discrete-time, or has
+        non-finite entries.
+
+    Examples
+    --------
+    >>> import control
+    >>> round(spectral_abscissa(control.ss(control.tf([1], [1, 0.2, 1]))), 6)
+    -0.1
+    >>> spectral_abscissa(control.ss([], [], [], [[2.0]]))
+    -inf
+    """
     A = _matrices(sys)[0]
     if A.size == 0:
         return -np.inf
@@ -50,7 +75,34 @@ def spectral_abscissa(sys: control.StateSpace) -> float:
 
 
 def is_stable(sys: control.StateSpace, *, margin: float = 0.0) -> bool:
-    """True if every pole has real part below ``-margin`` (continuous time)."""
+    """Whether every pole of a continuous-time system has real part below ``-margin``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time system (a ``control.TransferFunction`` is converted).
+    margin : float, optional
+        Required distance of the poles from the imaginary axis, rad/s (default 0:
+        open left half plane; a pole on the axis is not stable).
+
+    Returns
+    -------
+    bool
+        ``spectral_abscissa(sys) < -margin``; True for a static gain.
+
+    Raises
+    ------
+    DimensionError
+        If ``sys`` is not a state space or transfer function, is discrete-time, or has
+        non-finite entries.
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.ss(control.tf([1], [1, 0.2, 1]))      # poles at -0.1 +- 0.995j
+    >>> is_stable(G), is_stable(G, margin=0.05), is_stable(G, margin=0.2)
+    (True, True, False)
+    """
     return spectral_abscissa(sys) < -margin
 
 
@@ -109,13 +161,51 @@ def _imaginary_axis_frequencies(A, B, C, D, gamma: float, tol: float) -> np.ndar
 
 
 def peak_frequency(sys: control.StateSpace, *, rtol: float = 1e-10) -> tuple[float, float]:
-    """H-infinity norm and the frequency (rad/s) where it is reached.
+    r"""H-infinity norm of a continuous-time system and the frequency where it is reached.
 
     A dense logarithmic grid spanning the poles gives a first lower bound,
     polished by a golden-section search; the Hamiltonian iteration of Boyd,
     Balakrishnan, Bruinsma and Steinbuch then raises it until the level
-    ``(1 + 2 rtol)`` times the bound has no crossing left. Returns ``inf``
-    for an unstable system.
+    ``(1 + 2 rtol)`` times the bound has no crossing left.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time system (a ``control.TransferFunction`` is converted).
+    rtol : float, optional
+        Relative accuracy of the norm (default 1e-10): the iteration stops when
+        the level ``(1 + 2 rtol)`` times the lower bound crosses no singular value.
+
+    Returns
+    -------
+    norm : float
+        :math:`\sup_\omega \bar\sigma(G(j\omega))`, in the units of the outputs
+        per unit of the inputs; ``inf`` if a pole has a real part ``>= 0``.
+    frequency : float
+        Frequency of the peak, rad/s: 0 for a peak at DC, ``inf`` when the
+        feedthrough ``D`` gives the peak (and for a static gain), ``nan`` for an
+        unstable system.
+
+    Raises
+    ------
+    DimensionError
+        If ``sys`` is not a state space or transfer function, is discrete-time, or has
+        non-finite entries.
+
+    References
+    ----------
+    S. Boyd, V. Balakrishnan, P. Kabamba (1989), "A bisection method for computing
+    the H-infinity norm of a transfer matrix and related problems", Math. Control
+    Signals Systems 2:207-219. N. A. Bruinsma, M. Steinbuch (1990), "A fast
+    algorithm to compute the H-infinity norm of a transfer function matrix",
+    Systems & Control Letters 14:287-293.
+
+    Examples
+    --------
+    >>> import control
+    >>> norm, w = peak_frequency(control.ss(control.tf([1], [1, 0.2, 1])))
+    >>> round(norm, 6), round(w, 4)          # resonance at sqrt(1 - 2 zeta^2) rad/s
+    (5.025189, 0.9899)
     """
     A, B, C, D = _matrices(sys)
     if A.shape[0] and spectral_abscissa(sys) >= 0.0:
@@ -159,7 +249,33 @@ def peak_frequency(sys: control.StateSpace, *, rtol: float = 1e-10) -> tuple[flo
 
 
 def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-10) -> float:
-    """H-infinity norm of a stable continuous-time system (inf if unstable).
+    r"""H-infinity norm of a stable continuous-time system (inf if unstable).
+
+    The norm of :func:`peak_frequency`, without the frequency.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time system (a ``control.TransferFunction`` is converted).
+    rtol : float, optional
+        Relative accuracy of the Hamiltonian iteration (default 1e-10).
+
+    Returns
+    -------
+    float
+        :math:`\sup_\omega \bar\sigma(G(j\omega))`, in the units of the outputs
+        per unit of the inputs; ``inf`` if a pole has a real part ``>= 0``.
+
+    Raises
+    ------
+    DimensionError
+        If ``sys`` is not a state space or transfer function, is discrete-time, or has
+        non-finite entries.
+
+    References
+    ----------
+    Boyd, Balakrishnan & Kabamba (1989); Bruinsma & Steinbuch (1990) (see
+    :func:`peak_frequency`).
 
     Examples
     --------
@@ -171,13 +287,32 @@ def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-10) -> float:
 
 
 def h2_norm(sys: control.StateSpace) -> float:
-    """H2 norm from the Gramians (inf if unstable or with feedthrough).
+    r"""H2 norm from the Gramians (inf if unstable or with feedthrough).
 
     Both Gramians are computed in coordinates balanced by a diagonal
     similarity; when ``trace(C Wc C^T)`` and ``trace(B^T Wo B)`` disagree (a
     stiff system, e.g. poles from 0.1 to 1e6 rad/s, makes the Lyapunov
     solutions inaccurate), the norm is computed instead by integrating
     ``||G(jw)||_F^2`` over frequency, so that no inaccurate value is returned.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time system (a ``control.TransferFunction`` is converted).
+
+    Returns
+    -------
+    float
+        :math:`\sqrt{\operatorname{trace}(C W_c C^T)}`, in output units per input
+        unit times s^-1/2; ``inf`` with a feedthrough ``D`` above rounding (1e-14
+        of ``max(1, ||B|| ||C||)``) or with a pole of real part ``>= 0``; 0 for a
+        system without states or without inputs or outputs.
+
+    Raises
+    ------
+    DimensionError
+        If ``sys`` is not a state space or transfer function, is discrete-time, or has
+        non-finite entries.
 
     Examples
     --------

@@ -67,7 +67,38 @@ def _min_feedthrough(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray
 
 def admissible_feedthroughs(gp: GeneralizedPlant, b: PlantBlocks) -> tuple[np.ndarray, np.ndarray]:
     """The controller feedthroughs ``vec D_k = d0 + N theta`` that keep the H2 norm finite
-    (every D_k when there is no H2 channel)."""
+    (every D_k when there is no H2 channel).
+
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant (its sizes and whether it has an H2 channel).
+    b : PlantBlocks
+        Its blocks, ``gp.blocks()``.
+
+    Returns
+    -------
+    d0 : numpy.ndarray
+        Particular solution, ``(n_u * n_y,)`` (column-major ``vec``).
+    N : numpy.ndarray
+        Orthonormal basis of the free part, ``(n_u * n_y, k)``.
+
+    Raises
+    ------
+    AssumptionError
+        If no ``D_k`` cancels the H2 channel's feedthrough
+        (:func:`~sea_impedance.synthesis.assumptions.h2_feedthrough_parametrization`).
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> admissible_feedthroughs(gp, gp.blocks())     # no H2 channel: every D_k
+    (array([0.]), array([[1.]]))
+    """
     if gp.n_z2:
         return h2_feedthrough_parametrization(b.Dh2_w, b.Dh2_u, b.Dyw, gp.n_u, gp.n_y)
     return np.zeros(gp.n_u * gp.n_y), np.eye(gp.n_u * gp.n_y)
@@ -75,7 +106,39 @@ def admissible_feedthroughs(gp: GeneralizedPlant, b: PlantBlocks) -> tuple[np.nd
 
 def feedthrough_floor(b: PlantBlocks, dk_offset: np.ndarray, dk_basis: np.ndarray,
                       solver: str = "CLARABEL") -> float:
-    """Lowest ||Dinf_w + Dinf_u D_k D_yw|| over the admissible controller feedthroughs D_k."""
+    """Lowest ||Dinf_w + Dinf_u D_k D_yw|| over the admissible controller feedthroughs D_k.
+
+    In closed form (:func:`~sea_impedance.synthesis.hinf_floor`) when every ``D_k``
+    is admissible, else by a small SDP over ``theta``.
+
+    Parameters
+    ----------
+    b : PlantBlocks
+        Blocks of the plant.
+    dk_offset, dk_basis : numpy.ndarray
+        The admissible feedthroughs ``vec(D_k) = d0 + N theta``
+        (:func:`admissible_feedthroughs`).
+    solver : str, optional
+        CVXPY solver of the SDP (default ``"CLARABEL"``).
+
+    Returns
+    -------
+    float
+        The H-infinity floor, units of ``z_inf`` per unit of ``w``; when the SDP
+        fails, the upper bound given by ``D_k = d0``.
+
+    Examples
+    --------
+    >>> import control
+    >>> import numpy as np
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> S = control.ss([], [], [], [[1.0, 0.5, 1.0], [1.0, 0.0, 0.0]])  # z = w1 + w2/2 + u, y = w1
+    >>> b = GeneralizedPlant.from_statespace(S, n_meas=1, n_ctrl=1).blocks()
+    >>> feedthrough_floor(b, np.zeros(1), np.eye(1))           # any D_k: Parrott's bound
+    0.5
+    >>> round(feedthrough_floor(b, np.zeros(1), np.zeros((1, 0))), 4)   # D_k = 0 only
+    1.118
+    """
     n_u, n_y = b.Bu.shape[1], b.Cy.shape[0]
     if b.Dinf_w.size and dk_basis.shape[1] == n_u * n_y and not np.any(dk_offset):
         return hinf_floor(b.Dinf_w, b.Dinf_u, b.Dyw)
@@ -99,6 +162,53 @@ def static_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method:
     H2 channel's feedthrough (the H2 norm is then 0). Its norm is the floor,
     which is the optimum here; the controller is verified on ``verify`` as every
     other one is.
+
+    Parameters
+    ----------
+    design : GeneralizedPlant
+        The plant's minimal part, without states.
+    verify : GeneralizedPlant
+        The plant as given (same ``y -> u`` ports), on which the gain is checked.
+    method : {"hinf", "h2", "mixed"}
+        Recorded in the result.
+    gamma_inf, gamma_2 : float or None
+        Bounds asked for (units of ``z`` per unit of ``w``), checked by
+        :func:`verified_result`; None where not imposed.
+    solver : str
+        CVXPY solver of the feedthrough SDP.
+    t_start : float
+        ``time.perf_counter()`` at the start of the synthesis, s (for the
+        reported wall time).
+    notes : tuple of str, optional
+        Notes carried into the result (default none).
+
+    Returns
+    -------
+    SynthesisResult
+        The static controller ``D_k`` (with ``verify``'s signal names) and its
+        evidence; its certified H-infinity bound is the floor (plus rounding).
+
+    Raises
+    ------
+    SolverError
+        If the feedthrough SDP fails, or the minimizing gain makes the loop
+        through ``D_yu`` singular.
+    VerificationError
+        If the gain fails the check on ``verify`` (e.g. a bound asked below the
+        floor).
+    AssumptionError
+        If no ``D_k`` cancels the H2 channel's feedthrough.
+
+    Examples
+    --------
+    >>> import control, time
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> S = control.ss([], [], [], [[1.0, 0.5, 1.0], [1.0, 0.0, 0.0]])  # z = w1 + w2/2 + u, y = w1
+    >>> gs = GeneralizedPlant.from_statespace(S, n_meas=1, n_ctrl=1)
+    >>> res = static_design(gs, gs, method="hinf", gamma_inf=None, gamma_2=None,
+    ...                     solver="CLARABEL", t_start=time.perf_counter())
+    >>> res.controller.D, round(res.hinf_norm, 6)          # u = -y cancels w1
+    (array([[-1.]]), 0.5)
     """
     b = design.blocks()
     n_u, n_y = design.n_u, design.n_y
@@ -133,9 +243,57 @@ def static_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method:
 
 
 class LMIProblem:
-    """One plant's LMI problem: its blocks, admissible feedthroughs and the solves made."""
+    """One plant's LMI problem: its blocks, admissible feedthroughs and the solves made.
 
-    def __init__(self, gp: GeneralizedPlant, solver: str):
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant the LMIs are solved for.
+    solver : str
+        CVXPY conic solver, e.g. ``"CLARABEL"``.
+
+    Attributes
+    ----------
+    gp : GeneralizedPlant
+        The plant.
+    solver : str
+        The solver.
+    hinf, h2 : bool
+        Whether the plant has an H-infinity and an H2 channel.
+    blk : PlantBlocks
+        ``gp.blocks()``.
+    stages : list of StageInfo
+        Every solve made by :meth:`solve`, in order.
+    dk_offset, dk_basis : numpy.ndarray
+        The admissible controller feedthroughs ``vec(D_k) = d0 + N theta``.
+    floor : float
+        The H-infinity floor over those feedthroughs (:func:`feedthrough_floor`),
+        units of ``z_inf`` per unit of ``w``.
+
+    Raises
+    ------
+    AssumptionError
+        If no ``D_k`` cancels the H2 channel's feedthrough.
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> from sea_impedance.synthesis.scaling import initial_scaling
+    >>> lp = LMIProblem(gp, "CLARABEL")
+    >>> lp.hinf, lp.h2, lp.floor
+    (True, False, 0.0)
+    >>> sc = initial_scaling(gp, 1.0, 1.0)
+    >>> data, sol = lp.solve(sc, "optimize", gamma=None, nu=None, objective="gamma")
+    >>> gamma, _ = lp.certified(sol, sc)
+    >>> round(gamma, 4), [stage.purpose for stage in lp.stages]
+    (0.7321, ['optimize'])
+    """
+
+    def __init__(self, gp: GeneralizedPlant, solver: str) -> None:
         self.gp, self.solver = gp, solver
         self.hinf, self.h2 = gp.n_zinf > 0, gp.n_z2 > 0
         self.blk = gp.blocks()
@@ -145,6 +303,32 @@ class LMIProblem:
 
     def solve(self, sc: Scaling, purpose: str, *, gamma: float | None, nu: float | None,
               objective: str, bound: float | None = 1e6) -> tuple[LMIData, LMISolution]:
+        """Solve the LMIs in the coordinates ``sc`` and record the stage.
+
+        Parameters
+        ----------
+        sc : Scaling
+            Coordinates of the solve.
+        purpose : str
+            Label of the stage in :attr:`stages`.
+        gamma : float or None
+            Fixed H-infinity bound in the plant's units (scaled by ``sc.c1``);
+            None makes it a variable.
+        nu : float or None
+            Fixed H2 bound squared in the plant's units (scaled by ``sc.c2**2``);
+            None makes it a variable.
+        objective : {"gamma", "nu", "center"}
+            As in :func:`~sea_impedance.synthesis.lmi.solve_lmi`.
+        bound : float or None, optional
+            Bound on the mean eigenvalue of ``X`` and ``Y`` (default 1e6).
+
+        Returns
+        -------
+        data : LMIData
+            The scaled plant.
+        sol : LMISolution
+            The solution, bounds in scaled units (see :meth:`certified`).
+        """
         data = scaled_data(self.gp, self.dk_offset, self.dk_basis, sc)
         # Bounds in scaled units: gamma_s = c1 gamma, nu_s = c2^2 nu.
         g_s = None if gamma is None else sc.c1 * gamma
@@ -156,7 +340,22 @@ class LMIProblem:
         return data, sol
 
     def certified(self, sol: LMISolution, sc: Scaling) -> tuple[float | None, float | None]:
-        """The bounds a solution certifies, in the plant's units (H2 as a norm, not squared)."""
+        """The bounds a solution certifies, in the plant's units (H2 as a norm, not squared).
+
+        Parameters
+        ----------
+        sol : LMISolution
+            A solution of :meth:`solve`.
+        sc : Scaling
+            The coordinates it was solved in.
+
+        Returns
+        -------
+        gamma : float or None
+            ``sol.gamma / sc.c1``; None without an H-infinity channel or bound.
+        h2 : float or None
+            ``sqrt(sol.nu) / sc.c2``; None without an H2 channel or bound.
+        """
         g = sol.gamma / sc.c1 if (self.hinf and sol.gamma is not None) else None
         v = float(np.sqrt(sol.nu)) / sc.c2 if (self.h2 and sol.nu is not None) else None
         return g, v
@@ -419,6 +618,70 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
     equal; a regularization only adds inputs and outputs, so it bounds them).
     ``tighten`` bisects the optimized bound with feasibility solves (stage 2b);
     None does so when a solve so far broke down.
+
+    What is optimized follows from the bounds: the H-infinity level when
+    ``design`` has an H-infinity channel and ``gamma_inf`` is None, else the H2
+    level when it has an H2 channel and ``gamma_2`` is None, else nothing (a
+    feasibility problem, solved centered).
+
+    Parameters
+    ----------
+    design : GeneralizedPlant
+        The plant the LMIs are solved for (minimal part or regularization).
+    verify : GeneralizedPlant
+        The plant the controller is checked on (the user's).
+    method : {"hinf", "h2", "mixed"}
+        Recorded in the result.
+    gamma_inf, gamma_2 : float or None
+        Fixed bounds on the H-infinity and H2 norms (units of ``z`` per unit of
+        ``w``); None to optimize that channel.
+    solver : str
+        CVXPY conic solver.
+    tolerance : float
+        Relative back-off of the optimized bound before the centering solve, and
+        the relative accuracy of the refinements (e.g. 0.002).
+    t_start : float
+        ``time.perf_counter()`` at the start of the synthesis, s.
+    notes : tuple of str, optional
+        Notes carried into the result (default none).
+    tighten : bool or None, optional
+        Run stage 2b always (True), never (False) or when unsure (None, default).
+
+    Returns
+    -------
+    SynthesisResult
+        The first recovered controller that passes :func:`verified_result`.
+
+    Raises
+    ------
+    InfeasibleSpecificationError
+        If a solve reports the bounds infeasible (``best_achievable`` None).
+    SolverError
+        If the solver fails in every starting coordinate system.
+    VerificationError
+        If no recovered controller passes the independent check.
+    AssumptionError
+        If no ``D_k`` cancels the H2 channel's feedthrough.
+
+    References
+    ----------
+    Scherer, Gahinet & Chilali (1997), "Multiobjective output-feedback control via
+    LMI optimization", IEEE TAC 42(7):896-911, Section IV.
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> import time
+    >>> res = lmi_design(gp, gp, method="hinf", gamma_inf=None, gamma_2=None, solver="CLARABEL",
+    ...                  tolerance=0.002, t_start=time.perf_counter())
+    >>> round(res.certified_hinf, 4), res.hinf_norm <= res.certified_hinf   # 0.2 % above 0.7321
+    (0.7335, True)
+    >>> res.notes
+    ("controller recovered from the 'center' LMI solution",)
     """
     lp = LMIProblem(design, solver)
     if lp.hinf and gamma_inf is None:
@@ -466,7 +729,73 @@ def verified_result(gp: GeneralizedPlant, K: control.StateSpace, *, method: str,
 
     Stability from the closed-loop eigenvalues, the H-infinity norm by grid,
     golden-section polish and Hamiltonian iteration, the H2 norm by Gramian;
-    each compared with the certified bounds and with the bounds asked for.
+    each compared with the certified bounds and with the bounds asked for
+    (to a relative 1e-6).
+
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant as given.
+    K : control.StateSpace
+        The controller from ``y`` to ``u``.
+    method : {"hinf", "h2", "mixed"}
+        Recorded in the result.
+    gamma_inf, gamma_2 : float or None
+        Bounds asked for (units of ``z`` per unit of ``w``); None where not imposed.
+    cert_hinf, cert_h2 : float or None
+        Bounds certified by the solver; None where nothing is certified.
+    floor : float
+        The H-infinity floor from the feedthrough, recorded in the result.
+    solver : str
+        Solver name recorded in :class:`~sea_impedance.synthesis.SolverInfo`.
+    status : str
+        Status of the solve that produced ``K``.
+    stages : list of StageInfo
+        The solves made.
+    t_start : float
+        ``time.perf_counter()`` at the start of the synthesis, s.
+    notes : tuple of str, optional
+        Notes carried into the result (default none).
+    origin : str, optional
+        Where ``K`` came from, for the error message (default
+        ``"the LMI solution"``).
+
+    Returns
+    -------
+    SynthesisResult
+        ``K`` with its closed loop, verified norms (H-infinity of ``z_inf`` and H2
+        of ``z_2``, or of all of ``z`` when the plant has one channel), stability and
+        peak frequency (rad/s).
+
+    Raises
+    ------
+    VerificationError
+        If the closed loop is unstable, or a verified norm exceeds a certified
+        bound or a bound asked for.
+    DimensionError
+        If ``K`` does not fit the plant (:func:`~sea_impedance.synthesis.closed_loop`).
+    AssumptionError
+        If the loop is ill posed.
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> K = control.ss([], [], [], [[-0.5]])
+    >>> res = verified_result(gp, K, method="hinf", gamma_inf=None, gamma_2=None, cert_hinf=None,
+    ...                       cert_h2=None, floor=0.0, solver="none", status="optimal",
+    ...                       stages=[], t_start=0.0)
+    >>> res.stable, round(res.hinf_norm, 4), res.h2_norm     # feedthrough: infinite H2 norm
+    (True, 0.7676, inf)
+    >>> verified_result(gp, K, method="hinf", gamma_inf=0.5, gamma_2=None, cert_hinf=None,
+    ...                 cert_h2=None, floor=0.0, solver="none", status="optimal",
+    ...                 stages=[], t_start=0.0)
+    Traceback (most recent call last):
+        ...
+    sea_impedance.errors.VerificationError: the controller recovered from the LMI solution failed ...
     """
     cl = closed_loop(gp, K)
     stable = is_stable(cl)

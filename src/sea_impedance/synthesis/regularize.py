@@ -71,6 +71,39 @@ def minimal_plant(gp: GeneralizedPlant, *, tol: float = 1e-10) -> GeneralizedPla
     The reduction is made in coordinates balanced by a diagonal similarity
     (so that badly scaled plants are not truncated) with orthogonal staircase
     steps. The partitions and signal names are kept.
+
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant.
+    tol : float, optional
+        Relative rank tolerance of the staircase steps (default 1e-10, relative to
+        the larger of ``||A||`` and ``||B||``).
+
+    Returns
+    -------
+    GeneralizedPlant
+        ``gp`` itself when it is already minimal (or has no states); otherwise the
+        minimal part, whose states are the original states that span it best
+        (so that removing an added, uncoupled mode gives back the plant as it was).
+
+    References
+    ----------
+    A. Varga (1991), "Minimal realization procedures based on balancing and related
+    techniques" (orthogonal staircase reduction).
+
+    Examples
+    --------
+    >>> import control
+    >>> import numpy as np
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> A = np.diag([-1.0, -2.0])                     # the second mode is neither driven nor seen
+    >>> B = np.array([[1.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    >>> C = np.array([[1.0, 0.0], [0.0, 0.0], [1.0, 0.0]])
+    >>> D = np.array([[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])
+    >>> gp = GeneralizedPlant.from_statespace(control.ss(A, B, C, D), n_meas=1, n_ctrl=1)
+    >>> minimal_plant(gp).sys.A
+    array([[-1.]])
     """
     sys = gp.sys
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
@@ -107,6 +140,27 @@ def singular_structure(gp: GeneralizedPlant) -> tuple[str, ...]:
     ``D_yw`` without full row rank (a noise-free measurement combination), or
     the performance outputs' control feedthrough without full column rank
     (a control direction that costs nothing at high frequency).
+
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant. ``D_zu`` is ``Dinf_u`` when there is an H-infinity channel,
+        else ``Dh2_u``.
+
+    Returns
+    -------
+    tuple of str
+        One sentence per failing condition (ranks relative to 1e-9 of the largest
+        singular value); empty for a regular plant.
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0], [0, 1.0], [0, 0]])       # y = x: no measurement noise
+    >>> singular_structure(GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1))
+    ('D_yw has no full row rank (a combination of the measurements is noise-free)',)
     """
     b = gp.blocks()
     reasons = []
@@ -138,6 +192,45 @@ def regularized_plant(gp: GeneralizedPlant, eps: float, *, states: bool) -> Gene
     plant is the sub-block from the original ``w`` to the original ``z``. Sizes
     are relative to the plant's own blocks in coordinates balanced by a
     diagonal similarity.
+
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant.
+    eps : float
+        Relative size of the fictitious channels (e.g. 1e-2 to 1e-6): measurement
+        noise ``eps ||D_yw||`` (or ``eps ||C_y||`` when ``D_yw = 0``) in the
+        directions ``D_yw`` leaves noise-free, and a control penalty
+        ``eps ||D_zu||`` (or ``eps ||C_z|| ||B_u|| / ||A||`` when ``D_zu = 0``)
+        in the control directions ``D_zu`` does not weigh.
+    states : bool
+        Also add process noise on every state and a penalty on every state, each of
+        relative size ``eps``.
+
+    Returns
+    -------
+    GeneralizedPlant
+        The regularized plant, with the same states, ``u`` and ``y``; the extra
+        inputs are named ``w_reg0, w_reg1, ...`` and the extra outputs
+        ``z_reg0, z_reg1, ...``.
+
+    References
+    ----------
+    K. Zhou, J. C. Doyle, K. Glover (1996), *Robust and Optimal Control*, Prentice
+    Hall, Chapter 17 (relaxing the rank assumptions of the H-infinity problem).
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0], [0, 1.0], [0, 0]])       # y = x: no measurement noise
+    >>> reg = regularized_plant(GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1),
+    ...                         1e-3, states=False)
+    >>> reg.input_names, reg.blocks().Dyw
+    (['u[0]', 'w_reg0', 'u[1]'], array([[0.   , 0.001]]))
+    >>> singular_structure(reg)
+    ()
     """
     b: PlantBlocks = gp.blocks()
     n = b.A.shape[0]

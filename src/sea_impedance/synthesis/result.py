@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Protocol
 
 import control
 import numpy as np
@@ -13,9 +13,37 @@ from ..lti import poles
 __all__ = ["SynthesisResult", "SolverInfo", "StageInfo"]
 
 
+class _Summarized(Protocol):
+    """What the result needs of the metrics a later layer attaches: a summary."""
+
+    def summary(self) -> str: ...
+
+
 @dataclass(frozen=True)
 class StageInfo:
-    """One LMI solve: its purpose, status, iterations and time (s)."""
+    """One LMI solve (or Riccati gamma-iteration): its purpose, status, iterations and time.
+
+    Attributes
+    ----------
+    purpose : str
+        What the solve was for, e.g. ``"optimize (LQG-balanced)"``, ``"center"``.
+    status : str
+        Solver status (CVXPY's, e.g. ``"optimal"``, ``"optimal_inaccurate"``,
+        ``"infeasible"``; ``"solver_error"`` for a numerical breakdown).
+    iterations : int
+        Interior-point iterations (Riccati tests for the Riccati route); -1 when
+        the solver reported none.
+    setup_time : float
+        Time to load the data into the (cached) problem, s.
+    solve_time : float
+        Time of the solve itself, s.
+
+    Examples
+    --------
+    >>> stage = StageInfo("center", "optimal", 12, 0.002, 0.03)
+    >>> stage.status, stage.iterations
+    ('optimal', 12)
+    """
 
     purpose: str
     status: str
@@ -31,15 +59,23 @@ class SolverInfo:
     Attributes
     ----------
     name : str
-        Solver used (e.g. ``"CLARABEL"``).
+        Solver used (e.g. ``"CLARABEL"``; ``"RICCATI"`` for the Riccati route).
     status : str
         Status of the solve that produced the controller.
     iterations : int
-        Interior-point iterations, summed over all stages.
+        Interior-point iterations, summed over all stages (unknown counts left out).
     time : float
         Wall time of the whole synthesis, s (formulation, solves, verification).
     stages : tuple of StageInfo
         Each LMI solve in order.
+
+    Examples
+    --------
+    >>> info = SolverInfo("CLARABEL", "optimal", 40, 0.25,
+    ...                   (StageInfo("optimize", "optimal", 15, 0.01, 0.05),
+    ...                    StageInfo("center", "optimal", 25, 0.01, 0.08)))
+    >>> info.name, len(info.stages)
+    ('CLARABEL', 2)
     """
 
     name: str
@@ -52,6 +88,11 @@ class SolverInfo:
 @dataclass(frozen=True)
 class SynthesisResult:
     """A verified controller and the evidence for it.
+
+    Returned by :func:`~sea_impedance.synthesis.hinf_synthesis`,
+    :func:`~sea_impedance.synthesis.h2_synthesis` and
+    :func:`~sea_impedance.synthesis.mixed_synthesis` only after the independent check. The norms are in
+    the units of ``z`` per unit of ``w`` (the H2 norm times s^-1/2).
 
     Attributes
     ----------
@@ -78,6 +119,34 @@ class SynthesisResult:
         Lowest H-infinity norm any admissible controller can reach because of
         the feedthrough (0 when the feedthrough imposes none).
     solver_info : SolverInfo
+        What the solver (or the Riccati route, ``name="RICCATI"``) did.
+    peak_frequency : float
+        Frequency of the verified H-infinity norm, rad/s (``inf`` when the
+        feedthrough gives it, ``nan`` if unknown).
+    notes : tuple of str
+        How the controller was obtained (route, regularization, recovery),
+        one sentence each.
+    metrics : object or None
+        The design's quality in physical units
+        (:class:`sea_impedance.analysis.metrics.DesignMetrics`), set by
+        :func:`sea_impedance.design_impedance_controller`; None for a generic
+        synthesis. Only its ``summary()`` is used here.
+    h2_minimized : bool
+        False when the H2 norm is finite but was not minimized (the mixed LMIs
+        failed at the H-infinity bound and the controller is the H-infinity one
+        with a roll-off); True otherwise.
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import hinf_synthesis
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])
+    >>> res = hinf_synthesis(P, n_meas=1, n_ctrl=1)
+    >>> res.method, res.stable, res.solver_info.name
+    ('hinf', True, 'RICCATI')
+    >>> round(res.hinf_norm, 4), res.hinf_norm <= res.certified_hinf
+    (0.7329, True)
     """
 
     controller: control.StateSpace
@@ -94,7 +163,7 @@ class SynthesisResult:
     solver_info: SolverInfo
     peak_frequency: float = float("nan")
     notes: tuple[str, ...] = field(default=())
-    metrics: Any = None
+    metrics: _Summarized | None = None
     """The design's quality in physical units (:class:`sea_impedance.analysis.metrics.DesignMetrics`),
     set by :func:`sea_impedance.design_impedance_controller`; None for a generic synthesis."""
     h2_minimized: bool = True
@@ -108,11 +177,20 @@ class SynthesisResult:
 
     @property
     def closed_loop_poles(self) -> np.ndarray:
-        """The poles of the closed loop on the generalized plant."""
+        """The poles of the closed loop on the generalized plant, rad/s."""
         return poles(self.closed_loop)
 
     def summary(self) -> str:
-        """A short human-readable account of the result."""
+        """A short human-readable account of the result.
+
+        Returns
+        -------
+        str
+            Lines giving the method, solver, status and wall time (ms), the bounds
+            asked, certified and verified, the feedthrough floor, the controller's
+            order and fastest pole (rad/s), the notes, and the metrics' summary
+            when set.
+        """
         def fmt(x: float | None) -> str:
             return "-" if x is None else f"{x:.6g}"
         lines = [

@@ -53,6 +53,34 @@ class RiccatiSolution:
     ``consistent`` is False when a level below ``lower`` passed the test after
     all (:data:`PROBES`): the test gave a false "no" on the way, so ``upper`` is
     not known to be near the optimum and the caller must not trust it alone.
+
+    Attributes
+    ----------
+    Ak, Bk, Ck, Dk : numpy.ndarray
+        The central controller from ``y`` to ``u`` of the plant as given (``D_yu``
+        and the scalings of ``u`` and ``y`` undone), order ``n``:
+        ``(n, n)``, ``(n, n_y)``, ``(n_u, n)``, ``(n_u, n_y)``.
+    gamma : float
+        The level of this controller (units of ``z`` per unit of ``w``).
+    lower : float
+        The highest level that failed the test, or the feedthrough floor.
+    upper : float
+        The lowest level that passed the test.
+    tests : int
+        Riccati tests made so far.
+    consistent : bool
+        False when a level below ``lower`` passed (see above); True by default.
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> blk = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1).blocks()
+    >>> sol = next(riccati_hinf(blk, tolerance=0.002))
+    >>> sol.lower < sol.upper < sol.gamma, sol.consistent
+    (True, True)
     """
 
     Ak: np.ndarray
@@ -88,6 +116,29 @@ def regular(blk: PlantBlocks) -> bool:
     measurements) to unit norm, a change of units that does not change the
     problem, to 1e-7 of its largest singular value. Imaginary-axis zeros are
     not tested here: with them, no level passes the Riccati test.
+
+    Parameters
+    ----------
+    blk : PlantBlocks
+        Blocks of the generalized plant; ``D_zu`` is ``Dinf_u`` (the H-infinity
+        channel).
+
+    Returns
+    -------
+    bool
+        True when both ranks are full (an empty block counts as full).
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> blk = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1).blocks()
+    >>> regular(blk)
+    True
+    >>> regular(blk._replace(Dyw=blk.Dyw * 0))     # noise-free measurement: singular
+    False
     """
     def full(M: np.ndarray, axis: int) -> bool:
         rank = M.shape[1 - axis]
@@ -338,6 +389,43 @@ def riccati_hinf(blk: PlantBlocks, *, tolerance: float,
     measured disturbance) the test fails on conditioning first. Yields nothing when the plant is not regular,
     has no states, or no level up to ``max_gamma`` passes; the caller then uses
     the LMI route.
+
+    Parameters
+    ----------
+    blk : PlantBlocks
+        Blocks of the generalized plant; all of ``z`` is the H-infinity channel
+        (``Cinf``, ``Dinf_w``, ``Dinf_u``).
+    tolerance : float
+        Relative width of the search (see above), e.g. 0.002.
+    max_gamma : float, optional
+        Highest level searched (default 1e12), units of ``z`` per unit of ``w``.
+
+    Yields
+    ------
+    RiccatiSolution
+        The central controller at each back-off level that passes the test and
+        gives finite matrices, lowest level first.
+
+    References
+    ----------
+    K. Glover, J. C. Doyle (1988), "State-space formulae for all stabilizing
+    controllers that satisfy an H-infinity norm bound and relations to risk
+    sensitivity", Systems & Control Letters 11:167-172; Doyle, Glover,
+    Khargonekar & Francis (1989), "State-space solutions to standard H2 and
+    H-infinity control problems", IEEE TAC 34(8):831-847; Zhou, Doyle & Glover
+    (1996), *Robust and Optimal Control*, Chapter 17 (the general case, with
+    ``D11 != 0``, whose formulae and symbols are used).
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> blk = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1).blocks()
+    >>> sol = next(riccati_hinf(blk, tolerance=0.002))
+    >>> round(sol.lower, 4), round(sol.upper, 4), round(sol.gamma, 4)
+    (0.732, 0.7322, 0.7329)
     """
     if not regular(blk) or blk.Cinf.shape[0] == 0 or blk.A.shape[0] == 0:
         return

@@ -34,7 +34,36 @@ DESIGN_ERRORS = (SolverError, VerificationError)
 
 @dataclass(frozen=True)
 class Ask:
-    """One synthesis request: the method, the bounds fixed, the solver options."""
+    """One synthesis request: the method, the bounds fixed, the solver options.
+
+    Attributes
+    ----------
+    method : {"hinf", "h2", "mixed"}
+        The public function that asked.
+    gamma_inf, gamma_2 : float or None
+        Fixed bounds on the H-infinity and H2 norms (units of ``z`` per unit of
+        ``w``); None to optimize (or leave free) that channel.
+    solver : str
+        CVXPY conic solver, upper case (e.g. ``"CLARABEL"``).
+    tolerance : float
+        Relative back-off of the optimized bound, in (0, 0.5).
+    t_start : float
+        ``time.perf_counter()`` at the start of the synthesis, s.
+    algorithm : {"lmi", "auto", "riccati"}, optional
+        Route of an H-infinity design (default ``"lmi"``; see
+        :func:`~sea_impedance.synthesis.hinf_synthesis`).
+
+    Examples
+    --------
+    >>> import control, time
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> ask = Ask("hinf", None, None, "CLARABEL", 0.002, time.perf_counter(), "auto")
+    >>> ask.optimizes(gp), ask.with_bounds(1.0, None).gamma_inf
+    (True, 1.0)
+    """
 
     method: str
     gamma_inf: float | None
@@ -45,14 +74,49 @@ class Ask:
     algorithm: str = "lmi"
 
     def optimizes(self, gp: GeneralizedPlant) -> bool:
-        """True unless every channel of the plant has a fixed bound (a feasibility problem)."""
+        """True unless every channel of the plant has a fixed bound (a feasibility problem).
+
+        Parameters
+        ----------
+        gp : GeneralizedPlant
+            The plant (which channels it has).
+
+        Returns
+        -------
+        bool
+            Whether some channel of ``gp`` has no fixed bound.
+        """
         return (gp.n_zinf > 0 and self.gamma_inf is None) or (gp.n_z2 > 0 and self.gamma_2 is None)
 
     def value(self, res: SynthesisResult) -> float:
-        """The verified value of what is optimized."""
+        """The verified value of what is optimized.
+
+        Parameters
+        ----------
+        res : SynthesisResult
+            A verified result for this request.
+
+        Returns
+        -------
+        float
+            ``res.hinf_norm`` when ``gamma_inf`` is None (and the design is not a
+            pure H2 one), else ``res.h2_norm``.
+        """
         return res.hinf_norm if self.gamma_inf is None and res.method != "h2" else res.h2_norm
 
     def with_bounds(self, gamma_inf: float | None, gamma_2: float | None) -> Ask:
+        """The same request with other bounds.
+
+        Parameters
+        ----------
+        gamma_inf, gamma_2 : float or None
+            The new fixed bounds (None: free).
+
+        Returns
+        -------
+        Ask
+            A copy with these bounds and every other field kept.
+        """
         return Ask(self.method, gamma_inf, gamma_2, self.solver, self.tolerance, self.t_start,
                     self.algorithm)
 
@@ -67,8 +131,46 @@ def design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
     the regularized plants of ``regularize.py`` are solved with decreasing
     ``eps`` and the best controller verified on the user's plant is kept.
 
-    Raises InfeasibleSpecificationError when the plant as given is reported
-    infeasible, else the last SolverError or VerificationError.
+    A reduced plant without states gets the static gain of
+    :func:`~sea_impedance.synthesis.pipeline.static_design`; with
+    ``ask.algorithm`` ``"auto"`` or ``"riccati"`` the Riccati route is tried first.
+
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant as given; every controller is verified on it.
+    ask : Ask
+        The request.
+
+    Returns
+    -------
+    SynthesisResult
+        The verified controller; for an optimization the best over the routes
+        tried.
+
+    Raises
+    ------
+    InfeasibleSpecificationError
+        If the LMIs of the plant as given (its minimal part) are reported
+        infeasible at the bounds (the regularizations are then not tried).
+    SolverError
+        If no route gives a verified controller (including the Riccati route alone
+        with ``algorithm="riccati"``).
+    VerificationError
+        If the static gain fails the check.
+    AssumptionError
+        If no ``D_k`` cancels the H2 channel's feedthrough.
+
+    Examples
+    --------
+    >>> import control, time
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> res = design(gp, Ask("hinf", None, None, "CLARABEL", 0.002, time.perf_counter(), "auto"))
+    >>> res.solver_info.name, round(res.hinf_norm, 4), confirmed(res)
+    ('RICCATI', 0.7329, True)
     """
     reduced = minimal_plant(gp)
     notes: tuple[str, ...] = ()
@@ -199,6 +301,34 @@ def confirmed(res: SynthesisResult) -> bool:
 
     Otherwise the optimum is not confirmed: in poor coordinates a solve can
     report success far above the optimum while the refining solves break down.
+
+    Parameters
+    ----------
+    res : SynthesisResult
+        A verified result.
+
+    Returns
+    -------
+    bool
+        True when ``res.solver_info.status`` is ``"optimal"`` and every stage ended
+        ``"optimal"`` or ``"optimal_inaccurate"``.
+
+    Examples
+    --------
+    >>> from sea_impedance.synthesis import StageInfo
+    >>> from sea_impedance.synthesis.pipeline import verified_result
+    >>> import control, time
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> stages = [StageInfo("optimize", "solver_error", -1, 0.0, 0.0)]
+    >>> res = verified_result(gp, control.ss([], [], [], [[-0.5]]), method="hinf",
+    ...                       gamma_inf=None, gamma_2=None, cert_hinf=None, cert_h2=None,
+    ...                       floor=0.0, solver="CLARABEL", status="optimal", stages=stages,
+    ...                       t_start=0.0)
+    >>> confirmed(res)                       # a stage broke down
+    False
     """
     return res.solver_info.status == "optimal" and all(
         stage.status in ("optimal", "optimal_inaccurate") for stage in res.solver_info.stages)

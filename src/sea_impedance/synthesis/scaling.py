@@ -26,7 +26,36 @@ __all__ = ["Scaling", "scaled_data", "initial_scaling", "unscale_controller", "L
 
 @dataclass
 class Scaling:
-    """x = T x_s, u = Su u_s, y_s = Sy y, z_inf,s = c1 z_inf, z_2,s = c2 z_2."""
+    """x = T x_s, u = Su u_s, y_s = Sy y, z_inf,s = c1 z_inf, z_2,s = c2 z_2.
+
+    The coordinates of one LMI solve (subscript ``s``); ``w`` is not scaled. A
+    controller ``D_k`` of the plant is ``Su D_k,s Sy``.
+
+    Attributes
+    ----------
+    T : numpy.ndarray
+        State transformation, ``(n, n)``, invertible.
+    Su : numpy.ndarray
+        Control scaling, ``(n_u, n_u)``, invertible (in units of ``u``).
+    Sy : numpy.ndarray
+        Measurement scaling, ``(n_y, n_y)``, invertible (per unit of ``y``).
+    c1, c2 : float
+        Positive weights of the H-infinity and H2 channels (typically the
+        reciprocal of their bound, so that a bound of 1 is asked in scaled units).
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> from sea_impedance.synthesis.pipeline import admissible_feedthroughs
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> d0, N = admissible_feedthroughs(gp, gp.blocks())
+    >>> sc = initial_scaling(gp, 1.0, 1.0)
+    >>> sc.Su.round(4), sc.Sy.round(4), sc.c1
+    (array([[0.7071]]), array([[0.7071]]), 1.0)
+    """
 
     T: np.ndarray
     Su: np.ndarray
@@ -37,6 +66,42 @@ class Scaling:
 
 def scaled_data(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarray,
                  sc: Scaling) -> LMIData:
+    """The plant in the coordinates of a scaling, as the LMIs take it.
+
+    ``A_s = T^-1 A T``, ``Bw_s = T^-1 Bw``, ``Bu_s = T^-1 Bu Su``,
+    ``Cinf_s = c1 Cinf T``, ``Dinf_w,s = c1 Dinf_w``, ``Dinf_u,s = c1 Dinf_u Su`` (and
+    likewise for ``z_2`` with ``c2``), ``Cy_s = Sy Cy T``, ``Dyw_s = Sy Dyw``; the
+    admissible feedthroughs are mapped by ``vec(D_k,s) = (Sy^-T kron Su^-1) vec(D_k)``.
+    ``D_yu`` is left out (see :func:`unscale_controller`).
+
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant.
+    dk_offset, dk_basis : numpy.ndarray
+        Its admissible controller feedthroughs ``vec(D_k) = d0 + N theta``,
+        ``(n_u * n_y,)`` and ``(n_u * n_y, k)``.
+    sc : Scaling
+        The coordinates.
+
+    Returns
+    -------
+    LMIData
+        The scaled blocks (dimensionless).
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> from sea_impedance.synthesis.pipeline import admissible_feedthroughs
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> d0, N = admissible_feedthroughs(gp, gp.blocks())
+    >>> data = scaled_data(gp, d0, N, initial_scaling(gp, 1.0, 1.0))
+    >>> data.Bu.round(4), data.Cy.round(4)
+    (array([[0.7071]]), array([[0.7071]]))
+    """
     b = gp.blocks()
     Ti = np.linalg.inv(sc.T)
     Su, Sy = sc.Su, sc.Sy
@@ -52,6 +117,37 @@ def scaled_data(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarra
 
 
 def initial_scaling(gp: GeneralizedPlant, c1: float, c2: float) -> Scaling:
+    """Channel scalings to unit norm and diagonally balanced states: the first coordinates.
+
+    Each control is scaled by the reciprocal norm of its column of
+    ``[Bu; Dinf_u; Dh2_u]``, each measurement by that of its row of ``[Cy, Dyw]``
+    (a zero norm counts as 1); ``T`` is the diagonal similarity (powers of 2) that
+    balances ``A`` (``scipy.linalg.matrix_balance``).
+
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant.
+    c1, c2 : float
+        Weights of the H-infinity and H2 channels, kept as given.
+
+    Returns
+    -------
+    Scaling
+        The coordinates (diagonal ``T``, ``Su``, ``Sy``).
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> from sea_impedance.synthesis.pipeline import admissible_feedthroughs
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> d0, N = admissible_feedthroughs(gp, gp.blocks())
+    >>> initial_scaling(gp, 2.0, 1.0).Su.round(4)   # the column [Bu; Dinf_u] = [1; 0; 1]
+    array([[0.7071]])
+    """
     b = gp.blocks()
     n = b.A.shape[0]
 
@@ -71,6 +167,38 @@ def initial_scaling(gp: GeneralizedPlant, c1: float, c2: float) -> Scaling:
 
 
 def unscale_controller(Ak, Bk, Ck, Dk, sc: Scaling, Dyu: np.ndarray) -> control.StateSpace:
+    """The controller of the plant as given from one recovered in scaled coordinates.
+
+    Undoes the channel scalings (``Bk Sy``, ``Su Ck``, ``Su Dk Sy``; the state
+    transformation ``T`` does not enter the controller), restores ``D_yu`` by
+    ``K = (I + K0 D_yu)^-1 K0``, and balances the controller's realization by a
+    diagonal similarity (which does not change ``K(s)``).
+
+    Parameters
+    ----------
+    Ak, Bk, Ck, Dk : numpy.ndarray
+        The controller recovered from the LMI solution
+        (:func:`~sea_impedance.synthesis.lmi.recover_controller`), scaled units.
+    sc : Scaling
+        The coordinates of that solution.
+    Dyu : numpy.ndarray
+        The plant's feedthrough from ``u`` to ``y``, ``(n_y, n_u)``.
+
+    Returns
+    -------
+    control.StateSpace
+        The controller from ``y`` to ``u`` in the plant's units (without signal
+        names).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> sc = Scaling(T=np.eye(1), Su=np.array([[2.0]]), Sy=np.array([[0.5]]), c1=1.0, c2=1.0)
+    >>> K = unscale_controller(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)),
+    ...                        np.array([[-3.0]]), sc, np.zeros((1, 1)))
+    >>> K.D                                  # Su Dk Sy
+    array([[-3.]])
+    """
     Bk, Ck, Dk = Bk @ sc.Sy, sc.Su @ Ck, sc.Su @ Dk @ sc.Sy
     if np.any(Dyu):
         # Undo the removal of D_yu: K = (I + K0 D_yu)^-1 K0 in state space.
@@ -92,7 +220,24 @@ def unscale_controller(Ak, Bk, Ck, Dk, sc: Scaling, Dyu: np.ndarray) -> control.
 
 @dataclass(frozen=True)
 class LQGStart:
-    """LQG-balanced coordinates and the norms an LQG controller reaches (scaled units)."""
+    """LQG-balanced coordinates and the norms an LQG controller reaches (scaled units).
+
+    Attributes
+    ----------
+    T : numpy.ndarray
+        State transformation to LQG-balanced coordinates, ``(n, n)``.
+    hinf : float
+        H-infinity norm of the ``z_inf`` channel with the LQG controller (``inf``
+        when not computed, the channel is empty or the loop is unstable).
+    h2 : float
+        H2 norm of the ``z_2`` channel with the LQG controller (``inf`` likewise).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> LQGStart(T=np.eye(2), hinf=1.5, h2=float("inf")).hinf
+    1.5
+    """
 
     T: np.ndarray
     hinf: float
@@ -110,6 +255,35 @@ def lqg_start(data: LMIData, *, estimate: bool = True) -> LQGStart | None:
     channels when no bound is given. Small regularization keeps singular
     problems (no penalty on u) solvable. Returns None when a Riccati equation
     cannot be solved. With ``estimate=False`` the norms are not computed (inf).
+
+    Parameters
+    ----------
+    data : LMIData
+        The plant in the current coordinates.
+    estimate : bool, optional
+        Compute the closed-loop norms of the LQG controller (default True).
+
+    Returns
+    -------
+    LQGStart or None
+        ``T`` with ``T^-1 P_f T^-T = T^T P_c T`` diagonal
+        (:func:`~sea_impedance.synthesis.lmi.balancing_transform` of the filter and
+        control Riccati solutions) and the norm estimates, in the scaled units of
+        ``data``; None without states, when a Riccati equation fails or a solution
+        is not positive definite.
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> from sea_impedance.synthesis.pipeline import admissible_feedthroughs
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> d0, N = admissible_feedthroughs(gp, gp.blocks())
+    >>> start = lqg_start(scaled_data(gp, d0, N, initial_scaling(gp, 1.0, 1.0)))
+    >>> round(start.hinf, 4), start.h2           # no H2 channel
+    (0.9215, inf)
     """
     n = data.A.shape[0]
     if n == 0:
@@ -163,6 +337,41 @@ def lqg_scaling(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarra
     realizations of the same plant lead to the same scaled problem. With
     ``estimate=False`` the LQG norms are not computed (inf): a design with
     every bound fixed needs only the coordinates.
+
+    Parameters
+    ----------
+    gp : GeneralizedPlant
+        The plant.
+    dk_offset, dk_basis : numpy.ndarray
+        Its admissible controller feedthroughs ``vec(D_k) = d0 + N theta``.
+    base : Scaling
+        Starting coordinates: its ``T``, ``c1`` and ``c2`` are used, its ``Su``
+        and ``Sy`` are replaced.
+    estimate : bool, optional
+        Compute the LQG controller's norms (default True).
+
+    Returns
+    -------
+    scaling : Scaling or None
+        The LQG-balanced coordinates with their channel scalings (those of the
+        first pass when the second fails); None when the first pass finds no LQG
+        solution.
+    start : LQGStart or None
+        The LQG solution and its norm estimates (scaled units); None when it
+        cannot be computed.
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant
+    >>> from sea_impedance.synthesis.pipeline import admissible_feedthroughs
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> d0, N = admissible_feedthroughs(gp, gp.blocks())
+    >>> sc, start = lqg_scaling(gp, d0, N, initial_scaling(gp, 1.0, 1.0))
+    >>> sc.Su.round(4), round(start.hinf, 4)
+    (array([[0.7071]]), 0.9215)
     """
     b = gp.blocks()
     unit = Scaling(T=base.T, Su=np.eye(b.Bu.shape[1]), Sy=np.eye(b.Cy.shape[0]), c1=base.c1,
@@ -188,4 +397,35 @@ def lqg_scaling(gp: GeneralizedPlant, dk_offset: np.ndarray, dk_basis: np.ndarra
 
 
 def rebalanced(sc: Scaling, sol: LMISolution, c1: float, c2: float) -> Scaling:
+    """Coordinates where a solution's Lyapunov blocks are equal and diagonal.
+
+    Parameters
+    ----------
+    sc : Scaling
+        The coordinates ``sol`` was solved in.
+    sol : LMISolution
+        A successful solve (``X``, ``Y`` positive definite).
+    c1, c2 : float
+        New weights of the H-infinity and H2 channels.
+
+    Returns
+    -------
+    Scaling
+        ``T = sc.T @ balancing_transform(sol.X, sol.Y)``, the same ``Su`` and
+        ``Sy``, and ``c1``, ``c2``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sea_impedance.synthesis.lmi import LMISolution
+    >>> sol = LMISolution(X=np.diag([4.0, 1.0]), Y=np.diag([1.0, 9.0]), Ahat=np.zeros((2, 2)),
+    ...                   Bhat=np.zeros((2, 1)), Chat=np.zeros((1, 2)), Dhat=np.zeros((1, 1)),
+    ...                   gamma=1.0, nu=None, status="optimal", iterations=10,
+    ...                   solve_time=0.0, setup_time=0.0)
+    >>> sc = Scaling(T=np.eye(2), Su=np.eye(1), Sy=np.eye(1), c1=1.0, c2=1.0)
+    >>> T = rebalanced(sc, sol, 0.5, 1.0).T
+    >>> np.round(T.T @ sol.Y @ T, 6)         # sqrt(eig(X Y)) on the diagonal
+    array([[2., 0.],
+           [0., 3.]])
+    """
     return Scaling(T=sc.T @ balancing_transform(sol.X, sol.Y), Su=sc.Su, Sy=sc.Sy, c1=c1, c2=c2)
