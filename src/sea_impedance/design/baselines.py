@@ -249,7 +249,7 @@ def passivity_rule_coefficients(params: SEAParameters, target: ImpedanceTarget, 
     target ``tau_d = -K_d phi_L``, the rendered impedance (eq. 4) is
     ``Z = K_s (s^2 M + K_d P) / (s Q)`` with ``M = J_A s^2 + (b_f + K_pv) s + K_iv``,
     ``P = (K_pv s + K_iv)(kp s + ki)`` and
-    ``Q = s^2 (M + K_s) + K_s P``; its real part is
+    ``Q = s^2 (M + K_s) + K_s P``; its real part is::
 
         Re Z(jw) = K_s w^2 (c0 + c2 w^2) / |Q(jw)|^2,
 
@@ -260,6 +260,43 @@ def passivity_rule_coefficients(params: SEAParameters, target: ImpedanceTarget, 
     ``c0 >= 0`` and ``c2 >= 0``, since ``c0 + c2 w^2`` is then non-negative
     for every ``w`` and negative somewhere otherwise. Units: 1/s^2 times
     Nm/rad (c0) and kg m^2/s times Nm/rad (c2); only their signs matter.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator (``J_A``, ``b_f``, ``K_s``, ``K_pv``, ``K_iv``).
+    target : ImpedanceTarget
+        The target; only its stiffness ``K_d`` (N·m/rad) enters.
+    kp : float
+        Proportional torque gain, (rad/s)/(N·m), >= 0.
+    ki : float
+        Integral torque gain, (rad/s^2)/(N·m), >= 0.
+
+    Returns
+    -------
+    c0, c2 : float
+        The coefficients; ``Z`` is passive when both are >= 0 and ``Q`` is Hurwitz.
+
+    Raises
+    ------
+    InvalidParameterError
+        Arguments of the wrong type, a negative or non-finite gain.
+
+    References
+    ----------
+    Derived for Yu and Zou (2017), Eq. (1)-(4); compare Vallery et al. (2008).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> c0, c2 = passivity_rule_coefficients(p, target, kp=684.2, ki=17557.0)
+    >>> c0 > 0, c2 > 0          # the rule's gains: passive
+    (True, True)
+    >>> c0, c2 = passivity_rule_coefficients(p, target, kp=684.2, ki=70227.0)
+    >>> c0 > 0, c2 > 0          # twice the ki limit: not passive at high frequency
+    (True, False)
     """
     params, target = _check_plant(params, target)
     kp = _gain("kp", "proportional torque gain", "(rad/s)/Nm", kp)
@@ -311,8 +348,9 @@ def passivity_rule_ki_limit(params: SEAParameters, target: ImpedanceTarget, kp: 
     Parameters
     ----------
     params : SEAParameters
+        The actuator.
     target : ImpedanceTarget
-        A stiffness target (``B_d = M_d = 0``).
+        A stiffness target (``B_d = M_d = 0``), ``K_d`` in N·m/rad.
     kp : float
         Proportional torque gain, (rad/s)/Nm, > 0.
 
@@ -330,6 +368,13 @@ def passivity_rule_ki_limit(params: SEAParameters, target: ImpedanceTarget, kp: 
     References
     ----------
     Derived for Yu and Zou (2017), eq. (1)-(4); compare Vallery et al. (2008).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> round(passivity_rule_ki_limit(p, si.ImpedanceTarget.stiffness(0.6, p), kp=684.2), 1)
+    35113.0
     """
     params, target = _check_plant(params, target)
     kp = _gain("kp", "proportional torque gain", "(rad/s)/Nm", kp, positive=True)
@@ -370,6 +415,14 @@ class PassivityRuleGains:
         Fraction of the limit used (in (0, 1]).
     torque_bandwidth_hz : float
         The torque-loop crossover ``kp K_s / (2 pi)`` the ``kp`` was set for, Hz.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> g = passivity_rule_gains(p, si.ImpedanceTarget.stiffness(0.6, p))
+    >>> round(g.kp, 1), round(g.ki / g.ki_limit, 3), round(g.torque_bandwidth_hz, 2)
+    (684.2, 0.5, 5.27)
     """
 
     kp: float
@@ -394,17 +447,36 @@ def passivity_rule_gains(params: SEAParameters, target: ImpedanceTarget, *,
     Parameters
     ----------
     params : SEAParameters
+        The actuator.
     target : ImpedanceTarget
         A stiffness target with ``K_d`` below the rule's limit.
     torque_bandwidth_hz : float, optional
-        The torque-loop crossover ``f_t``, Hz.
+        The torque-loop crossover ``f_t``, Hz, positive, at most 10 kHz; default
+        half the velocity loop's bandwidth ``K_pv / (2 pi J_A)``.
     safety_factor : float
         Fraction of the integral-gain limit, in (0, 1]; default 0.5.
+
+    Returns
+    -------
+    PassivityRuleGains
+        ``kp``, ``ki``, the limit and the choices they were made with.
 
     Raises
     ------
     InvalidParameterError
         Bad inputs, a target the rule does not cover, gains that are not stable.
+
+    References
+    ----------
+    Vallery et al. (2008); Yu and Zou (2017), Eq. (2).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> g = passivity_rule_gains(p, si.ImpedanceTarget.stiffness(0.6, p), safety_factor=0.25)
+    >>> round(g.ki, 1), round(g.ki_limit, 1)
+    (8778.4, 35113.6)
     """
     params, target = _check_plant(params, target)
     safety = finite_float("safety_factor (fraction of the ki limit, 1)", safety_factor,
@@ -438,6 +510,42 @@ def cascade_passivity_rule(params: SEAParameters, target: ImpedanceTarget, *,
     The rule covers the feedback loop alone, so no feedforward is added (a
     feedforward changes the rendered impedance). See :func:`cascade_pi` for
     the block diagram and the ports.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        A stiffness target with ``K_d`` below the rule's limit.
+    torque_bandwidth_hz : float, optional
+        The torque-loop crossover, Hz; default half the velocity loop's bandwidth
+        (see :func:`passivity_rule_gains`).
+    safety_factor : float
+        Fraction of the integral-gain limit, in (0, 1]; default 0.5.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``["tau_L", "e"]`` (N·m), output ``["omega_d"]`` (rad/s), named
+        ``"cascade_passivity_rule"``.
+
+    Raises
+    ------
+    InvalidParameterError
+        From :func:`passivity_rule_gains`: bad inputs, a target the rule does not
+        cover, gains that are not stable.
+
+    References
+    ----------
+    Vallery et al. (2008); Yu and Zou (2017), Eq. (2)-(4).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> K = cascade_passivity_rule(p, si.ImpedanceTarget.stiffness(0.6, p))
+    >>> K.name, K.nstates
+    ('cascade_passivity_rule', 1)
     """
     gains = passivity_rule_gains(params, target, torque_bandwidth_hz=torque_bandwidth_hz,
                                  safety_factor=safety_factor)

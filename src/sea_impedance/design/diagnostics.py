@@ -36,9 +36,9 @@ class FloorReport:
     floor : float
         Lowest ||T_{w, W_e e}||_inf any controller can reach (feedthrough bound).
     from_hand_motion : float
-        |z_e / phi_L| at infinite frequency: W_e(inf) |(P_d W_phi)(inf) + (G2 W_phi)(inf)|.
+        ``|z_e / phi_L|`` at infinite frequency: W_e(inf) ``|(P_d W_phi)(inf) + (G2 W_phi)(inf)|``.
     from_noise : float
-        |z_e / n| at infinite frequency: W_e(inf) |G2(inf) W_n(inf)|.
+        ``|z_e / n|`` at infinite frequency: W_e(inf) ``|G2(inf) W_n(inf)|``.
     desired_torque_feedthrough : float
         (P_d W_phi)(inf) in Nm/rad: M_d times the squared W_phi cutoff for a
         second-order low-pass, the inertia term the actuator cannot render at
@@ -47,7 +47,17 @@ class FloorReport:
         (G2 W_phi)(inf) in Nm/rad: -K_s with W_phi = 1 (at high frequency the
         motor cannot move and the hand meets the bare spring), 0 with a low-pass.
     error_weight_at_infinity : float
-        |W_e(inf)| = 1/M for the paper's W_e.
+        ``|W_e(inf)|`` = 1/M for the paper's W_e.
+
+    Examples
+    --------
+    The paper's general target: the inertia term filtered by ``W_phi`` sets the floor.
+
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> report = feedthrough_floor(p, si.paper_case("general").target(p))
+    >>> round(report.floor, 2), round(report.desired_torque_feedthrough, 2)
+    (17.25, 17.25)
     """
 
     floor: float
@@ -58,7 +68,15 @@ class FloorReport:
     error_weight_at_infinity: float
 
     def explain(self) -> str:
-        """A paragraph for the user."""
+        """A paragraph for the user: where the floor comes from and what removes it.
+
+        Returns
+        -------
+        str
+            The floor and its two terms (N·m/rad from the hand motion, and the
+            noise channel's); when the desired torque's feedthrough dominates, the
+            advice to roll ``W_e`` off (:func:`roll_off_error_weight`).
+        """
         text = (
             f"H-infinity floor {self.floor:.4g}: at infinite frequency the weighted error is "
             f"W_e(inf) = {self.error_weight_at_infinity:.4g} times (P_d W_phi)(inf) + "
@@ -97,9 +115,46 @@ def feedthrough_floor(params: SEAParameters, target: ImpedanceTarget,
                       weights: Weights | None = None) -> FloorReport:
     """Explain the H-infinity floor of the error channel for these weights.
 
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance ``P_d = M_d s^2 + B_d s + K_d``.
+    weights : Weights, optional
+        The weights of the generalized plant; default
+        :meth:`Weights.for_actuator` for this actuator and target.
+
+    Returns
+    -------
+    FloorReport
+        The floor (the lowest H-infinity norm of the weighted error channel,
+        dimensionless) and its parts at infinite frequency.
+
+    Raises
+    ------
+    InvalidParameterError
+        From :func:`~sea_impedance.build_impedance_plant`: ``params``, ``target``
+        or ``weights`` of the wrong type.
+
     References
     ----------
     Yu and Zou (2017), eq. (10): A11 = -(P_d + G2) W_phi W_e, A13 = G2 W_n W_e.
+    K. Zhou, J. C. Doyle and K. Glover, *Robust and Optimal Control*, Prentice
+    Hall, 1996 (Parrott's theorem: the feedthrough bounds the achievable norm).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> report = feedthrough_floor(p, si.ImpedanceTarget.stiffness(0.6, p))
+    >>> round(report.floor, 5), round(report.spring_feedthrough, 4)
+    (0.01996, -0.0484)
+    >>> print(report.explain())
+    H-infinity floor 0.01996: at infinite frequency the weighted error is W_e(inf) = 1 times
+    (P_d W_phi)(inf) + (G2 W_phi)(inf) = 0.02904 - 0.0484 Nm/rad from the hand motion, and
+    0.00484 from the noise channel. The actuator cannot act at infinite frequency (G1 is
+    strictly proper), so no controller can do better.
     """
     weights = weights if weights is not None else Weights.for_actuator(params, target)
     plant = build_impedance_plant(params, target, weights)
@@ -123,11 +178,43 @@ def feedthrough_floor(params: SEAParameters, target: ImpedanceTarget,
 
 
 def roll_off_error_weight(weights: Weights, *, cutoff_hz: float, order: int = 2) -> Weights:
-    """The weights with W_e multiplied by a low-pass (cutoff in Hz, given order).
+    """The weights with W_e multiplied by a low-pass ``(w_c / (s + w_c))^order``.
 
     A strictly proper W_e puts no weight on the error at infinite frequency,
     where no controller can act, so the feedthrough floor disappears and the
     H-infinity bound measures the error in the band that matters.
+
+    Parameters
+    ----------
+    weights : Weights
+        The weights to adjust; the others are kept.
+    cutoff_hz : float
+        The low-pass corner ``w_c / (2 pi)``, Hz, positive.
+    order : int, optional
+        The low-pass order, 1 to 8 for a strictly proper W_e (0 leaves it
+        unchanged); default 2.
+
+    Returns
+    -------
+    Weights
+        A copy with ``W_e`` times the low-pass (``order`` more states).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``cutoff_hz`` is not a positive finite number.
+    WeightError
+        If ``weights`` is not a :class:`~sea_impedance.Weights`, or ``order`` is
+        not an integer from 0 to 8 (:func:`~sea_impedance.lowpass`).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.paper_case("general").target(p)
+    >>> rolled = roll_off_error_weight(si.Weights.for_actuator(p, target), cutoff_hz=20.0)
+    >>> rolled.W_e.nstates, feedthrough_floor(p, target, rolled).floor
+    (3, 0.0)
     """
     fc = finite_float("W_e roll-off cutoff (Hz)", cutoff_hz, positive=True)
     if not isinstance(weights, Weights):

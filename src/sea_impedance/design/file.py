@@ -55,13 +55,44 @@ __all__ = ["SCHEMA", "SCHEMA_VERSION", "ImpedanceDesign", "make_design", "design
 def load_design(path: str | Path) -> ImpedanceDesign:
     """Read a design file written by :func:`save_design` (or ``sea-impedance design --out``).
 
+    The file is checked (see :func:`design_from_dict`) and the controller
+    verified again on the plant rebuilt from it.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The design file (UTF-8 JSON, schema ``sea-impedance/design`` version 1).
+
+    Returns
+    -------
+    ImpedanceDesign
+        The design, its verification and metrics recomputed; its certificate is
+        dropped (and ``controller_changed`` set) when the recomputed norms differ
+        from those stored.
+
     Raises
     ------
     InvalidParameterError
-        When the file is not a design file of this schema version, or is
+        When the file does not exist, is not UTF-8 or valid JSON (or holds
+        NaN or Infinity), is not a design file of this schema version, or is
         inconsistent: missing fields, ports that are not ``[tau_L, e] ->
         omega_d``, matrices of the wrong shape, non-finite entries, or
         parameters that fail their own checks. The message names the field.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.for_actuator(p, target),
+    ...                    cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     back = load_design(save_design(d, Path(tmp) / "cascade.json"))
+    >>> bool((back.controller.A == d.controller.A).all()), back.controller_changed
+    (True, False)
     """
     p = Path(path)
     try:
@@ -122,8 +153,52 @@ def _statespace(value: Any, n_in: int, n_out: int, where: str) -> control.StateS
     return control.ss(A, B, C, D)
 
 
-def design_from_dict(data: Any, *, source: str = "the design") -> ImpedanceDesign:
-    """The design held by the content of a design file (see :func:`load_design`)."""
+def design_from_dict(data: dict[str, Any], *, source: str = "the design") -> ImpedanceDesign:
+    """The design held by the content of a design file (see :func:`load_design`).
+
+    The inverse of :func:`design_to_dict`: the content is checked (schema and
+    version, ports, matrix shapes, finite entries, the parameters' own checks)
+    and the controller verified again by :func:`make_design`. The recorded
+    robust figures of a specification design are kept only while the
+    controller is the one they were computed for.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed JSON of a design file; anything else is rejected.
+    source : str, optional
+        What to call the content in messages (the file's name); default
+        ``"the design"``.
+
+    Returns
+    -------
+    ImpedanceDesign
+        The design; ``controller_changed`` when its verified norms differ from
+        the stored ones (the certificate is then dropped and a note says so).
+
+    Raises
+    ------
+    InvalidParameterError
+        When the content is not a design of this schema version or is
+        inconsistent; the message names ``source`` and the field.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.for_actuator(p, target),
+    ...                    cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> data = design_to_dict(d)
+    >>> data["controller"]["D"][0][1] *= 1.5          # edit the controller by hand
+    >>> design_from_dict(data).controller_changed
+    True
+    >>> design_from_dict({"schema": "other"}, source="mine.json")
+    Traceback (most recent call last):
+        ...
+    sea_impedance.errors.InvalidParameterError: mine.json is not a sea-impedance design file ...
+    """
     schema = _field(data, "schema", source)
     if schema != SCHEMA:
         raise InvalidParameterError(f"{source} is not a sea-impedance design file (schema "

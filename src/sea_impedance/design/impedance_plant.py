@@ -77,19 +77,36 @@ def build_impedance_plant(params: SEAParameters, target: ImpedanceTarget,
     params : SEAParameters
         The actuator.
     target : ImpedanceTarget
-        Desired impedance P_d = M_d s^2 + B_d s + K_d.
+        Desired impedance ``P_d = M_d s^2 + B_d s + K_d``.
     weights : Weights, optional
-        Defaults to :meth:`Weights.for_actuator` for this target.
+        Defaults to :meth:`Weights.for_actuator` for this actuator and target.
 
     Returns
     -------
     GeneralizedPlant
         Inputs ``[phi_L, d, n, omega_d]``, outputs ``[z_e, z_u, tau_L, e]``;
-        each entry of its transfer matrix equals the paper's eq. (10).
+        each entry of its transfer matrix equals the paper's eq. (10). The
+        partition is ``n_w = 3``, ``n_u = 1``, ``n_zinf = 1``, ``n_z2 = 1``,
+        ``n_y = 2``; ``metadata`` holds the actuator, target and weights.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``params``, ``target`` or ``weights`` is of the wrong type.
 
     References
     ----------
     Yu and Zou (2017), Fig. 4, eq. (9)-(10).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> P = build_impedance_plant(p, si.ImpedanceTarget.stiffness(0.6, p))
+    >>> P.sys.input_labels, P.sys.output_labels
+    (['phi_L', 'd', 'n', 'omega_d'], ['z_e', 'z_u', 'tau_L', 'e'])
+    >>> P.sys.nstates   # the SEA's 3 and W_e's 1 (W_phi = 1 for a stiffness)
+    4
     """
     if not isinstance(params, SEAParameters):
         raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")

@@ -36,14 +36,38 @@ reachable (with the motor-effort channel free) at which a controller of finite H
 
 @dataclass(frozen=True)
 class DefaultBounds:
-    """Norm bounds chosen for a design when the user gives none, and why."""
+    """Norm bounds chosen for a design when the user gives none, and why.
+
+    Made by :func:`default_bounds`.
+
+    Parameters
+    ----------
+    gamma_e : float or None
+        Bound on the H-infinity norm of the weighted error channel (paper
+        Eq. (15)), dimensionless; None when it is to be derived.
+    gamma_u : float or None
+        Bound on the H2 norm of the weighted motor-effort channel (paper
+        Eq. (16)); None when it is to be minimized.
+    reason : str
+        Where the bounds come from, for the design's notes.
+    lowest_hinf : float or None, optional
+        When set, the bounds are to be derived: ``gamma_e = factor x lowest_hinf``
+        for the first of :data:`DEFAULT_BOUND_FACTORS` at which a controller is
+        found (``gamma_e`` and ``gamma_u`` are then None); default None.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> b = default_bounds(p, si.paper_case("stiffness-0.6").target(p))
+    >>> b.gamma_e, b.gamma_u, b.lowest_hinf
+    (0.033, 29.9, None)
+    """
 
     gamma_e: float | None
     gamma_u: float | None
     reason: str
     lowest_hinf: float | None = None
-    """When set, the bounds are to be derived: gamma_e = factor x lowest_hinf, the first of
-    DEFAULT_BOUND_FACTORS at which a controller is found (``gamma_e`` is then None)."""
 
 
 def default_bounds(params: SEAParameters, target: ImpedanceTarget,
@@ -51,12 +75,51 @@ def default_bounds(params: SEAParameters, target: ImpedanceTarget,
     """Bounds for a design made without ``gamma_e`` and ``gamma_u``.
 
     The paper's bounds for its three stiffness cases on its own platform
-    (Table 1). For any other actuator or target, ``gamma_e`` is the lowest
-    H-infinity norm of the error channel that this actuator, target and
-    weights reach (an H-infinity design with the motor-effort channel free)
-    is returned as ``lowest_hinf``: the design multiplies it by the first of
-    ``DEFAULT_BOUND_FACTORS`` at which a controller is found, and minimizes the
-    motor effort's H2 norm under it.
+    (Section 4.1). For any other actuator or target, the lowest H-infinity
+    norm of the error channel that this actuator, target and weights reach
+    (an H-infinity design with the motor-effort channel free) is returned as
+    ``lowest_hinf``: the design multiplies it by the first of
+    ``DEFAULT_BOUND_FACTORS`` at which a controller is found, and minimizes
+    the motor effort's H2 norm under it.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
+    weights : Weights, optional
+        The weights of the generalized plant; default
+        :meth:`Weights.for_actuator`. Not used for the paper's cases.
+    solver : str, optional
+        The LMI solver of the H-infinity synthesis (a CVXPY solver name);
+        default ``"CLARABEL"``.
+
+    Returns
+    -------
+    DefaultBounds
+        The paper's ``gamma_e`` and ``gamma_u`` for its cases, else ``lowest_hinf``
+        (dimensionless) and no bounds.
+
+    Raises
+    ------
+    InvalidParameterError
+        From :func:`~sea_impedance.build_impedance_plant`: arguments of the wrong
+        type.
+    InfeasibleSpecificationError, SolverError
+        From the H-infinity synthesis, off the paper's cases.
+
+    References
+    ----------
+    Yu and Zou (2017), Section 4.1 (the bounds of its three stiffness cases),
+    Eq. (15)-(16).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> default_bounds(p, si.paper_case("stiffness-0.3").target(p)).reason
+    "the paper's bounds for its case (gamma_e=0.058, gamma_u=43.4)"
     """
     from ..model.paper import paper_bounds
 
@@ -99,7 +162,9 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
     Parameters
     ----------
     params : SEAParameters
+        The actuator.
     target : ImpedanceTarget
+        The desired impedance ``P_d = M_d s^2 + B_d s + K_d`` (paper Eq. (6)).
     weights : Weights, optional
         Default :meth:`Weights.for_actuator` (the paper's Table 1 on its platform,
         scaled to the actuator's bandwidth elsewhere), then fitted to ``rate_hz``.
@@ -115,13 +180,19 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
         ran too, it warns no more than the first and tracks within 1.5 times its error;
         the notes say what was tried. None: the weights as they are.
     gamma_e : float, optional
-        Bound on ||T_{w, W_e e}||_inf (paper eq. 13). Without it the
-        H-infinity norm is minimized under ``gamma_u``.
+        Bound on ||T_{w, W_e e}||_inf (paper Eq. (15)), positive, dimensionless.
+        Without it the H-infinity norm is minimized under ``gamma_u``.
     gamma_u : float, optional
-        Bound on ||T_{w, W_u u}||_2 (paper eq. 14). Without it the H2 norm is
-        minimized under ``gamma_e``. With neither, :func:`default_bounds`
-        chooses them (the paper's for its cases, else derived from this
-        actuator) and the result's notes say which.
+        Bound on ||T_{w, W_u u}||_2 (paper Eq. (16)), positive. Without it the
+        H2 norm is minimized under ``gamma_e``. With neither,
+        :func:`default_bounds` chooses them (the paper's for its cases, else
+        derived from this actuator) and the result's notes say which.
+    solver : str, optional
+        The LMI solver (a CVXPY solver name); default ``"CLARABEL"``.
+    tolerance : float, optional
+        Relative back-off of the optimized bound before the synthesis's final,
+        centering solve, in (0, 0.5); default 0.002 (within 0.2 % of the optimum
+        the LMIs find).
 
     Returns
     -------
@@ -134,6 +205,41 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
         (:func:`sea_impedance.analysis.metrics.design_metrics` on the paper's hand
         motion, 2 rad at 2 Hz): tracking error, worst error over 0-5 Hz, peak
         velocity command against the limit, relaxed-passivity margin.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``params``, ``target`` or ``weights`` is of the wrong type, a bound or
+        ``rate_hz`` is not a positive finite number (or a bound is above 1e12), or
+        ``tolerance`` is not in (0, 0.5).
+    InfeasibleSpecificationError
+        When no controller meets the bounds (the message names ``gamma_e`` or
+        ``gamma_u`` and the best value reachable), or, without bounds, when no
+        controller of finite motor-effort H2 norm is found.
+    SolverError
+        When the LMI solver fails.
+    VerificationError
+        For the zero (transparent) target, when the controller designed on
+        ``tau_L`` alone fails its check on the full plant.
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 4, Eq. (9)-(10) and (15)-(16); C. Scherer, P. Gahinet
+    and M. Chilali, "Multiobjective output-feedback control via LMI
+    optimization", IEEE Trans. Automatic Control 42(7), 896-911, 1997.
+
+    Examples
+    --------
+    The paper's second case, ``K_d = 0.6 K_s`` with its bounds (Section 4.1):
+
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.paper_case("stiffness-0.6").target(p)
+    >>> d = design_impedance_controller(p, target, gamma_e=0.033, gamma_u=29.9)
+    >>> d.kind, d.stable, d.hinf_norm <= 0.033, d.h2_norm <= 29.9
+    ('mixed', True, True, True)
+    >>> round(d.metrics.tracking_error_Nm, 3)   # the paper simulates 0.0130 N·m
+    0.011
     """
     if not isinstance(params, SEAParameters):
         raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")

@@ -35,15 +35,30 @@ class SpecDesignInfo:
     Attributes
     ----------
     parameters : dict of str to float
-        The seven numbers of the controller structure (see the module docstring).
+        The seven numbers of the controller structure (see
+        :mod:`sea_impedance.design.spec`): ``crossover_hz`` (Hz), ``pi_ratio``,
+        ``lead_ratio``, ``rolloff_ratio`` (dimensionless), ``feedforward_hz``
+        (Hz), ``damping`` (in units of 1 % of ``|P_d(j w)| / w`` at the hand
+        tone, N·m/(rad/s)) and ``damping_corner_hz`` (Hz); and
+        ``feedforward_order``, the order of the feedforward low-pass (3 or 5).
     design_models : int
-        Models the numbers were chosen on (nominal and vertices).
+        Models the numbers were chosen on (the nominal, the vertices of the
+        uncertainty box and the random interior models of
+        :meth:`~sea_impedance.loop.ModelGrid.for_design`).
     attempts : int
         Design rounds (each failing verification tightens the design margins).
     robust : RobustReport
         The verification on models the design did not use, and the sampled loop.
     time_s : float
         Wall time, s.
+
+    Examples
+    --------
+    :func:`~sea_impedance.design_for_spec` makes one (``design.spec_info``):
+
+    >>> import dataclasses
+    >>> [f.name for f in dataclasses.fields(SpecDesignInfo)]
+    ['parameters', 'design_models', 'attempts', 'robust', 'time_s']
     """
 
     parameters: dict[str, float]
@@ -82,6 +97,25 @@ class Verification:
     hinf_floor : float
         The lowest H-infinity norm any controller reaches because of the plant's
         feedthrough.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (10) and (13)-(16).
+
+    Examples
+    --------
+    A PI cascade on the paper's generalized plant: stable, and of infinite H2 norm
+    since its feedthrough on ``e`` reaches ``z_2`` directly:
+
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> from sea_impedance.design.value import verify_on_plant
+    >>> _, v = verify_on_plant(p, target, si.Weights.for_actuator(p, target),
+    ...                        cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> v.stable, round(v.hinf_norm, 4), v.h2_norm, round(v.hinf_floor, 4)
+    (True, 0.0384, inf, 0.02)
     """
 
     closed_loop: control.StateSpace
@@ -104,7 +138,7 @@ class Provenance:
         The optimizer's record: the LMI solver and its stages for a mixed design,
         ``SLSQP`` for a specification design, ``none`` for a given controller.
     gamma_e, gamma_u : float or None
-        The bounds asked of a mixed design (paper eqs. 13 and 14).
+        The bounds asked of a mixed design (paper Eq. (15) and (16)).
     certified_hinf, certified_h2 : float or None
         The bounds the LMI solution certifies (common Lyapunov matrix); None when no
         certificate applies.
@@ -119,7 +153,24 @@ class Provenance:
     spec_info : SpecDesignInfo or None
         How a specification design went (not saved).
     version : str
-        The sea-impedance version that made the design.
+        The sea-impedance version that made the design; default this one's.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``kind`` is not one of :data:`DesignKind`.
+
+    Examples
+    --------
+    >>> from sea_impedance.synthesis import SolverInfo
+    >>> given = Provenance(kind="given", solver=SolverInfo(name="none", status="given",
+    ...                                                   iterations=0, time=0.0))
+    >>> given.describe()
+    'given controller'
+    >>> Provenance(kind="by hand", solver=given.solver)
+    Traceback (most recent call last):
+        ...
+    sea_impedance.errors.InvalidParameterError: provenance kind 'by hand' is unknown; ...
     """
 
     kind: DesignKind
@@ -140,7 +191,15 @@ class Provenance:
                                         f"of {', '.join(_KINDS)}.")
 
     def describe(self) -> str:
-        """One line: how the controller was made, by what, in how long."""
+        """One line: how the controller was made, by what, in how long.
+
+        Returns
+        -------
+        str
+            E.g. ``"mixed H2/H-infinity design (LMIs, solver CLARABEL
+            optimal_inaccurate, 1 solve(s), 395 ms)"``; the time is left out when
+            unknown.
+        """
         s = self.solver
         took = "" if math.isnan(self.time_s) else f", {_duration(self.time_s)}"
         if self.kind == "mixed":

@@ -170,7 +170,7 @@ class _Problem:
         return Cfb, Cff, R
 
     def responses(self, x: np.ndarray, buffer_deg: float = 0.0) -> tuple[np.ndarray, float, float]:
-        """Per model (error, peak |S|, passivity margin less the spec's margin and the design
+        """Per model (error, peak ``|S|``, passivity margin less the spec's margin and the design
         buffer, velocity); the controller's gain above the control band; the nominal worst
         error over the tracking band: the judge's figures (:class:`~sea_impedance.loop.ModelGrid`),
         continuous and in the sampled-data loop."""
@@ -416,7 +416,7 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
         The desired impedance P_d = M_d s^2 + B_d s + K_d.
     spec : ImpedanceSpec, optional
         Default :class:`ImpedanceSpec` (the paper's hand motion, passive
-        0.1-5 Hz, |S| <= 2, gain <= 1e4 (rad/s)/Nm above 20 Hz, 1 kHz with one
+        0.1-5 Hz, ``|S|`` <= 2, gain <= 1e4 (rad/s)/Nm above 20 Hz, 1 kHz with one
         sample of delay, the nominal actuator only).
     weights : Weights, optional
         ``W_phi`` shapes the desired torque (as in every design); the others
@@ -437,19 +437,29 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
 
     Raises
     ------
+    InvalidParameterError
+        If ``params``, ``target`` or ``spec`` is of the wrong type, or the target
+        is zero (transparency: use :func:`~sea_impedance.design_impedance_controller`).
     InfeasibleSpecificationError
         When no design of the structure passes the checks: the message names
         the binding constraint and the best value reached.
 
+    References
+    ----------
+    Yu and Zou (2017), Eq. (1)-(3) and (6), Section 4.1-4.2; Colgate and Hogan
+    (1988); Karimi and Kammer (2017).
+
     Examples
     --------
+    The default specification on the paper's platform (about 20 s of CPU; a
+    ``spec`` with ``uncertainty=si.ParameterUncertainty.uniform(0.1)`` designs
+    on the vertices of a 10 % box too):
+
     >>> import sea_impedance as si
     >>> p = si.PAPER_PLATFORM
-    >>> spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1),
-    ...                         verification_samples=8)
-    >>> d = si.design_for_spec(p, si.ImpedanceTarget.stiffness(0.3, p), spec)
-    >>> d.metrics.robust["all_passive"], d.metrics.tracking_error_Nm < 2e-3
-    (True, True)
+    >>> d = si.design_for_spec(p, si.ImpedanceTarget.stiffness(0.3, p))
+    >>> d.kind, d.metrics.robust["all_passive"], d.spec_info.attempts
+    ('spec', True, 1)
     """
     t0 = time.perf_counter()
     say = progress or (lambda _m: None)

@@ -71,17 +71,28 @@ class TunedBaseline:
     kind : str
         One of :data:`BASELINE_KINDS`.
     gains : dict of str to float
-        The free numbers chosen.
+        The free numbers chosen, by the names of :data:`BASELINE_KINDS`: gains in
+        (rad/s)/(N·m) and (rad/s^2)/(N·m), frequencies in Hz, the safety factor
+        dimensionless.
     controller : control.StateSpace
         ``[tau_L, e] -> omega_d``.
     worst_error_Nm : float
-        Worst 2 Hz error over the design models (grid figures).
+        Worst error at the hand tone (the motion's RMS error when the
+        specification is broadband) over the design models, N·m (grid figures).
     feasible : bool
         Every constraint of the search held at the chosen gains.
     violation : float
-        The worst relative constraint violation (0 when feasible).
+        The worst relative constraint violation, dimensionless (0 when feasible).
     evaluations : int
         Gains tried.
+
+    Examples
+    --------
+    :func:`tune_baseline` makes one:
+
+    >>> import dataclasses
+    >>> [f.name for f in dataclasses.fields(TunedBaseline)]
+    ['kind', 'gains', 'controller', 'worst_error_Nm', 'feasible', 'violation', 'evaluations']
     """
 
     kind: str
@@ -174,9 +185,12 @@ def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
         The PI cascade with kinematic feedforward (kp, ki, feedforward
         cut-off), the PI cascade with the passivity rule's gains (torque
         bandwidth, fraction of the ki limit) or the DOB (Q bandwidth, kp, ki).
-    params, target : SEAParameters, ImpedanceTarget
+    params : SEAParameters
+        The nominal actuator.
+    target : ImpedanceTarget
+        The desired impedance.
     spec : ImpedanceSpec, optional
-        Default :class:`ImpedanceSpec`.
+        Default ``ImpedanceSpec.for_actuator(params)``.
     weights : Weights, optional
         Its ``W_phi`` shapes the desired torque; default :meth:`Weights.for_actuator`.
     scales : sequence of float
@@ -195,12 +209,28 @@ def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
         evolution over the whole search box followed by a Nelder-Mead polish:
         the check that the local search missed no better gains.
     seed : int
-        Seed of the global search.
+        Seed of the global search and of the Sobol screen.
 
     Returns
     -------
     TunedBaseline
         The best gains found; ``feasible`` says whether every constraint held.
+
+    Raises
+    ------
+    InvalidParameterError
+        An unknown ``kind`` or ``method``, a ``spec`` that is not an
+        :class:`~sea_impedance.ImpedanceSpec`, or ``params`` or ``target`` of the
+        wrong type (a :class:`~sea_impedance.errors.WeightError` from the default
+        weights).
+
+    References
+    ----------
+    Vallery et al. (2008) and Kong, Bae and Tomizuka (2009) for the structures
+    (see :mod:`~sea_impedance.design.baselines`); J. A. Nelder and R. Mead, "A
+    simplex method for function minimization", Computer Journal 7(4), 1965;
+    R. Storn and K. Price, "Differential evolution", J. Global Optimization 11,
+    1997.
 
     Examples
     --------
@@ -208,8 +238,8 @@ def tune_baseline(kind: str, params: SEAParameters, target: ImpedanceTarget,
     >>> p = si.PAPER_PLATFORM
     >>> t = tune_baseline("passivity-rule", p, si.ImpedanceTarget.stiffness(0.6, p),
     ...                   scales=(1.0,), max_evaluations=20)
-    >>> t.kind, sorted(t.gains)
-    ('passivity-rule', ['safety_factor', 'torque_bandwidth_hz'])
+    >>> t.kind, sorted(t.gains), t.feasible
+    ('passivity-rule', ['safety_factor', 'torque_bandwidth_hz'], True)
     """
     if kind not in BASELINE_KINDS:
         raise InvalidParameterError(f"unknown baseline kind {kind!r}; choose one of "

@@ -62,6 +62,8 @@ class ImpedanceDesign:
     its metrics. Every later stage (simulation, analysis, deployment, reports)
     takes the design alone and nothing is rebuilt from defaults. ``save(path)``
     writes it as JSON; :func:`sea_impedance.load_design` reads it back exactly.
+    The fields of a synthesis result (``hinf_norm``, ``gamma_e``, ``solver_info``,
+    ``closed_loop``, ...) are read-only properties over these parts.
 
     Attributes
     ----------
@@ -87,8 +89,24 @@ class ImpedanceDesign:
     notes : tuple of str
         What a reader should know (the defaults chosen, a truncation, a changed file).
 
-    The fields of a synthesis result (``hinf_norm``, ``gamma_e``, ``solver_info``,
-    ``closed_loop``, ...) are read-only properties over these parts.
+    See Also
+    --------
+    make_design : the design of a given controller.
+    sea_impedance.design_impedance_controller : the mixed H2/H-infinity design.
+    sea_impedance.design_for_spec : the specification design.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> weights = si.Weights.for_actuator(p, target)
+    >>> d = si.make_design(p, target, weights, cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> d.kind, d.stable, d.controller.nstates
+    ('given', True, 2)
+    >>> round(d.metrics.tracking_error_Nm, 4)
+    0.0103
     """
 
     params: SEAParameters
@@ -134,12 +152,12 @@ class ImpedanceDesign:
 
     @property
     def gamma_e(self) -> float | None:
-        """The bound asked on the error channel (paper eq. 13)."""
+        """The bound asked on the error channel (paper Eq. (15))."""
         return self.provenance.gamma_e
 
     @property
     def gamma_u(self) -> float | None:
-        """The bound asked on the motor-effort channel (paper eq. 14)."""
+        """The bound asked on the motor-effort channel (paper Eq. (16))."""
         return self.provenance.gamma_u
 
     @property
@@ -208,15 +226,42 @@ class ImpedanceDesign:
         return poles(self.closed_loop)
 
     def plant(self) -> GeneralizedPlant:
-        """The generalized plant of this design (paper eq. 10)."""
+        """The generalized plant of this design (paper eq. 10).
+
+        Returns
+        -------
+        GeneralizedPlant
+            ``build_impedance_plant(params, target, weights)``: inputs
+            ``[phi_L, d, n, omega_d]``, outputs ``[z_e, z_u, tau_L, e]``.
+        """
         return build_impedance_plant(self.params, self.target, self.weights)
 
     def save(self, path: str | Path) -> Path:
-        """Write the design as JSON (:func:`save_design`); returns the path."""
+        """Write the design as JSON (:func:`save_design`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write (its folders are created); overwritten if it exists.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+        """
         return save_design(self, path)
 
     def summary(self) -> str:
-        """A short account: how it was made, what it was asked and certified, what holds."""
+        """A short account: how it was made, what it was asked and certified, what holds.
+
+        Returns
+        -------
+        str
+            Lines: the provenance; for a mixed design the bounds asked, certified
+            and verified and the H-infinity floor, else the closed loop's
+            stability on the generalized plant; the controller's order and fastest
+            pole (rad/s); the notes; the metrics' summary.
+        """
         def fmt(x: float | None) -> str:
             return "-" if x is None else f"{x:.6g}"
         p, v = self.provenance, self.verification
@@ -244,7 +289,53 @@ class ImpedanceDesign:
 
 def verify_on_plant(params: SEAParameters, target: ImpedanceTarget, weights: Weights,
                     controller: control.StateSpace) -> tuple[control.StateSpace, Verification]:
-    """The controller with the plant's port names, and its :class:`Verification`."""
+    """The controller with the plant's port names, and its :class:`Verification`.
+
+    The closed loop on :func:`~sea_impedance.build_impedance_plant`'s plant, its
+    stability from the eigenvalues, the H-infinity norm of the error channel and
+    the H2 norm of the motor-effort channel (both inf when unstable), computed
+    independently of how the controller was made.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
+    weights : Weights
+        The weights of the generalized plant.
+    controller : control.StateSpace
+        The controller ``[tau_L, e] -> omega_d``.
+
+    Returns
+    -------
+    K : control.StateSpace
+        The controller with inputs ``["tau_L", "e"]``, output ``["omega_d"]``,
+        named ``"K"``.
+    verification : Verification
+        The closed loop from ``w`` to ``[z_e; z_u]`` and its figures.
+
+    Raises
+    ------
+    InvalidParameterError
+        From :func:`~sea_impedance.build_impedance_plant`: arguments of the wrong
+        type.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (9)-(10) and (13)-(14).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> weights = si.Weights.for_actuator(p, target)
+    >>> K, v = verify_on_plant(p, target, weights, cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> K.input_labels, v.stable, round(v.hinf_norm, 4)
+    (['tau_L', 'e'], True, 0.0384)
+    """
     import control
 
     plant = build_impedance_plant(params, target, weights)
@@ -277,8 +368,70 @@ def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights
     baseline controller). ``stored_norms`` are the verified norms recorded
     with the controller: when the recomputed ones differ, the controller is
     not the one designed, the LMI certificate is dropped and a note says so.
-    ``solver`` is the optimizer's record (else one is made of ``solver_name``
-    and ``solver_status``).
+    A bound ``gamma_e`` or ``gamma_u`` the controller does not meet is noted.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
+    weights : Weights
+        The weights of the generalized plant (only ``W_phi`` shapes the loop).
+    controller : control.StateSpace, SynthesisResult or ImpedanceDesign
+        The controller ``[tau_L, e] -> omega_d``, or a value carrying one.
+    kind : {"given", "mixed", "spec", "baseline", "tuned"}, optional
+        How it was made (:data:`DesignKind`); default ``"given"``.
+    gamma_e : float, optional
+        The bound asked on the error channel's H-infinity norm (paper Eq. (15)).
+    gamma_u : float, optional
+        The bound asked on the motor-effort channel's H2 norm (paper Eq. (16)).
+    certified_hinf : float, optional
+        The H-infinity bound an LMI solution certifies.
+    certified_h2 : float, optional
+        The H2 bound an LMI solution certifies.
+    solver : SolverInfo, optional
+        The optimizer's record; default one made of ``solver_name`` and
+        ``solver_status``.
+    solver_name : str, optional
+        Default ``"none"``.
+    solver_status : str, optional
+        Default ``"given"``.
+    time_s : float, optional
+        The design's wall time, s; default nan (unknown).
+    notes : tuple of str, optional
+        Notes kept with the design (others are added here).
+    stored_norms : tuple of (float or None, float or None), optional
+        The verified ``(H-infinity, H2)`` norms recorded with the controller (a
+        design file); compared to the recomputed ones at a relative 1e-6.
+    version : str, optional
+        The sea-impedance version that made it; default this one.
+
+    Returns
+    -------
+    ImpedanceDesign
+        Verified on its generalized plant, with :func:`~sea_impedance.design_metrics`
+        at the paper's hand motion (2 rad at 2 Hz).
+
+    Raises
+    ------
+    InvalidParameterError
+        Arguments of the wrong type (:func:`~sea_impedance.build_impedance_plant`),
+        an unknown ``kind``.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> weights = si.Weights.for_actuator(p, target)
+    >>> K = cascade_pi(p, target, kp=200.0, ki=2000.0)
+    >>> d = make_design(p, target, weights, K, kind="baseline", gamma_e=0.03)
+    >>> d.provenance.describe()
+    "baseline controller (its rule's gains)"
+    >>> d.notes
+    ('the controller does not meet gamma_e=0.03 (verified 0.038389)',)
     """
     K = controller.controller if isinstance(controller, SynthesisResult | ImpedanceDesign) \
         else controller
@@ -314,7 +467,43 @@ def make_design(params: SEAParameters, target: ImpedanceTarget, weights: Weights
 
 def from_synthesis(result: SynthesisResult, params: SEAParameters, target: ImpedanceTarget,
                    weights: Weights, metrics: DesignMetrics) -> ImpedanceDesign:
-    """The design of a mixed synthesis result: its verification and certificates as they are."""
+    """The design of a mixed synthesis result: its verification and certificates as they are.
+
+    Nothing is recomputed: the result's closed loop, norms, certificates and
+    solver record become the design's :class:`Verification` and
+    :class:`Provenance` (kind ``"mixed"``).
+
+    Parameters
+    ----------
+    result : SynthesisResult
+        The mixed synthesis on ``build_impedance_plant(params, target, weights)``.
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
+    weights : Weights
+        The weights the plant was built with.
+    metrics : DesignMetrics
+        The controller's metrics (:func:`~sea_impedance.design_metrics`).
+
+    Returns
+    -------
+    ImpedanceDesign
+        With the result's notes.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> weights = si.Weights.for_actuator(p, target)
+    >>> res = si.mixed_synthesis(si.build_impedance_plant(p, target, weights),
+    ...                          gamma_inf=0.033, gamma_2=29.9)
+    >>> metrics = si.design_metrics(res.controller, params=p, target=target, weights=weights)
+    >>> d = from_synthesis(res, p, target, weights, metrics)
+    >>> d.kind, d.certified_hinf, d.hinf_norm <= 0.033
+    ('mixed', 0.033, True)
+    """
     verification = Verification(closed_loop=result.closed_loop, stable=result.stable,
                                 hinf_norm=result.hinf_norm, h2_norm=result.h2_norm,
                                 peak_frequency=result.peak_frequency,
@@ -341,7 +530,33 @@ def _matrices(sys: control.StateSpace) -> dict[str, Any]:
 
 
 def design_to_dict(design: ImpedanceDesign) -> dict[str, Any]:
-    """The JSON-ready content of a design file."""
+    """The JSON-ready content of a design file (schema ``sea-impedance/design``, version 1).
+
+    Parameters
+    ----------
+    design : ImpedanceDesign
+        The design.
+
+    Returns
+    -------
+    dict of str to object
+        Numbers, strings, lists and dicts only: the schema, the package version,
+        the actuator, target, weights' and controller's matrices, bounds,
+        certified and verified norms (None where infinite), solver record,
+        provenance, notes, metrics and specification.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> weights = si.Weights.for_actuator(p, target)
+    >>> d = si.make_design(p, target, weights, cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> data = design_to_dict(d)
+    >>> data["schema"], data["controller"]["inputs"], data["verified"]["h2"]
+    ('sea-impedance/design', ['tau_L', 'e'], None)
+    """
     info = design.solver_info
     return {
         "schema": SCHEMA,
@@ -373,12 +588,71 @@ def _finite(x: float) -> float | None:
 
 
 def design_json(design: ImpedanceDesign) -> str:
-    """The text :func:`save_design` writes: the design as JSON (schema version 1)."""
+    """The text :func:`save_design` writes: the design as JSON (schema version 1).
+
+    Parameters
+    ----------
+    design : ImpedanceDesign
+        The design.
+
+    Returns
+    -------
+    str
+        :func:`design_to_dict` as indented JSON, floats by their shortest
+        round-trip ``repr``, ending in a newline.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> weights = si.Weights.for_actuator(p, target)
+    >>> d = si.make_design(p, target, weights, cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> for line in design_json(d).splitlines()[:3]:
+    ...     print(line)
+    {
+     "schema": "sea-impedance/design",
+     "schema_version": 1,
+    """
     return json.dumps(design_to_dict(design), indent=1, allow_nan=False) + "\n"
 
 
 def save_design(design: ImpedanceDesign, path: str | Path) -> Path:
-    """Write ``design`` to ``path`` as JSON (schema version 1); returns the path."""
+    """Write ``design`` to ``path`` as JSON (schema version 1).
+
+    Parameters
+    ----------
+    design : ImpedanceDesign
+        The design.
+    path : str or pathlib.Path
+        The file to write; its folders are created, an existing file is
+        overwritten.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    See Also
+    --------
+    sea_impedance.load_design : reads it back, checked and verified again.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> weights = si.Weights.for_actuator(p, target)
+    >>> d = si.make_design(p, target, weights, cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = save_design(d, Path(tmp) / "designs" / "cascade.json")
+    ...     si.load_design(path).kind
+    'given'
+    """
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(design_json(design), encoding="utf-8")

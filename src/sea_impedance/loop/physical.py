@@ -24,7 +24,7 @@ Yu and Zou (2017), Fig. 3-4, eq. (1)-(3) and (9)-(10).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol, TypeAlias, runtime_checkable
+from typing import Protocol, TypeAlias, runtime_checkable
 
 import control
 import numpy as np
@@ -43,9 +43,42 @@ __all__ = ["CarriesController", "DesignLike", "PHYSICAL_INPUTS", "PHYSICAL_OUTPU
 
 @runtime_checkable
 class CarriesController(Protocol):
-    """A value that holds a controller ``[tau_L, e] -> omega_d``: an
-    :class:`~sea_impedance.ImpedanceDesign` (which also carries its actuator, target and
-    weights) or a :class:`~sea_impedance.SynthesisResult`."""
+    """A value that holds a controller ``[tau_L, e] -> omega_d`` in its ``controller``.
+
+    An :class:`~sea_impedance.ImpedanceDesign` (which also carries its actuator,
+    target and weights) or a :class:`~sea_impedance.SynthesisResult`. A
+    runtime-checkable protocol: ``isinstance(x, CarriesController)`` tells whether
+    ``x`` has a ``controller`` attribute.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        None: a protocol is not instantiated (calling it raises ``TypeError``).
+
+    Returns
+    -------
+    CarriesController
+        Nothing; see above.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        The continuous controller, inputs ``[tau_L, e]`` (N·m), output
+        ``omega_d`` (rad/s).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> K = cascade_pi(p, target, kp=200.0, ki=2000.0)
+    >>> isinstance(K, CarriesController)
+    False
+    >>> design = si.make_design(p, target, si.Weights.for_actuator(p, target), K)
+    >>> isinstance(design, CarriesController)
+    True
+    """
 
     @property
     def controller(self) -> control.StateSpace: ...
@@ -53,8 +86,8 @@ class CarriesController(Protocol):
 
 DesignLike: TypeAlias = CarriesController | control.StateSpace | control.TransferFunction
 """What closes a loop: an :class:`~sea_impedance.ImpedanceDesign` (which carries its
-actuator, target and weights), a SynthesisResult, or a bare controller
-``[tau_L, e] -> omega_d``."""
+actuator, target and weights), a :class:`~sea_impedance.SynthesisResult`, or a bare
+controller ``[tau_L, e] -> omega_d`` (``control.StateSpace`` or ``TransferFunction``)."""
 
 PHYSICAL_INPUTS = ("phi_L", "d", "n")
 PHYSICAL_OUTPUTS = ("tau_L", "tau_d", "e", "omega_d", "omega_A")
@@ -64,8 +97,32 @@ PHYSICAL_OUTPUTS = ("tau_L", "tau_d", "e", "omega_d", "omega_A")
 class LoopParts:
     """What closing the loop needs: the controller, actuator, target and weights.
 
-    ``weights`` is None only for a bare controller on a stiffness target
-    given without weights; then ``W_phi = 1`` (``tau_d = -K_d phi_L``).
+    Made by :func:`resolve_design`, which checks each part.
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        The continuous controller, inputs ``[tau_L, e]`` (N·m), output
+        ``omega_d`` (rad/s).
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance ``P_d = M_d s^2 + B_d s + K_d``.
+    weights : Weights or None
+        The design weights; None only for a bare controller on a stiffness
+        target given without weights, and then ``W_phi = 1``
+        (``tau_d = -K_d phi_L``).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> parts = resolve_design(cascade_pi(p, target, kp=200.0, ki=2000.0),
+    ...                        params=p, target=target)
+    >>> parts.weights is None, parts.W_phi
+    (True, 1.0)
     """
 
     controller: control.StateSpace
@@ -74,12 +131,28 @@ class LoopParts:
     weights: Weights | None
 
     @property
-    def W_phi(self) -> Any:
-        """The hand-motion shaping of the desired torque."""
+    def W_phi(self) -> control.StateSpace | float:
+        """The hand-motion shaping of the desired torque: the weights' ``W_phi``, else 1."""
         return self.weights.W_phi if self.weights is not None else 1.0
 
     def require_weights(self, why: str) -> Weights:
-        """The weights, or an error naming ``why`` they are needed."""
+        """The weights, or an error naming why they are needed.
+
+        Parameters
+        ----------
+        why : str
+            What needs the weights, for the message (e.g. ``"the H2 norm"``).
+
+        Returns
+        -------
+        Weights
+            ``self.weights``.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``weights`` is None (a bare controller given without weights).
+        """
         if self.weights is None:
             raise InvalidParameterError(
                 f"{why} needs the design weights: pass weights=Weights(...) with the bare "
@@ -99,12 +172,42 @@ def resolve_design(design: DesignLike, *, params: SEAParameters | None = None,
         overridden to evaluate it elsewhere). A bare controller
         ``[tau_L, e] -> omega_d`` needs ``params`` and ``target``, and
         ``weights`` unless the target is a pure stiffness (then ``W_phi = 1``).
+    params : SEAParameters, optional
+        The actuator; default the design's.
+    target : ImpedanceTarget, optional
+        The desired impedance; default the design's.
+    weights : Weights, optional
+        The weights (only ``W_phi`` shapes the loop); default the design's.
+
+    Returns
+    -------
+    LoopParts
+        The continuous controller (:func:`as_controller`), actuator, target and
+        weights (None for a bare controller on a stiffness target without them).
 
     Raises
     ------
     InvalidParameterError
-        When what the loop needs is neither in the design nor given; nothing
-        falls back to the paper's weights.
+        When what the loop needs is neither in the design nor given (nothing
+        falls back to the paper's weights), when ``params``, ``target`` or
+        ``weights`` is of the wrong type, and when the controller is not a
+        continuous system (:func:`as_controller`).
+    DimensionError
+        If the controller does not map two inputs to one output.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> K = cascade_pi(p, target, kp=200.0, ki=2000.0)
+    >>> resolve_design(K, params=p, target=target).target.K_d == target.K_d
+    True
+    >>> resolve_design(K)
+    Traceback (most recent call last):
+        ...
+    sea_impedance.errors.InvalidParameterError: a bare controller (StateSpace) needs params= ...
     """
     params = params if params is not None else getattr(design, "params", None)
     target = target if target is not None else getattr(design, "target", None)
@@ -129,8 +232,38 @@ def resolve_design(design: DesignLike, *, params: SEAParameters | None = None,
     return LoopParts(as_controller(design), params, target, weights)
 
 
-def as_controller(controller: Any) -> control.StateSpace:
-    """The continuous controller ``[tau_L, e] -> omega_d`` of a design or a bare system."""
+def as_controller(controller: DesignLike) -> control.StateSpace:
+    """The continuous controller ``[tau_L, e] -> omega_d`` of a design or a bare system.
+
+    Parameters
+    ----------
+    controller : ImpedanceDesign, SynthesisResult, control.StateSpace or TransferFunction
+        A value carrying a controller (:class:`CarriesController`), or the
+        controller itself; a transfer function is realized as a state space.
+
+    Returns
+    -------
+    control.StateSpace
+        The controller, inputs ``[tau_L, e]`` (N·m), output ``omega_d`` (rad/s).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``controller`` is none of the types above, or is discrete-time.
+    DimensionError
+        If it does not have two inputs and one output.
+
+    Examples
+    --------
+    >>> import control
+    >>> K = as_controller(control.ss([], [], [], [[0.0, 100.0]]))   # omega_d = 100 e
+    >>> K.ninputs, K.noutputs, K.nstates
+    (2, 1, 0)
+    >>> as_controller(control.tf([1.0], [1.0, 1.0]))
+    Traceback (most recent call last):
+        ...
+    sea_impedance.errors.DimensionError: the impedance controller must map [tau_L, e] ...
+    """
     if isinstance(controller, CarriesController):
         controller = controller.controller
     if isinstance(controller, control.TransferFunction):
@@ -158,9 +291,40 @@ def as_controller(controller: Any) -> control.StateSpace:
 class PhysicalLoop:
     """Matrices of the physical closed loop and where the velocity command enters.
 
-    ``x' = A x + B [phi_L, d, n]``, outputs ``C x + D w`` in the order of
-    :data:`PHYSICAL_OUTPUTS`; ``b_v`` is the column of ``x'`` per unit of
-    applied velocity command (used to saturate it).
+    ``x' = A x + B w`` with ``w = [phi_L, d, n]`` (:data:`PHYSICAL_INPUTS`: rad,
+    rad/s, rad), outputs ``C x + D w`` in the order of :data:`PHYSICAL_OUTPUTS`
+    (``tau_L``, ``tau_d``, ``e`` in N·m; ``omega_d``, ``omega_A`` in rad/s). Made
+    by :func:`physical_loop`; ``n = 3 + n_phi + n_K`` states.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        State matrix, shape ``(n, n)``, 1/s on the SEA's states.
+    B : numpy.ndarray
+        Input matrix, shape ``(n, 3)``.
+    C : numpy.ndarray
+        Output matrix, shape ``(5, n)``.
+    D : numpy.ndarray
+        Feedthrough, shape ``(5, 3)``.
+    b_v : numpy.ndarray
+        The column of ``x'`` per unit of applied velocity command (rad/s), shape
+        ``(n,)`` (used to saturate the command).
+    states : tuple of str
+        The states' names: the SEA's ``phi_A``, ``omega_A``, ``xi``, then
+        ``w_phi[i]`` of ``W_phi`` and ``k[i]`` of the controller.
+    parts : LoopParts
+        The controller, actuator, target and weights the loop was closed with.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> loop = physical_loop(cascade_pi(p, target, kp=200.0, ki=2000.0), params=p,
+    ...                      target=target)
+    >>> loop.A.shape, loop.B.shape, loop.states
+    ((5, 5), (5, 3), ('phi_A', 'omega_A', 'xi', 'k[0]', 'k[1]'))
     """
 
     A: np.ndarray
@@ -172,7 +336,14 @@ class PhysicalLoop:
     parts: LoopParts
 
     def statespace(self) -> control.StateSpace:
-        """The loop as a named ``control.StateSpace``."""
+        """The loop as a named ``control.StateSpace``.
+
+        Returns
+        -------
+        control.StateSpace
+            Inputs :data:`PHYSICAL_INPUTS`, outputs :data:`PHYSICAL_OUTPUTS`, states
+            named by ``states``; the system is named ``"physical_loop"``.
+        """
         return control.ss(self.A, self.B, self.C, self.D, inputs=list(PHYSICAL_INPUTS),
                           outputs=list(PHYSICAL_OUTPUTS), states=list(self.states),
                           name="physical_loop")
@@ -181,7 +352,50 @@ class PhysicalLoop:
 def physical_loop(design: DesignLike, *, params: SEAParameters | None = None,
                   target: ImpedanceTarget | None = None,
                   weights: Weights | None = None) -> PhysicalLoop:
-    """The matrices of the physical closed loop (see :func:`closed_loop_physical`)."""
+    """The matrices of the physical closed loop (see :func:`closed_loop_physical`).
+
+    Parameters
+    ----------
+    design : ImpedanceDesign, SynthesisResult, control.StateSpace or TransferFunction
+        The design, or a bare controller ``[tau_L, e] -> omega_d`` given with
+        ``params`` and ``target``.
+    params : SEAParameters, optional
+        The actuator; default the design's.
+    target : ImpedanceTarget, optional
+        The desired impedance; default the design's.
+    weights : Weights, optional
+        Only ``W_phi`` is used; default the design's (``W_phi = 1`` for a bare
+        controller on a stiffness target).
+
+    Returns
+    -------
+    PhysicalLoop
+        The matrices, the input column of the velocity command and the states.
+
+    Raises
+    ------
+    InvalidParameterError
+        From :func:`resolve_design`: a missing or mistyped part, or a controller
+        that is not continuous.
+    DimensionError
+        If the controller does not map ``[tau_L, e]`` to ``omega_d``.
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 3-4, Eq. (1)-(3).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> loop = physical_loop(cascade_pi(p, target, kp=200.0, ki=2000.0), params=p,
+    ...                      target=target)
+    >>> bool(np.all(np.linalg.eigvals(loop.A).real < 0))   # stable
+    True
+    """
     parts = resolve_design(design, params=params, target=target, weights=weights)
     K = parts.controller
     sea = sea_state_space(parts.params)
@@ -246,9 +460,12 @@ def closed_loop_physical(design: DesignLike, *, params: SEAParameters | None = N
     design : ImpedanceDesign, SynthesisResult or control.StateSpace
         The design, or a bare controller ``[tau_L, e] -> omega_d`` (a
         feedthrough is allowed) given with ``params`` and ``target``.
-    params, target, weights : optional
-        Overrides (evaluate the design on another actuator or target); see
-        :func:`resolve_design`. Only ``W_phi`` of the weights is used.
+    params : SEAParameters, optional
+        The actuator, overriding the design's (see :func:`resolve_design`).
+    target : ImpedanceTarget, optional
+        The desired impedance, overriding the design's.
+    weights : Weights, optional
+        Overrides the design's; only ``W_phi`` is used.
 
     Returns
     -------
@@ -256,6 +473,14 @@ def closed_loop_physical(design: DesignLike, *, params: SEAParameters | None = N
         Inputs ``phi_L`` (rad), ``d`` (rad/s), ``n`` (rad); outputs ``tau_L``,
         ``tau_d``, ``e`` (Nm), ``omega_d``, ``omega_A`` (rad/s). States are the
         SEA's ``[phi_A, omega_A, xi]``, those of ``W_phi`` and the controller's.
+
+    Raises
+    ------
+    InvalidParameterError
+        From :func:`resolve_design`: a missing or mistyped part, or a controller
+        that is not continuous.
+    DimensionError
+        If the controller does not map ``[tau_L, e]`` to ``omega_d``.
 
     References
     ----------
@@ -274,7 +499,31 @@ def closed_loop_physical(design: DesignLike, *, params: SEAParameters | None = N
     return physical_loop(design, params=params, target=target, weights=weights).statespace()
 
 
-def controller_response(K: Any, s: np.ndarray) -> np.ndarray:
-    """``K(s)`` of a one-output controller at the points ``s``, shape ``(len(s), inputs)``
-    (for ``[tau_L, e] -> omega_d``: the tau_L and e channels); see :func:`~sea_impedance.lti.freqresp`."""
+def controller_response(K: control.StateSpace | control.TransferFunction,
+                        s: np.ndarray) -> np.ndarray:
+    """The frequency response ``K(s)`` of a one-output controller at the points ``s``.
+
+    Parameters
+    ----------
+    K : control.StateSpace or control.TransferFunction
+        The controller; for ``[tau_L, e] -> omega_d`` its channels are in
+        (rad/s)/(N·m).
+    s : numpy.ndarray of complex
+        The points, ``j omega`` in rad/s (flattened); see
+        :func:`~sea_impedance.lti.freqresp`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, shape ``(len(s), inputs)``: for ``[tau_L, e] -> omega_d`` the
+        ``tau_L`` and ``e`` channels in the columns.
+
+    Examples
+    --------
+    >>> import control, numpy as np
+    >>> K = control.ss([], [], [], [[-2.0, 100.0]])
+    >>> controller_response(K, np.array([1j, 10j])).real
+    array([[ -2., 100.],
+           [ -2., 100.]])
+    """
     return freqresp(K, s)[:, 0, :]

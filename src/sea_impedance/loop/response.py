@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.signal import cont2discrete
@@ -54,6 +54,9 @@ from .figures import (
 )
 from .physical import controller_response
 from .sampled import _sampled_sea, _sea_matrices
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = ["DESIGN_SAMPLES", "GridFigures", "ModelGrid"]
 
@@ -100,6 +103,22 @@ class GridFigures:
     broadband : bool
         The specification asks for a broadband motion (``motion_band_hz``): the
         objective and the velocity constraint are the motion's, not the tone's.
+
+    Examples
+    --------
+    A PI cascade on the paper's platform, judged on the default specification's
+    grid (1 kHz with one sample of delay, the nominal model only):
+
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> grid = ModelGrid([p], target, si.Weights.for_actuator(p, target), si.ImpedanceSpec())
+    >>> fig = grid.controller_figures(cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> round(float(fig.error_Nm[0]), 4), round(float(fig.peak_sensitivity[0]), 3)
+    (0.0113, 1.279)
+    >>> fig.margin_deg.shape, round(float(fig.margin_deg.min()), 2)   # not passive
+    ((1, 223), -3.86)
     """
 
     error_Nm: np.ndarray
@@ -132,19 +151,24 @@ class ModelGrid:
     Parameters
     ----------
     models : sequence of SEAParameters
-        The nominal actuator first.
+        The actuators, the nominal first.
     target : ImpedanceTarget
+        The desired impedance ``P_d = M_d s^2 + B_d s + K_d``.
     weights : Weights
-        ``W_phi`` shapes the desired torque, as in every loop of the package.
+        ``W_phi`` shapes the desired torque, as in every loop of the package; the
+        other weights are not used.
     spec : ImpedanceSpec
-        The hand tone (frequency, amplitude), the tracking, passivity and gain
-        bands, the loop rate and computation delay.
+        The hand tone (frequency in Hz, amplitude in rad) or motion, the tracking,
+        passivity and gain bands (Hz), the loop rate (Hz) and computation delay.
 
     Attributes
     ----------
+    models : list of SEAParameters
+        The actuators, the nominal first.
     f : numpy.ndarray
         Frequencies, Hz: 400 log-spaced from 0.03 Hz to 0.45 of the rate (2 kHz
-        without one), the hand tone and 60 points across the passivity band.
+        without one), the hand tone, the motion's lines and 59 points across the
+        passivity band.
     s : numpy.ndarray
         ``2 pi j f``.
     i_hand : int
@@ -161,11 +185,28 @@ class ModelGrid:
         The desired torque per unit hand position, continuous and as the
         discrete filter computes it.
     velocity_limits : numpy.ndarray
-        rad/s, per model.
+        The actuators' velocity limits, rad/s, per model.
+
+    See Also
+    --------
+    ModelGrid.for_design : the grid over a design's models.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (1)-(7).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> grid = ModelGrid([p], target, si.Weights.for_actuator(p, target), si.ImpedanceSpec())
+    >>> grid.g1.shape, float(grid.f[grid.i_hand])
+    ((1, 460), 2.0)
     """
 
     def __init__(self, models: Sequence[SEAParameters], target: ImpedanceTarget,
-                 weights: Weights, spec: ImpedanceSpec):
+                 weights: Weights, spec: ImpedanceSpec) -> None:
         self.models, self.target, self.weights, self.spec = list(models), target, weights, spec
         rate = spec.rate_hz
         top = 0.45 * rate if rate else 2000.0
@@ -209,26 +250,78 @@ class ModelGrid:
     @classmethod
     def for_design(cls, params: SEAParameters, target: ImpedanceTarget, weights: Weights,
                    spec: ImpedanceSpec) -> ModelGrid:
-        """The grid over a design's models: the nominal actuator, the vertices of the
-        specification's uncertainty box and :data:`DESIGN_SAMPLES` random interior models
-        (seeded by ``spec.seed``); the specification design and the tuner use these."""
+        """The grid over a design's models, which the specification design and the tuner use.
+
+        The models are the nominal actuator, the ``2^k`` vertices of the
+        specification's uncertainty box and :data:`DESIGN_SAMPLES` random interior
+        models (seeded by ``spec.seed``); without uncertainty, the nominal alone.
+
+        Parameters
+        ----------
+        params : SEAParameters
+            The nominal actuator.
+        target : ImpedanceTarget
+            The desired impedance.
+        weights : Weights
+            ``W_phi`` shapes the desired torque.
+        spec : ImpedanceSpec
+            The specification: its grid, rate, delay and uncertainty box.
+
+        Returns
+        -------
+        ModelGrid
+            The grid, the nominal model first.
+
+        Examples
+        --------
+        >>> import sea_impedance as si
+        >>> p = si.PAPER_PLATFORM
+        >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+        >>> spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1))
+        >>> grid = ModelGrid.for_design(p, target, si.Weights.for_actuator(p, target), spec)
+        >>> len(grid.models)   # nominal, 2^5 vertices, 8 interior
+        41
+        """
         models = [params, *spec.uncertainty.vertices(params),
                   *spec.uncertainty.samples(params, DESIGN_SAMPLES, seed=spec.seed + 7919)]
         return cls(models, target, weights, spec)
 
     def sampled_points(self, prewarp_hz: float | None) -> np.ndarray:
-        """Where a continuous controller, discretized by Tustin with this pre-warp, responds
-        as the discrete one does at ``z = exp(2 pi j f T)`` (``s`` without a rate)."""
+        """Where a continuous controller responds as its Tustin discretization does on the grid.
+
+        Parameters
+        ----------
+        prewarp_hz : float or None
+            The Tustin pre-warp frequency, Hz; None for the plain bilinear map.
+
+        Returns
+        -------
+        numpy.ndarray
+            The points ``s`` (rad/s, complex, one per frequency of ``f``) where the
+            continuous controller's response is the discrete one's at
+            ``z = exp(2 pi j f T)``; ``s`` itself without a rate.
+        """
         rate = self.spec.rate_hz
         return tustin_points(self.f, rate, prewarp_hz) if rate else self.s
 
     def loops(self, continuous: Responses, sampled: Responses) -> tuple[LoopFigures, ...]:
-        """The loop closed for a controller's ``(K_tau, K_e, feedback)`` at ``s`` and at
-        :meth:`sampled_points` (``feedback`` ``K_e - K_tau``, or None to subtract): the
-        sampled-data loop first, then the continuous one when a rate is given.
+        """The loop closed for a controller's responses, sampled-data and continuous.
 
-        Each :class:`~sea_impedance.loop.LoopFigures` is per unit hand position, shape
-        ``(models, frequencies)``; the sampled loop's at the sample instants.
+        Parameters
+        ----------
+        continuous : tuple of (numpy.ndarray, numpy.ndarray, numpy.ndarray or None)
+            The controller's ``(K_tau, K_e, feedback)`` at ``s``, (rad/s)/(N·m),
+            one entry per frequency; ``feedback`` is ``K_e - K_tau``, or None to
+            subtract (see :func:`~sea_impedance.loop.close_loop`).
+        sampled : tuple of (numpy.ndarray, numpy.ndarray, numpy.ndarray or None)
+            The same at :meth:`sampled_points` (the discrete controller's response).
+
+        Returns
+        -------
+        tuple of LoopFigures
+            The sampled-data loop first (at the sample instants), then the
+            continuous one when a rate is given; each per unit hand position,
+            shape ``(models, frequencies)``.
         """
         out = [close_loop(self.g1_sampled, self.g2, sampled[0], sampled[1],
                           self.tau_d_sampled, feedback=sampled[2])]
@@ -241,8 +334,19 @@ class ModelGrid:
                 margin_needed: np.ndarray | float = 0.0) -> GridFigures:
         """The figures of :meth:`loops`, the worse loop's each.
 
-        ``margin_needed`` (degrees, per band frequency) is subtracted from the
-        passivity margins before the worse loop is taken.
+        Parameters
+        ----------
+        continuous, sampled : tuple of (numpy.ndarray, numpy.ndarray, numpy.ndarray or None)
+            The controller's ``(K_tau, K_e, feedback)`` at ``s`` and at
+            :meth:`sampled_points`, as :meth:`loops` takes them.
+        margin_needed : numpy.ndarray or float, optional
+            Degrees (a scalar or one per passivity-band frequency) subtracted from
+            the passivity margins before the worse loop is taken; default 0.
+
+        Returns
+        -------
+        GridFigures
+            Per model; the peak sensitivity is the sampled loop's.
         """
         A, i = self.spec.amplitude_rad, self.i_hand
         band, s_band = self.band, self.s[self.band]
@@ -263,51 +367,111 @@ class ModelGrid:
                            motion_velocity_rad_s=motion_velocity, motion_torque_Nm=torque,
                            broadband=self.spec.motion_band_hz is not None)
 
-    def prewarp_hz(self, K: Any) -> float | None:
-        """The pre-warp :func:`~sea_impedance.discretize` gives a continuous controller at the
-        specification's rate (its fastest pole's frequency; None without a rate or above a
-        quarter of it)."""
+    def prewarp_hz(self, K: control.StateSpace) -> float | None:
+        """The pre-warp :func:`~sea_impedance.discretize` gives a controller at the spec's rate.
+
+        Parameters
+        ----------
+        K : control.StateSpace
+            A continuous controller ``[tau_L, e] -> omega_d``.
+
+        Returns
+        -------
+        float or None
+            Its fastest pole's frequency, Hz; None without a rate, for a static
+            controller, or when the pole lies above a quarter of the rate.
+        """
         rate = self.spec.rate_hz
         if not rate or not np.asarray(K.A).size:
             return None
         return default_prewarp_hz(fastest_pole(K) / (2.0 * math.pi), rate)
 
-    def controller_responses(self, K: Any) -> tuple[Responses, Responses]:
-        """A continuous controller ``[tau_L, e] -> omega_d``'s responses at ``s`` and, as the
-        Tustin discretization :func:`~sea_impedance.discretize` makes at the specification's
-        rate (:meth:`prewarp_hz`), at :meth:`sampled_points`."""
+    def controller_responses(self, K: control.StateSpace) -> tuple[Responses, Responses]:
+        """A continuous controller's responses on the grid, continuous and as discretized.
+
+        Parameters
+        ----------
+        K : control.StateSpace
+            A continuous controller ``[tau_L, e] -> omega_d``.
+
+        Returns
+        -------
+        continuous, sampled : tuple of (numpy.ndarray, numpy.ndarray, None)
+            ``(K_tau, K_e, None)``, (rad/s)/(N·m), one entry per frequency: at
+            ``s``, and at :meth:`sampled_points` for the Tustin discretization
+            :func:`~sea_impedance.discretize` makes at the specification's rate
+            (:meth:`prewarp_hz`); the continuous ones twice without a rate.
+        """
         Kc = controller_response(K, self.s)
         Kw = controller_response(K, self.sampled_points(self.prewarp_hz(K))) \
             if self.spec.rate_hz else Kc
         return (Kc[:, 0], Kc[:, 1], None), (Kw[:, 0], Kw[:, 1], None)
 
-    def controller_poles(self, K: Any) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`poles` of a continuous controller ``[tau_L, e] -> omega_d`` (its feedback
-        ``K_tau - K_e``), discretized as :meth:`controller_responses` says."""
+    def controller_poles(self, K: control.StateSpace) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`poles` of a continuous controller, discretized as :meth:`controller_responses` says.
+
+        Parameters
+        ----------
+        K : control.StateSpace
+            A continuous controller ``[tau_L, e] -> omega_d``; its feedback part
+            ``K_tau - K_e`` closes the loop.
+
+        Returns
+        -------
+        real, radius : numpy.ndarray
+            Per model: the largest real part of the continuous loop's poles
+            (rad/s) and the largest magnitude of the sampled-data loop's.
+        """
         A, B, C, D = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
         n = A.shape[0] if A.size else 0
         B, C, D = B.reshape(n, 2), C.reshape(1, n), D.reshape(1, 2)
         feedback = (A.reshape(n, n), B[:, :1] - B[:, 1:], C, D[:, :1] - D[:, 1:])
         return self.poles(feedback, self.prewarp_hz(K))
 
-    def controller_figures(self, K: Any, margin_needed: np.ndarray | float = 0.0
+    def controller_figures(self, K: control.StateSpace, margin_needed: np.ndarray | float = 0.0
                            ) -> GridFigures:
-        """:meth:`figures` of a continuous controller (:meth:`controller_responses`)."""
+        """:meth:`figures` of a continuous controller (:meth:`controller_responses`).
+
+        Parameters
+        ----------
+        K : control.StateSpace
+            A continuous controller ``[tau_L, e] -> omega_d``.
+        margin_needed : numpy.ndarray or float, optional
+            Degrees subtracted from the passivity margins (see :meth:`figures`);
+            default 0.
+
+        Returns
+        -------
+        GridFigures
+            Per model.
+        """
         return self.figures(*self.controller_responses(K), margin_needed)
 
     def poles(self, feedback: tuple[np.ndarray, ...], prewarp_hz: float | None = None
               ) -> tuple[np.ndarray, np.ndarray]:
         """Per model, the loop's slowest decay: continuous and sampled.
 
-        ``feedback`` is the controller's part that closes the loop,
-        ``(A, B, C, D)`` from ``tau_L`` to ``omega_d`` with the desired torque
-        at 0 (for ``omega_d = K_tau tau_L + K_e e``: ``K_tau - K_e``); the
-        loop's other poles are the desired-torque filter's and the
-        controller's own, which do not move. Returns the largest real part of
-        the continuous loop's poles (rad/s) and the largest magnitude of the
-        sampled-data loop's (its Tustin discretization with ``prewarp_hz``, the
-        zero-order-hold SEA and the computation delay; ``exp`` of the first at
-        one second without a rate). Stable: negative, and below 1.
+        The loop's other poles are the desired-torque filter's and the
+        controller's own, which do not move.
+
+        Parameters
+        ----------
+        feedback : tuple of numpy.ndarray
+            The controller's part that closes the loop, ``(A, B, C, D)`` from
+            ``tau_L`` (N·m) to ``omega_d`` (rad/s) with the desired torque at 0
+            (for ``omega_d = K_tau tau_L + K_e e``: ``K_tau - K_e``).
+        prewarp_hz : float or None, optional
+            The Tustin pre-warp of its discretization, Hz; default None (the
+            plain bilinear map).
+
+        Returns
+        -------
+        real, radius : numpy.ndarray
+            Per model: the largest real part of the continuous loop's poles
+            (rad/s) and the largest magnitude of the sampled-data loop's (the
+            Tustin discretization, the zero-order-hold SEA and the computation
+            delay; ``exp`` of the first, i.e. at one second, without a rate).
+            The loop is stable when the first is negative and the second below 1.
         """
         Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(m, dtype=float)) for m in feedback)
         nk = Ak.shape[0] if Ak.size else 0

@@ -27,11 +27,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import control
 import numpy as np
 import scipy.linalg as la
+from numpy.typing import ArrayLike
 from scipy.signal import cont2discrete
 
 from .._validation import finite_float
@@ -143,8 +143,38 @@ def held_sea(params: SEAParameters, rate_hz: float | None, computation_delay: bo
     """The SEA from the velocity command to ``tau_L`` as the controller sees it.
 
     Continuous (``rate_hz`` None), or held by a zero-order hold at ``rate_hz``, the
-    exact sampling every sampled loop of this module uses (:func:`_sampled_sea`), with
-    one sample of computation delay ``z^-1`` when ``computation_delay``.
+    exact sampling every sampled loop of this module uses, with one sample of
+    computation delay ``z^-1`` when ``computation_delay``.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    rate_hz : float or None
+        The loop rate, Hz (positive); None for the continuous SEA.
+    computation_delay : bool, optional
+        Append one sample of delay ``z^-1`` (ignored without a rate); default True.
+
+    Returns
+    -------
+    control.StateSpace
+        SISO, ``omega_d`` (rad/s) to ``tau_L`` (N·m): ``G1`` of paper Eq. (2)
+        (3 states), or its zero-order-hold sampling at ``dt = 1 / rate_hz`` s
+        (3 states, 4 with the delay).
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (1)-(2); Astrom and Wittenmark, *Computer-Controlled
+    Systems*, Section 2.3.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> G = held_sea(si.PAPER_PLATFORM, 1000.0)
+    >>> G.dt, G.nstates
+    (0.001, 4)
+    >>> held_sea(si.PAPER_PLATFORM, None).isctime()
+    True
     """
     A, Bv, _, C, *_ = _sea_matrices(params)
     if rate_hz is None:
@@ -183,6 +213,17 @@ class SampledDataCheck:
         paper's "max control input").
     continuous_max_motor_velocity, discrete_max_motor_velocity : float
         Steady-state peak of the motor velocity ``|omega_A|``, rad/s.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> check = sampled_data_check(cascade_pi(p, target, kp=200.0, ki=2000.0), 1000.0,
+    ...                            params=p, target=target)
+    >>> check.stable, round(check.discrete_max_error, 4), f"{check.error_change:+.2%}"
+    (True, 0.0106, '+3.02%')
     """
 
     rate_hz: float
@@ -216,7 +257,15 @@ class SampledDataCheck:
         return self.discrete_max_motor_velocity / self.continuous_max_motor_velocity - 1.0
 
     def summary(self) -> str:
-        """A short human-readable account."""
+        """A short human-readable account.
+
+        Returns
+        -------
+        str
+            Five lines: the rate, method and stability, the hand motion, and the
+            continuous and discrete peaks of ``e`` (N·m), ``omega_d`` and
+            ``omega_A`` (rad/s) with their relative changes.
+        """
         return "\n".join([
             f"sampled-data check at {self.rate_hz:g} Hz ({self.method}"
             f"{', one-sample delay' if self.computation_delay else ''}): "
@@ -249,11 +298,53 @@ def discrete_loop(discrete: DiscreteController, *, params: SEAParameters,
                   computation_delay: bool = False) -> tuple[np.ndarray, ...]:
     """Matrices of the sampled-data SEA loop driven by ``phi_L = sin(2 pi f t + theta)``.
 
-    Returns ``(F, Gq, out_C, out_D_q)``: ``s[k+1] = F s[k] + Gq q[k]`` and
+    ``s[k+1] = F s[k] + Gq q[k]`` and
     ``[e, omega_d, omega_A, tau_L][k] = out_C s[k] + out_D_q q[k]`` with
     ``q[k] = [sin, cos](2 pi f k dt + theta)`` (scale by the amplitude).
-    The loop state is ``[x_SEA (3), x_ref, x_controller, (u_prev)]``. ``weights``
-    supplies ``W_phi`` (required unless the target is a pure stiffness).
+    The loop state is ``[x_SEA (3), x_ref, x_controller, (u_prev)]``.
+
+    Parameters
+    ----------
+    discrete : DiscreteController
+        The discrete controller ``[tau_L, e] -> omega_d``; its ``source`` is
+        resolved with the overrides below (:func:`~sea_impedance.loop.resolve_design`).
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
+    weights : Weights, optional
+        Supplies ``W_phi`` (required unless the target is a pure stiffness).
+    hand_frequency_hz : float
+        The hand motion's frequency ``f``, Hz.
+    computation_delay : bool, optional
+        Apply each command one sample late (adds the state ``u_prev``); default
+        False.
+
+    Returns
+    -------
+    F, Gq, out_C, out_D_q : numpy.ndarray
+        Shapes ``(N, N)``, ``(N, 2)``, ``(4, N)`` and ``(4, 2)``; the outputs in
+        N·m (``e``, ``tau_L``) and rad/s (``omega_d``, ``omega_A``) per rad.
+
+    Raises
+    ------
+    InvalidParameterError
+        From :func:`~sea_impedance.loop.resolve_design`: a missing or mistyped part.
+    DimensionError
+        If the controller does not map two inputs to one output.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> from sea_impedance.lti.discretize import discretize
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> dc = discretize(cascade_pi(p, target, kp=200.0, ki=2000.0), 1000.0)
+    >>> F, Gq, out_C, out_D = discrete_loop(dc, params=p, target=target,
+    ...                                     hand_frequency_hz=2.0)
+    >>> F.shape, Gq.shape, out_C.shape, out_D.shape
+    ((5, 5), (5, 2), (4, 5), (4, 2))
     """
     parts = resolve_design(discrete.source, params=params, target=target, weights=weights)
     return _discrete_loop(discrete, parts, hand_frequency_hz, computation_delay)
@@ -314,28 +405,72 @@ def sampled_data_check(design: DesignLike, rate_hz: float, *, params: SEAParamet
         ``prewarp_hz``), or an already discretized controller (then
         ``rate_hz`` must equal its rate and ``method`` is taken from it).
     rate_hz : float
-        Loop rate, Hz.
-    params, target, weights : optional
-        Overrides of the design's own; required with a bare or discrete
-        controller (see :func:`~sea_impedance.loop.resolve_design`). Only
-        ``W_phi`` of the weights is used (desired-torque filter).
-    method, prewarp_hz, nyquist_margin
-        As in :func:`discretize`.
-    computation_delay : bool
+        Loop rate, Hz, positive.
+    params : SEAParameters, optional
+        The actuator, overriding the design's; required with a bare controller
+        (see :func:`~sea_impedance.loop.resolve_design`).
+    target : ImpedanceTarget, optional
+        The desired impedance, overriding the design's; required with a bare
+        controller.
+    weights : Weights, optional
+        Overrides the design's; only ``W_phi`` is used (desired-torque filter).
+    method : {"tustin", "zoh"}, optional
+        Discretization of a continuous design, as in
+        :func:`~sea_impedance.discretize`; default ``"tustin"``.
+    prewarp_hz : float, optional
+        Tustin pre-warp, Hz, as in :func:`~sea_impedance.discretize`; default the
+        fastest controller pole's frequency.
+    computation_delay : bool, optional
         Apply each command one sample late (a controller that writes its output
-        at the next tick).
-    hand_amplitude : float
-        rad (the paper: 2).
-    hand_frequency_hz : float
-        Hz (the paper: 2); must be below the Nyquist frequency.
+        at the next tick); default False.
+    hand_amplitude : float, optional
+        The hand motion's amplitude, rad, positive; default 2 (the paper's).
+    hand_frequency_hz : float, optional
+        The hand motion's frequency, Hz, positive and below the Nyquist
+        frequency ``rate_hz / 2``; default 2 (the paper's).
+    nyquist_margin : float, optional
+        The rate rule's margin, as in :func:`~sea_impedance.discretize`; default
+        :data:`~sea_impedance.lti.discretize.NYQUIST_MARGIN`.
 
     Returns
     -------
     SampledDataCheck
+        Stability of both loops and the steady-state peaks, continuous and
+        discrete.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``rate_hz``, ``hand_amplitude`` or ``hand_frequency_hz`` is not a
+        positive finite number, the hand frequency is not below the Nyquist
+        frequency, a discrete controller's rate differs from ``rate_hz``, or a
+        part of the loop is missing or mistyped
+        (:func:`~sea_impedance.loop.resolve_design`).
+    DimensionError
+        If the controller does not map ``[tau_L, e]`` to ``omega_d``.
+    DiscretizationError
+        From :func:`~sea_impedance.discretize`: the rate is too low for the
+        controller's fastest pole, or the pre-warp is not below the Nyquist
+        frequency.
 
     References
     ----------
     Yu and Zou (2017), Section 4.1 (test motion and the published maxima).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> check = sampled_data_check(cascade_pi(p, target, kp=200.0, ki=2000.0), 1000.0,
+    ...                            params=p, target=target)
+    >>> print(check.summary())
+    sampled-data check at 1000 Hz (tustin): stable, spectral radius 0.995097
+      hand motion 2 sin(2 pi 2 t) rad
+      max |e|       continuous 0.0102819 Nm, discrete 0.010592 Nm (+3.017 %)
+      max |omega_d| continuous 11.7695 rad/s, discrete 11.8447 rad/s (+0.639 %)
+      max |omega_A| continuous 12.7173 rad/s, discrete 12.7952 rad/s (+0.613 %)
     """
     rate = finite_float("rate_hz (loop rate, Hz)", rate_hz, positive=True)
     amplitude = finite_float("hand_amplitude (rad)", hand_amplitude, positive=True)
@@ -392,7 +527,7 @@ def sampled_data_check(design: DesignLike, rate_hz: float, *, params: SEAParamet
     )
 
 
-def sampled_frequency_response(discrete: DiscreteController, frequency_hz: Any, *,
+def sampled_frequency_response(discrete: DiscreteController, frequency_hz: ArrayLike, *,
                                params: SEAParameters, target: ImpedanceTarget,
                                weights: Weights | None = None,
                                computation_delay: bool = False) -> np.ndarray:
@@ -408,6 +543,54 @@ def sampled_frequency_response(discrete: DiscreteController, frequency_hz: Any, 
     by ``(j w I - A)^-1 (exp(j w T) I - exp(A T)) B_phi`` per unit phasor, the
     same as the exosystem of :func:`discrete_loop`, without a matrix
     exponential per frequency.
+
+    Parameters
+    ----------
+    discrete : DiscreteController
+        The discrete controller ``[tau_L, e] -> omega_d``.
+    frequency_hz : array_like of float
+        The hand motion's frequencies, Hz, positive and below the Nyquist
+        frequency; one-dimensional (a scalar is one frequency).
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
+    weights : Weights, optional
+        Supplies ``W_phi`` (required unless the target is a pure stiffness).
+    computation_delay : bool, optional
+        Apply each command one sample late; default False.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, shape ``(len(frequency_hz), 4)``: ``e``, ``omega_d``,
+        ``omega_A``, ``tau_L`` per rad of hand motion, in N·m/rad and
+        (rad/s)/rad.
+
+    Raises
+    ------
+    InvalidParameterError
+        If a frequency is not positive, finite and below the Nyquist frequency,
+        or a part of the loop is missing or mistyped
+        (:func:`~sea_impedance.loop.resolve_design`).
+    DimensionError
+        If the controller does not map two inputs to one output.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (4).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> from sea_impedance.lti.discretize import discretize
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> dc = discretize(cascade_pi(p, target, kp=200.0, ki=2000.0), 1000.0)
+    >>> H = sampled_frequency_response(dc, [2.0], params=p, target=target)
+    >>> H.shape, round(float(abs(H[0, 0])), 4)       # |e| per rad at 2 Hz, N·m/rad
+    ((1, 4), 0.0053)
     """
     parts = resolve_design(discrete.source, params=params, target=target, weights=weights)
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
@@ -436,7 +619,45 @@ def sampled_frequency_response(discrete: DiscreteController, frequency_hz: Any, 
 def sampled_spectral_radius(discrete: DiscreteController, *, params: SEAParameters,
                             target: ImpedanceTarget, weights: Weights | None = None,
                             computation_delay: bool = False) -> float:
-    """Largest eigenvalue magnitude of the sampled-data loop (stable when below 1)."""
+    """Largest eigenvalue magnitude of the sampled-data loop (stable when below 1).
+
+    Parameters
+    ----------
+    discrete : DiscreteController
+        The discrete controller ``[tau_L, e] -> omega_d``.
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
+    weights : Weights, optional
+        Supplies ``W_phi`` (required unless the target is a pure stiffness).
+    computation_delay : bool, optional
+        Apply each command one sample late; default False.
+
+    Returns
+    -------
+    float
+        The spectral radius of the loop's transition matrix, dimensionless (0
+        for a loop without states).
+
+    Raises
+    ------
+    InvalidParameterError
+        From :func:`~sea_impedance.loop.resolve_design`: a missing or mistyped part.
+    DimensionError
+        If the controller does not map two inputs to one output.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> from sea_impedance.lti.discretize import discretize
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> dc = discretize(cascade_pi(p, target, kp=200.0, ki=2000.0), 1000.0)
+    >>> round(sampled_spectral_radius(dc, params=p, target=target), 4)
+    0.9951
+    """
     parts = resolve_design(discrete.source, params=params, target=target, weights=weights)
     F = _discrete_loop(discrete, parts, 1.0, bool(computation_delay))[0]
     eig = np.linalg.eigvals(F)
@@ -463,10 +684,53 @@ def sampled_coupled_loop(discrete: DiscreteController, admittance: control.State
     Parameters
     ----------
     discrete : DiscreteController
+        The discrete controller ``[tau_L, e] -> omega_d``.
     admittance : control.StateSpace
-        Continuous SISO system ``tau_L`` (Nm) -> ``phi_L`` (rad) with ``D = 0``.
-    params, target, weights, computation_delay
-        As in :func:`sampled_spectral_radius`.
+        Continuous SISO system ``tau_L`` (N·m) -> ``phi_L`` (rad), with states
+        and ``D = 0``.
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
+    weights : Weights, optional
+        Supplies ``W_phi`` (required unless the target is a pure stiffness).
+    computation_delay : bool, optional
+        Apply each command one sample late; default False.
+
+    Returns
+    -------
+    numpy.ndarray
+        The transition matrix, shape ``(N, N)`` with
+        ``N = 3 + n_env + n_ref + n_controller (+ 1)``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``admittance`` is not a continuous ``control.StateSpace``, or a part of
+        the loop is missing or mistyped (:func:`~sea_impedance.loop.resolve_design`).
+    DimensionError
+        If ``admittance`` is not SISO, has no states or has a feedthrough, or the
+        controller does not map two inputs to one output.
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 3; Colgate and Hogan (1988), coupled stability.
+
+    Examples
+    --------
+    The hand as a mass-spring-damper ``Y = 1 / (0.001 s^2 + 0.05 s + 1)`` rad/(N·m):
+
+    >>> import control, numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> from sea_impedance.lti.discretize import discretize
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> dc = discretize(cascade_pi(p, target, kp=200.0, ki=2000.0), 1000.0)
+    >>> Y = control.ss(control.tf([1.0], [0.001, 0.05, 1.0]))
+    >>> M = sampled_coupled_loop(dc, Y, params=p, target=target)
+    >>> M.shape, round(float(np.max(np.abs(np.linalg.eigvals(M)))), 4)   # stable
+    ((7, 7), 0.9951)
     """
     parts = resolve_design(discrete.source, params=params, target=target, weights=weights)
     if not isinstance(admittance, control.StateSpace) or not admittance.isctime():
@@ -497,13 +761,48 @@ def sampled_coupled_loop(discrete: DiscreteController, admittance: control.State
     return loop.F + loop.G @ phi
 
 
-def sampled_sensitivity(discrete: DiscreteController, frequency_hz: Any, *,
+def sampled_sensitivity(discrete: DiscreteController, frequency_hz: ArrayLike, *,
                         params: SEAParameters, computation_delay: bool = False) -> np.ndarray:
     """Sensitivity at the plant input of the sampled-data loop, ``1 / (1 + L(z))``.
 
     ``L(z) = (K_e(z) - K_tau(z)) z^-d G1(z)`` with ``G1(z)`` the zero-order-hold
     sampling of the SEA from the velocity command to ``tau_L`` (plant.py),
     ``K(z)`` the discrete controller and ``d = 1`` with a computation delay.
+
+    Parameters
+    ----------
+    discrete : DiscreteController
+        The discrete controller ``[tau_L, e] -> omega_d``.
+    frequency_hz : array_like of float
+        Frequencies, Hz (flattened).
+    params : SEAParameters
+        The actuator.
+    computation_delay : bool, optional
+        One sample of delay ``z^-1`` in the loop; default False.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``S`` at ``z = exp(2 pi j f dt)``, complex, dimensionless, one per frequency.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``params`` is not an ``SEAParameters``.
+    DimensionError
+        If the controller does not map two inputs to one output.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> from sea_impedance.lti.discretize import discretize
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> dc = discretize(cascade_pi(p, target, kp=200.0, ki=2000.0), 1000.0)
+    >>> np.round(np.abs(sampled_sensitivity(dc, [2.0, 100.0], params=p)), 3)
+    array([1.243, 1.002])
     """
     if not isinstance(params, SEAParameters):
         raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
