@@ -8,7 +8,7 @@ a mass-damper-spring at the actuator's joint,
     M_h phi_L'' + B_h phi_L' + K_h phi_L = tau_L,
 
 driven by the interaction torque ``tau_L``, which the paper defines as the
-torque acting on the hand (Fig. 3); the actuator closes ``tau_L`` on
+torque acting on the hand (Fig. 2); the actuator closes ``tau_L`` on
 ``phi_L`` through its physical loop (:mod:`~sea_impedance.loop`, rendered
 impedance ``Z = tau_L / (-s phi_L)``, eq. 4). In impedances:
 ``(Z(s) + Z_h(s)) s phi_L = 0`` with ``Z_h = M_h s + B_h + K_h / s``, so a
@@ -53,7 +53,7 @@ kg m^2, Nm s/rad, Nm/rad. :func:`human_limb_range` uses the actuator's ``r``
 
 References
 ----------
-Yu and Zou (2017), Fig. 3 (``tau_L`` acts on the hand), eq. (4), Section 4.2.
+Yu and Zou (2017), Fig. 2 (``tau_L`` acts on the hand), eq. (4), Section 4.2.
 J. E. Colgate and N. Hogan, "Robust control of dynamically interacting
 systems", Int. J. Control 48(1):65-88, 1988. N. Hogan, "Impedance control: an
 approach to manipulation", ASME J. Dyn. Syst. Meas. Control 107:1-24, 1985.
@@ -103,6 +103,26 @@ class HumanLimb:
         Damping, Nm s/rad (>= 0).
     K_h : float
         Stiffness, Nm/rad (>= 0).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``M_h`` is not positive, or ``B_h`` or ``K_h`` is negative, or any
+        of them is not a finite number.
+
+    References
+    ----------
+    N. Hogan, "Impedance control: an approach to manipulation", ASME J. Dyn.
+    Syst. Meas. Control 107, 1-24, 1985.
+
+    Examples
+    --------
+    >>> limb = HumanLimb(M_h=0.01, B_h=0.05, K_h=1.0)
+    >>> Y = limb.admittance()
+    >>> Y.input_labels, Y.output_labels
+    (['tau_L'], ['phi_L'])
+    >>> limb.to_dict()
+    {'M_h': 0.01, 'B_h': 0.05, 'K_h': 1.0}
     """
 
     M_h: float
@@ -121,13 +141,27 @@ class HumanLimb:
                 nonnegative=sign == "nonnegative", range_hint=hint))
 
     def admittance(self) -> control.StateSpace:
-        """``phi_L / tau_L = 1 / (M_h s^2 + B_h s + K_h)``, states ``[phi_L, omega_L]``."""
+        """``phi_L / tau_L = 1 / (M_h s^2 + B_h s + K_h)``, states ``[phi_L, omega_L]``.
+
+        Returns
+        -------
+        control.StateSpace
+            Continuous SISO system from ``tau_L`` (Nm) to ``phi_L`` (rad), states
+            ``phi_L`` (rad) and ``omega_L`` (rad/s), no feedthrough.
+        """
         M, B, K = self.M_h, self.B_h, self.K_h
         return control.ss([[0.0, 1.0], [-K / M, -B / M]], [[0.0], [1.0 / M]], [[1.0, 0.0]],
                           [[0.0]], inputs=["tau_L"], outputs=["phi_L"],
                           states=["phi_L", "omega_L"], name="limb")
 
     def to_dict(self) -> dict[str, float]:
+        """The three values by name (JSON-ready).
+
+        Returns
+        -------
+        dict of str to float
+            ``M_h`` (kg m^2), ``B_h`` (Nm s/rad) and ``K_h`` (Nm/rad).
+        """
         return {"M_h": self.M_h, "B_h": self.B_h, "K_h": self.K_h}
 
 
@@ -169,9 +203,27 @@ class LimbImpedanceRange:
         joint. Translational (``translational=True``, at a handle): kg, N s/m,
         N/m, to be reflected to the joint by :meth:`at_actuator`.
     translational : bool
-        The ranges are at a handle moving in a line, not at the joint.
+        The ranges are at a handle moving in a line, not at the joint; default
+        False.
     source : str
-        Where the numbers come from (and how they were scaled).
+        Where the numbers come from (and how they were scaled); default
+        ``"given by the user"``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If a range is not a pair (low, high) with low <= high, a mass is not
+        positive, a damping or stiffness is negative, ``translational`` is not
+        a bool or ``source`` not a string.
+
+    Examples
+    --------
+    >>> hand = HUMAN_LIMB_RANGES["hand"]
+    >>> hand.units
+    ('kg', 'N s/m', 'N/m')
+    >>> at_joint = hand.at_actuator(0.00725)    # a cable on a 7.25 mm shaft, m/rad
+    >>> at_joint.units, len(at_joint.grid(2))
+    (('kg m^2', 'Nm s/rad', 'Nm/rad'), 8)
     """
 
     mass: tuple[float, float]
@@ -204,11 +256,24 @@ class LimbImpedanceRange:
     def at_actuator(self, ratio: float) -> LimbImpedanceRange:
         """The ranges at the actuator's joint, each multiplied by ``ratio**2``.
 
-        ``ratio`` is how far the limb's coordinate moves per radian of the
-        actuator's joint: rad/rad for a joint range (1 for a limb joint aligned
-        with the actuator's), m/rad for a translational range at a handle (the
-        radius of the pulley its cable winds on). The reflected range is
-        rotational.
+        Parameters
+        ----------
+        ratio : float
+            How far the limb's coordinate moves per radian of the actuator's
+            joint, > 0: rad/rad for a joint range (1 for a limb joint aligned
+            with the actuator's), m/rad for a translational range at a handle
+            (the radius of the pulley its cable winds on).
+
+        Returns
+        -------
+        LimbImpedanceRange
+            The reflected range, rotational (kg m^2, Nm s/rad, Nm/rad), its
+            ``source`` saying how it was scaled.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``ratio`` is not positive and finite.
         """
         n = finite_float("ratio (limb motion per rad of the actuator's joint, rad/rad or m/rad)",
                          ratio, positive=True)
@@ -223,7 +288,26 @@ class LimbImpedanceRange:
     def grid(self, points: int = 3) -> tuple[HumanLimb, ...]:
         """Limbs on a ``points``-per-axis grid: the corners and interior points.
 
-        Geometric spacing along an axis starting above zero, linear from zero.
+        Geometric spacing along an axis starting above zero, linear from zero;
+        an axis whose low and high are equal has one point.
+
+        Parameters
+        ----------
+        points : int
+            Grid points per parameter (inertia, damping, stiffness), >= 2;
+            default 3 (27 limbs).
+
+        Returns
+        -------
+        tuple of HumanLimb
+            ``points**3`` limbs (fewer for degenerate axes), inertia varying
+            slowest.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``points`` is not an integer >= 2, or the range is
+            translational (reflect it with :meth:`at_actuator` first).
         """
         if isinstance(points, bool) or not isinstance(points, int) or points < 2:
             raise InvalidParameterError(
@@ -239,6 +323,14 @@ class LimbImpedanceRange:
                      for m, b, k in itertools.product(*axes))
 
     def to_dict(self) -> dict[str, Any]:
+        """The ranges, their units and source (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``mass``, ``damping``, ``stiffness`` as ``[low, high]`` lists,
+            ``units`` (three strings) and ``source``.
+        """
         return {"mass": list(self.mass), "damping": list(self.damping),
                 "stiffness": list(self.stiffness), "units": list(self.units),
                 "source": self.source}
@@ -268,13 +360,34 @@ def human_limb_range(name: str, params: SEAParameters | None = None, *,
     Parameters
     ----------
     name : {"hand", "wrist", "elbow"}
+        Which literature range.
     params : SEAParameters, optional
         The actuator; for ``"hand"`` its ``r`` (m, the output shaft the cable
         winds on) is the default ``ratio``.
     ratio : float, optional
-        Limb motion per rad of the actuator's joint (see
-        :meth:`LimbImpedanceRange.at_actuator`); default ``params.r`` for the
-        hand, 1 for a joint.
+        Limb motion per rad of the actuator's joint, m/rad for the hand, rad/rad
+        for a joint (see :meth:`LimbImpedanceRange.at_actuator`); default
+        ``params.r`` for the hand, 1 for a joint.
+
+    Returns
+    -------
+    LimbImpedanceRange
+        The range reflected to the actuator's joint (kg m^2, Nm s/rad, Nm/rad).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``name`` is not one of the ranges, ``"hand"`` is asked for with
+        neither ``params`` nor ``ratio``, or ``ratio`` is not positive.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> hand = human_limb_range("hand", si.PAPER_PLATFORM)    # reflected by r = 7.25 mm
+    >>> [f"{m:.3g}" for m in hand.mass]                         # kg m^2
+    ['2.63e-05', '0.000131']
+    >>> human_limb_range("elbow").stiffness                     # Nm/rad, ratio 1
+    (2.0, 50.0)
     """
     if name not in HUMAN_LIMB_RANGES:
         raise InvalidParameterError(
@@ -293,9 +406,42 @@ def human_limb_range(name: str, params: SEAParameters | None = None, *,
 def coupled_loop_matrix(loop: PhysicalLoop, admittance: control.StateSpace) -> np.ndarray:
     """The ``A`` matrix of the physical loop with ``phi_L = Y(s) tau_L`` closed.
 
-    ``Y`` is a continuous SISO admittance ``tau_L -> phi_L`` without
-    feedthrough (:meth:`HumanLimb.admittance`). The state is the loop's
-    followed by the admittance's.
+    The coupled loop is stable when every eigenvalue of the matrix has a
+    negative real part.
+
+    Parameters
+    ----------
+    loop : PhysicalLoop
+        The physical closed loop of :func:`~sea_impedance.loop.physical_loop`
+        (input ``phi_L``, rad; output ``tau_L``, Nm).
+    admittance : control.StateSpace
+        A continuous SISO admittance ``Y``, ``tau_L`` (Nm) -> ``phi_L`` (rad),
+        without feedthrough, e.g. :meth:`HumanLimb.admittance`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Square matrix of the size of ``loop.A`` plus that of
+        ``admittance.A``; the state is the loop's followed by the
+        admittance's.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``admittance`` is not SISO or has a feedthrough.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> from sea_impedance.loop import physical_loop
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> loop = physical_loop(cascade_passivity_rule(p, target), params=p, target=target)
+    >>> A = coupled_loop_matrix(loop, HumanLimb(M_h=0.01, B_h=0.05, K_h=1.0).admittance())
+    >>> A.shape, bool(np.all(np.linalg.eigvals(A).real < 0))
+    ((6, 6), True)
     """
     A, b, c, d = loop.A, loop.B[:, 0], loop.C[0], float(loop.D[0, 0])
     Ae, Be, Ce, De = (np.atleast_2d(np.asarray(M, dtype=float))
@@ -331,6 +477,7 @@ class CoupledCase:
     kind : str
         ``"nominal"``, ``"vertex"`` or ``"random"``.
     limb : HumanLimb
+        The limb (at the actuator's joint).
     max_real_part : float
         Largest real part of the continuous coupled loop's poles, 1/s
         (negative: stable).
@@ -338,7 +485,20 @@ class CoupledCase:
         Smallest ``-Re(p) / |p|`` over those poles (negative: unstable).
     sampled_max_real_part, sampled_min_damping_ratio : float or None
         The same of the sampled-data loop's equivalent continuous poles
-        ``ln(z) * rate``; None without a loop rate.
+        ``ln(z) * rate``, 1/s and dimensionless; None without a loop rate.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                    cascade_passivity_rule(p, target))
+    >>> report = coupled_stability(d, HumanLimb(M_h=0.01, B_h=0.05, K_h=1.0), sampled=False)
+    >>> case = report.cases[0]
+    >>> case.kind, case.stable, round(case.max_real_part, 3), round(case.min_damping_ratio, 3)
+    ('nominal', True, -2.498, 0.247)
     """
 
     params: SEAParameters
@@ -372,9 +532,27 @@ class CoupledStabilityReport:
     limbs : LimbImpedanceRange or None
         The ranges the limbs were drawn from (None for limbs given one by one).
     uncertainty : ParameterUncertainty
+        The set the models were drawn from.
     rate_hz : float or None
-        Rate of the sampled-data check; None when only the continuous loop was checked.
+        Rate of the sampled-data check, Hz; None when only the continuous loop
+        was checked.
     computation_delay : bool
+        The sampled check applied each command one sample late.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                    cascade_passivity_rule(p, target))
+    >>> report = coupled_stability(d, points=2)    # the hand range, 8 limbs
+    >>> report.all_stable, len(report.cases), report.rate_hz
+    (True, 8, 1000.0)
+    >>> value, case = report.worst("max_real_part")
+    >>> round(value, 3)    # 1/s
+    -0.826
     """
 
     cases: tuple[CoupledCase, ...]
@@ -385,15 +563,37 @@ class CoupledStabilityReport:
 
     @property
     def all_stable(self) -> bool:
+        """Every case stable (continuous and, when checked, sampled)."""
         return all(c.stable for c in self.cases)
 
     @property
     def unstable(self) -> tuple[CoupledCase, ...]:
+        """The cases that are not stable."""
         return tuple(c for c in self.cases if not c.stable)
 
     def worst(self, name: str) -> tuple[float, CoupledCase]:
-        """The worst value of a margin over the cases (largest real part, smallest
-        damping ratio) and the case where it occurs."""
+        """The worst value of a margin over the cases, and the case where it occurs.
+
+        Parameters
+        ----------
+        name : str
+            The margin: ``"max_real_part"`` or ``"sampled_max_real_part"``
+            (worst is the largest, 1/s), ``"min_damping_ratio"`` or
+            ``"sampled_min_damping_ratio"`` (worst is the smallest).
+
+        Returns
+        -------
+        value : float
+            The worst value.
+        case : CoupledCase
+            The first case where it occurs.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``name`` is not one of the margins, or a sampled margin is asked
+            for when no sampled-data check was made.
+        """
         if name not in _FIGURES:
             raise InvalidParameterError(f"unknown margin {name!r}; known: {list(_FIGURES)}.")
         if name.startswith("sampled") and self.rate_hz is None:
@@ -413,7 +613,14 @@ class CoupledStabilityReport:
                 f"Nm/rad; {case.kind} model{' ' + str(changed) if changed else ''}")
 
     def summary(self) -> str:
-        """A few lines: how many cases, whether all are stable, the worst margins and where."""
+        """A few lines: how many cases, whether all are stable, the worst margins and where.
+
+        Returns
+        -------
+        str
+            The number of limbs and models, the limb ranges, whether all are
+            stable, and each worst margin with its limb and model.
+        """
         models = len({(c.kind, c.params) for c in self.cases})
         where = (f"continuous and at {self.rate_hz:g} Hz"
                  + (" with one sample of delay" if self.computation_delay else "")
@@ -436,7 +643,16 @@ class CoupledStabilityReport:
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        """Worst cases and where (JSON-ready)."""
+        """Worst cases and where (JSON-ready).
+
+        Returns
+        -------
+        dict
+            Counts, ``all_stable``, the rate and delay, the limb ranges and the
+            uncertainty, and per margin ``worst_<name>`` with the limb
+            (``worst_<name>_limb``) and model kind (``worst_<name>_model``)
+            where it occurs.
+        """
         out: dict[str, Any] = {"cases": len(self.cases), "all_stable": self.all_stable,
                                "unstable_cases": len(self.unstable), "rate_hz": self.rate_hz,
                                "computation_delay": self.computation_delay,
@@ -465,7 +681,8 @@ def _limbs(limbs: Any, params: SEAParameters, points: int
         f"or a non-empty sequence of HumanLimb; got {type(limbs).__name__}.")
 
 
-def coupled_stability(design: DesignLike, limbs: Any = None,
+def coupled_stability(design: DesignLike,
+                      limbs: LimbImpedanceRange | HumanLimb | Sequence[HumanLimb] | None = None,
                       uncertainty: ParameterUncertainty | None = None, *,
                       spec: ImpedanceSpec | None = None, samples: int | None = None,
                       seed: int | None = None, points: int = 3,
@@ -475,7 +692,8 @@ def coupled_stability(design: DesignLike, limbs: Any = None,
     Parameters
     ----------
     design : ImpedanceDesign
-        The design; its actuator is the nominal model.
+        The design (it carries its actuator, target and weights); its actuator
+        is the nominal model.
     limbs : LimbImpedanceRange, HumanLimb or sequence of HumanLimb, optional
         Default the hand range reflected by the actuator's ``r``
         (``human_limb_range("hand", design.params)``). A range is checked on
@@ -485,29 +703,46 @@ def coupled_stability(design: DesignLike, limbs: Any = None,
     spec : ImpedanceSpec, optional
         Loop rate, computation delay and uncertainty; default ``design.spec``
         when the design was made from a specification, else
-        :class:`ImpedanceSpec` (as :func:`~sea_impedance.robust_analysis`).
-    samples, seed : int, optional
-        Random interior models and their seed; default the spec's.
+        ``ImpedanceSpec.for_actuator(design.params)`` (as
+        :func:`~sea_impedance.robust_analysis`; 1 kHz with one sample of delay).
+    samples : int, optional
+        Random interior models; default the spec's ``verification_samples``.
+    seed : int, optional
+        Seed of the random models; default the spec's ``seed``.
     points : int
-        Grid points per limb parameter (>= 2; 3 gives 27 limbs).
+        Grid points per limb parameter (>= 2; default 3, 27 limbs).
     sampled : bool
-        Also check the sampled-data loop at ``spec.rate_hz`` (when it has one).
+        Also check the sampled-data loop at ``spec.rate_hz`` (when it has
+        one); default True.
 
     Returns
     -------
     CoupledStabilityReport
+        One case per (model, limb), with the poles' largest real part (1/s)
+        and smallest damping ratio.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``sampled`` is not a bool, ``spec`` or ``uncertainty`` is of the
+        wrong type, the design does not carry its actuator and target (a bare
+        controller), ``limbs`` is of none of the accepted kinds, ``points`` is
+        not an integer >= 2, or the range is translational.
 
     References
     ----------
-    Colgate and Hogan (1988): a passive impedance coupled to a passive
-    environment is stable. Yu and Zou (2017), Fig. 3, eq. (4).
+    J. E. Colgate and N. Hogan, "Robust control of dynamically interacting
+    systems", Int. J. Control 48(1), 65-88, 1988: a passive impedance coupled
+    to a passive environment is stable. Yu and Zou (2017), Fig. 2, Eq. (4).
 
     Examples
     --------
     >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
     >>> p = si.PAPER_PLATFORM
-    >>> d = si.design_impedance_controller(p, si.paper_case("stiffness-0.6").target(p),
-    ...                                    gamma_e=0.033, gamma_u=29.9)
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                    cascade_passivity_rule(p, target))
     >>> coupled_stability(d, points=2).all_stable
     True
     """

@@ -26,9 +26,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InvalidParameterError
 from ..loop import DesignLike, physical_loop, resolve_design
@@ -82,6 +83,25 @@ class ImpedanceEnvelope:
         The set the models were drawn from.
     band_hz : (float, float)
         The spec's passivity band, Hz (shaded by :meth:`plot`).
+
+    See Also
+    --------
+    impedance_envelope : Makes it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                    cascade_passivity_rule(p, target))
+    >>> env = impedance_envelope(d, si.ParameterUncertainty.uniform(0.1, ("K_s",)), samples=0)
+    >>> env.label, env.Z_models.shape
+    ('3 models (±10 %, continuous)', (3, 400))
+    >>> np.round(env.width((0.1, 5.0)), 2)    # dB, degrees
+    array([ 0.81, 12.39])
     """
 
     frequency_hz: np.ndarray
@@ -157,8 +177,26 @@ class ImpedanceEnvelope:
         return f"{self.models} models ({spread}, {where})"
 
     def width(self, band_hz: tuple[float, float] | None = None) -> tuple[float, float]:
-        """Widest spread of the models, (magnitude in dB, phase in degrees), over ``band_hz``
-        (default the whole grid)."""
+        """Widest spread of the models, (magnitude in dB, phase in degrees), over a band.
+
+        Parameters
+        ----------
+        band_hz : (float, float), optional
+            The band ``(lo, hi)``, Hz, edges included; default the whole grid.
+
+        Returns
+        -------
+        magnitude_db : float
+            Largest ``magnitude_db_max - magnitude_db_min`` in the band, dB
+            (NaN without a stable model).
+        phase_deg : float
+            Largest ``phase_deg_max - phase_deg_min`` in the band, degrees.
+
+        Raises
+        ------
+        InvalidParameterError
+            If no frequency of the grid lies in ``band_hz``.
+        """
         f = self.frequency_hz
         mask = np.ones(f.shape, bool) if band_hz is None else (f >= band_hz[0]) & (f <= band_hz[1])
         if not np.any(mask):
@@ -168,7 +206,22 @@ class ImpedanceEnvelope:
                 float(np.max((self.phase_deg_max - self.phase_deg_min)[mask])))
 
     def plot(self, *, axes: Sequence[Axes] | None = None, title: str | None = None) -> Figure:
-        """The envelope Bode plot; see :func:`~sea_impedance.report.plots.plot_impedance_envelope`."""
+        """The envelope Bode plot; see :func:`~sea_impedance.report.plots.plot_impedance_envelope`.
+
+        The passivity band :attr:`band_hz` is shaded.
+
+        Parameters
+        ----------
+        axes : pair of matplotlib.axes.Axes, optional
+            (magnitude, phase) to draw into; default a new figure.
+        title : str, optional
+            Title above the magnitude axes.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Magnitude (dB re 1 Nm s/rad) and phase (degrees) over frequency (Hz).
+        """
         from ..report.plots import plot_impedance_envelope
 
         return plot_impedance_envelope(self, band_hz=self.band_hz, axes=axes, title=title)
@@ -176,54 +229,63 @@ class ImpedanceEnvelope:
 
 def impedance_envelope(design: DesignLike, uncertainty: ParameterUncertainty | None = None, *,
                        spec: ImpedanceSpec | None = None, samples: int | None = None,
-                       seed: int | None = None, frequency_hz: Any = None,
+                       seed: int | None = None, frequency_hz: ArrayLike | None = None,
                        sampled: bool = False) -> ImpedanceEnvelope:
     """The rendered impedance over the models of an uncertainty set, and its envelope.
 
     Parameters
     ----------
     design : ImpedanceDesign
-        The design; its actuator is the nominal model.
+        The design (it carries its actuator, target and weights); its actuator
+        is the nominal model.
     uncertainty : ParameterUncertainty, optional
         Default ``spec.uncertainty``.
     spec : ImpedanceSpec, optional
         Loop rate, computation delay, passivity band and uncertainty; default
         ``design.spec`` when the design was made from a specification, else
-        :class:`ImpedanceSpec` (as :func:`~sea_impedance.robust_analysis`).
-    samples, seed : int, optional
-        Random interior models and their seed; default the spec's
-        ``verification_samples`` and ``seed``.
+        ``ImpedanceSpec.for_actuator(design.params)`` (as
+        :func:`~sea_impedance.robust_analysis`).
+    samples : int, optional
+        Random interior models; default the spec's ``verification_samples``.
+    seed : int, optional
+        Seed of the random models; default the spec's ``seed``.
     frequency_hz : array_like, optional
-        Frequencies, Hz; default 400 points from 0.01 Hz to 1 kHz
+        Frequencies, Hz; default 400 log-spaced points from 0.01 Hz to 1 kHz
         (continuous) or to 0.9 times the Nyquist frequency (sampled).
     sampled : bool
         Use the sampled-data loop at ``spec.rate_hz`` instead of the
-        continuous loop.
+        continuous loop; default False.
 
     Returns
     -------
     ImpedanceEnvelope
+        The rendered impedance (Nm s/rad) of every stable model, the models
+        whose loop is unstable, and ``Z_d``.
 
     Raises
     ------
     InvalidParameterError
-        For a ``spec`` or ``uncertainty`` of the wrong type, ``sampled`` with
-        a spec without a loop rate, or frequencies that are not positive (or
-        not below the Nyquist frequency of the sampled loop).
+        For a ``spec`` or ``uncertainty`` of the wrong type, ``sampled`` not a
+        bool or given with a spec without a loop rate, a design that does not
+        carry its actuator and target (a bare controller), or frequencies that
+        are not positive (or not below the Nyquist frequency of the sampled
+        loop).
 
     References
     ----------
-    Yu and Zou (2017), eq. (4), (7), Fig. 7a.
+    Yu and Zou (2017), Eq. (4), (7), Fig. 7a.
 
     Examples
     --------
     >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
     >>> p = si.PAPER_PLATFORM
-    >>> d = si.design_impedance_controller(p, si.paper_case("stiffness-0.6").target(p),
-    ...                                    gamma_e=0.033, gamma_u=29.9)
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                    cascade_passivity_rule(p, target))
     >>> env = impedance_envelope(d, si.ParameterUncertainty.uniform(0.1, ("K_s",)), samples=0)
-    >>> env.kinds
-    ('nominal', 'vertex', 'vertex')
+    >>> env.kinds, env.unstable
+    (('nominal', 'vertex', 'vertex'), ())
     """
     spec = resolve_spec(spec, uncertainty, design)
     if not isinstance(sampled, bool):

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import brentq, minimize_scalar
 
 from .._validation import finite_float
@@ -69,7 +70,7 @@ A pure stiffness ``Z = K/s`` has a phase of exactly -90 degrees, and a
 rendered stiffness approaches -90 degrees towards zero and infinite
 frequency, so its margin tends to zero. Round-off in the frequency response
 is of the order of 1e-10 degrees; 1e-6 degrees (a negative damping of at most
-1.7e-8 |Z|) accepts round-off and nothing measurable. Pass a larger value
+1.7e-8 ``|Z|``) accepts round-off and nothing measurable. Pass a larger value
 deliberately, e.g. for an identified model with known phase uncertainty.
 """
 
@@ -79,7 +80,7 @@ _DEFAULT_RANGE_HZ = (1e-4, 1e4)
 # --------------------------------------------------------------------------- responses
 
 
-def frequency_response(sys: control.StateSpace, omega: np.ndarray, *, output: str,
+def frequency_response(sys: control.StateSpace, omega: ArrayLike, *, output: str,
                        input: str) -> np.ndarray:
     """Complex frequency response of one channel of ``sys`` at ``omega`` (rad/s).
 
@@ -90,9 +91,36 @@ def frequency_response(sys: control.StateSpace, omega: np.ndarray, *, output: st
     sys : control.StateSpace
         Continuous-time system with named signals.
     omega : array_like
-        Angular frequencies, rad/s.
+        Angular frequencies, rad/s (a scalar is taken as one frequency).
     output, input : str
         Signal names, e.g. ``output="tau_L", input="phi_L"``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex response ``output / input`` at each frequency, shape
+        ``(omega.size,)``, in the channel's units (Nm/rad for
+        ``phi_L -> tau_L``).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``sys`` is not a ``control.StateSpace``.
+    DimensionError
+        If ``sys`` has no input named ``input`` or no output named ``output``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> cl = si.closed_loop_physical(cascade_passivity_rule(p, target), params=p, target=target)
+    >>> H = frequency_response(cl, 2 * np.pi * np.array([0.1, 2.0]), output="tau_L",
+    ...                        input="phi_L")
+    >>> np.round(np.abs(H), 4)    # Nm/rad; K_d = 0.029 Nm/rad
+    array([0.029 , 0.0259])
     """
     if not isinstance(sys, control.StateSpace):
         raise InvalidParameterError(f"expected a control.StateSpace, got {type(sys).__name__}.")
@@ -107,7 +135,7 @@ def frequency_response(sys: control.StateSpace, omega: np.ndarray, *, output: st
                          input=j)
 
 
-def rendered_impedance(closed_loop: control.StateSpace, omega: np.ndarray) -> np.ndarray:
+def rendered_impedance(closed_loop: control.StateSpace, omega: ArrayLike) -> np.ndarray:
     """Rendered impedance ``Z(jw) = tau_L / (-jw phi_L)``, Nm s/rad (paper eq. 4).
 
     Parameters
@@ -117,6 +145,38 @@ def rendered_impedance(closed_loop: control.StateSpace, omega: np.ndarray) -> np
         :func:`~sea_impedance.loop.closed_loop_physical`.
     omega : array_like
         Angular frequencies, rad/s, > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex ``Z(j omega)``, Nm s/rad, shape ``(omega.size,)``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If a frequency is not positive, or ``closed_loop`` is not a
+        ``control.StateSpace``.
+    DimensionError
+        If ``closed_loop`` has no channel ``phi_L -> tau_L``.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (4).
+
+    Examples
+    --------
+    A stiffness target renders ``Z = K_d / (jw)``, so ``jw Z`` is close to ``K_d``
+    at low frequency:
+
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> cl = si.closed_loop_physical(cascade_passivity_rule(p, target), params=p, target=target)
+    >>> w = 2 * np.pi * np.array([0.1, 2.0])
+    >>> np.round((1j * w * rendered_impedance(cl, w)).real, 4), round(target.K_d, 4)
+    (array([0.029 , 0.0259]), 0.029)
     """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     if np.any(w <= 0):
@@ -125,17 +185,50 @@ def rendered_impedance(closed_loop: control.StateSpace, omega: np.ndarray) -> np
                                  1j * w)
 
 
-def desired_impedance(target: ImpedanceTarget, omega: np.ndarray, *,
-                      W_phi: Any = None) -> np.ndarray:
+def desired_impedance(target: ImpedanceTarget, omega: ArrayLike, *,
+                      W_phi: float | control.TransferFunction | control.StateSpace | None = None
+                      ) -> np.ndarray:
     """``Z_d(jw) = M_d jw + B_d + K_d / (jw)``, or ``W_phi(jw) Z_d(jw)``, Nm s/rad (eq. 7).
 
     Parameters
     ----------
     target : ImpedanceTarget
+        The desired inertia ``M_d`` (kg m^2), damping ``B_d`` (Nm s/rad) and
+        stiffness ``K_d`` (Nm/rad).
     omega : array_like
         Angular frequencies, rad/s, > 0.
-    W_phi : number, TransferFunction or StateSpace, optional
-        Multiply by this filter (the paper's Z_2 of Fig. 7b).
+    W_phi : float, control.TransferFunction or control.StateSpace, optional
+        Multiply by this dimensionless SISO filter (the paper's ``Z_2`` of
+        Fig. 7b); default None, ``Z_d`` alone.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex ``Z_d(j omega)`` (times ``W_phi(j omega)``), Nm s/rad, shape
+        ``(omega.size,)``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If a frequency is not positive.
+    WeightError
+        If ``W_phi`` is not a non-zero gain or a proper, stable,
+        continuous-time SISO system.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (7) and Fig. 7b.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> t = si.ImpedanceTarget(K_d=0.03, B_d=0.002)
+    >>> desired_impedance(t, np.array([1.0]))
+    array([0.002-0.03j])
+    >>> Z2 = desired_impedance(t, [500.0], W_phi=si.lowpass(500.0))   # (500/(s+500))^2
+    >>> np.round(Z2 / desired_impedance(t, [500.0]), 6)
+    array([0.-0.5j])
     """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     if np.any(w <= 0):
@@ -163,14 +256,28 @@ def frequency_grid_hz(frequency_hz: Any, default: tuple[float, float] = (1e-2, 1
 class ImpedanceResponse:
     """Rendered and desired impedance on a frequency grid.
 
+    Made by :func:`impedance_response`.
+
     Attributes
     ----------
     frequency_hz : numpy.ndarray
         Frequencies, Hz.
     Z : numpy.ndarray
-        Rendered impedance Z_a(jw), complex, Nm s/rad.
+        Rendered impedance Z_a(jw), complex, Nm s/rad (paper eq. 4).
     Z_d : numpy.ndarray
-        Desired impedance Z_d(jw), complex, Nm s/rad.
+        Desired impedance Z_d(jw), complex, Nm s/rad (paper eq. 7).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> r = impedance_response(cascade_passivity_rule(p, target), target, params=p,
+    ...                        frequency_hz=[0.1, 1.0, 10.0])
+    >>> np.round(r.phase_deg, 1)
+    array([-90. , -89.6, -78.4])
     """
 
     frequency_hz: np.ndarray
@@ -184,7 +291,7 @@ class ImpedanceResponse:
 
     @property
     def magnitude_db(self) -> np.ndarray:
-        """|Z| in dB re 1 Nm s/rad."""
+        """``|Z|`` in dB re 1 Nm s/rad."""
         return db(self.Z)
 
     @property
@@ -194,39 +301,83 @@ class ImpedanceResponse:
 
     @property
     def relative_error(self) -> np.ndarray:
-        """|Z - Z_d| / |Z_d| (dimensionless)."""
+        """``|Z - Z_d|`` / ``|Z_d|`` (dimensionless)."""
         return np.abs(self.Z - self.Z_d) / np.abs(self.Z_d)
 
     def plot(self, *, band_hz: tuple[float, float] = (0.0, RELAXED_PASSIVITY_BAND_HZ)) -> Figure:
-        """Bode plot of Z_a against Z_d; see :func:`plot_impedance`."""
+        """Bode plot of Z_a against Z_d; see :func:`~sea_impedance.report.plots.plot_impedance`.
+
+        Parameters
+        ----------
+        band_hz : (float, float)
+            Frequency band to shade, Hz; default the paper's relaxed-passivity
+            band (0, 5) Hz.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Magnitude (dB re 1 Nm s/rad) and phase (degrees) over frequency (Hz).
+        """
         from ..report.plots import plot_impedance
 
         return plot_impedance(self, band_hz=band_hz)
 
 
 def impedance_response(design: DesignLike, target: ImpedanceTarget | None = None, *,
-                       frequency_hz: Any = None, params: SEAParameters | None = None,
+                       frequency_hz: ArrayLike | None = None, params: SEAParameters | None = None,
                        weights: Weights | None = None) -> ImpedanceResponse:
     """Rendered impedance of a design (or of a physical closed loop) against the target's Z_d.
 
     Parameters
     ----------
-    design : ImpedanceDesign, SynthesisResult or control.StateSpace
+    design : ImpedanceDesign, SynthesisResult, control.StateSpace or control.TransferFunction
         A design (its physical loop is closed here, on its own actuator unless
-        ``params`` overrides it), a bare controller given with ``params`` and
-        ``target``, or a closed loop from
+        ``params`` overrides it), a bare controller ``[tau_L, e] -> omega_d``
+        given with ``params`` and ``target``, or a closed loop from
         :func:`~sea_impedance.loop.closed_loop_physical` (it has an output
-        ``tau_L``; then ``target`` is required).
+        ``tau_L``; then ``target`` is required and ``params``, ``weights`` are
+        not used).
     target : ImpedanceTarget, optional
         Default the design's own.
     frequency_hz : array_like, optional
-        Frequencies, Hz; default 1000 points from 0.01 Hz to 1 kHz.
-    params, weights : optional
-        Overrides of the design's own (see :func:`~sea_impedance.loop.resolve_design`).
+        Frequencies, Hz, positive; default 1000 log-spaced points from 0.01 Hz
+        to 1 kHz.
+    params : SEAParameters, optional
+        Override of the design's actuator (see
+        :func:`~sea_impedance.loop.resolve_design`).
+    weights : Weights, optional
+        Override of the design's weights; only ``W_phi`` (the shaping of the
+        desired torque) is used.
+
+    Returns
+    -------
+    ImpedanceResponse
+        ``Z`` and ``Z_d`` (Nm s/rad) on ``frequency_hz``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If a closed loop is given without an ``ImpedanceTarget``, if the
+        frequencies are not a 1-D array of positive values, or if
+        :func:`~sea_impedance.loop.resolve_design` refuses the design
+        (a bare controller without ``params`` and ``target``, arguments of
+        the wrong type, a damping or inertia target without weights).
 
     References
     ----------
-    Yu and Zou (2017), eq. (4), (7) and Fig. 7a.
+    Yu and Zou (2017), Eq. (4), (7) and Fig. 7a.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> r = impedance_response(cascade_passivity_rule(p, target), target, params=p,
+    ...                        frequency_hz=[0.1, 1.0, 10.0])
+    >>> np.round(r.relative_error, 3)    # |Z - Z_d| / |Z_d|
+    array([0.   , 0.029, 1.235])
     """
     if isinstance(design, control.StateSpace) and "tau_L" in list(design.output_labels):
         loop = design
@@ -280,6 +431,17 @@ class PassivityReport:
         Tolerance used, degrees.
     frequency_range_hz : (float, float)
         The grid, Hz.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> cl = si.closed_loop_physical(cascade_passivity_rule(p, target), params=p, target=target)
+    >>> report = passivity(cl)
+    >>> report.stable, report.passive, report.failing_bands_hz
+    (True, True, ())
     """
 
     passive: bool
@@ -295,7 +457,14 @@ class PassivityReport:
     frequency_range_hz: tuple[float, float]
 
     def summary(self) -> str:
-        """A short account with the margins and failing bands."""
+        """A short account with the margins and failing bands.
+
+        Returns
+        -------
+        str
+            Four lines: stability, full and relaxed passivity with the worst
+            margins (degrees) and where (Hz), and the failing bands (Hz).
+        """
         bands = ", ".join(f"[{a:.4g}, {b:.4g}] Hz" for a, b in self.failing_bands_hz) or "none"
         lo, hi = self.frequency_range_hz
         return "\n".join([
@@ -352,7 +521,9 @@ def _impedance_function(impedance: Any, stable: bool | None
     )
 
 
-def passivity(impedance: Any, *, f_max_hz: float = RELAXED_PASSIVITY_BAND_HZ,
+def passivity(impedance: control.StateSpace | control.TransferFunction
+              | Callable[[np.ndarray], ArrayLike], *,
+              f_max_hz: float = RELAXED_PASSIVITY_BAND_HZ,
               tolerance_deg: float = DEFAULT_PASSIVITY_TOLERANCE_DEG, stable: bool | None = None,
               frequency_range_hz: tuple[float, float] | None = None,
               points_per_decade: int = 200) -> PassivityReport:
@@ -383,12 +554,55 @@ def passivity(impedance: Any, *, f_max_hz: float = RELAXED_PASSIVITY_BAND_HZ,
         The grid ends, Hz. Default 1e-4 to 1e4 Hz, widened for a closed loop
         to two decades beyond its fastest and below its slowest pole.
     points_per_decade : int
-        Density of the logarithmic grid (>= 10). The worst point is refined by
-        a bounded scalar minimization between its grid neighbours.
+        Density of the logarithmic grid (>= 10), default 200. The worst point
+        is refined by a bounded scalar minimization between its grid
+        neighbours.
 
     Returns
     -------
     PassivityReport
+        Stability, full and relaxed passivity, the worst margins (degrees)
+        and the failing bands (Hz).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``f_max_hz`` is not positive and finite, ``tolerance_deg`` is
+        negative, ``points_per_decade`` is not an integer >= 10,
+        ``frequency_range_hz`` is not a pair ``0 < f_lo < f_hi`` or does not
+        hold ``f_max_hz``, the impedance is not finite on the grid, the model
+        is discrete-time, ``stable`` is given with a closed loop or missing
+        with a callable, or ``impedance`` is of none of the accepted kinds.
+    DimensionError
+        If an LTI model of Z(s) is not SISO.
+
+    References
+    ----------
+    Yu and Zou (2017), Section 4.2 (relaxed passivity below 5 Hz).
+    J. E. Colgate and N. Hogan, "Robust control of dynamically interacting
+    systems", Int. J. Control 48(1), 65-88, 1988.
+
+    Examples
+    --------
+    A pure spring ``Z = K/s`` lies on the boundary (phase -90 degrees) and
+    counts as passive; a spring with negative damping does not:
+
+    >>> import control
+    >>> passivity(control.tf([0.03], [1.0, 0.0])).passive
+    True
+    >>> r = passivity(control.tf([-0.001, 0.03], [1.0, 0.0]))
+    >>> r.passive, round(r.band_worst_margin_deg, 1)
+    (False, -46.3)
+
+    The closed loop of a controller:
+
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> cl = si.closed_loop_physical(cascade_passivity_rule(p, target), params=p, target=target)
+    >>> passivity(cl).relaxed_passive
+    True
     """
     f_max = finite_float("f_max_hz (Hz)", f_max_hz, positive=True)
     tol = finite_float("tolerance_deg (degrees)", tolerance_deg, nonnegative=True)
@@ -482,7 +696,37 @@ def passivity(impedance: Any, *, f_max_hz: float = RELAXED_PASSIVITY_BAND_HZ,
 
 
 def closed_loop_poles(closed_loop: control.StateSpace) -> np.ndarray:
-    """Closed-loop poles, rad/s, slowest (largest real part) first."""
+    """Closed-loop poles, rad/s, slowest (largest real part) first.
+
+    Parameters
+    ----------
+    closed_loop : control.StateSpace
+        Any continuous-time system, e.g. from
+        :func:`~sea_impedance.loop.closed_loop_physical`.
+
+    Returns
+    -------
+    numpy.ndarray
+        The eigenvalues of ``closed_loop.A``, complex, rad/s, sorted by
+        decreasing real part (then increasing imaginary part); empty without
+        states.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``closed_loop`` is not a ``control.StateSpace``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> cl = si.closed_loop_physical(cascade_passivity_rule(p, target), params=p, target=target)
+    >>> np.round(closed_loop_poles(cl)[:2], 2)
+    array([-14.07-43.83j, -14.07+43.83j])
+    """
     if not isinstance(closed_loop, control.StateSpace):
         raise InvalidParameterError(
             f"expected a control.StateSpace, got {type(closed_loop).__name__}."
@@ -498,9 +742,9 @@ class SensitivityResponse:
 
     ``S(jw) = e(jw) / e_open(jw)`` on the ``phi_L`` channel of the physical
     loop, where ``e_open = -(P_d W_phi + G2) phi_L`` is the matching error
-    with the controller switched off (``omega_d = 0``). |S| < 1 where the
-    controller reduces the error; the paper asks for ``|W_e S| <= 1`` in the
-    classical reading of eq. (15).
+    with the controller switched off (``omega_d = 0``). ``|S|`` < 1 where the
+    controller reduces the error; the paper asks for ``|W_e S| <= 1``
+    (eq. 18), the classical reading of the H-infinity bound of eq. (15).
 
     Attributes
     ----------
@@ -512,6 +756,23 @@ class SensitivityResponse:
         Error per unit hand motion with and without control, Nm/rad.
     W_e : numpy.ndarray
         Performance weight W_e(jw), 1/Nm.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (15), (17)-(20) and Fig. 5.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> r = sensitivity_response(cascade_passivity_rule(p, target), params=p, target=target,
+    ...                          weights=si.Weights.paper(p, target),
+    ...                          frequency_hz=[0.1, 2.0, 100.0])
+    >>> np.round(np.abs(r.S), 3), np.round(r.inverse_weight, 3)
+    (array([0.   , 0.193, 1.006]), array([0.012, 0.205, 0.995]))
     """
 
     frequency_hz: np.ndarray
@@ -522,20 +783,46 @@ class SensitivityResponse:
 
     @property
     def inverse_weight(self) -> np.ndarray:
-        """1/|W_e(jw)|, the shape |S| should stay under."""
+        """1/``|W_e(jw)|``, the shape ``|S|`` should stay under."""
         return 1.0 / np.abs(self.W_e)
 
     def design_bound(self, gamma_e: float) -> np.ndarray:
-        """``gamma_e / |W_e e_open|``: the bound on |S| the H-infinity constraint implies.
+        """``gamma_e / |W_e e_open|``: the bound on ``|S|`` the H-infinity constraint implies.
 
         Valid where the physical loop equals the design model (a stiffness
         target with W_phi = 1), since ``|W_e e / phi_L| <= gamma_e`` there.
+
+        Parameters
+        ----------
+        gamma_e : float
+            The H-infinity bound of eq. (15), > 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            The bound on ``|S|`` at each frequency of the grid, dimensionless.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``gamma_e`` is not positive and finite.
         """
         g = finite_float("gamma_e", gamma_e, positive=True)
         return g / np.abs(self.W_e * self.e_open)
 
     def plot(self, *, gamma_e: float | None = None) -> Figure:
-        """|S| against 1/|W_e|; see :func:`plot_sensitivity`."""
+        """``|S|`` against 1/``|W_e|``; see :func:`~sea_impedance.report.plots.plot_sensitivity`.
+
+        Parameters
+        ----------
+        gamma_e : float, optional
+            Also draw :meth:`design_bound` for this H-infinity bound (> 0).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Magnitudes in dB over frequency (Hz).
+        """
         from ..report.plots import plot_sensitivity
 
         return plot_sensitivity(self, gamma_e=gamma_e)
@@ -543,23 +830,56 @@ class SensitivityResponse:
 
 def sensitivity_response(design: DesignLike, *, params: SEAParameters | None = None,
                          target: ImpedanceTarget | None = None, weights: Weights | None = None,
-                         frequency_hz: Any = None) -> SensitivityResponse:
-    """Sensitivity ``S = e / e_open`` of the matching error to the controller (see
-    :class:`SensitivityResponse` for the definition).
+                         frequency_hz: ArrayLike | None = None) -> SensitivityResponse:
+    """Sensitivity ``S = e / e_open`` of the matching error to the controller.
+
+    See :class:`SensitivityResponse` for the definition.
 
     Parameters
     ----------
-    design : ImpedanceDesign, SynthesisResult or control.StateSpace
-        The design, or a bare controller given with ``params``, ``target``
-        and ``weights`` (W_e and W_phi are used).
-    params, target, weights : optional
-        Overrides of the design's own (see :func:`~sea_impedance.loop.resolve_design`).
+    design : ImpedanceDesign, SynthesisResult, control.StateSpace or control.TransferFunction
+        The design, or a bare controller ``[tau_L, e] -> omega_d`` given with
+        ``params``, ``target`` and ``weights``.
+    params : SEAParameters, optional
+        Override of the design's actuator.
+    target : ImpedanceTarget, optional
+        Override of the design's target.
+    weights : Weights, optional
+        Override of the design's weights; ``W_e`` and ``W_phi`` are used.
+        Required (here or in the design).
     frequency_hz : array_like, optional
-        Default 1000 points from 0.01 Hz to 1 kHz.
+        Frequencies, Hz, positive; default 1000 log-spaced points from
+        0.01 Hz to 1 kHz.
+
+    Returns
+    -------
+    SensitivityResponse
+        ``S``, the errors with and without control (Nm/rad) and ``W_e``
+        (1/Nm) on ``frequency_hz``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If no weights are given or carried by the design, the frequencies are
+        not a 1-D array of positive values, or
+        :func:`~sea_impedance.loop.resolve_design` refuses the design.
 
     References
     ----------
-    Yu and Zou (2017), eq. (15)-(18) and Fig. 5.
+    Yu and Zou (2017), Eq. (15), (17)-(20) and Fig. 5.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> r = sensitivity_response(cascade_passivity_rule(p, target), params=p, target=target,
+    ...                          weights=si.Weights.paper(p, target),
+    ...                          frequency_hz=[0.1, 2.0, 100.0])
+    >>> np.round(r.design_bound(0.033), 3)    # the bound on |S| of gamma_e = 0.033
+    array([0.022, 0.378, 1.696])
     """
     parts = resolve_design(design, params=params, target=target, weights=weights)
     W = parts.require_weights("the sensitivity plot (W_e)")

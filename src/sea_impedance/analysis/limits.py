@@ -10,14 +10,14 @@ A controller ``omega_d = K_tau tau_L + K_e e`` (inputs ``[tau_L, e]`` as in
 :mod:`~sea_impedance.loop`, ``e = tau_d - tau_L``) is, since
 ``tau_L = tau_d - e``, the feedforward ``K_e tau_d`` plus the feedback
 ``-C tau_L`` with ``C = K_e - K_tau``. In the sampled-data loop at the rate
-``1/T`` the torque at the sample instants is (plant.py, paper eq. 2-3)
+``1/T`` the torque at the sample instants is (plant.py, paper eq. 2-3)::
 
     tau_L = G1(z) z^-d omega_d + G2(jw) phi_L,
 
 with ``G1(z)`` the zero-order-hold sampling of G1, ``d = 1`` with a
 computation delay (else 0), and ``G2(jw)`` exact: the hand motion is a
 continuous sinusoid, and the steady-state response to it at the sample
-instants is that of G2. Closing ``omega_d = K_e tau_d - C tau_L``,
+instants is that of G2. Closing ``omega_d = K_e tau_d - C tau_L``::
 
     tau_L = S (G1 z^-d K_e tau_d + G2 phi_L),    S = 1 / (1 + G1 z^-d C),
     e     = S ((1 + G1 z^-d (C - K_e)) tau_d - G2 phi_L)
@@ -26,7 +26,7 @@ instants is that of G2. Closing ``omega_d = K_e tau_d - C tau_L``,
 With the desired torque ``tau_d = T_d phi_L`` (``T_d = -P_d W_phi``,
 :func:`~sea_impedance.desired_torque_filter`, run at the loop rate by Tustin's
 map as in the sampled-data loop) and at the hand frequency
-``z0 = exp(j w0 T)``, model ``i`` gives
+``z0 = exp(j w0 T)``, model ``i`` gives::
 
     e_i / phi_L = S_i (a_i - G_i F),    a_i = T_d(z0) - G2_i(j w0),   G_i = G1_i(z0),
                                          F = z0^-d K_tau(z0) T_d(z0).
@@ -39,7 +39,7 @@ tests check this identity against :mod:`~sea_impedance.loop.sampled`.
 
 The bound
 ---------
-If ``|S_i(z0)| >= s_i`` on each model, then for one controller
+If ``|S_i(z0)| >= s_i`` on each model, then for one controller::
 
     max_i |e_i| >= max_i s_i |a_i - G_i F| >= min_F max_i s_i |a_i - G_i F|,
 
@@ -56,7 +56,7 @@ the discrete controller from ``gain_band_hz`` to :func:`gain_band_top_hz`.
 ``P = G1 z^-d`` has the integrator's pole at ``z = 1``; with a constant gain
 ``k`` that stabilizes it (the fastest-decaying one of a scan),
 ``S0 = 1 / (1 + k P)`` and ``N = P S0`` are stable, ``k N + S0 = 1``, and
-every stabilizing feedback has
+every stabilizing feedback has::
 
     S = S0 (1 - N Y),    Q = C S = S0 (k + S0 Y),    Y stable
 
@@ -110,14 +110,15 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import control
 import cvxpy as cp
 import numpy as np
 
 from .._validation import finite_float
 from ..errors import InfeasibleSpecificationError, InvalidParameterError, SolverError
-from ..loop import sensitivity
+from ..loop import DesignLike, sensitivity
 from ..loop.sampled import held_sea
 from ..lti import freqresp, siso_response, state_matrices
 from ..model.parameters import ImpedanceTarget, SEAParameters
@@ -134,16 +135,46 @@ from .sensitivity_floor import (
     min_sensitivity,
 )
 
+if TYPE_CHECKING:
+    from ..lti.discretize import DiscreteController
+
 __all__ = ["ErrorBound", "SensitivityFloor", "min_sensitivity", "tracking_error_bound",
            "gain_band_top_hz", "sea_plant"]
 
 
 
-def sea_plant(params: SEAParameters, spec: ImpedanceSpec) -> Any:
-    """The loop's plant from the velocity command to ``tau_L`` at ``spec``'s rate and delay:
-    :func:`~sea_impedance.loop.sampled.held_sea`, the engine's held SEA (G1, plant.py eq. 2,
-    sampled with a zero-order hold, one sample late with ``spec.computation_delay``); the
-    continuous G1 when ``spec.rate_hz`` is None."""
+def sea_plant(params: SEAParameters, spec: ImpedanceSpec) -> control.StateSpace:
+    """The loop's plant from the velocity command to ``tau_L`` at ``spec``'s rate and delay.
+
+    :func:`~sea_impedance.loop.sampled.held_sea`, the engine's held SEA (G1 of
+    paper eq. 2, sampled with a zero-order hold, one sample late with
+    ``spec.computation_delay``); the continuous G1 when ``spec.rate_hz`` is None.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    spec : ImpedanceSpec
+        Its ``rate_hz`` (Hz, or None for continuous time) and
+        ``computation_delay`` are used.
+
+    Returns
+    -------
+    control.StateSpace
+        SISO, velocity command (rad/s) to ``tau_L`` (Nm); discrete with
+        ``dt = 1 / rate_hz`` s, or continuous.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (2).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> P = sea_plant(si.PAPER_PLATFORM, si.ImpedanceSpec())    # 1 kHz, one sample of delay
+    >>> P.dt, P.nstates
+    (0.001, 4)
+    """
     return held_sea(params, spec.rate_hz, spec.computation_delay)
 
 
@@ -238,6 +269,20 @@ class ErrorBound:
         Loop rate of the sampled loop, Hz (None: continuous).
     time_s : float
         Wall time, s.
+
+    Examples
+    --------
+    The best any feedforward does with the feedback of a baseline controller,
+    on the nominal actuator and the two ends of a 10 % range of ``K_s``:
+
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1, ("K_s",)))
+    >>> b = tracking_error_bound(p, target, spec, feedback=cascade_passivity_rule(p, target))
+    >>> b.feedback, b.passivity_imposed, round(b.bound_Nm, 5)    # Nm
+    ('given', True, 0.00121)
     """
 
     bound_Nm: float
@@ -259,7 +304,15 @@ class ErrorBound:
     time_s: float
 
     def summary(self) -> str:
-        """Two lines: the bound and what it assumes."""
+        """Two lines: the bound and what it assumes.
+
+        Returns
+        -------
+        str
+            The bound (Nm) with the hand motion and the number of models, then
+            the class of controllers, the range of ``|S(jw0)|`` and the wall
+            time (s).
+        """
         what = ("any feedback meeting the sensitivity and gain bounds"
                 if self.feedback == "any" else "the given feedback, best feedforward"
                 + (", passive at the hand frequency" if self.passivity_imposed else ""))
@@ -310,7 +363,8 @@ def _best_feedforward(S: np.ndarray, a: np.ndarray, G: np.ndarray, *,
 def tracking_error_bound(params: SEAParameters, target: ImpedanceTarget,
                          spec: ImpedanceSpec | None = None, *,
                          models: Sequence[SEAParameters] | None = None,
-                         feedback: Any = None, weights: Weights | None = None,
+                         feedback: DesignLike | DiscreteController | None = None,
+                         weights: Weights | None = None,
                          basis: int = 16, pole_hz: float | None = None,
                          progress: Callable[[str], None] | None = None) -> ErrorBound:
     """A lower bound on the worst tracking error at the hand frequency, from the physics alone.
@@ -328,7 +382,7 @@ def tracking_error_bound(params: SEAParameters, target: ImpedanceTarget,
     models : sequence of SEAParameters, optional
         The models the worst case is taken over. Default the nominal actuator
         and the vertices of ``spec.uncertainty``. A single model gives 0.
-    feedback : ImpedanceDesign, control.StateSpace or DiscreteController, optional
+    feedback : ImpedanceDesign, control.StateSpace, control.TransferFunction or DiscreteController, optional
         None: any feedback meeting the specification's sensitivity and gain
         bounds on each model (the per-model programs); the bound is then zero
         to solver precision (internal model principle, module docstring).
@@ -339,34 +393,52 @@ def tracking_error_bound(params: SEAParameters, target: ImpedanceTarget,
         ``W_phi`` of the desired torque; default the feedback's (an
         ImpedanceDesign carries them), else :meth:`Weights.for_actuator`.
     basis : int
-        Laguerre functions per model (any feedback), default 16.
+        Laguerre functions per model (any feedback), an integer >= 0; default 16.
     pole_hz : float, optional
-        Laguerre pole, Hz; default ``spec.gain_band_hz``.
+        Laguerre pole, Hz, > 0; default ``spec.gain_band_hz``.
     progress : callable, optional
         Called with a line of text per stage.
 
     Returns
     -------
     ErrorBound
+        The bound (Nm), the per-model errors and sensitivities, and the
+        feedforward found.
 
     Raises
     ------
     InvalidParameterError
-        On wrong types or values.
+        If ``params``, ``target``, ``spec``, ``weights`` or a model is of the
+        wrong type, the target is zero, ``models`` is empty or not a sequence,
+        ``basis`` is not an integer >= 0, ``pole_hz`` is not positive, or the
+        feedback is not a controller ``[tau_L, e] -> omega_d`` (a discrete one
+        at another rate than ``spec.rate_hz``).
     InfeasibleSpecificationError
         When a model's program has no feasible point, or no feedforward keeps
         the given feedback passive at the hand frequency.
     SolverError
         When the solver fails.
 
+    References
+    ----------
+    Yu and Zou (2017), Eq. (2)-(3) and (5)-(7), Section 4.1. D. C. Youla,
+    H. A. Jabr and J. J. Bongiorno, "Modern Wiener-Hopf design of optimal
+    controllers, part II", IEEE TAC 21(3), 1976. B. A. Francis and
+    W. M. Wonham, "The internal model principle of control theory",
+    Automatica 12(5), 1976.
+
     Examples
     --------
+    Any feedback: zero to solver precision (the internal model principle, see
+    the module docstring), here on the nominal actuator and the two ends of a
+    10 % range of ``K_s``:
+
     >>> import sea_impedance as si
     >>> p = si.PAPER_PLATFORM
-    >>> spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1))
+    >>> spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1, ("K_s",)))
     >>> b = tracking_error_bound(p, si.ImpedanceTarget.stiffness(0.6, p), spec, basis=4)
     >>> len(b.models), b.bound_Nm < 1e-9
-    (33, True)
+    (3, True)
     """
     t0 = time.perf_counter()
     say = progress or (lambda _m: None)

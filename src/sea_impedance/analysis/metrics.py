@@ -1,7 +1,7 @@
 """Quality of a design in physical units: tracking error, velocity demand, passivity.
 
 Every figure comes from frequency responses of the *physical* closed loop of
-:func:`~sea_impedance.analysis.simulation.closed_loop_physical` (inputs ``phi_L``,
+:func:`~sea_impedance.loop.closed_loop_physical` (inputs ``phi_L``,
 ``d``, ``n``; outputs ``tau_L``, ``tau_d``, ``e``, ``omega_d``, ``omega_A``).
 For a stable linear loop driven by ``phi_L = A sin(w t)`` the steady state of
 each output is a sinusoid of amplitude ``A |G(jw)|``, so the peaks reported
@@ -119,10 +119,37 @@ class DesignMetrics:
         Hand-motion frequency of the scenario, Hz.
     scenario : str
         The scenario in words, e.g. ``"2 rad at 2 Hz"``.
+    robust : dict or None
+        The ``"robust"`` block of a check over the actuator's uncertainty
+        (:meth:`~sea_impedance.analysis.robust.RobustReport.to_dict`: worst
+        figures over the models, units in the keys), as
+        :func:`~sea_impedance.design_for_spec` sets it (and
+        :func:`~sea_impedance.load_design` restores it); default None (no
+        robust check made).
     track_warning_percent : float
         The tracking error, as a % of the desired torque, from which the design is said
         not to track (:attr:`tracks`, a warning); default :data:`TRACK_WARNING_PERCENT`.
         For the scenario's sinusoid the ratio of peaks is the ratio of RMS values.
+
+    See Also
+    --------
+    design_metrics : Computes them.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (4), Section 4.1 and Fig. 6, Section 4.2.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> m = design_metrics(cascade_passivity_rule(p, target), params=p, target=target)
+    >>> m.scenario, m.stable, m.passive_ok
+    ('2 rad at 2 Hz', True, True)
+    >>> print(m.warnings()[0])
+    the design does not track: the tracking error 0.00692 Nm is 11.9 % of the 0.05808 Nm ...
     """
 
     tracking_error_Nm: float
@@ -181,9 +208,16 @@ class DesignMetrics:
         """Human-readable warnings, one line each; empty when the design is sound.
 
         An unstable loop gives that single warning, as its other figures are
-        undefined. Otherwise: the velocity command above the motor limit, a
-        rendered impedance that is not passive in the band, and a tracking
-        error of 100 % of the desired torque or more.
+        undefined. Otherwise, in this order: the velocity command above the
+        motor limit, a rendered impedance that is not passive in the band, a
+        loop not stable or not passive on every model of the robust check
+        (when :attr:`robust` holds one), and a tracking error of
+        ``track_warning_percent`` (default 10 %) of the desired torque or more.
+
+        Returns
+        -------
+        tuple of str
+            The warnings, each one sentence with the figures and units.
         """
         if not self.stable:
             return (
@@ -231,6 +265,12 @@ class DesignMetrics:
         Values are floats, bools, lists and the scenario text; a value that is
         not finite (the ``inf`` of an unstable loop, an undefined ``nan``) is
         written as None, so ``json.dumps(..., allow_nan=False)`` succeeds.
+
+        Returns
+        -------
+        dict
+            Every field by name, and ``velocity_ok``, ``passive_ok`` and
+            ``warnings`` (a list of str).
         """
         out: dict[str, Any] = {}
         for f in dataclasses.fields(self):
@@ -251,7 +291,15 @@ class DesignMetrics:
         return out
 
     def summary(self) -> str:
-        """A few lines with units, followed by the warnings."""
+        """A few lines with units, followed by the warnings.
+
+        Returns
+        -------
+        str
+            The scenario and stability, the tracking error, the worst band
+            error, the velocity command, the passivity margin, the robust
+            figures when present, then one ``warning:`` line per warning.
+        """
         lo, hi = self.passivity_band_hz
         percent = ("-" if math.isnan(self.tracking_error_percent)
                    else f"{self.tracking_error_percent:.3g} %")
@@ -400,14 +448,19 @@ def design_metrics(design: DesignLike, *, params: SEAParameters | None = None,
 
     Parameters
     ----------
-    design : ImpedanceDesign, SynthesisResult or control.StateSpace
+    design : ImpedanceDesign, SynthesisResult, control.StateSpace or control.TransferFunction
         The design, or a bare controller ``[tau_L, e] -> omega_d`` given with
         ``params`` and ``target`` (and ``weights`` unless the target is a pure
         stiffness).
-    params, target, weights : optional
-        Overrides of the design's own (see :func:`~sea_impedance.loop.resolve_design`);
-        ``params`` supplies the velocity limit, only ``W_phi`` of the weights
-        is used (it shapes ``tau_d``).
+    params : SEAParameters, optional
+        Override of the design's actuator (see
+        :func:`~sea_impedance.loop.resolve_design`); it supplies the velocity
+        limit.
+    target : ImpedanceTarget, optional
+        Override of the design's target.
+    weights : Weights, optional
+        Override of the design's weights; only ``W_phi`` is used (it shapes
+        ``tau_d``).
     amplitude_rad : float, optional
         Hand-motion amplitude, rad (> 0); default from the actuator
         (:func:`~sea_impedance.model.spec.default_amplitude_rad`: the paper's 2 rad
@@ -430,9 +483,10 @@ def design_metrics(design: DesignLike, *, params: SEAParameters | None = None,
     ------
     InvalidParameterError
         For an amplitude, frequency or band that is not positive and finite,
-        or a frequency above :data:`MAX_FREQUENCY_HZ`; for a controller,
+        or a frequency above :data:`MAX_FREQUENCY_HZ`; a passivity band that
+        is not a pair ``0 <= lo < hi``; for a controller,
         parameters, target or weights that
-        :func:`~sea_impedance.analysis.simulation.closed_loop_physical` refuses.
+        :func:`~sea_impedance.loop.closed_loop_physical` refuses.
 
     Notes
     -----
@@ -449,15 +503,18 @@ def design_metrics(design: DesignLike, *, params: SEAParameters | None = None,
 
     Examples
     --------
+    A baseline PI cascade on the paper's platform, for the paper's hand motion
+    (2 rad at 2 Hz):
+
     >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
     >>> p = si.PAPER_PLATFORM
     >>> target = si.ImpedanceTarget.stiffness(0.6, p)
-    >>> r = si.design_impedance_controller(p, target, gamma_e=0.033, gamma_u=29.9)
-    >>> m = design_metrics(r)
+    >>> m = design_metrics(cascade_passivity_rule(p, target), params=p, target=target)
     >>> round(m.tracking_error_Nm, 4), round(m.peak_velocity_rad_s, 2), m.velocity_ok
-    (0.0109, 8.85, True)
+    (0.0069, 10.76, True)
     >>> round(m.tracking_error_percent, 1), m.tracks    # above the 10 % warning threshold
-    (18.8, False)
+    (11.9, False)
     """
     label = "amplitude_rad (hand-motion amplitude, rad)"
     built = physical_loop(design, params=params, target=target, weights=weights)

@@ -96,6 +96,35 @@ class ModelCheck:
         Sampled-data loop stable; None without a loop rate.
     sampled_passivity_margin_deg, sampled_tracking_error_Nm, sampled_peak_velocity_rad_s : float or None
         The same figures for the sampled-data loop; None without a loop rate.
+    motion_error_Nm : float
+        Steady-state RMS error on the spec's hand motion (its lines, see
+        :meth:`~sea_impedance.ImpedanceSpec.motion_lines`), continuous loop, Nm;
+        ``inf`` when the loop is unstable.
+    motion_velocity_rad_s : float
+        Peak velocity command on that motion (the sum over its lines, a bound
+        for any phases), continuous loop, rad/s; ``inf`` when unstable.
+    sampled_motion_error_Nm, sampled_motion_velocity_rad_s : float or None
+        The same for the sampled-data loop, Nm and rad/s (``inf`` when it is
+        unstable); None without a loop rate or when the continuous loop is
+        unstable.
+
+    See Also
+    --------
+    robust_analysis : Makes one per model.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                    cascade_passivity_rule(p, target))
+    >>> m = robust_analysis(d, samples=0).nominal    # no uncertainty: the nominal model alone
+    >>> m.kind, m.all_stable, round(m.tracking_error_Nm, 5), round(m.sampled_tracking_error_Nm, 5)
+    ('nominal', True, 0.00692, 0.00693)
+    >>> round(m.worst("tracking_error_Nm"), 5)    # the worse of the two, Nm
+    0.00693
     """
 
     params: SEAParameters
@@ -117,11 +146,31 @@ class ModelCheck:
 
     @property
     def all_stable(self) -> bool:
+        """The continuous loop, and the sampled loop when checked, are stable."""
         return self.stable and self.sampled_stable is not False
 
     def worst(self, name: str) -> float:
-        """The worse of the continuous and sampled value of a figure (larger error or
-        velocity, smaller margin)."""
+        """The worse of the continuous and sampled value of a figure.
+
+        Parameters
+        ----------
+        name : str
+            ``"tracking_error_Nm"``, ``"peak_velocity_rad_s"``,
+            ``"motion_error_Nm"``, ``"motion_velocity_rad_s"`` (worse is
+            larger), ``"passivity_margin_deg"`` (worse is smaller) or
+            ``"band_error_Nm"`` (continuous only).
+
+        Returns
+        -------
+        float
+            The worse value, in the figure's unit (the continuous one when no
+            sampled value exists).
+
+        Raises
+        ------
+        KeyError
+            If ``name`` is not one of these figures.
+        """
         pairs = {"tracking_error_Nm": (self.tracking_error_Nm, self.sampled_tracking_error_Nm),
                  "peak_velocity_rad_s": (self.peak_velocity_rad_s,
                                          self.sampled_peak_velocity_rad_s),
@@ -148,6 +197,28 @@ class RobustReport:
         Nominal first, then the vertices, then the random samples.
     spec : ImpedanceSpec
         The hand motion, bands, loop rate and uncertainty used.
+    motion_torque_Nm : float
+        The RMS desired torque on the spec's hand motion (nominal actuator),
+        Nm; default NaN.
+
+    See Also
+    --------
+    robust_analysis : Makes it.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                    cascade_passivity_rule(p, target))
+    >>> report = robust_analysis(d, si.ParameterUncertainty.uniform(0.1, ("K_s",)), samples=0)
+    >>> len(report.models), report.all_stable, report.all_passive
+    (3, True, True)
+    >>> value, model = report.worst("tracking_error_Nm")
+    >>> round(value, 4), model.kind, round(model.params.K_s / p.K_s, 2)    # Nm, at K_s + 10 %
+    (0.0078, 'vertex', 1.1)
     """
 
     models: tuple[ModelCheck, ...]
@@ -157,18 +228,41 @@ class RobustReport:
 
     @property
     def nominal(self) -> ModelCheck:
+        """The check of the nominal actuator (the first model)."""
         return self.models[0]
 
     @property
     def all_stable(self) -> bool:
+        """Every model's loop stable, continuous and (when checked) sampled."""
         return all(m.all_stable for m in self.models)
 
     @property
     def all_passive(self) -> bool:
+        """Every model's worst passivity margin (continuous or sampled) at least -1e-6 degrees."""
         return all(m.worst("passivity_margin_deg") >= -1e-6 for m in self.models)
 
     def worst(self, name: str) -> tuple[float, ModelCheck]:
-        """The worst value of a figure over the models, and the model where it occurs."""
+        """The worst value of a figure over the models, and the model where it occurs.
+
+        Parameters
+        ----------
+        name : str
+            A figure of :meth:`ModelCheck.worst` (each model's worse of
+            continuous and sampled), or ``"peak_sensitivity"``. Worst is the
+            largest, except for ``"passivity_margin_deg"`` (the smallest).
+
+        Returns
+        -------
+        value : float
+            The worst value, in the figure's unit.
+        model : ModelCheck
+            The first model where it occurs.
+
+        Raises
+        ------
+        KeyError
+            If ``name`` is not one of these figures.
+        """
         if name == "peak_sensitivity":
             m = max(self.models, key=lambda c: c.peak_sensitivity)
             return m.peak_sensitivity, m
@@ -179,7 +273,16 @@ class RobustReport:
         return m.worst(name), m
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``"robust"`` block of a design's metrics (JSON-ready)."""
+        """The ``"robust"`` block of a design's metrics (JSON-ready).
+
+        Returns
+        -------
+        dict
+            The number of models, ``all_stable``, ``all_passive``, the worst
+            tracking error (Nm), velocity (rad/s), passivity margin (deg),
+            peak sensitivity and band error (Nm), the rate, delay, uncertainty
+            and passivity band; with a broadband motion also its RMS figures.
+        """
         err, _ = self.worst("tracking_error_Nm")
         vel, _ = self.worst("peak_velocity_rad_s")
         margin, _ = self.worst("passivity_margin_deg")
@@ -204,7 +307,15 @@ class RobustReport:
                 "passivity_band_hz": list(self.spec.passivity_band_hz)}
 
     def summary(self) -> str:
-        """A few lines: how many models, whether all are stable and passive, the worst cases."""
+        """A few lines: how many models, whether all are stable and passive, the worst cases.
+
+        Returns
+        -------
+        str
+            The models and where they were checked, whether all are stable and
+            passive, then the worst tracking error, velocity command,
+            passivity margin and peak ``|S|`` with the model where each occurs.
+        """
         s = self.spec
         kinds = {k: sum(m.kind == k for m in self.models) for k in ("vertex", "random")}
         where = (f"at {s.rate_hz:g} Hz{' with one sample of delay' if s.computation_delay else ''}"
@@ -245,9 +356,52 @@ def sensitivity_peak(design: DesignLike, *, params: SEAParameters | None = None,
     """Peak of the sensitivity at the plant input, ``max |1 / (1 + L)|``.
 
     Continuous (``rate_hz`` None): ``L = (K_e - K_tau) G1`` with G1 the SEA from
-    the velocity command to ``tau_L`` (paper eq. 2). Sampled: the loop of
-    :func:`~sea_impedance.loop.sampled.sampled_sensitivity` at ``rate_hz``
-    (Tustin controller), up to the Nyquist frequency.
+    the velocity command to ``tau_L`` (paper eq. 2), over 1e-3 to 1e4 Hz.
+    Sampled: the loop of :func:`~sea_impedance.loop.sampled.sampled_sensitivity`
+    at ``rate_hz`` (Tustin controller), up to the Nyquist frequency. The grid
+    maximum is refined by a bounded scalar search.
+
+    Parameters
+    ----------
+    design : ImpedanceDesign, SynthesisResult, control.StateSpace or control.TransferFunction
+        The design, or a bare controller ``[tau_L, e] -> omega_d``.
+    params : SEAParameters, optional
+        The actuator; default the design's own (required with a bare controller).
+    rate_hz : float, optional
+        Loop rate, Hz; default None, the continuous loop.
+    computation_delay : bool
+        With ``rate_hz``: apply each command one sample late; default True.
+
+    Returns
+    -------
+    float
+        The peak ``|S|``, dimensionless (``1 / |S|`` is the distance of the
+        loop gain to -1).
+
+    Raises
+    ------
+    InvalidParameterError
+        If no actuator is given or carried by the design, the controller is
+        not a continuous ``[tau_L, e] -> omega_d`` system, or ``rate_hz`` is
+        not a positive number.
+    DimensionError
+        If the controller does not have two inputs and one output.
+    DiscretizationError
+        If ``rate_hz`` is too low for the controller's fastest pole.
+
+    References
+    ----------
+    Yu and Zou (2017), Eq. (2). K. J. Astrom and R. M. Murray, *Feedback
+    Systems*, Princeton University Press, 2008, Section 12.2.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> K = cascade_passivity_rule(p, si.ImpedanceTarget.stiffness(0.6, p))
+    >>> round(sensitivity_peak(K, params=p), 3), round(sensitivity_peak(K, params=p, rate_hz=1000.0), 3)
+    (2.248, 2.578)
     """
     K = as_controller(design)
     p = params if params is not None else getattr(design, "params", None)
@@ -378,23 +532,37 @@ def loop_rate_needed(design: DesignLike, spec: ImpedanceSpec | None = None, *,
         Hand motion, passivity band and computation delay (its ``rate_hz`` is
         ignored); default the design's spec, else :class:`ImpedanceSpec`.
     rates_hz : tuple of float
-        Candidate rates, default :data:`LOOP_RATES_HZ`.
-    error_tolerance, velocity_tolerance : float
-        Allowed losses, default :data:`RATE_ERROR_TOLERANCE` (1 % of the
-        desired torque) and :data:`RATE_VELOCITY_TOLERANCE` (10 %).
+        Candidate rates, Hz, positive; default :data:`LOOP_RATES_HZ`.
+    error_tolerance : float
+        Allowed increase of the tracking error, as a fraction of the desired
+        torque amplitude, >= 0; default :data:`RATE_ERROR_TOLERANCE` (1 %).
+    velocity_tolerance : float
+        Allowed relative increase of the peak velocity command, >= 0; default
+        :data:`RATE_VELOCITY_TOLERANCE` (10 %).
 
     Returns
     -------
     float
-        The rate, or ``inf`` when none of ``rates_hz`` suffices.
+        The rate, Hz, or ``inf`` when none of ``rates_hz`` suffices.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``rates_hz`` is not a non-empty tuple or list of positive numbers,
+        a tolerance is negative or not finite, ``spec`` is not an
+        ``ImpedanceSpec``, or the design does not carry its actuator and
+        target (a bare controller).
 
     Examples
     --------
     >>> import sea_impedance as si
-    >>> d = si.design_impedance_controller(si.PAPER_PLATFORM, si.paper_case("stiffness-0.6")
-    ...                                    .target(si.PAPER_PLATFORM), gamma_e=0.033, gamma_u=29.9)
-    >>> loop_rate_needed(d) <= 1000.0
-    True
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                    cascade_passivity_rule(p, target))
+    >>> loop_rate_needed(d)    # Hz
+    200.0
     """
     from .._validation import finite_float
     from ..lti.discretize import minimum_rate_hz
@@ -434,9 +602,38 @@ def loop_rate_needed(design: DesignLike, spec: ImpedanceSpec | None = None, *,
 
 def resolve_spec(spec: ImpedanceSpec | None, uncertainty: ParameterUncertainty | None = None,
                  design: DesignLike | None = None) -> ImpedanceSpec:
-    """The spec an analysis over the models uses: ``spec`` (default the spec the design was
-    made for, else :class:`ImpedanceSpec`) with its uncertainty replaced by ``uncertainty``
-    when given; both checked."""
+    """The spec an analysis over the models uses, with the uncertainty given.
+
+    Parameters
+    ----------
+    spec : ImpedanceSpec or None
+        The specification; None: the spec the design was made for
+        (``design.spec``), else ``ImpedanceSpec.for_actuator(design.params)``,
+        else ``ImpedanceSpec()``.
+    uncertainty : ParameterUncertainty, optional
+        Replaces the spec's uncertainty when given.
+    design : ImpedanceDesign, optional
+        Where a missing ``spec`` is taken from.
+
+    Returns
+    -------
+    ImpedanceSpec
+        ``spec`` (or its default), its uncertainty replaced by ``uncertainty``
+        when given.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``spec`` is not an ``ImpedanceSpec`` or ``uncertainty`` not a
+        ``ParameterUncertainty``.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> spec = resolve_spec(None, si.ParameterUncertainty.uniform(0.1, ("K_s",)))
+    >>> spec.uncertainty.relative, spec.rate_hz
+    ({'K_s': 0.1}, 1000.0)
+    """
     if spec is None:
         spec = getattr(design, "spec", None)
         if spec is None:
@@ -471,17 +668,46 @@ def robust_analysis(design: DesignLike, uncertainty: ParameterUncertainty | None
     spec : ImpedanceSpec, optional
         Hand motion, tracking and passivity bands, loop rate and computation
         delay; default the spec the design was made for (``design.spec``),
-        else :class:`ImpedanceSpec` (the paper's 2 rad at 2 Hz, passive
-        0.1-5 Hz, 1 kHz with one sample of delay, no uncertainty).
-    samples, seed : int, optional
-        Random interior models and their seed; default the spec's
-        ``verification_samples`` and ``seed``.
+        else ``ImpedanceSpec.for_actuator(design.params)`` (on the paper's
+        platform: the paper's 2 rad at 2 Hz, passive 0.1-5 Hz, 1 kHz with one
+        sample of delay, no uncertainty).
+    samples : int, optional
+        Random interior models; default the spec's ``verification_samples``.
+    seed : int, optional
+        Seed of the random models; default the spec's ``seed``.
     progress : callable, optional
-        Called with a line of text every 10 models.
+        Called with a line of text every 10 models and after the last.
 
     Returns
     -------
     RobustReport
+        One :class:`ModelCheck` per model, nominal first.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``spec`` or ``uncertainty`` is of the wrong type, or the design
+        does not carry its actuator and target (a bare controller).
+    DiscretizationError
+        If ``spec.rate_hz`` is too low for the controller.
+
+    References
+    ----------
+    Yu and Zou (2017), Section 4.1 and 4.2. J. E. Colgate and N. Hogan,
+    "Robust control of dynamically interacting systems", Int. J. Control
+    48(1), 65-88, 1988.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> d = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                    cascade_passivity_rule(p, target))
+    >>> report = robust_analysis(d, si.ParameterUncertainty.uniform(0.1, ("K_s",)), samples=0)
+    >>> [m.kind for m in report.models], report.all_passive
+    (['nominal', 'vertex', 'vertex'], True)
     """
     spec = resolve_spec(spec, uncertainty, design)
     parts = resolve_design(design)

@@ -38,7 +38,7 @@ _GRID_POINTS = 600       # log grid of the |S| constraint, from 1e-3 Hz to the t
 _GAIN_POINTS = 200       # log grid of the |Q| constraint over the gain band
 _DENSER = 4              # the check grid is this many times denser
 _CONTINUOUS_TOP_HZ = 1e5
-#: Points of the denser grid on which a minimizer's |S| and |Q| are checked.
+#: Points of the denser grid on which a minimizer's ``|S|`` and ``|Q|`` are checked.
 CHECK_GRID_POINTS = _GRID_POINTS * _DENSER
 
 
@@ -49,6 +49,24 @@ def gain_band_top_hz(spec: ImpedanceSpec) -> float:
     0.32 rate, the discrete frequency onto which Tustin's map sends the
     continuous Nyquist frequency, up to which a continuous controller's gain is
     checked. Continuous: ``10 gain_band_hz``.
+
+    Parameters
+    ----------
+    spec : ImpedanceSpec
+        Its ``rate_hz`` (Hz, or None) and ``gain_band_hz`` (Hz) are used.
+
+    Returns
+    -------
+    float
+        The top of the band, Hz.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> round(gain_band_top_hz(si.ImpedanceSpec()), 1)    # at 1 kHz
+    319.5
+    >>> gain_band_top_hz(si.ImpedanceSpec(rate_hz=None))   # 10 x 20 Hz
+    200.0
     """
     if spec.rate_hz is None:
         return 10.0 * spec.gain_band_hz
@@ -160,34 +178,70 @@ class SensitivityFloor:
         parametrization ((rad/s)/Nm for the SEA).
     pole : float
         The Laguerre pole: ``a`` in the z-plane, or ``p`` (rad/s) for ``-p``.
-    plant : control.StateSpace or control.TransferFunction
-        The plant ``P`` from the velocity command to ``tau_L``, delay included.
+    plant : control.StateSpace
+        The plant ``P`` (for the SEA from the velocity command, rad/s, to
+        ``tau_L``, Nm), delay included.
     peak_sensitivity, peak_gain : float
         Largest ``|S|`` and ``|Q|`` of the minimizer on a grid four times
-        denser than the program's (``|Q|`` over the gain band only).
+        denser than the program's (``|Q|`` over the gain band only; 0 without
+        a gain bound).
     status : str
         The solver status.
+
+    See Also
+    --------
+    min_sensitivity : Makes it.
+
+    Examples
+    --------
+    The sampled SEA of the paper's platform at 1 kHz with one sample of delay:
+
+    >>> import sea_impedance as si
+    >>> from sea_impedance.analysis.limits import sea_plant
+    >>> P = sea_plant(si.PAPER_PLATFORM, si.ImpedanceSpec())
+    >>> round(min_sensitivity(P, 2.0, max_sensitivity=2.0, basis=0).value, 3)    # Y constant
+    0.146
+    >>> floor = min_sensitivity(P, 2.0, max_sensitivity=2.0, basis=4)
+    >>> floor.value < 1e-7, floor.peak_sensitivity <= 2.0 + 1e-6, floor.youla().nstates
+    (True, True, 4)
     """
 
     value: float
     theta: np.ndarray
     gain: float
     pole: float
-    plant: Any
+    plant: control.StateSpace
     peak_sensitivity: float
     peak_gain: float
     status: str
 
     @property
     def dt(self) -> float | None:
+        """Sample time of the plant, s; None for a continuous plant."""
         return float(self.plant.dt) if self.plant.isdtime() else None
 
     def youla(self) -> control.StateSpace:
-        """The Youla parameter ``Y`` as a state space."""
+        """The Youla parameter ``Y`` as a state space.
+
+        Returns
+        -------
+        control.StateSpace
+            SISO, a chain of ``theta.size - 1`` first-order Laguerre sections
+            and the constant ``theta[0]`` as feedthrough; discrete with the
+            plant's ``dt`` or continuous.
+        """
         return _laguerre_ss(np.asarray(self.theta), self.pole, self.dt)
 
     def controller(self) -> control.StateSpace:
-        """The feedback ``C`` (``S = 1 / (1 + P C)``), ``(k + S0 Y) / (1 - N Y)``, not minimal."""
+        """The feedback ``C`` (``S = 1 / (1 + P C)``), ``(k + S0 Y) / (1 - N Y)``, not minimal.
+
+        Returns
+        -------
+        control.StateSpace
+            SISO feedback from ``tau_L`` (Nm) to the velocity command (rad/s)
+            for the SEA, with the plant's ``dt``; its sensitivity at the
+            frequency is :attr:`value`.
+        """
         k, P = self.gain, self.plant
         one = control.ss([], [], [], [[1.0]], P.dt)
         S0 = control.feedback(one, k * P)
@@ -198,7 +252,35 @@ class SensitivityFloor:
 
 def constraint_grids(dt: float | None, frequency_hz: float, gain_band_hz: tuple[float, float] | None,
            points: int) -> tuple[np.ndarray, np.ndarray]:
-    """The |S| grid (with the hand frequency) and the gain-band grid, Hz."""
+    """The ``|S|`` grid (with the hand frequency) and the gain-band grid, Hz.
+
+    Parameters
+    ----------
+    dt : float or None
+        Sample time, s: the ``|S|`` grid ends at ``0.4999 / dt`` Hz (just below
+        Nyquist); None: continuous, up to 1e5 Hz.
+    frequency_hz : float
+        The hand frequency, Hz; 41 points over 0.8 to 1.2 times it are added.
+    gain_band_hz : (float, float) or None
+        The band of the gain bound, Hz; None: no gain grid.
+    points : int
+        Log-spaced points of the ``|S|`` grid from 1e-3 Hz; the gain grid has
+        ``max(points // 3, 20)``.
+
+    Returns
+    -------
+    f : numpy.ndarray
+        The ``|S|`` grid, Hz, sorted, unique.
+    fq : numpy.ndarray
+        The gain grid, Hz (with ``frequency_hz`` when it lies in the band);
+        empty without ``gain_band_hz``.
+
+    Examples
+    --------
+    >>> f, fq = constraint_grids(0.001, 2.0, (20.0, 300.0), 600)
+    >>> f.size, float(f[-1]), fq.size
+    (641, 499.9, 200)
+    """
     top = 0.4999 / dt if dt is not None else _CONTINUOUS_TOP_HZ
     f = np.unique(np.concatenate([np.geomspace(1e-3, top, points),
                                   frequency_hz * np.linspace(0.8, 1.2, 41)]))
@@ -211,7 +293,8 @@ def constraint_grids(dt: float | None, frequency_hz: float, gain_band_hz: tuple[
     return f, fq
 
 
-def min_sensitivity(plant: Any, frequency_hz: float, *, max_sensitivity: float,
+def min_sensitivity(plant: control.StateSpace | control.TransferFunction, frequency_hz: float, *,
+                    max_sensitivity: float,
                     max_gain: float | None = None,
                     gain_band_hz: tuple[float, float] | None = None, basis: int = 16,
                     pole_hz: float = 20.0) -> SensitivityFloor:
@@ -232,26 +315,41 @@ def min_sensitivity(plant: Any, frequency_hz: float, *, max_sensitivity: float,
     frequency_hz : float
         Where ``|S|`` is minimized, Hz (below the Nyquist frequency).
     max_sensitivity : float
-        Bound on ``|S|`` at every frequency of the grid (> 1).
+        Bound on ``|S|`` at every frequency of the grid (> 1), dimensionless.
     max_gain : float, optional
-        Bound on ``|Q|`` over ``gain_band_hz`` (None: no bound).
+        Bound on ``|Q|`` over ``gain_band_hz``, in the plant's input unit per
+        output unit ((rad/s)/Nm for the SEA); None: no bound.
     gain_band_hz : (float, float), optional
-        The band of ``max_gain``, Hz.
+        The band of ``max_gain``, Hz; given with ``max_gain`` or not at all.
     basis : int
-        Number of Laguerre functions (>= 0).
+        Number of Laguerre functions (>= 0), default 16.
     pole_hz : float
-        Laguerre pole, Hz: ``a = exp(-2 pi pole_hz T)`` or ``p = 2 pi pole_hz``.
+        Laguerre pole, Hz, > 0: ``a = exp(-2 pi pole_hz T)`` or
+        ``p = 2 pi pole_hz``; default 20 Hz.
 
     Returns
     -------
     SensitivityFloor
+        The minimum, the Youla coefficients and the check of the minimizer.
 
     Raises
     ------
+    InvalidParameterError
+        If ``plant`` is not a SISO ``control.StateSpace`` or
+        ``TransferFunction``, a number is not positive and finite,
+        ``frequency_hz`` is not below the Nyquist frequency, ``basis`` is not
+        an integer >= 0, only one of ``max_gain`` and ``gain_band_hz`` is
+        given, or the band has ``lo >= hi``.
     InfeasibleSpecificationError
         When no feedback in the basis meets the bounds on the grid.
     SolverError
-        When the solver fails.
+        When the solver fails, or no constant gain stabilizes the plant.
+
+    References
+    ----------
+    D. C. Youla, H. A. Jabr and J. J. Bongiorno, "Modern Wiener-Hopf design of
+    optimal controllers, part II", IEEE TAC 21(3), 1976. B. Wahlberg, "System
+    identification using Laguerre models", IEEE TAC 36(5), 1991.
 
     Examples
     --------
@@ -350,7 +448,31 @@ def min_sensitivity(plant: Any, frequency_hz: float, *, max_sensitivity: float,
                             status=str(prob.status))
 
 
-def basis_size(basis: Any) -> int:
+def basis_size(basis: object) -> int:
+    """The number of Laguerre functions, checked.
+
+    Parameters
+    ----------
+    basis : int
+        Laguerre functions per model, an integer >= 0 (a NumPy integer is
+        accepted, a bool is not).
+
+    Returns
+    -------
+    int
+        ``basis`` as a Python int.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``basis`` is not an integer >= 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> basis_size(np.int64(16))
+    16
+    """
     if isinstance(basis, bool) or not isinstance(basis, int | np.integer) or basis < 0:
         raise InvalidParameterError(
             f"basis must be the number of Laguerre functions, an integer >= 0 such as 16; got "

@@ -23,10 +23,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg as la
+from numpy.typing import ArrayLike
 
 from .._validation import finite_float
 from ..errors import DimensionError, InvalidParameterError
@@ -40,7 +41,7 @@ __all__ = ["simulate", "SimulationResult", "SimulationMetrics"]
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-Signal = float | np.ndarray | Callable[[np.ndarray], Any] | None
+Signal = float | np.ndarray | Callable[[np.ndarray], ArrayLike] | None
 
 
 # --------------------------------------------------------------------------- propagation
@@ -214,26 +215,45 @@ class SimulationMetrics:
     settle : float
         Start of the steady-state window, s.
     max_tracking_error : float
-        max |tau_d - tau_L| with the implementable tau_d, Nm (the paper's
+        max ``|tau_d - tau_L|`` with the implementable tau_d, Nm (the paper's
         "worst tracking error", Section 4.1).
     rms_tracking_error : float
         RMS of tau_d - tau_L, Nm.
     max_ideal_tracking_error : float or None
-        max |(-P_d phi_L) - tau_L|, Nm; None when the ideal torque is not known
+        max ``|(-P_d phi_L) - tau_L|``, Nm; None when the ideal torque is not known
         (a recording with a non-stiffness target).
     max_velocity_command : float
-        max |omega_d|, rad/s, the controller's request (the paper's "max
+        max ``|omega_d|``, rad/s, the controller's request (the paper's "max
         control input").
     max_motor_velocity : float
-        max |omega_A|, rad/s.
+        max ``|omega_A|``, rad/s.
     peak_desired_torque : float
-        max |tau_d|, Nm.
+        max ``|tau_d|``, Nm.
     peak_interaction_torque : float
-        max |tau_L|, Nm.
+        max ``|tau_L|``, Nm.
     velocity_limit : float
         Motor velocity limit, rad/s.
     velocity_limit_reached : bool
         Whether the command reached the limit, ``max_velocity_command >= velocity_limit``.
+
+    See Also
+    --------
+    SimulationResult.metrics : Makes them.
+
+    References
+    ----------
+    Yu and Zou (2017), Section 4.1 and Fig. 6.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> K = cascade_passivity_rule(p, target)
+    >>> m = simulate(K, si.Sinusoid(), duration=2.0, params=p, target=target).metrics()
+    >>> round(m.max_tracking_error, 4), round(m.max_velocity_command, 2), m.velocity_limit_reached
+    (0.0069, 10.77, False)
     """
 
     settle: float
@@ -248,7 +268,14 @@ class SimulationMetrics:
     velocity_limit_reached: bool
 
     def summary(self) -> str:
-        """One line per figure, with units."""
+        """One line per figure, with units.
+
+        Returns
+        -------
+        str
+            The window's start, the tracking errors, the velocity command
+            against the limit, the motor velocity and the peak torques.
+        """
         ideal = ("-" if self.max_ideal_tracking_error is None
                  else f"{self.max_ideal_tracking_error:.4g} Nm")
         return "\n".join([
@@ -304,6 +331,21 @@ class SimulationResult:
         Whether the (linear) closed loop is stable.
     scenario : Scenario
         The hand motion.
+
+    See Also
+    --------
+    simulate : Makes it.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> K = cascade_passivity_rule(p, target)
+    >>> r = simulate(K, si.Sinusoid(), duration=2.0, params=p, target=target)
+    >>> r.t.size, r.dt, r.stable, bool(r.saturated.any())
+    (2001, 0.001, True, False)
     """
 
     t: np.ndarray
@@ -323,7 +365,7 @@ class SimulationResult:
     nonlinear: bool
     method: str
     stable: bool
-    scenario: Any
+    scenario: Scenario
 
     @property
     def dt(self) -> float:
@@ -331,8 +373,23 @@ class SimulationResult:
         return float(self.t[1] - self.t[0])
 
     def metrics(self, *, settle: float | None = None) -> SimulationMetrics:
-        """Steady-state metrics over ``t >= settle`` (default: ``self.settle``), see
-        :class:`SimulationMetrics`."""
+        """Steady-state metrics over ``t >= settle``; see :class:`SimulationMetrics`.
+
+        Parameters
+        ----------
+        settle : float, optional
+            Start of the steady-state window, s, >= 0; default :attr:`settle`.
+
+        Returns
+        -------
+        SimulationMetrics
+            Peaks and RMS over the window, Nm and rad/s.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``settle`` is negative or not finite, or leaves no sample.
+        """
         s = self.settle if settle is None else finite_float("settle (s)", settle,
                                                             nonnegative=True)
         mask = self.t >= s - 1e-12
@@ -358,7 +415,18 @@ class SimulationResult:
         )
 
     def plot(self, *, window_s: tuple[float, float] | None = None) -> Figure:
-        """Desired vs actual torque and motor velocity; see :func:`~sea_impedance.plot_simulation`."""
+        """Desired vs actual torque and motor velocity; see :func:`~sea_impedance.plot_simulation`.
+
+        Parameters
+        ----------
+        window_s : (float, float), optional
+            Time window to show, s; default the whole run.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Torques (Nm) and velocities (rad/s) over time (s).
+        """
         from ..report.plots import plot_simulation
 
         return plot_simulation(self, window_s=window_s)
@@ -375,26 +443,31 @@ def simulate(design: DesignLike, scenario: Scenario, *, duration: float,
              weights: Weights | None = None, dt: float = 1e-3,
              settle: float | None = None, nonlinear: bool = False, disturbance: Signal = None,
              noise: Signal = None, method: str = "foh") -> SimulationResult:
-    """Simulate the physical closed loop (see :func:`closed_loop_physical`) from rest.
+    """Simulate the physical closed loop from rest.
+
+    The loop is that of :func:`~sea_impedance.loop.closed_loop_physical`.
 
     Parameters
     ----------
-    design : ImpedanceDesign, control.StateSpace or SynthesisResult
+    design : ImpedanceDesign, SynthesisResult, control.StateSpace or control.TransferFunction
         A design (which carries its actuator, target and weights), or a bare
         controller ``[tau_L, e] -> omega_d`` given with ``params`` and ``target``.
     scenario : Scenario
         The hand motion, e.g. ``Sinusoid()`` (the paper's 2 rad at 2 Hz).
-    params, target : SEAParameters, ImpedanceTarget, optional
-        For a design: evaluate it on another actuator or target (default the
-        design's own). Required with a bare controller.
+    duration : float
+        Simulated time, s, > 0; samples at ``0, dt, ..., duration``.
+    params : SEAParameters, optional
+        For a design: evaluate it on another actuator (default the design's
+        own). Required with a bare controller.
+    target : ImpedanceTarget, optional
+        Likewise, the target.
     weights : Weights, optional
         Supplies ``W_phi`` (the shaping of the desired torque); default the
         design's. A bare controller on a damping or inertia target needs it;
         on a pure stiffness target None means ``W_phi = 1``.
-    duration : float
-        Simulated time, s; samples at ``0, dt, ..., duration``.
     dt : float
-        Sample time, s (default 1 ms).
+        Sample time, s, > 0 and at most ``duration`` (default 1 ms); at most
+        2e7 samples.
     settle : float, optional
         Start of the steady-state window used by ``metrics()``, s. Default:
         five time constants of the slowest closed-loop pole, at most half the
@@ -418,6 +491,20 @@ def simulate(design: DesignLike, scenario: Scenario, *, duration: float,
     Returns
     -------
     SimulationResult
+        The time histories (s, rad, Nm, rad/s) and :meth:`~SimulationResult.metrics`.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``duration``, ``dt`` or ``settle`` is not a positive (``settle``:
+        non-negative) finite number, ``dt`` exceeds ``duration``, the run has
+        more than 2e7 samples, ``settle`` leaves no sample, ``method`` is not
+        ``"foh"`` or ``"zoh"``, ``scenario`` is not a :class:`~sea_impedance.Scenario` or gives
+        values that are not finite, ``nonlinear`` is not a bool, a disturbance
+        or noise is not finite or not a number, array or function, or the loop
+        cannot be closed (see :func:`~sea_impedance.loop.resolve_design`).
+    DimensionError
+        If a disturbance or noise does not give one value per sample.
 
     Notes
     -----
@@ -439,6 +526,19 @@ def simulate(design: DesignLike, scenario: Scenario, *, duration: float,
     References
     ----------
     Yu and Zou (2017), Section 4.1 and Fig. 6.
+
+    Examples
+    --------
+    The paper's hand motion (2 rad at 2 Hz) on a baseline PI cascade:
+
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_passivity_rule
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> K = cascade_passivity_rule(p, target)
+    >>> r = simulate(K, si.Sinusoid(), duration=2.0, params=p, target=target)
+    >>> round(r.settle, 3), round(r.metrics().max_tracking_error, 4)    # s, Nm
+    (0.355, 0.0069)
     """
     duration = finite_float("duration (s)", duration, positive=True)
     dt = finite_float("dt (s)", dt, positive=True)

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -41,6 +41,9 @@ from ..model.weights import Weights
 from .hardware import HardwareConfig, HardwareRun, simulate_hardware
 from .runtime import DEFAULT_ANTIWINDUP_BANDWIDTH, DiscreteImpedanceController
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 __all__ = ["ExperimentRun", "ExperimentReport", "run_experiments", "plot_experiments",
            "STIFFNESS_CASES"]
 
@@ -54,7 +57,9 @@ class ExperimentRun:
     Attributes
     ----------
     name : str
+        The case name, e.g. ``"stiffness-0.6"``.
     target : ImpedanceTarget
+        The desired impedance (K_d in Nm/rad, B_d in Nm s/rad, M_d in kg m^2).
     result : ImpedanceDesign
         The continuous design.
     run : HardwareRun
@@ -63,6 +68,15 @@ class ExperimentRun:
         The paper's case of the same name (None for a case the paper does not have).
     velocity_limit : float
         The runtime controller's output limit, rad/s.
+
+    Examples
+    --------
+    >>> report = run_experiments(cases=("stiffness-0.6",), duration=0.2)  # one synthesis, 0.2 s run
+    >>> run = report.runs[0]
+    >>> run.name, run.velocity_limit, run.paper.exp_max_torque  # the paper's figure, Nm
+    ('stiffness-0.6', 44.0, 0.0915)
+    >>> round(run.metrics()["max_interaction_torque"], 3)  # the stand-in's, Nm
+    0.065
     """
 
     name: str
@@ -73,7 +87,17 @@ class ExperimentRun:
     velocity_limit: float
 
     def metrics(self) -> dict[str, float]:
-        """Maximal interaction torque (Nm), velocity command (rad/s), tracking error (Nm)."""
+        """Maximal interaction torque (Nm), velocity command (rad/s), tracking error (Nm).
+
+        Returns
+        -------
+        dict of str to float
+            ``"max_interaction_torque"`` (measured, Nm), ``"max_velocity"``
+            (command, rad/s), ``"max_tracking_error"`` (measured, Nm),
+            ``"max_motor_velocity"`` (rad/s) and ``"max_tracking_error_true"``
+            (from the true signals, Nm), each the maximum of the absolute
+            value over the run.
+        """
         return {"max_interaction_torque": self.run.max_interaction_torque,
                 "max_velocity": self.run.max_velocity_command,
                 "max_tracking_error": self.run.max_tracking_error,
@@ -81,7 +105,19 @@ class ExperimentRun:
                 "max_tracking_error_true": float(np.max(np.abs(self.run.error_true)))}
 
     def paper_metrics(self) -> dict[str, float] | None:
-        """The paper's experiment figures for this case (Nm, rad/s, Nm), if it has them."""
+        """The paper's experiment figures for this case (Nm, rad/s, Nm), if it has them.
+
+        Returns
+        -------
+        dict of str to float or None
+            ``"max_interaction_torque"`` (Nm), ``"max_velocity"`` (rad/s) and
+            ``"max_tracking_error"`` (Nm) of the paper's Section 4.3, keyed as
+            :meth:`metrics`; None for a case the paper does not have.
+
+        References
+        ----------
+        Yu and Zou (2017), Section 4.3 and Fig. 8.
+        """
         if self.paper is None:
             return None
         return {"max_interaction_torque": self.paper.exp_max_torque,
@@ -96,17 +132,29 @@ class ExperimentReport:
     Attributes
     ----------
     runs : tuple of ExperimentRun
+        One per case, the paper's cases first, then the extra ones.
     params : SEAParameters
+        The actuator.
     rate_hz : float
         Loop rate, Hz.
     duration : float
-        s per run.
+        Length of each run, s.
     seed : int
         Seed of the hand motion (noise seeds derive from it).
     hand_motion : Scenario
+        The hand motion every run used (``phi_L(t)``, rad).
     config : HardwareConfig
+        The stand-in's non-idealities.
     method : str
-        Discretization method.
+        Discretization method, ``"tustin"`` or ``"zoh"``.
+
+    Examples
+    --------
+    >>> report = run_experiments(cases=("stiffness-0.6",), duration=0.2)  # one synthesis, 0.2 s run
+    >>> print(report.table().splitlines()[0])
+    case                    max |tau_L| Nm     max |omega_d| rad/s            max |e| Nm
+    >>> report.rate_hz, report.duration, report.method
+    (1000.0, 0.2, 'tustin')
     """
 
     runs: tuple[ExperimentRun, ...]
@@ -119,7 +167,15 @@ class ExperimentReport:
     method: str
 
     def table(self) -> str:
-        """Fixed-width table: stand-in figures beside the paper's experiment figures."""
+        """Fixed-width table: stand-in figures beside the paper's experiment figures.
+
+        Returns
+        -------
+        str
+            One row per run (max ``|tau_L|`` in Nm, max ``|omega_d|`` in
+            rad/s, max ``|e|`` in Nm, each as ``stand-in / paper``, ``-``
+            where the paper has no figure) and a line with the settings.
+        """
         head = (f"{'case':<16}{'max |tau_L| Nm':>22}{'max |omega_d| rad/s':>24}"
                 f"{'max |e| Nm':>22}")
         sub = f"{'':<16}{'stand-in / paper':>22}{'stand-in / paper':>24}{'stand-in / paper':>22}"
@@ -145,7 +201,17 @@ class ExperimentReport:
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary (settings, metrics, the paper's figures)."""
+        """JSON-ready summary (settings, metrics, the paper's figures).
+
+        Returns
+        -------
+        dict
+            ``rate_hz`` (Hz), ``duration_s`` (s), ``seed``, ``method``,
+            ``params``, ``hardware`` (the configuration, ``inf`` as the string
+            ``"inf"``), ``hand_motion`` and ``runs`` (per run: name, target,
+            bounds, verified norms, whether it faulted, :meth:`ExperimentRun.metrics`
+            and :meth:`ExperimentRun.paper_metrics`).
+        """
         cfg = {k: getattr(self.config, k) for k in self.config.__dataclass_fields__}
         return {
             "rate_hz": self.rate_hz, "duration_s": self.duration, "seed": self.seed,
@@ -161,8 +227,19 @@ class ExperimentReport:
                      for r in self.runs],
         }
 
-    def plot(self, **kwargs: Any) -> Any:
-        """Shorthand for :func:`plot_experiments`."""
+    def plot(self, **kwargs: tuple[float, float] | None) -> Figure:
+        """Shorthand for :func:`plot_experiments`.
+
+        Parameters
+        ----------
+        **kwargs : (float, float) or None
+            Passed on: ``time_window``, the time span to show, s.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            One column per run.
+        """
         return plot_experiments(self, **kwargs)
 
 
@@ -239,6 +316,38 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
     Returns
     -------
     ExperimentReport
+        The runs and the settings they used.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``params`` is not ``SEAParameters``, ``rate_hz`` or ``duration``
+        is not positive, ``seed`` is not an integer, a case is unknown or not
+        a stiffness case, an extra case is not a ``(name, ImpedanceDesign)``
+        pair, ``method`` is unknown, or a setting of the hand motion, the
+        stand-in or the runtime controller is out of range.
+    DiscretizationError
+        If ``rate_hz`` is too low for a design's controller.
+
+    Notes
+    -----
+    Each case of ``cases`` is designed here with
+    :func:`~sea_impedance.design_impedance_controller` (one synthesis per
+    case); its errors (e.g. :class:`~sea_impedance.errors.SolverError`) pass
+    through.
+
+    References
+    ----------
+    Yu and Zou (2017), Section 4.3 and Fig. 8 (the experiments), Section 4.2
+    (the 5 Hz band of the hand motion).
+
+    Examples
+    --------
+    >>> report = run_experiments(cases=("stiffness-0.6",), duration=0.2)  # one synthesis, 0.2 s run
+    >>> [run.name for run in report.runs]
+    ['stiffness-0.6']
+    >>> round(report.runs[0].metrics()["max_velocity"], 1)  # rad/s
+    7.1
     """
     from ..design.mixed import design_impedance_controller
 
@@ -291,7 +400,7 @@ def run_experiments(params: SEAParameters | None = None, *, rate_hz: float = 100
 
 
 def plot_experiments(report: ExperimentReport | Sequence[ExperimentRun], *,
-                     time_window: tuple[float, float] | None = None) -> Any:
+                     time_window: tuple[float, float] | None = None) -> Figure:
     """Plot each run: torques, velocity command, hand motion.
 
     One column per run; rows: desired and actual interaction torque (Nm),
@@ -302,12 +411,26 @@ def plot_experiments(report: ExperimentReport | Sequence[ExperimentRun], *,
     Parameters
     ----------
     report : ExperimentReport or sequence of ExperimentRun
+        The runs to draw.
     time_window : (float, float), optional
-        Time span to show, s.
+        Time span to show, s; default the whole run.
 
     Returns
     -------
     matplotlib.figure.Figure
+        Three rows of axes, one column per run.
+
+    Raises
+    ------
+    InvalidParameterError
+        If there is no run to plot.
+
+    Examples
+    --------
+    >>> report = run_experiments(cases=("stiffness-0.6",), duration=0.2)  # one synthesis, 0.2 s run
+    >>> fig = plot_experiments(report, time_window=(0.0, 0.1))
+    >>> len(fig.axes)
+    3
     """
     from matplotlib.figure import Figure
 

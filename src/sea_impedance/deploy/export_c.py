@@ -44,7 +44,29 @@ C_IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
 def c_number(value: float) -> str:
-    """A C double literal that round-trips exactly (``%.17g``, always with a '.' or exponent)."""
+    """A C double literal that round-trips exactly (``%.17g``, always with a '.' or exponent).
+
+    Parameters
+    ----------
+    value : float
+        The number to write (a coefficient, rad/s, Hz or s, as the caller's).
+
+    Returns
+    -------
+    str
+        ``format(value, ".17g")``, with ``.0`` appended when that has neither
+        a decimal point nor an exponent, so that C reads it as a ``double``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``value`` is NaN or infinite.
+
+    Examples
+    --------
+    >>> c_number(44.0), c_number(0.1), c_number(1e300)
+    ('44.0', '0.10000000000000001', '1.0000000000000001e+300')
+    """
     if not math.isfinite(value):
         raise InvalidParameterError(f"cannot write the non-finite coefficient {value!r} to C.")
     text = format(value, ".17g")  # identical to C's "%.17g"
@@ -64,7 +86,24 @@ class CExport:
     prefix : str
         The C identifier prefix.
     nstates : int
-        Size of the state array.
+        Number of controller states (the state array has ``max(1, nstates)``
+        entries).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import discretize
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> K = cascade_pi(p, si.ImpedanceTarget.stiffness(0.6, p), kp=200.0, ki=2000.0,
+    ...                feedforward=False)
+    >>> dc = discretize(K, 1000.0, velocity_limit=p.velocity_limit)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = export_c(dc, tmp, prefix="knee")
+    ...     print(out.header.name, out.source.name, out.prefix, out.nstates)
+    knee.h knee.c knee 1
     """
 
     header: Path
@@ -219,16 +258,21 @@ def export_c(discrete_controller: DiscreteController | DiscreteImpedanceControll
     Parameters
     ----------
     discrete_controller : DiscreteController or DiscreteImpedanceController
-        The controller; for a runtime controller its coefficients (limit,
-        anti-windup) are used as they are.
+        The controller ``[tau_L, e] -> omega_d`` (Nm, Nm -> rad/s); for a
+        runtime controller its coefficients (limit, anti-windup) are used as
+        they are, and ``antiwindup_bandwidth`` is ignored.
     out_dir : str or pathlib.Path
         Directory, created if missing; existing files of the same name are replaced.
     prefix : str
-        C identifier prefix of the files, type and functions.
+        C identifier prefix of the files, type and functions; default
+        ``"sea_controller"``.
     velocity_limit : float, optional
-        rad/s; defaults to ``discrete_controller.velocity_limit``.
+        Output saturation, rad/s; defaults to
+        ``discrete_controller.velocity_limit``. Not allowed with a
+        ``DiscreteImpedanceController``.
     antiwindup_bandwidth : float
-        rad/s, as for the runtime controller.
+        rad/s, >= 0 (0 disables anti-windup), as for the runtime controller;
+        default :data:`~sea_impedance.deploy.runtime.DEFAULT_ANTIWINDUP_BANDWIDTH`.
     description : str, optional
         The design it came from (target, bounds, verified norms), copied into
         the header comment.
@@ -236,6 +280,39 @@ def export_c(discrete_controller: DiscreteController | DiscreteImpedanceControll
     Returns
     -------
     CExport
+        The paths of ``<prefix>.h`` and ``<prefix>.c``, the prefix and the
+        number of states.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``prefix`` is not a C identifier, ``velocity_limit`` is given with a
+        ``DiscreteImpedanceController``, the controller is of neither type,
+        ``out_dir`` exists and is not a directory, or for a missing or bad
+        limit or bandwidth (:func:`~sea_impedance.deploy.runtime.runtime_coefficients`).
+    DimensionError
+        If the controller is not ``[tau_L, e] -> omega_d`` (2 inputs, 1 output).
+    DiscretizationError
+        If the anti-windup poles cannot be placed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import discretize
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> K = cascade_pi(p, si.ImpedanceTarget.stiffness(0.6, p), kp=200.0, ki=2000.0,
+    ...                feedforward=False)
+    >>> dc = discretize(K, 1000.0, velocity_limit=p.velocity_limit)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = export_c(dc, tmp)
+    ...     header = Path(out.header).read_text()
+    ...     print(sorted(f.name for f in Path(tmp).iterdir()))
+    ...     print([line for line in header.splitlines() if "NSTATES" in line])
+    ['sea_controller.c', 'sea_controller.h']
+    ['#define SEA_CONTROLLER_NSTATES 1']
     """
     if not isinstance(prefix, str) or not C_IDENTIFIER.match(prefix):
         raise InvalidParameterError(

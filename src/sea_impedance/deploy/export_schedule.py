@@ -25,7 +25,35 @@ __all__ = ["ScheduleExport", "export_schedule_c"]
 
 @dataclass(frozen=True)
 class ScheduleExport:
-    """Paths written by :func:`export_schedule_c`: the schedule's files and each design's."""
+    """Paths written by :func:`export_schedule_c`: the schedule's files and each design's.
+
+    Attributes
+    ----------
+    header, source : pathlib.Path
+        The schedule's ``<prefix>.h`` and ``<prefix>.c``.
+    prefix : str
+        The C identifier prefix of the schedule.
+    members : tuple of CExport
+        Each design's files (prefixes ``<prefix>_0``, ``<prefix>_1``, ...), in
+        the order of the schedule's ``K_d``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import ScheduledImpedanceController
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> def design(fraction):  # a cheap stiffness design: the PI cascade, verified
+    ...     target = si.ImpedanceTarget.stiffness(fraction, p)
+    ...     K = cascade_pi(p, target, kp=200.0, ki=2000.0)
+    ...     return si.make_design(p, target, si.Weights.paper(p, target), K)
+    >>> sched = ScheduledImpedanceController([design(0.3), design(0.6)], 1000.0)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = export_schedule_c(sched, tmp)
+    ...     print([path.name for path in out.sources])
+    ['sea_schedule.c', 'sea_schedule_0.c', 'sea_schedule_1.c']
+    """
 
     header: Path
     source: Path
@@ -34,7 +62,7 @@ class ScheduleExport:
 
     @property
     def sources(self) -> tuple[Path, ...]:
-        """Every ``.c`` file to compile."""
+        """Every ``.c`` file to compile: the schedule's, then each design's."""
         return (self.source, *(m.source for m in self.members))
 
 
@@ -46,9 +74,48 @@ def export_schedule_c(schedule: ScheduledImpedanceController, out_dir: str | Pat
                       prefix: str = "sea_schedule") -> ScheduleExport:
     """Write the schedule and its designs as C99 (see the module docstring).
 
+    Each design is written by :func:`~sea_impedance.deploy.export_c.export_c`
+    as ``<prefix>_<i>.h`` / ``.c`` with its runtime coefficients; the schedule
+    as ``<prefix>.h`` / ``.c`` with ``<prefix>_init(s, K_d)`` and
+    ``<prefix>_step(s, K_d, tau_L, e)`` (Nm/rad, Nm, Nm -> rad/s).
+
+    Parameters
+    ----------
+    schedule : ScheduledImpedanceController
+        The family of designs to export.
+    out_dir : str or pathlib.Path
+        Directory, created if missing; existing files of the same names are replaced.
+    prefix : str
+        C identifier prefix of the schedule; default ``"sea_schedule"``.
+
     Returns
     -------
     ScheduleExport
+        The paths of the schedule's files and of each design's.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``schedule`` is not a ``ScheduledImpedanceController``, ``prefix``
+        is not a C identifier, or ``out_dir`` exists and is not a directory.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import ScheduledImpedanceController
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> def design(fraction):  # a cheap stiffness design: the PI cascade, verified
+    ...     target = si.ImpedanceTarget.stiffness(fraction, p)
+    ...     K = cascade_pi(p, target, kp=200.0, ki=2000.0)
+    ...     return si.make_design(p, target, si.Weights.paper(p, target), K)
+    >>> sched = ScheduledImpedanceController([design(0.3), design(0.6)], 1000.0)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = export_schedule_c(sched, tmp)
+    ...     header = out.header.read_text()
+    >>> [line for line in header.splitlines() if "NDESIGNS" in line]
+    ['#define SEA_SCHEDULE_NDESIGNS 2']
     """
     if not isinstance(schedule, ScheduledImpedanceController):
         raise InvalidParameterError(

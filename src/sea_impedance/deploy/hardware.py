@@ -21,7 +21,7 @@ switched off (:meth:`HardwareConfig.ideal`):
   ``t_k`` is applied over ``[t_{k+1}, t_{k+2})``.
 
 With every non-ideality off the stand-in reproduces the linear sampled-data
-loop of :func:`~sea_impedance.lti.discretize.discrete_loop` (tested to
+loop of :func:`~sea_impedance.loop.sampled.discrete_loop` (tested to
 1e-9).
 
 Defaults and where they come from
@@ -55,7 +55,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any
 
 import control
 import numpy as np
@@ -105,7 +104,27 @@ class HardwareConfig:
     computation_delay : bool
         Apply each command one sample late.
     substeps : int
-        RK4 substeps per sample period.
+        RK4 substeps per sample period, >= 1.
+
+    Raises
+    ------
+    InvalidParameterError
+        If a field is out of range: a velocity limit that is not positive (or
+        ``math.inf``), a count or substep number that is not an integer
+        (>= 0, >= 1), a negative noise or friction, a ``coulomb_velocity``
+        that is not positive, or a ``computation_delay`` that is not a bool.
+
+    See Also
+    --------
+    simulate_hardware, simulate_open_loop
+
+    Examples
+    --------
+    >>> cfg = HardwareConfig()
+    >>> cfg.counts_per_revolution, cfg.coulomb_friction, cfg.computation_delay
+    (28000, 0.01, True)
+    >>> HardwareConfig.ideal().velocity_limit
+    inf
     """
 
     velocity_limit: float | None = None
@@ -144,20 +163,53 @@ class HardwareConfig:
 
     @classmethod
     def ideal(cls, *, computation_delay: bool = False, substeps: int = 10) -> HardwareConfig:
-        """Every non-ideality off: the linear sampled-data loop."""
+        """Every non-ideality off: the linear sampled-data loop.
+
+        No saturation (``velocity_limit = math.inf``), no quantization, no
+        noise, no Coulomb friction, the viscous friction of ``params.b_f``.
+
+        Parameters
+        ----------
+        computation_delay : bool
+            Apply each command one sample late; default False.
+        substeps : int
+            RK4 substeps per sample period, >= 1; default 10.
+
+        Returns
+        -------
+        HardwareConfig
+            The ideal configuration.
+        """
         return cls(velocity_limit=math.inf, counts_per_revolution=0, deflection_noise_std=0.0,
                    hand_noise_std=0.0, coulomb_friction=0.0, viscous_friction=None,
                    computation_delay=computation_delay, substeps=substeps)
 
-    def with_changes(self, **changes: Any) -> HardwareConfig:
-        """A copy with some fields changed; unknown names are refused."""
+    def with_changes(self, **changes: float | bool | None) -> HardwareConfig:
+        """A copy with some fields changed; unknown names are refused.
+
+        Parameters
+        ----------
+        **changes : float, int, bool or None
+            New values by field name (units as in the class docstring).
+
+        Returns
+        -------
+        HardwareConfig
+            The copy, validated like a new configuration.
+
+        Raises
+        ------
+        InvalidParameterError
+            If a name is not a field, or a new value is out of range.
+        """
         names = set(self.__dataclass_fields__)
         unknown = sorted(set(changes) - names)
         if unknown:
             raise InvalidParameterError(
                 f"unknown HardwareConfig field(s) {unknown}; the fields are {sorted(names)}."
             )
-        return replace(self, **changes)
+        # the values are checked per field by __post_init__; mypy's replace() wants one type
+        return replace(self, **changes)  # type: ignore[arg-type]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -188,11 +240,26 @@ class HardwareRun:
     omega_A : numpy.ndarray
         Motor velocity, rad/s.
     fault : numpy.ndarray
-        The controller's fault flag after each sample.
+        The controller's fault flag after each sample (bool).
     rate_hz : float
         Loop rate, Hz.
     config : HardwareConfig
         The non-idealities of the run.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import discretize
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> K = cascade_pi(p, target, kp=200.0, ki=2000.0)
+    >>> dc = discretize(K, 1000.0, velocity_limit=p.velocity_limit)
+    >>> run = simulate_hardware(dc, p, target, si.Sinusoid(), 0.5)  # 2 rad at 2 Hz, 0.5 s
+    >>> run.t.size, run.rate_hz, bool(run.fault.any())
+    (500, 1000.0, False)
+    >>> round(run.max_interaction_torque, 3)  # Nm
+    0.051
     """
 
     t: np.ndarray
@@ -211,22 +278,22 @@ class HardwareRun:
 
     @property
     def max_interaction_torque(self) -> float:
-        """max |measured tau_L|, Nm (the paper's "maximal interaction torque")."""
+        """max ``|measured tau_L|``, Nm (the paper's "maximal interaction torque")."""
         return float(np.max(np.abs(self.tau_L_measured)))
 
     @property
     def max_velocity_command(self) -> float:
-        """max |omega_d|, rad/s (the paper's "maximal velocity")."""
+        """max ``|omega_d|``, rad/s (the paper's "maximal velocity")."""
         return float(np.max(np.abs(self.omega_d)))
 
     @property
     def max_motor_velocity(self) -> float:
-        """max |omega_A|, rad/s."""
+        """max ``|omega_A|``, rad/s."""
         return float(np.max(np.abs(self.omega_A)))
 
     @property
     def max_tracking_error(self) -> float:
-        """max |e| of the measured signals, Nm (the paper's "worst tracking error")."""
+        """max ``|e|`` of the measured signals, Nm (the paper's "worst tracking error")."""
         return float(np.max(np.abs(self.error)))
 
 
@@ -299,11 +366,41 @@ def simulate_hardware(controller: DiscreteImpedanceController | DiscreteControll
         Only ``W_phi`` is used (desired-torque filter); required unless the
         target is a pure stiffness (then ``W_phi = 1``).
     seed : int
-        Seed of the sensor-noise generator.
+        Seed of the sensor-noise generator (:func:`numpy.random.default_rng`);
+        default 0.
 
     Returns
     -------
     HardwareRun
+        The true and measured signals at each sample.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``controller``, ``params``, ``hand_motion``, ``target``, ``weights``
+        or ``config`` is of the wrong type, if a damping or inertia target
+        comes without ``weights``, if ``duration`` is not positive or shorter
+        than one sample, or if the hand motion is not one finite value per
+        time.
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 3 (the velocity-sourced SEA), eq. (1)-(3) and
+    Section 4.3 (experiments).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import discretize
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> K = cascade_pi(p, target, kp=200.0, ki=2000.0)
+    >>> dc = discretize(K, 1000.0, velocity_limit=p.velocity_limit)
+    >>> run = simulate_hardware(dc, p, target, si.Sinusoid(), 0.5,
+    ...                         config=HardwareConfig.ideal())
+    >>> round(run.max_interaction_torque, 4), round(run.max_velocity_command, 1)  # Nm, rad/s
+    (0.0513, 11.7)
     """
     if isinstance(controller, DiscreteController):
         limit = (controller.velocity_limit if controller.velocity_limit is not None
@@ -413,7 +510,19 @@ class OpenLoopRun:
     link_clamped : bool
         True when no hand motion was given (``phi_L = 0``).
     params : SEAParameters
+        The actuator simulated.
     config : HardwareConfig
+        The non-idealities (its sensors are applied by :meth:`measured`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> log = simulate_open_loop(si.PAPER_PLATFORM, np.full(200, 1.0), 1000.0)
+    >>> log.link_clamped, log.t.size
+    (True, 200)
+    >>> sorted(log.measured(seed=1))
+    ['omega_d', 'phi_A', 't', 'tau_L']
     """
 
     t: np.ndarray
@@ -434,6 +543,19 @@ class OpenLoopRun:
         and carry ``hand_noise_std`` of noise. Each encoder's zero is a random
         fraction of a count (as after any power-up), so the quantization error
         differs from one seed to the next, as between two runs on a rig.
+
+        Parameters
+        ----------
+        seed : int
+            Seed of the encoder zeros and the noise
+            (:func:`numpy.random.default_rng`); default 0.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            ``"t"`` (s), ``"omega_d"`` (rad/s), ``"tau_L"`` (Nm), ``"phi_A"``
+            (rad) and, unless the link is clamped, ``"phi_L"`` (rad), one
+            value per sample (copies).
         """
         cfg = self.config
         rng = np.random.default_rng(seed)
@@ -477,6 +599,24 @@ def simulate_open_loop(params: SEAParameters, omega_d: np.ndarray, rate_hz: floa
     Returns
     -------
     OpenLoopRun
+        The true signals at each sample; :meth:`OpenLoopRun.measured` draws
+        the sensors.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``params`` or ``config`` is of the wrong type, ``rate_hz`` is not
+        positive, ``omega_d`` is empty or not finite, or the hand motion is
+        not one finite value per time.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> log = simulate_open_loop(si.PAPER_PLATFORM, np.full(200, 1.0), 1000.0,
+    ...                          config=HardwareConfig.ideal())  # 1 rad/s for 0.2 s
+    >>> round(float(log.omega_A[-1]), 3), round(float(log.tau_L[-1]), 4)  # rad/s, Nm
+    (0.964, 0.0092)
     """
     if not isinstance(params, SEAParameters):
         raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")

@@ -62,28 +62,53 @@ class RuntimeCoefficients:
     """Everything one step needs, in the runtime coordinates ``z = T^-1 x``.
 
     ``u = C z + D y``; ``u_s = clip(u, -limit, limit)``;
-    ``z[k+1] = A z + B y + L (u_s - u)``, ``y = [tau_L, e]``.
+    ``z[k+1] = A z + B y + L (u_s - u)``, ``y = [tau_L, e]`` (Nm), ``u``
+    and ``u_s`` in rad/s. Made by :func:`runtime_coefficients`; the arrays
+    are read-only.
 
     Attributes
     ----------
     A, B, C, D : numpy.ndarray
         The controller in runtime coordinates (a real block-diagonal modal
         form when the eigenvectors are well conditioned, else those of the
-        source). Shapes (n, n), (n, 2), (1, n), (1, 2).
+        source). Shapes (n, n), (n, 2), (1, n), (1, 2); ``C`` in rad/s per
+        state unit, ``D`` in (rad/s)/Nm, ``B`` in state units per Nm.
     L : numpy.ndarray
-        Anti-windup gain, shape (n,), (rad/s)^-1 x state units.
+        Anti-windup gain, shape (n,), state units per rad/s; zero for the
+        modes that are not moved.
     T : numpy.ndarray
-        ``x = T z`` maps runtime to source coordinates (``DiscreteController``'s).
+        ``x = T z`` maps runtime to source coordinates (``DiscreteController``'s),
+        shape (n, n).
     velocity_limit : float
         Output saturation, rad/s.
     antiwindup_bandwidth : float
-        rad/s; see :data:`DEFAULT_ANTIWINDUP_BANDWIDTH`.
+        rad/s (0: anti-windup off); see :data:`DEFAULT_ANTIWINDUP_BANDWIDTH`.
     antiwindup_poles : numpy.ndarray
-        Eigenvalues of ``A - L C`` (z-plane): the controller's dynamics while saturated.
+        Eigenvalues of ``A - L C`` (z-plane, dimensionless): the controller's
+        dynamics while saturated.
     modal : bool
         Whether the runtime coordinates are the modal form.
     discrete : DiscreteController
         The controller these coefficients realize.
+
+    See Also
+    --------
+    runtime_coefficients, step_program
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import discretize
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> K = cascade_pi(p, si.ImpedanceTarget.stiffness(0.6, p), kp=200.0, ki=2000.0,
+    ...                feedforward=False)
+    >>> dc = discretize(K, 1000.0, velocity_limit=p.velocity_limit)
+    >>> co = runtime_coefficients(dc)
+    >>> co.nstates, co.modal, co.velocity_limit
+    (1, True, 44.0)
+    >>> round(float(abs(co.antiwindup_poles[0])), 6)  # the PI's integrator moved to exp(-10 rad/s * 1 ms)
+    0.99005
     """
 
     A: np.ndarray
@@ -100,6 +125,7 @@ class RuntimeCoefficients:
 
     @property
     def nstates(self) -> int:
+        """Number of controller states ``n``."""
         return int(self.A.shape[0])
 
     @property
@@ -194,15 +220,60 @@ def runtime_coefficients(discrete: DiscreteController, *, velocity_limit: float 
                          ) -> RuntimeCoefficients:
     """The coefficients of the runtime step for ``discrete``.
 
+    The controller is brought to a real block-diagonal modal form (kept in
+    the source coordinates when its eigenvectors are ill conditioned) and the
+    anti-windup gain ``L`` is placed so that the modes of ``A - L C`` slower
+    than ``antiwindup_bandwidth`` move to it.
+
     Parameters
     ----------
     discrete : DiscreteController
-        A controller ``[tau_L, e] -> omega_d`` from :func:`discretize`.
+        A controller ``[tau_L, e] -> omega_d`` (Nm, Nm -> rad/s) from
+        :func:`~sea_impedance.lti.discretize.discretize`.
     velocity_limit : float, optional
-        Output saturation, rad/s. Defaults to ``discrete.velocity_limit``; one
-        of the two must be given.
+        Output saturation, rad/s, > 0. Defaults to ``discrete.velocity_limit``;
+        one of the two must be given.
     antiwindup_bandwidth : float
-        rad/s, >= 0 (0 disables anti-windup); see :data:`DEFAULT_ANTIWINDUP_BANDWIDTH`.
+        rad/s, >= 0 (0 disables anti-windup); default
+        :data:`DEFAULT_ANTIWINDUP_BANDWIDTH` (10 rad/s).
+
+    Returns
+    -------
+    RuntimeCoefficients
+        The step's matrices in runtime coordinates, with the limit and the
+        anti-windup gain.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``discrete`` is not a ``DiscreteController``, if no velocity limit
+        is given either way, or if the limit is not positive and finite or the
+        bandwidth is negative or not finite.
+    DimensionError
+        If the controller does not have 2 inputs and 1 output.
+    DiscretizationError
+        If the anti-windup poles cannot be placed (a slow mode not observable
+        from the output).
+
+    References
+    ----------
+    K. J. Astrom and B. Wittenmark, *Computer-Controlled Systems*, 3rd ed.,
+    Prentice Hall, 1997, Section 9.4 (anti-windup in observer form).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import discretize
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> K = cascade_pi(p, si.ImpedanceTarget.stiffness(0.6, p), kp=200.0, ki=2000.0,
+    ...                feedforward=False)
+    >>> dc = discretize(K, 1000.0, velocity_limit=p.velocity_limit)
+    >>> co = runtime_coefficients(dc)
+    >>> co.D.tolist()  # Tustin: kp + ki dt / 2 from e
+    [[0.0, 201.0]]
+    >>> co.L.shape
+    (1,)
     """
     if not isinstance(discrete, DiscreteController):
         raise InvalidParameterError(
@@ -254,20 +325,41 @@ def runtime_coefficients(discrete: DiscreteController, *, velocity_limit: float 
 class StepProgram:
     """One controller step as linear combinations over named scalars.
 
-    Variables: ``x0 .. x{n-1}`` (state), ``tau_L``, ``e`` (inputs), ``w``
-    (saturation excess ``u_s - u``). Each combination is a tuple of
-    ``(coefficient, variable)`` terms summed left to right.
+    Variables: ``x0 .. x{n-1}`` (state, runtime coordinates), ``tau_L``,
+    ``e`` (inputs, Nm), ``w`` (saturation excess ``u_s - u``, rad/s). Each
+    combination is a tuple of ``(coefficient, variable)`` terms summed left
+    to right; the Python step and the C export render the same terms in the
+    same order.
 
     Attributes
     ----------
-    output : tuple
-        Terms of the unsaturated output ``u``.
-    updates : tuple of tuple
+    output : tuple of (float, str)
+        Terms of the unsaturated output ``u``, rad/s.
+    updates : tuple of tuple of (float, str)
         Terms of each next state ``n0 .. n{n-1}``.
     velocity_limit : float
-        rad/s.
+        Output saturation, rad/s.
     safe_output : float
-        rad/s, returned while faulted.
+        Output returned while faulted, rad/s (:data:`SAFE_OUTPUT`).
+
+    See Also
+    --------
+    step_program
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import discretize
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> K = cascade_pi(p, si.ImpedanceTarget.stiffness(0.6, p), kp=200.0, ki=2000.0,
+    ...                feedforward=False)
+    >>> dc = discretize(K, 1000.0, velocity_limit=p.velocity_limit)
+    >>> prog = step_program(runtime_coefficients(dc))
+    >>> prog.output
+    ((20.0, 'x0'), (201.0, 'e'))
+    >>> prog.nstates, prog.velocity_limit, prog.safe_output
+    (1, 44.0, 0.0)
     """
 
     output: tuple[tuple[float, str], ...]
@@ -277,11 +369,37 @@ class StepProgram:
 
     @property
     def nstates(self) -> int:
+        """Number of controller states ``n``."""
         return len(self.updates)
 
 
 def step_program(coeffs: RuntimeCoefficients) -> StepProgram:
-    """The straight-line program of one step (exact zeros dropped)."""
+    """The straight-line program of one step (exact zeros dropped).
+
+    Parameters
+    ----------
+    coeffs : RuntimeCoefficients
+        From :func:`runtime_coefficients`.
+
+    Returns
+    -------
+    StepProgram
+        The output terms ``C z + D y`` and the state-update terms
+        ``A z + B y + L w``, with every coefficient that is exactly 0 left out.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import discretize
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> K = cascade_pi(p, si.ImpedanceTarget.stiffness(0.6, p), kp=200.0, ki=2000.0,
+    ...                feedforward=False)
+    >>> dc = discretize(K, 1000.0, velocity_limit=p.velocity_limit)
+    >>> prog = step_program(runtime_coefficients(dc))
+    >>> prog.updates  # the integrator: z + 0.1 e + L w
+    (((1.0, 'x0'), (0.1, 'e'), (0.000497..., 'w')),)
+    """
     n = coeffs.nstates
     xs = [f"x{j}" for j in range(n)]
 
@@ -360,14 +478,17 @@ class DiscreteImpedanceController:
     Parameters
     ----------
     discrete : DiscreteController
-        From :func:`discretize` (inputs ``[tau_L, e]`` in Nm, output ``omega_d`` in rad/s).
+        From :func:`~sea_impedance.lti.discretize.discretize` (inputs
+        ``[tau_L, e]`` in Nm, output ``omega_d`` in rad/s).
     velocity_limit : float, optional
-        Output saturation, rad/s; defaults to ``discrete.velocity_limit``.
+        Output saturation, rad/s, > 0; defaults to ``discrete.velocity_limit``
+        (one of the two must be given).
     antiwindup_bandwidth : float
-        rad/s (0 disables anti-windup); see :data:`DEFAULT_ANTIWINDUP_BANDWIDTH`.
+        rad/s, >= 0 (0 disables anti-windup); default
+        :data:`DEFAULT_ANTIWINDUP_BANDWIDTH` (10 rad/s).
     initial_state : array_like, optional
         State restored by :meth:`reset` without arguments, in the coordinates
-        of ``discrete`` (default zeros).
+        of ``discrete``, shape (n,) (default zeros).
 
     Attributes
     ----------
@@ -376,6 +497,18 @@ class DiscreteImpedanceController:
     program : StepProgram
         The straight-line program the step was compiled from (shared with
         :func:`~sea_impedance.deploy.export_c.export_c`).
+
+    Raises
+    ------
+    InvalidParameterError
+        As :func:`runtime_coefficients` (no or a bad velocity limit, a
+        negative bandwidth, not a ``DiscreteController``), or for an
+        ``initial_state`` that is not finite.
+    DimensionError
+        If the controller is not ``[tau_L, e] -> omega_d`` or
+        ``initial_state`` has the wrong size.
+    DiscretizationError
+        If the anti-windup poles cannot be placed.
 
     Notes
     -----
@@ -414,6 +547,31 @@ class DiscreteImpedanceController:
     **Speed.** The step is compiled once into straight-line Python float
     arithmetic over a modal (block-diagonal) realization; see the module
     docstring. ``step`` is an instance attribute bound to that function.
+
+    References
+    ----------
+    K. J. Astrom and B. Wittenmark, *Computer-Controlled Systems*, 3rd ed.,
+    Prentice Hall, 1997, Section 9.4 (anti-windup in observer form).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.deploy import discretize
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> K = cascade_pi(p, si.ImpedanceTarget.stiffness(0.6, p), kp=200.0, ki=2000.0,
+    ...                feedforward=False)
+    >>> dc = discretize(K, 1000.0, velocity_limit=p.velocity_limit)
+    >>> ctrl = DiscreteImpedanceController(dc)
+    >>> ctrl
+    DiscreteImpedanceController(rate=1000 Hz, method='tustin', states=1, limit=44 rad/s, fault=False)
+    >>> round(ctrl.step(0.0, 0.01), 6)  # tau_L = 0 Nm, e = 0.01 Nm -> rad/s
+    2.01
+    >>> ctrl.step(float("nan"), 0.0), ctrl.fault  # latched fault, safe output
+    (0.0, True)
+    >>> ctrl.reset()
+    >>> ctrl.fault
+    False
     """
 
     step: Callable[[float, float], float]
@@ -438,10 +596,12 @@ class DiscreteImpedanceController:
 
     @property
     def coefficients(self) -> RuntimeCoefficients:
+        """The runtime coefficients the step uses (:func:`runtime_coefficients`)."""
         return self._coeffs
 
     @property
     def discrete(self) -> DiscreteController:
+        """The discrete controller this runtime realizes."""
         return self._coeffs.discrete
 
     @property
@@ -498,7 +658,15 @@ class DiscreteImpedanceController:
             for ``y0 = measurement``. Exclusive with ``state``.
         measurement : (float, float)
             ``y0 = (tau_L, e)``, Nm, the measurement expected at the first step
-            (used with ``output`` only).
+            (used with ``output`` only); default ``(0.0, 0.0)``.
+
+        Raises
+        ------
+        InvalidParameterError
+            If both ``state`` and ``output`` are given, if ``state`` is not
+            finite, or for a bad bumpless request (see :meth:`bumpless_state`).
+        DimensionError
+            If ``state`` does not have one entry per controller state.
         """
         if state is not None and output is not None:
             raise InvalidParameterError("give either state or output to reset(), not both.")
@@ -513,8 +681,22 @@ class DiscreteImpedanceController:
         self._fault[0] = False
 
     def set_runtime_state(self, z: Sequence[float] | np.ndarray) -> None:
-        """Set the state in the runtime (modal) coordinates, as the step and the C code hold
-        it (:attr:`runtime_state`); the fault flag is left as it is."""
+        """Set the state in the runtime (modal) coordinates, as the step and the C code hold it.
+
+        The fault flag is left as it is.
+
+        Parameters
+        ----------
+        z : array_like
+            The new state in runtime coordinates (:attr:`runtime_state`), shape (n,).
+
+        Raises
+        ------
+        DimensionError
+            If ``z`` does not have one entry per controller state.
+        InvalidParameterError
+            If an entry of ``z`` is not finite.
+        """
         arr = np.asarray(z, dtype=float).reshape(-1)
         if arr.size != self._coeffs.nstates:
             raise DimensionError(
@@ -526,7 +708,32 @@ class DiscreteImpedanceController:
 
     def bumpless_state(self, output: float, measurement: tuple[float, float] = (0.0, 0.0)
                        ) -> np.ndarray:
-        """Minimum-norm state ``x0`` (source coordinates) with ``C x0 + D y0 = output``."""
+        """Minimum-norm state ``x0`` (source coordinates) with ``C x0 + D y0 = output``.
+
+        ``x0 = C^T (output - D y0) / |C|^2`` with the source matrices ``Cd``,
+        ``Dd``; the zero state when the output does not depend on the state
+        and ``D y0`` already equals ``output``.
+
+        Parameters
+        ----------
+        output : float
+            The first output wanted, rad/s, within ``+-velocity_limit``.
+        measurement : (float, float)
+            ``y0 = (tau_L, e)``, Nm, the measurement of the first step;
+            default ``(0.0, 0.0)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``x0``, shape (n,), in the coordinates of :attr:`discrete`.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``output`` is not finite or exceeds the velocity limit, if
+            ``measurement`` is not a pair of finite numbers, or if the output
+            does not depend on the state and ``D y0`` differs from ``output``.
+        """
         u0 = finite_float("bumpless output (rad/s)", output)
         if abs(u0) > self.velocity_limit:
             raise InvalidParameterError(
@@ -557,7 +764,28 @@ class DiscreteImpedanceController:
 
     def run(self, tau_L: Sequence[float] | np.ndarray, e: Sequence[float] | np.ndarray
             ) -> np.ndarray:
-        """Step through two equally long sequences; returns the commands, rad/s."""
+        """Step through two equally long sequences from the current state.
+
+        The state and the fault flag carry over from earlier steps; call
+        :meth:`reset` first for a run from rest.
+
+        Parameters
+        ----------
+        tau_L : array_like
+            Measured interaction torque per sample, Nm.
+        e : array_like
+            Matching error ``tau_d - tau_L`` per sample, Nm; as long as ``tau_L``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The velocity commands ``omega_d``, rad/s, one per sample.
+
+        Raises
+        ------
+        DimensionError
+            If ``tau_L`` and ``e`` differ in length.
+        """
         t = np.asarray(tau_L, dtype=float).reshape(-1)
         err = np.asarray(e, dtype=float).reshape(-1)
         if t.shape != err.shape:

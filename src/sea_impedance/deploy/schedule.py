@@ -48,7 +48,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -56,6 +56,9 @@ from .._validation import finite_float
 from ..errors import InvalidParameterError
 from ..lti.discretize import discretize
 from .runtime import SAFE_OUTPUT, DiscreteImpedanceController
+
+if TYPE_CHECKING:
+    from ..design.value import ImpedanceDesign
 
 __all__ = ["ScheduledImpedanceController", "DEFAULT_HYSTERESIS"]
 
@@ -71,26 +74,73 @@ class ScheduledImpedanceController:
     ----------
     designs : sequence of ImpedanceDesign
         At least two, for stiffness targets with distinct K_d on one actuator
-        (the same ``params``, B_d = M_d = 0).
+        (the same ``params``, B_d = M_d = 0), in any order.
     rate_hz : float
-        Loop rate, Hz (each design is discretized by Tustin at it).
+        Loop rate, Hz, > 0 (each design is discretized by Tustin at it, with
+        the actuator's ``velocity_limit`` as output saturation).
     hysteresis : float
-        See the module docstring; in [0, 0.5).
+        Fraction of the spacing of two adjacent designs by which the command
+        must be nearer the new one before the schedule switches; in
+        [0, 0.5), default :data:`DEFAULT_HYSTERESIS` (0.25).
 
     Attributes
     ----------
+    designs : tuple of ImpedanceDesign
+        The designs, sorted by increasing K_d.
     K_d : numpy.ndarray
         The family's stiffnesses, Nm/rad, increasing.
     members : tuple of DiscreteImpedanceController
         Their runtime controllers, in the same order.
+    rate_hz : float
+        Loop rate, Hz.
+    hysteresis : float
+        As given (dimensionless).
+    params : SEAParameters
+        The actuator shared by the designs.
     active : int
         Index of the design in use.
     switches : int
         Changes of design since :meth:`reset`.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``rate_hz`` is not positive, ``hysteresis`` is outside [0, 0.5),
+        fewer than two designs are given, a design has B_d or M_d, the
+        designs are for different actuators, or two have the same K_d.
+    DiscretizationError
+        If ``rate_hz`` is too low for a design's controller
+        (:func:`~sea_impedance.lti.discretize.discretize`) or its anti-windup
+        cannot be placed.
+
+    References
+    ----------
+    W. J. Rugh and J. S. Shamma, "Research on gain scheduling", Automatica
+    36(10), 1401-1425, 2000. R. Hanus, M. Kinnaert and J.-L. Henrotte,
+    "Conditioning technique, a general anti-windup and bumpless transfer
+    method", Automatica 23(6), 729-739, 1987.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> def design(fraction):  # a cheap stiffness design: the PI cascade, verified
+    ...     target = si.ImpedanceTarget.stiffness(fraction, p)
+    ...     K = cascade_pi(p, target, kp=200.0, ki=2000.0)
+    ...     return si.make_design(p, target, si.Weights.paper(p, target), K)
+    >>> sched = ScheduledImpedanceController([design(0.6), design(0.3)], 1000.0)
+    >>> sched.K_d.round(5).tolist()  # Nm/rad, sorted
+    [0.01452, 0.02904]
+    >>> sched.nearest(0.0225), sched.select(0.0225)  # nearer design 1, but inside the hysteresis
+    (1, 0)
+    >>> u = sched.step(0.029, 0.0, 0.001)  # K_d (Nm/rad), tau_L (Nm), e (Nm) -> rad/s
+    >>> sched.active, sched.switches, abs(u) < 1e-12  # switched; starts from the last command, 0
+    (1, 1, True)
     """
 
-    def __init__(self, designs: Sequence[Any], rate_hz: float, *,
-                 hysteresis: float = DEFAULT_HYSTERESIS):
+    def __init__(self, designs: Sequence[ImpedanceDesign], rate_hz: float, *,
+                 hysteresis: float = DEFAULT_HYSTERESIS) -> None:
         rate = finite_float("rate_hz", rate_hz, positive=True)
         h = finite_float("hysteresis", hysteresis, nonnegative=True)
         if h >= 0.5:
@@ -138,6 +188,7 @@ class ScheduledImpedanceController:
 
     @property
     def dt(self) -> float:
+        """Sample period, s."""
         return 1.0 / self.rate_hz
 
     @property
@@ -146,11 +197,38 @@ class ScheduledImpedanceController:
         return self._fault or self.members[self.active].fault
 
     def nearest(self, K_d: float) -> int:
-        """The index of the design nearest to ``K_d``."""
+        """The index of the design nearest to ``K_d``.
+
+        Parameters
+        ----------
+        K_d : float
+            Commanded stiffness, Nm/rad.
+
+        Returns
+        -------
+        int
+            Index into :attr:`K_d` (the first of two equally near ones).
+        """
         return int(np.argmin(np.abs(self.K_d - K_d)))
 
     def select(self, K_d: float) -> int:
-        """The design to use for the command ``K_d`` from the active one (with hysteresis)."""
+        """The design to use for the command ``K_d`` from the active one (with hysteresis).
+
+        The active design is kept while the nearest one is adjacent to it and
+        the command is nearer that one by at most ``hysteresis`` times their
+        spacing; otherwise the nearest design is chosen. The state is not
+        changed.
+
+        Parameters
+        ----------
+        K_d : float
+            Commanded stiffness, Nm/rad.
+
+        Returns
+        -------
+        int
+            Index of the design to use.
+        """
         i, j = self.active, self.nearest(K_d)
         if j == i:
             return i
@@ -161,9 +239,21 @@ class ScheduledImpedanceController:
         return j
 
     def reset(self, K_d: float | None = None) -> None:
-        """Zero every design's state, clear the faults, start with the design nearest K_d
-        (the first design without one). A K_d that is not finite raises here; the exported
-        ``init``, which cannot raise, starts with the first design instead."""
+        """Zero every design's state, clear the faults, start with the design nearest ``K_d``.
+
+        A K_d that is not finite raises here; the exported ``init``, which
+        cannot raise, starts with the first design instead.
+
+        Parameters
+        ----------
+        K_d : float, optional
+            Commanded stiffness, Nm/rad; default None: the first (softest) design.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``K_d`` is given and is not a finite number.
+        """
         for m in self.members:
             m.reset()
         self.active = 0 if K_d is None else self.nearest(finite_float("K_d", K_d))
@@ -173,9 +263,27 @@ class ScheduledImpedanceController:
 
     def transfer_state(self, index: int, output: float, tau_L: float, e: float
                        ) -> list[float]:
-        """The runtime state of design ``index`` nearest to its tracking state whose output
-        for ``(tau_L, e)`` is ``output``: ``z + C^T (output - C z - D y) / |C|^2``, what a
-        switch to it sets (the arithmetic of the C code, in its order)."""
+        """The state a switch to design ``index`` sets: the nearest one whose output is ``output``.
+
+        ``z + C^T (output - C z - D y) / |C|^2`` from the design's current
+        (tracking) runtime state ``z``, with the arithmetic of the C code in
+        its order; ``z`` unchanged when ``C = 0``. Nothing is changed.
+
+        Parameters
+        ----------
+        index : int
+            The design, an index into :attr:`members`.
+        output : float
+            The command the design's output must equal, rad/s.
+        tau_L, e : float
+            The measurement ``y`` of the sample, Nm.
+
+        Returns
+        -------
+        list of float
+            The runtime state (:attr:`DiscreteImpedanceController.runtime_state`
+            coordinates), one entry per state of the design.
+        """
         A, B, C, D, L = self._tables[index]
         z = list(self.members[index].runtime_state)
         norm2 = cz = 0.0
@@ -207,9 +315,28 @@ class ScheduledImpedanceController:
         return True
 
     def step(self, K_d: float, tau_L: float, e: float) -> float:
-        """One sample: commanded stiffness (Nm/rad), measured torque and error (Nm) ->
-        velocity command (rad/s). A non-finite input, or a non-finite state of a tracking
-        design, returns 0 rad/s and latches the fault."""
+        """One sample: commanded stiffness, measured torque and error -> velocity command.
+
+        Selects the design (:meth:`select`), transfers the state at a change
+        (:meth:`transfer_state` from the previous command), steps it and lets
+        every other design track the command applied. A non-finite input, or
+        a non-finite state of a tracking design, returns :data:`SAFE_OUTPUT`
+        (0 rad/s) and latches the fault.
+
+        Parameters
+        ----------
+        K_d : float
+            Commanded stiffness, Nm/rad.
+        tau_L : float
+            Measured interaction torque, Nm.
+        e : float
+            Matching error ``-K_d phi_L - tau_L``, Nm, with the commanded K_d.
+
+        Returns
+        -------
+        float
+            The velocity command ``omega_d``, rad/s, within the velocity limit.
+        """
         if self.fault or not (math.isfinite(K_d) and math.isfinite(tau_L) and math.isfinite(e)):
             self._fault = True
             return SAFE_OUTPUT
@@ -234,9 +361,20 @@ class ScheduledImpedanceController:
         return u
 
     def check(self) -> list[dict[str, Any]]:
-        """Each design on its own in the sampled-data loop at the rate with one sample of
-        delay (:func:`~sea_impedance.loop.sampled.sampled_data_check`): K_d, stable,
-        spectral radius, peak error and velocity command for the paper's hand motion."""
+        """Each design on its own in the sampled-data loop at the rate with one sample of delay.
+
+        See :func:`~sea_impedance.loop.sampled.sampled_data_check`; a frozen-K_d
+        check, which says nothing about fast switching.
+
+        Returns
+        -------
+        list of dict
+            One per design, in the order of :attr:`K_d`: ``"K_d"`` (Nm/rad),
+            ``"stable"`` (bool), ``"spectral_radius"`` of the sampled loop
+            (dimensionless), ``"max_error_Nm"`` and
+            ``"max_velocity_command_rad_s"`` for the paper's 2 rad, 2 Hz hand
+            motion.
+        """
         from ..loop.sampled import sampled_data_check
 
         out = []

@@ -10,8 +10,11 @@ import numpy as np
 from ..model.paper import RELAXED_PASSIVITY_BAND_HZ
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from matplotlib.figure import Figure
 
+    from ..analysis.coupling import HumanLimb, LimbImpedanceRange
     from ..analysis.simulation import SimulationResult
     from ..design.value import ImpedanceDesign
     from ..model.spec import ImpedanceSpec
@@ -38,7 +41,7 @@ def analysis_figures(design: ImpedanceDesign, simulation: SimulationResult, *,
       state, as in the paper's Fig. 6);
     * ``controller_bode.png``: the controller K from tau_L and from e to
       omega_d (paper Fig. 4), magnitude and phase over Hz;
-    * ``velocity_channel.png``: |omega_d / phi_L| against the motor velocity
+    * ``velocity_channel.png``: ``|omega_d / phi_L|`` against the motor velocity
       limit per rad of hand motion, the paper's 2 rad, 2 Hz point marked.
 
     Every title names the case: K_d, B_d, M_d and gamma_e, gamma_u asked
@@ -47,10 +50,39 @@ def analysis_figures(design: ImpedanceDesign, simulation: SimulationResult, *,
     Parameters
     ----------
     design : ImpedanceDesign
+        The design drawn.
     simulation : SimulationResult
         A run of the design under a sinusoidal hand motion.
     band_hz : float
-        f_max, the upper edge of the relaxed-passivity band, Hz.
+        f_max, the upper edge of the relaxed-passivity band, Hz; default 5 Hz.
+
+    Returns
+    -------
+    dict of str to matplotlib.figure.Figure
+        The four figures, keyed by the file names of :data:`ANALYSIS_FIGURES`
+        in that order.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``design`` is not an ``ImpedanceDesign`` or the run's hand motion
+        has no single frequency.
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 4, 6 and 7a, eq. (4), (7) and Section 4.2.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> sim = si.simulate(design, si.Sinusoid(), duration=3.0)
+    >>> list(analysis_figures(design, sim)) == list(ANALYSIS_FIGURES)
+    True
     """
     from . import figures as F
 
@@ -69,6 +101,38 @@ def envelope_figure(design: ImpedanceDesign, spec: ImpedanceSpec) -> Figure:
     Left the continuous loop, right (when the spec has a loop rate) the
     sampled-data loop at that rate; see
     :func:`~sea_impedance.analysis.envelope.impedance_envelope`.
+
+    Parameters
+    ----------
+    design : ImpedanceDesign
+        The design; its actuator is the nominal model.
+    spec : ImpedanceSpec
+        Its ``uncertainty`` (the models), ``verification_samples`` and
+        ``seed`` (random interior models), ``rate_hz`` (None: continuous
+        column only) and ``passivity_band_hz`` (shaded, Hz).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Magnitude and phase axes per column, titled with the target.
+
+    Raises
+    ------
+    InvalidParameterError
+        As :func:`~sea_impedance.analysis.envelope.impedance_envelope`.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty({"K_s": 0.1}),
+    ...                         verification_samples=0, rate_hz=None)
+    >>> len(envelope_figure(design, spec).axes)  # continuous only: one column
+    2
     """
     from ..analysis.envelope import impedance_envelope
     from .figures import target_text
@@ -87,7 +151,36 @@ def envelope_figure(design: ImpedanceDesign, spec: ImpedanceSpec) -> Figure:
 
 
 def robust_text(robust: dict[str, Any]) -> str:
-    """The ``metrics.robust`` block of a design (recorded by design_for_spec), as text."""
+    """The ``metrics.robust`` block of a design (recorded by design_for_spec), as text.
+
+    Parameters
+    ----------
+    robust : dict
+        The block, as :meth:`RobustReport.to_dict <sea_impedance.RobustReport.to_dict>`
+        writes it: ``models``, ``all_stable``, ``all_passive``,
+        ``worst_tracking_error_Nm``, ``worst_peak_velocity_rad_s``,
+        ``worst_passivity_margin_deg`` (required) and ``uncertainty`` (field
+        to relative half-width), ``rate_hz`` (Hz), ``computation_delay``,
+        ``passivity_band_hz`` (Hz, Hz) (optional).
+
+    Returns
+    -------
+    str
+        Five lines.
+
+    Examples
+    --------
+    >>> robust = {"models": 3, "uncertainty": {"K_s": 0.1}, "rate_hz": 1000.0,
+    ...           "computation_delay": False, "passivity_band_hz": [0.1, 5.0],
+    ...           "all_stable": True, "all_passive": True, "worst_tracking_error_Nm": 0.0123,
+    ...           "worst_peak_velocity_rad_s": 12.3, "worst_passivity_margin_deg": 4.56}
+    >>> print(robust_text(robust))
+    robust check recorded with the design (3 models, +-10 % on K_s; continuous and at 1000 Hz):
+      all stable True, all passive over 0.1-5 Hz True
+      worst tracking error   0.0123 Nm
+      worst velocity command 12.3 rad/s
+      worst passivity margin 4.56 deg
+    """
     groups: dict[float, list[str]] = {}
     for name, rel in (robust.get("uncertainty") or {}).items():
         groups.setdefault(rel, []).append(name)
@@ -110,7 +203,8 @@ def robust_text(robust: dict[str, Any]) -> str:
 
 def analyze_design(design: ImpedanceDesign, *, band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
                    out_dir: Path | None = None, duration: float = 40.0,
-                   limbs: Any = None) -> str:
+                   limbs: LimbImpedanceRange | HumanLimb | Sequence[HumanLimb] | None = None
+                   ) -> str:
     """Impedance, passivity, poles and hand-motion figures of an :class:`ImpedanceDesign`.
 
     Everything comes from the design itself (its actuator, target, weights,
@@ -127,21 +221,49 @@ def analyze_design(design: ImpedanceDesign, *, band_hz: float = RELAXED_PASSIVIT
     Parameters
     ----------
     design : ImpedanceDesign
+        The design analyzed.
     band_hz : float
         f_max, the upper edge of the relaxed-passivity band, Hz; default
         5 Hz as in the paper (Section 4.2).
     out_dir : Path, optional
-        Folder for the PNG figures (created if missing).
+        Folder for the PNG figures (created if missing), written at 120 dpi.
     duration : float
-        Simulated time, s.
-    limbs : LimbImpedanceRange, optional
+        Simulated time, s; default 40 s.
+    limbs : LimbImpedanceRange, HumanLimb or sequence of HumanLimb, optional
         Limbs of the coupled-stability check; default the hand range
         reflected by the actuator's ``r`` (:func:`~sea_impedance.human_limb_range`).
 
     Returns
     -------
     str
-        The report text.
+        The report text (passivity, hand-motion metrics, closed-loop poles,
+        the recorded robust check, coupled stability, the files written).
+
+    Raises
+    ------
+    InvalidParameterError
+        As the analyses it runs: a design they cannot take (e.g. a bare
+        controller), a ``band_hz`` or ``duration`` that is not positive, or
+        ``limbs`` of the wrong kind.
+
+    References
+    ----------
+    Yu and Zou (2017), eq. (4) and Section 4.2 (relaxed passivity), Section
+    4.1 (the 2 rad, 2 Hz hand motion). J. E. Colgate and N. Hogan, "Robust
+    control of dynamically interacting systems", Int. J. Control 48(1),
+    65-88, 1988 (coupled stability).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> text = analyze_design(design, duration=3.0)
+    >>> print(text.splitlines()[0])
+    passivity (relaxed: phase of Z within +-90 deg below f_max = 5 Hz):
     """
     from ..analysis.coupling import coupled_stability
     from ..analysis.frequency import closed_loop_poles, passivity

@@ -18,8 +18,8 @@ Fig. 5 (W_e and the sensitivity S), Fig. 6 (simulated desired and actual
 torque and the motor velocity for K_d = 0.3, 0.6 and 0.9 K_s), Fig. 7 (a:
 Bode plots of Z_d and Z_a for K_d = 0.9 K_s; b: the influence of W_phi on Z_d
 for K_d = 0.9 K_s, B_d = 0.5 b_f, M_d = 0.1 J_A), eq. (4) (rendered
-impedance), eq. (13)-(14) (the bounds gamma_e, gamma_u), Section 4.2
-(relaxed passivity below 5 Hz).
+impedance), eq. (7) (desired impedance), eq. (15)-(16) (the bounds
+gamma_e, gamma_u), Section 4.2 (relaxed passivity below 5 Hz).
 """
 
 from __future__ import annotations
@@ -66,6 +66,7 @@ from .plots import (
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
 
 __all__ = ["figure5", "figure6", "figure7", "plot_weight_influence", "save_figure",
            "target_text", "bounds_text", "case_title", "steady_state_window",
@@ -82,7 +83,29 @@ _TITLE_SIZE = 9.5
 def save_figure(fig: Figure, path: str | Path, *, dpi: int = DPI) -> Path:
     """Save ``fig`` as an image (format from the suffix, e.g. ``.png``), creating folders.
 
-    Returns the path written.
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or pathlib.Path
+        The file to write; missing parent folders are created, an existing
+        file is replaced.
+    dpi : int
+        Resolution, dots per inch; default 120.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from matplotlib.figure import Figure
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = save_figure(Figure(figsize=(1.0, 1.0)), f"{tmp}/figs/blank.png", dpi=50)
+    ...     print(out.parent.name, out.name, out.exists())
+    figs blank.png True
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -101,6 +124,32 @@ def target_text(target: ImpedanceTarget, params: SEAParameters, *,
     (matplotlib mathtext); every term of ``P_d = M_d s^2 + B_d s + K_d`` is
     named, zero or not. With ``width``, the terms are packed into lines of
     about that many characters (never breaking inside a term).
+
+    Parameters
+    ----------
+    target : ImpedanceTarget
+        K_d (Nm/rad), B_d (Nm s/rad), M_d (kg m^2).
+    params : SEAParameters
+        The actuator whose K_s, b_f and J_A the fractions refer to.
+    width : int, optional
+        Line length, characters; default None: one line.
+
+    Returns
+    -------
+    str
+        The text, lines separated by ``"\\n"``.
+
+    References
+    ----------
+    Yu and Zou (2017), eq. (6) (``P_d``).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> print(target_text(si.ImpedanceTarget.stiffness(0.6, p), p, width=40))
+    $K_d$ = 0.02904 Nm/rad (0.6 $K_s$),
+    $B_d$ = 0 Nm·s/rad, $M_d$ = 0 kg·m²
     """
     def term(symbol: str, value: float, unit: str, ref: float, ref_symbol: str) -> str:
         if value == 0.0:
@@ -126,10 +175,33 @@ def bounds_text(result: SynthesisResult | ImpedanceDesign) -> str:
     """The bounds asked of the synthesis beside the norms verified on its closed loop.
 
     ``"$\\gamma_e$ asked 0.033, verified 0.03211; $\\gamma_u$ asked 29.9,
-    verified 9.986"``; a bound not asked (e.g. the norm was minimized) reads
-    ``"not asked, verified ..."``. gamma_e bounds the H-infinity norm of the
-    weighted error channel (paper eq. 13), gamma_u the H2 norm of the weighted
-    motor-effort channel (eq. 14).
+    verified 9.986"``; a bound not asked (e.g. the norm was minimized, or the
+    controller was given) reads ``"not asked, verified ..."``. gamma_e bounds
+    the H-infinity norm of the weighted error channel (paper eq. 15), gamma_u
+    the H2 norm of the weighted motor-effort channel (eq. 16).
+
+    Parameters
+    ----------
+    result : SynthesisResult or ImpedanceDesign
+        Its ``gamma_inf``, ``gamma_2`` (asked) and ``hinf_norm``, ``h2_norm``
+        (verified) are shown.
+
+    Returns
+    -------
+    str
+        One line of matplotlib mathtext.
+
+    References
+    ----------
+    Yu and Zou (2017), eq. (15)-(16).
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> design = si.design_impedance_controller(p, si.ImpedanceTarget.stiffness(0.6, p))
+    >>> print(bounds_text(design))
+    $\\gamma_e$ asked 0.033, verified 0.03...; $\\gamma_u$ asked 29.9, verified ...
     """
     def one(symbol: str, asked: float | None, verified: float) -> str:
         head = f"${symbol}$ asked {asked:.4g}" if asked is not None else f"${symbol}$ not asked"
@@ -145,6 +217,37 @@ def case_title(result: SynthesisResult | ImpedanceDesign, params: SEAParameters,
 
     See :func:`target_text` (``width`` wraps the target's terms) and
     :func:`bounds_text`.
+
+    Parameters
+    ----------
+    result : SynthesisResult or ImpedanceDesign
+        The design whose bounds and verified norms are shown.
+    params : SEAParameters
+        The actuator (for the target's fractions of K_s, b_f, J_A).
+    target : ImpedanceTarget
+        The desired impedance.
+    name : str
+        Case name put before the target; default none.
+    width : int, optional
+        Line length of the target's terms, characters; default one line.
+
+    Returns
+    -------
+    str
+        ``"<name>: <target>\\n<bounds>"`` (matplotlib mathtext).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> print(case_title(design, p, target, name="stiffness-0.6"))
+    stiffness-0.6: $K_d$ = 0.02904 Nm/rad (0.6 $K_s$), $B_d$ = 0 Nm·s/rad, $M_d$ = 0 kg·m²
+    $\\gamma_e$ not asked, verified 0.03839; $\\gamma_u$ not asked, verified inf
     """
     head = f"{name}: " if name else ""
     return f"{head}{target_text(target, params, width=width)}\n{bounds_text(result)}"
@@ -183,11 +286,38 @@ def steady_state_window(result: SimulationResult, *,
     the steady state only (the paper's Fig. 6 shows a few periods of the
     2 Hz motion, not the whole run).
 
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of a periodic hand motion with one ``frequency_hz`` (e.g.
+        :class:`~sea_impedance.Sinusoid`).
+    periods : float
+        Periods of the hand motion to show, > 0; default
+        :data:`STEADY_STATE_PERIODS` (2.5).
+
+    Returns
+    -------
+    (float, float)
+        The window ``(t0, t1)``, s.
+
     Raises
     ------
     InvalidParameterError
         For a scenario without a single frequency (pass ``window_s`` to the
         plot instead) or ``periods`` that is not positive.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> sim = si.simulate(design, si.Sinusoid(), duration=3.0)  # 2 rad at 2 Hz
+    >>> steady_state_window(sim)  # 2.5 periods of 0.5 s before t = 3 s
+    (1.75, 3.0)
     """
     if not (isinstance(periods, int | float) and math.isfinite(periods) and periods > 0):
         raise InvalidParameterError(
@@ -205,9 +335,9 @@ def steady_state_window(result: SimulationResult, *,
 
 
 def figure5(result: SynthesisResult | ImpedanceDesign, params: SEAParameters, target: ImpedanceTarget,
-            weights: Weights | None = None, *, frequency_hz: Any = None,
+            weights: Weights | None = None, *, frequency_hz: ArrayLike | None = None,
             path: str | Path | None = None) -> Figure:
-    """Paper Fig. 5: the performance weight 1/|W_e| and the sensitivity |S|.
+    """Paper Fig. 5: the performance weight 1/``|W_e|`` and the sensitivity ``|S|``.
 
     ``S = e / e_open`` on the hand-motion channel (see
     :class:`~sea_impedance.analysis.SensitivityResponse`). For a stiffness
@@ -216,14 +346,47 @@ def figure5(result: SynthesisResult | ImpedanceDesign, params: SEAParameters, ta
 
     Parameters
     ----------
-    result : SynthesisResult
+    result : SynthesisResult or ImpedanceDesign
         The designed controller (its ``gamma_inf`` is the paper's gamma_e).
     params, target : SEAParameters, ImpedanceTarget
+        The actuator and the desired impedance the sensitivity is computed for.
     weights : Weights, optional
-        Default: the paper's weights for this target.
+        ``W_e`` and ``W_phi``; default the design's (required with a
+        ``SynthesisResult``, which carries none).
     frequency_hz : array_like, optional
+        Frequencies, Hz, > 0; default 1000 points from 0.01 Hz to 1 kHz.
     path : str or Path, optional
         Save the figure there at 120 dpi.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes: ``1/|W_e|``, ``|S|`` and, for a stiffness target with a
+        ``gamma_inf``, the bound, in dB.
+
+    Raises
+    ------
+    InvalidParameterError
+        If no weights are given or carried by the design, or the frequencies
+        are not positive (:func:`~sea_impedance.sensitivity_response`).
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 5 and eq. (17)-(20).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> f = np.logspace(-1, 2, 50)  # Hz; the default grid has 1000 points
+    >>> fig = figure5(design, p, target, frequency_hz=f)
+    >>> len(fig.axes)
+    1
     """
     response = sensitivity_response(result, params=params, target=target, weights=weights,
                                     frequency_hz=frequency_hz)
@@ -258,6 +421,35 @@ def figure6(runs: Sequence[tuple[str, SimulationResult]], *,
         2 s when the motion has no single frequency.
     path : str or Path, optional
         Save the figure there at 120 dpi.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One sub-figure per run, each with torque and velocity axes.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``runs`` is empty or an item is not a ``(str, SimulationResult)``
+        pair, or if a window holds no sample of its run.
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 6 and Section 4.1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> sim = si.simulate(design, si.Sinusoid(), duration=3.0)  # 2 rad at 2 Hz
+    >>> fig = figure6([("0.6 K_s", sim)])
+    >>> len(fig.axes)
+    2
     """
     runs = list(runs)
     if not runs:
@@ -303,25 +495,57 @@ def figure6(runs: Sequence[tuple[str, SimulationResult]], *,
 
 def figure7(result: SynthesisResult | ImpedanceDesign, params: SEAParameters, target: ImpedanceTarget,
             weights: Weights | None = None, *, general_target: ImpedanceTarget | None = None,
-            W_phi: Any = None, frequency_hz: Any = None,
-            path: str | Path | None = None) -> Figure:
+            W_phi: float | control.TransferFunction | control.StateSpace | None = None,
+            frequency_hz: ArrayLike | None = None, path: str | Path | None = None) -> Figure:
     """Paper Fig. 7: (a) Bode plots of Z_d and Z_a; (b) the influence of W_phi on Z_d.
 
     Parameters
     ----------
-    result : SynthesisResult
+    result : SynthesisResult or ImpedanceDesign
         Controller for ``target`` (the paper: K_d = 0.9 K_s).
     params, target : SEAParameters, ImpedanceTarget
+        The actuator and the desired impedance of panel (a).
     weights : Weights, optional
-        Default: the paper's weights for ``target``.
+        Only ``W_phi`` is used (panel (a)'s desired torque); default the
+        design's, or ``W_phi = 1`` for a stiffness target without weights.
     general_target : ImpedanceTarget, optional
         Target of panel (b); default the paper's K_d = 0.9 K_s, B_d = 0.5 b_f,
         M_d = 0.1 J_A.
     W_phi : number, TransferFunction or StateSpace, optional
         Filter of panel (b); default the paper's (500/(s+500))^2.
     frequency_hz : array_like, optional
+        Frequencies, Hz, > 0; default 1000 points from 0.01 Hz to 1 kHz.
     path : str or Path, optional
         Save the figure there at 120 dpi.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Four axes: magnitude and phase of panels (a) and (b).
+
+    Raises
+    ------
+    InvalidParameterError
+        As :func:`~sea_impedance.impedance_response` (frequencies not
+        positive, a damping or inertia target without weights).
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 7, eq. (4), (7) and Section 4.2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> f = np.logspace(-1, 2, 50)  # Hz; the default grid has 1000 points
+    >>> fig = figure7(design, p, target, frequency_hz=f)
+    >>> len(fig.axes)
+    4
     """
     if general_target is None:
         general_target = paper_case("general").target(params)
@@ -348,7 +572,9 @@ def figure7(result: SynthesisResult | ImpedanceDesign, params: SEAParameters, ta
     return fig
 
 
-def plot_weight_influence(target: ImpedanceTarget, W_phi: Any, *, frequency_hz: Any = None,
+def plot_weight_influence(target: ImpedanceTarget,
+                          W_phi: float | control.TransferFunction | control.StateSpace, *,
+                          frequency_hz: ArrayLike | None = None,
                           band_hz: tuple[float, float] | None = (0.0, RELAXED_PASSIVITY_BAND_HZ),
                           axes: Sequence[Axes] | None = None, title: str | None = None) -> Figure:
     """Bode plot of ``Z_1 = Z_d`` and ``Z_2 = W_phi Z_d`` (paper Fig. 7b).
@@ -360,7 +586,39 @@ def plot_weight_influence(target: ImpedanceTarget, W_phi: Any, *, frequency_hz: 
     W_phi : number, TransferFunction or StateSpace
         The paper's low-pass (500/(s+500))^2.
     frequency_hz : array_like, optional
-        Default 1000 points from 0.01 Hz to 1 kHz.
+        Frequencies, Hz, > 0; default 1000 points from 0.01 Hz to 1 kHz.
+    band_hz : (float, float) or None
+        Band to shade, Hz; default the paper's 0-5 Hz.
+    axes : pair of Axes, optional
+        (magnitude, phase) to draw into; default a new figure.
+    title : str, optional
+        Title above the magnitude axes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The new figure, or the root figure of ``axes``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the frequencies are not positive.
+    WeightError
+        If ``W_phi`` is not a usable weight (proper, stable, SISO).
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 7b and eq. (7).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> p = si.PAPER_PLATFORM
+    >>> general = si.paper_case("general").target(p)
+    >>> fig = plot_weight_influence(general, si.lowpass(500.0), frequency_hz=np.logspace(-1, 2, 50))
+    >>> print(fig.axes[0].get_legend_handles_labels()[1][1])
+    $Z_2 = W_\\varphi Z_d$
     """
     f = frequency_grid_hz(frequency_hz)
     w = 2 * np.pi * f
@@ -394,12 +652,38 @@ def hand_motion_figure(result: SimulationResult, design: DesignLike, *, name: st
     name : str
         Case name put before the target in the title.
     periods : float
-        Periods shown, the last ones of the run (see :func:`steady_state_window`).
+        Periods shown, the last ones of the run (see :func:`steady_state_window`);
+        default :data:`STEADY_STATE_PERIODS`.
     path : str or Path, optional
         Save the figure there at 120 dpi.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Torque (Nm) and velocity (rad/s) axes over time (s).
+
+    Raises
+    ------
+    InvalidParameterError
+        If the run's hand motion has no single frequency, ``periods`` is not
+        positive, or ``design`` is not an ``ImpedanceDesign``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> sim = si.simulate(design, si.Sinusoid(), duration=3.0)  # 2 rad at 2 Hz
+    >>> fig = hand_motion_figure(sim, design, name="0.6 K_s")
+    >>> print(fig.axes[0].get_title().splitlines()[0])
+    hand motion $\\varphi_L$ = 2 sin(2$\\pi$·2 t) rad: last 2.5 periods of a 3 s run (steady state)
     """
     window = steady_state_window(result, periods=periods)
-    sc = result.scenario
+    sc: Any = result.scenario  # a Scenario with a frequency_hz: steady_state_window checked it
     shown = (window[1] - window[0]) * float(sc.frequency_hz)
     motion = (rf"$\varphi_L$ = {sc.amplitude_rad:g} sin(2$\pi$·{sc.frequency_hz:g} t) rad"
               if isinstance(sc, Sinusoid) else type(sc).__name__)
@@ -413,7 +697,7 @@ def hand_motion_figure(result: SimulationResult, design: DesignLike, *, name: st
     return fig
 
 
-def impedance_figure(design: DesignLike, *, name: str = "", frequency_hz: Any = None,
+def impedance_figure(design: DesignLike, *, name: str = "", frequency_hz: ArrayLike | None = None,
                      band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
                      path: str | Path | None = None) -> Figure:
     """The rendered impedance Z_a of a design beside its desired Z_d (as paper Fig. 7a).
@@ -426,14 +710,44 @@ def impedance_figure(design: DesignLike, *, name: str = "", frequency_hz: Any = 
     Parameters
     ----------
     design : ImpedanceDesign
+        The design (its actuator, target and weights close the loop).
     name : str
         Case name put before the target in the title.
     frequency_hz : array_like, optional
-        Default 1000 points from 0.01 Hz to 1 kHz.
+        Frequencies, Hz, > 0; default 1000 points from 0.01 Hz to 1 kHz.
     band_hz : float
         f_max of the shaded band, Hz; default 5 Hz.
     path : str or Path, optional
         Save the figure there at 120 dpi.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Magnitude (dB re 1 Nm s/rad) and phase (degrees) axes.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``design`` is not an ``ImpedanceDesign`` (the title needs its
+        bounds and verified norms) or the frequencies are not positive.
+
+    References
+    ----------
+    Yu and Zou (2017), eq. (4), (7), Fig. 7a and Section 4.2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> f = np.logspace(-1, 2, 50)  # Hz; the default grid has 1000 points
+    >>> fig = impedance_figure(design, frequency_hz=f)
+    >>> len(fig.axes)
+    2
     """
     fig = plot_impedance(impedance_response(design, frequency_hz=frequency_hz),
                          band_hz=(0.0, band_hz),
@@ -482,7 +796,8 @@ def _panels(n: int, height: float) -> tuple[Figure, int, int]:
     return _new_figure((7.5 * cols, height * rows)), rows, cols
 
 
-def controller_bode_figure(cases: Sequence[tuple[str, Any]], *, frequency_hz: Any = None,
+def controller_bode_figure(cases: Sequence[tuple[str, ImpedanceDesign]], *,
+                           frequency_hz: ArrayLike | None = None,
                            band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
                            marker_hz: float = HAND_MOTION_FREQUENCY,
                            path: str | Path | None = None) -> Figure:
@@ -504,9 +819,38 @@ def controller_bode_figure(cases: Sequence[tuple[str, Any]], *, frequency_hz: An
     band_hz : float
         f_max of the shaded band, Hz.
     marker_hz : float
-        Frequency marked, Hz (the hand motion's, 2 Hz).
+        Frequency marked, Hz (the hand motion's, 2 Hz); it is added to the grid.
     path : str or Path, optional
         Save the figure there at 120 dpi.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One sub-figure per case, two per row, each with magnitude and phase axes.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``cases`` is empty or not ``(str, ImpedanceDesign)`` pairs, or the
+        frequencies are not positive.
+
+    References
+    ----------
+    Yu and Zou (2017), Fig. 4 (the controller K).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> f = np.logspace(-1, 2, 50)  # Hz; the default grid has 1000 points
+    >>> fig = controller_bode_figure([("PI cascade", design)], frequency_hz=f)
+    >>> len(fig.axes)
+    2
     """
     cases = _cases("controller_bode_figure", cases)
     f = _grid_hz(frequency_hz, marker_hz)
@@ -527,12 +871,13 @@ def controller_bode_figure(cases: Sequence[tuple[str, Any]], *, frequency_hz: An
     return fig
 
 
-def velocity_channel_figure(cases: Sequence[tuple[str, Any]], *, frequency_hz: Any = None,
+def velocity_channel_figure(cases: Sequence[tuple[str, ImpedanceDesign]], *,
+                            frequency_hz: ArrayLike | None = None,
                             amplitude_rad: float = HAND_MOTION_AMPLITUDE,
                             motion_frequency_hz: float = HAND_MOTION_FREQUENCY,
                             band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
                             path: str | Path | None = None) -> Figure:
-    """The velocity channel |omega_d / phi_L| against the motor velocity limit, one panel per case.
+    """The velocity channel ``|omega_d / phi_L|`` against the motor velocity limit, one panel per case.
 
     The steady-state velocity command per rad of hand motion, (rad/s)/rad,
     from the physical closed loop; the motor limit ``params.velocity_limit``
@@ -548,11 +893,41 @@ def velocity_channel_figure(cases: Sequence[tuple[str, Any]], *, frequency_hz: A
     frequency_hz : array_like, optional
         Default 1000 points from 0.01 Hz to 1 kHz.
     amplitude_rad, motion_frequency_hz : float
-        The hand motion marked, rad and Hz; default the paper's 2 rad at 2 Hz.
+        The hand motion marked, rad and Hz; default the paper's 2 rad at 2 Hz
+        (the frequency is added to the grid).
     band_hz : float
         f_max of the shaded band, Hz.
     path : str or Path, optional
         Save the figure there at 120 dpi.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes per case, two per row, sharing y.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``cases`` is empty or not ``(str, ImpedanceDesign)`` pairs, the
+        frequencies are not positive, or ``amplitude_rad`` is not positive.
+
+    References
+    ----------
+    Yu and Zou (2017), Section 4.1 (the max control input).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> f = np.logspace(-1, 2, 50)  # Hz; the default grid has 1000 points
+    >>> fig = velocity_channel_figure([("PI cascade", design)], frequency_hz=f)
+    >>> len(fig.axes)
+    1
     """
     cases = _cases("velocity_channel_figure", cases)
     f = _grid_hz(frequency_hz, motion_frequency_hz)

@@ -10,7 +10,7 @@ References
 Yu and Zou (2017), Section 4.1 (simulation: max tracking error and max
 control input of the stiffness cases), Section 4.2 (relaxed passivity below
 5 Hz), Section 4.3 (experiment, the only figures of the general case),
-eq. (4) (rendered impedance), eq. (13)-(14) (the bounds gamma_e, gamma_u).
+eq. (4) (rendered impedance), eq. (15)-(16) (the bounds gamma_e, gamma_u).
 """
 
 from __future__ import annotations
@@ -95,7 +95,7 @@ boundary (a pure spring K<sub>d</sub>/s sits at exactly &minus;90&deg;, so a ren
 stiffness has a margin near 0 towards 0 Hz); negative: not passive there.</dd>
 <dt>&gamma;<sub>e</sub>, &gamma;<sub>u</sub>: asked and verified</dt>
 <dd>The bounds given to the synthesis on the H&infin; norm of the weighted error channel
-(eq. 13) and the H2 norm of the weighted motor-effort channel (eq. 14), beside the norms
+(eq. 15) and the H2 norm of the weighted motor-effort channel (eq. 16), beside the norms
 recomputed on the closed loop independently of the LMI solver (Hamiltonian H&infin;, Gramian
 H2). "-" as asked: no bound was given (the general case minimizes its H&infin; norm).</dd>
 <dt>max error, max velocity (ours)</dt>
@@ -318,11 +318,33 @@ def write_report(path: Path, *, table: str, payload: dict[str, Any],
     figure_files : list of str
         PNG files in ``path``'s folder, embedded in this order.
 
+    Returns
+    -------
+    pathlib.Path
+        ``path``, written (UTF-8).
+
     Raises
     ------
     InvalidParameterError
         When a figure has no caption of at least :data:`MIN_CAPTION_CHARS`
         characters in ``payload["figure_captions"]``.
+
+    References
+    ----------
+    Yu and Zou (2017), Sections 4.1-4.3, eq. (4) and (15)-(16).
+
+    Examples
+    --------
+    An empty payload still gives the definitions and the (empty) tables:
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = write_report(Path(tmp) / "report.html", table="(no cases)",
+    ...                        payload={"cases": []}, figure_files=[])
+    ...     page = out.read_text(encoding="utf-8")
+    >>> out.name, "<h2>Definitions</h2>" in page, page.count("<table>")
+    ('report.html', True, 3)
     """
     path = Path(path)
     cases = payload["cases"]

@@ -26,6 +26,7 @@ from ..model.paper import RELAXED_PASSIVITY_BAND_HZ
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
 
 
 # What the drawings read of a result (the result modules import this one, not the reverse).
@@ -110,7 +111,32 @@ __all__ = ["plot_impedance", "plot_impedance_envelope", "plot_sensitivity", "plo
 
 
 def root_figure(ax: Axes) -> Figure:
-    """The top-level Figure an Axes belongs to (also through a sub-figure)."""
+    """The top-level Figure an Axes belongs to (also through a sub-figure).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Axes of a :class:`~matplotlib.figure.Figure` or of one of its
+        sub-figures.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The root figure.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the axes do not belong to a :class:`~matplotlib.figure.Figure`.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure()
+    >>> ax = fig.subfigures(1, 2)[1].subplots()
+    >>> root_figure(ax) is fig
+    True
+    """
     from matplotlib.figure import Figure
 
     fig = ax.figure
@@ -120,8 +146,32 @@ def root_figure(ax: Axes) -> Figure:
     return root
 
 
-def new_axes(rows: int, cols: int, size: tuple[float, float], sharex: bool = True) -> Any:
-    """A new constrained-layout Figure and its grid of axes (always 2-D)."""
+def new_axes(rows: int, cols: int, size: tuple[float, float],
+             sharex: bool = True) -> tuple[Figure, np.ndarray]:
+    """A new constrained-layout Figure and its grid of axes (always 2-D).
+
+    Parameters
+    ----------
+    rows, cols : int
+        Shape of the grid of axes.
+    size : (float, float)
+        Figure width and height, inches.
+    sharex : bool
+        Share the x axis among all axes; default True.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The figure (not managed by pyplot).
+    axes : numpy.ndarray
+        Its axes, shape ``(rows, cols)``.
+
+    Examples
+    --------
+    >>> fig, axes = new_axes(2, 3, (6.0, 4.0))
+    >>> axes.shape, len(fig.axes)
+    ((2, 3), 6)
+    """
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=size, layout="constrained")
@@ -129,7 +179,27 @@ def new_axes(rows: int, cols: int, size: tuple[float, float], sharex: bool = Tru
 
 
 def bode_axes(axes: Sequence[Axes] | None) -> tuple[Figure, Axes, Axes]:
-    """(figure, magnitude axes, phase axes): new ones, or those given."""
+    """(figure, magnitude axes, phase axes): new ones, or those given.
+
+    Parameters
+    ----------
+    axes : pair of matplotlib.axes.Axes, optional
+        (magnitude, phase) to draw into; None makes a new 7 x 6 inch figure
+        with two axes sharing x.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The new figure, or the root figure of the axes given.
+    ax_mag, ax_ph : matplotlib.axes.Axes
+        The magnitude and phase axes.
+
+    Examples
+    --------
+    >>> fig, ax_mag, ax_ph = bode_axes(None)
+    >>> len(fig.axes)
+    2
+    """
     if axes is None:
         fig, ax = new_axes(2, 1, (7.0, 6.0))
         return fig, ax[0, 0], ax[1, 0]
@@ -143,6 +213,28 @@ def bode(ax_mag: Axes, ax_ph: Axes, f: np.ndarray,
     """Draw impedance curves (label, Z, style) as magnitude and phase over frequency (Hz).
 
     The passivity limits +-90 degrees are dotted and ``band_hz`` is shaded.
+
+    Parameters
+    ----------
+    ax_mag, ax_ph : matplotlib.axes.Axes
+        Axes of the magnitude (dB re 1 Nm s/rad) and phase (degrees).
+    f : numpy.ndarray
+        Frequencies, Hz, increasing and > 0 (logarithmic axis).
+    curves : sequence of (str, numpy.ndarray, dict)
+        Legend label, complex impedance ``Z(j 2 pi f)`` in Nm s/rad (one value
+        per frequency) and keyword arguments of
+        :meth:`~matplotlib.axes.Axes.semilogx` for each curve.
+    band_hz : (float, float) or None
+        Band to shade, Hz (clipped below at ``f[0]``); None for none.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f = np.logspace(-1, 2, 50)
+    >>> fig, ax_mag, ax_ph = bode_axes(None)
+    >>> bode(ax_mag, ax_ph, f, [("spring", 0.03 / (2j * np.pi * f), {"color": "k"})], (0.0, 5.0))
+    >>> len(ax_mag.lines), len(ax_ph.lines)  # the curve; the curve and the +-90 deg limits
+    (1, 3)
     """
     for label, Z, style in curves:
         ax_mag.semilogx(f, db(Z), label=label, **style)
@@ -178,13 +270,40 @@ def plot_impedance(response: ImpedanceLike, *,
     Parameters
     ----------
     response : ImpedanceLike
+        ``frequency_hz`` (Hz), ``Z`` and ``Z_d`` (Nm s/rad), e.g. an
+        :class:`~sea_impedance.analysis.ImpedanceResponse` from
+        :func:`~sea_impedance.impedance_response`.
     band_hz : (float, float) or None
         Band to shade, Hz; default the paper's 0-5 Hz.
     axes : pair of Axes, optional
         (magnitude, phase) to draw into.
     title : str, optional
+        Title above the magnitude axes.
     labels : (str, str)
         Legend entries for Z_d and Z_a.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The new figure, or the root figure of ``axes``.
+
+    References
+    ----------
+    Yu and Zou (2017), eq. (4) and (7), Fig. 7a and Section 4.2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> response = si.impedance_response(design, frequency_hz=np.logspace(-1, 2, 50))
+    >>> fig = plot_impedance(response)
+    >>> len(fig.axes)
+    2
     """
     fig, ax_mag, ax_ph = bode_axes(axes)
     bode(ax_mag, ax_ph, response.frequency_hz,
@@ -210,11 +329,34 @@ def plot_impedance_envelope(envelope: ImpedanceEnvelopeLike, *,
     Parameters
     ----------
     envelope : ImpedanceEnvelopeLike
+        E.g. an :class:`~sea_impedance.analysis.envelope.ImpedanceEnvelope`
+        from :func:`~sea_impedance.impedance_envelope`.
     band_hz : (float, float) or None
         Band to shade, Hz; default the paper's 0-5 Hz.
     axes : pair of Axes, optional
         (magnitude, phase) to draw into.
     title : str, optional
+        Title above the magnitude axes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The new figure, or the root figure of ``axes``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty({"K_s": 0.1}), rate_hz=None)
+    >>> env = si.impedance_envelope(design, spec=spec, samples=0,
+    ...                             frequency_hz=np.logspace(-1, 2, 50))
+    >>> env.models, len(plot_impedance_envelope(env).axes)  # nominal and K_s +-10 %
+    (3, 2)
     """
     fig, ax_mag, ax_ph = bode_axes(axes)
     f = envelope.frequency_hz
@@ -248,16 +390,44 @@ def plot_impedance_envelope(envelope: ImpedanceEnvelopeLike, *,
 
 def plot_sensitivity(response: SensitivityLike, *, gamma_e: float | None = None,
                      ax: Axes | None = None, title: str | None = None) -> Figure:
-    """|S| against 1/|W_e| in dB over frequency in Hz (paper Fig. 5).
+    """``|S|`` against 1/``|W_e|`` in dB over frequency in Hz (paper Fig. 5).
 
     Parameters
     ----------
     response : SensitivityLike
+        ``frequency_hz`` (Hz), ``S`` and ``W_e`` and ``design_bound``, e.g. a
+        :class:`~sea_impedance.analysis.SensitivityResponse` from
+        :func:`~sea_impedance.sensitivity_response`.
     gamma_e : float, optional
         Also draw the design bound ``gamma_e / |W_e e_open|`` (valid for
         stiffness targets with W_phi = 1).
     ax : Axes, optional
+        Axes to draw into; default a new 7 x 4.2 inch figure.
     title : str, optional
+        Title of the axes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The new figure, or the root figure of ``ax``.
+
+    References
+    ----------
+    Yu and Zou (2017), eq. (17)-(20) and Fig. 5.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> response = si.sensitivity_response(design, frequency_hz=np.logspace(-1, 2, 50))
+    >>> fig = plot_sensitivity(response, gamma_e=0.033)
+    >>> len(fig.axes[0].lines)  # 1/|W_e|, |S|, the bound, the 0 dB line
+    4
     """
     if ax is None:
         fig, axs = new_axes(1, 1, (7.0, 4.2))
@@ -291,6 +461,8 @@ def plot_simulation(result: SimulationLike, *, window_s: tuple[float, float] | N
     Parameters
     ----------
     result : SimulationLike
+        E.g. a :class:`~sea_impedance.analysis.simulation.SimulationResult`
+        from :func:`~sea_impedance.simulate`.
     window_s : (float, float), optional
         Time window to show, s; default the whole run. The transient before
         ``result.settle`` is shaded.
@@ -299,11 +471,31 @@ def plot_simulation(result: SimulationLike, *, window_s: tuple[float, float] | N
     title : str, optional
         Title above the torque axes.
     legend : bool
-        Draw a legend in each axes (headroom is left for it).
+        Draw a legend in each axes (headroom is left for it); default True.
 
     Returns
     -------
     matplotlib.figure.Figure
+        The new figure, or the root figure of ``axes``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``window_s`` contains no sample of the run.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> design = si.make_design(p, target, si.Weights.paper(p, target),
+    ...                         cascade_pi(p, target, kp=200.0, ki=2000.0))
+    >>> sim = si.simulate(design, si.Sinusoid(), duration=2.0)  # 2 rad at 2 Hz
+    >>> fig = plot_simulation(sim, window_s=(1.0, 2.0))
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['torque (Nm)', 'velocity (rad/s)']
     """
     if axes is None:
         from matplotlib.figure import Figure
@@ -387,7 +579,7 @@ def _shade_band(axes: Sequence[Axes], band_hz: tuple[float, float] | None, f: np
                    label=f"band {band_hz[0]:g}–{band_hz[1]:g} Hz" if k == 0 else None)
 
 
-def plot_controller(frequency_hz: Any, curves: Sequence[tuple[str, Any]], *,
+def plot_controller(frequency_hz: ArrayLike, curves: Sequence[tuple[str, ArrayLike]], *,
                     band_hz: tuple[float, float] | None = (0.0, RELAXED_PASSIVITY_BAND_HZ),
                     marker_hz: float | None = None, axes: Sequence[Axes] | None = None,
                     title: str | None = None) -> Figure:
@@ -412,10 +604,27 @@ def plot_controller(frequency_hz: Any, curves: Sequence[tuple[str, Any]], *,
     axes : pair of Axes, optional
         (magnitude, phase) to draw into.
     title : str, optional
+        Title above the magnitude axes.
 
     Returns
     -------
     matplotlib.figure.Figure
+        The new figure, or the root figure of ``axes``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``curves`` is empty, an item is not a ``(label, response)`` pair,
+        or a response does not have one value per frequency.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f = np.logspace(-1, 2, 50)
+    >>> K_e = 200.0 + 2000.0 / (2j * np.pi * f)  # a PI from e, (rad/s)/Nm
+    >>> fig = plot_controller(f, [("from e", K_e)], marker_hz=2.0)
+    >>> fig.axes[0].get_ylabel()
+    '|K| (dB re 1 (rad/s)/Nm)'
     """
     f = np.asarray(frequency_hz, dtype=float)
     fig, ax_mag, ax_ph = bode_axes(axes)
@@ -441,11 +650,11 @@ def plot_controller(frequency_hz: Any, curves: Sequence[tuple[str, Any]], *,
     return fig
 
 
-def plot_velocity_demand(frequency_hz: Any, curves: Sequence[tuple[str, Any]], *,
+def plot_velocity_demand(frequency_hz: ArrayLike, curves: Sequence[tuple[str, ArrayLike]], *,
                          velocity_limit: float, amplitude_rad: float, motion_frequency_hz: float,
                          band_hz: tuple[float, float] | None = (0.0, RELAXED_PASSIVITY_BAND_HZ),
                          ax: Axes | None = None, title: str | None = None) -> Figure:
-    """The velocity channel: |omega_d / phi_L| over frequency against the motor limit.
+    """The velocity channel: ``|omega_d / phi_L|`` over frequency against the motor limit.
 
     Each curve is the steady-state velocity command per rad of hand motion,
     (rad/s)/rad, on logarithmic axes. The motor velocity limit is drawn as
@@ -471,11 +680,35 @@ def plot_velocity_demand(frequency_hz: Any, curves: Sequence[tuple[str, Any]], *
     band_hz : (float, float) or None
         Band to shade, Hz; default 0-5 Hz.
     ax : Axes, optional
+        Axes to draw into; default a new 7.5 x 4.6 inch figure.
     title : str, optional
+        Title of the axes.
 
     Returns
     -------
     matplotlib.figure.Figure
+        The new figure, or the root figure of ``ax``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``amplitude_rad`` or ``velocity_limit`` is not positive and
+        finite, ``motion_frequency_hz`` lies outside the frequency grid, or
+        ``curves`` is empty or malformed (see :func:`plot_controller`).
+
+    References
+    ----------
+    Yu and Zou (2017), Section 4.1 (the max control input of the 2 rad, 2 Hz
+    motion against the 44 rad/s motor limit).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f = np.logspace(-1, 2, 50)
+    >>> fig = plot_velocity_demand(f, [("pure motion", 2 * np.pi * f)], velocity_limit=44.0,
+    ...                            amplitude_rad=2.0, motion_frequency_hz=2.0)
+    >>> fig.axes[0].get_legend_handles_labels()[1][1]  # the marked point, rad/s
+    '2 rad at 2 Hz: 25.13 rad/s'
     """
     f = np.asarray(frequency_hz, dtype=float)
     if not (np.isfinite(amplitude_rad) and amplitude_rad > 0):
