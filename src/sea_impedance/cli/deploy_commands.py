@@ -33,7 +33,35 @@ __all__ = ["add_deploy_commands", "deploy_design", "DeployDesign"]
 
 @dataclass(frozen=True)
 class DeployDesign(DesignSpec):
-    """A design made from command-line options: the :class:`DesignSpec` and its result."""
+    """A design made from command-line options: the :class:`DesignSpec` and its result.
+
+    Made by :func:`deploy_design`.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance (N·m/rad, N·m·s/rad, kg·m²).
+    weights : Weights
+        The weights of the generalized plant.
+    gamma_e : float or None
+        The H-infinity bound asked (Yu & Zou (2017), Eq. (15)); None: not given.
+    gamma_u : float or None
+        The H2 bound asked (Eq. (16)); None: not given.
+    name : str
+        A short label for messages.
+    result : ImpedanceDesign
+        The design (its ``gamma_inf``, ``gamma_2`` the bounds it was made at).
+
+    Examples
+    --------
+    >>> from sea_impedance.cli.main import build_parser
+    >>> args = build_parser().parse_args(["export", "--kd-fraction", "0.9", "--out", "build/"])
+    >>> design = deploy_design(args)
+    >>> isinstance(design, DeployDesign), design.name, design.gamma_e, design.result.gamma_inf
+    (True, 'K_d=0.9K_s', None, 0.0222)
+    """
 
     result: ImpedanceDesign
 
@@ -43,6 +71,34 @@ def deploy_design(args: argparse.Namespace) -> DeployDesign:
 
     Without bounds, the design function chooses them (the paper's for its
     stiffness cases on its platform, else derived from the actuator).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed ``export`` or ``experiment`` command line (the design options and
+        ``--design``).
+
+    Returns
+    -------
+    DeployDesign
+        The actuator, target, weights, bounds asked and the design
+        (:func:`~sea_impedance.cli.options.spec_and_design`).
+
+    Raises
+    ------
+    InvalidParameterError
+        If an option is refused, ``--design`` is given with options a saved design
+        fixes, or the design file is invalid.
+    InfeasibleSpecificationError
+        Without ``--design``, if no controller meets the bounds.
+
+    Examples
+    --------
+    >>> from sea_impedance.cli.main import build_parser
+    >>> args = build_parser().parse_args(["export", "--kd-fraction", "0.9", "--out", "build/"])
+    >>> design = deploy_design(args)
+    >>> design.name, round(design.result.hinf_norm, 4)
+    ('K_d=0.9K_s', 0.0217)
     """
     from .options import spec_and_design
 
@@ -214,18 +270,34 @@ def _write_experiments(report: Any, out: Path) -> int:
     return 0
 
 
-def add_deploy_commands(subparsers: Any,
+def add_deploy_commands(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
                         add_design_options: Callable[[argparse.ArgumentParser], None]
                         = add_design_options) -> None:
     """Register ``export`` and ``experiment`` on the main CLI's subparsers.
 
+    ``export`` takes the design options, ``--design`` and its own (``--format``,
+    ``--rate`` in Hz, ``--method``, ``--prewarp-hz``, ``--antiwindup-bandwidth`` in
+    rad/s, ``--prefix``, ``--schedule``, ``--out``); ``experiment`` its own
+    (``--rate``, ``--duration`` in s, ``--seed``, ``--params``, ``--hand-peak`` in
+    rad, ``--no-general``, ``--excite``, ``--log``, ``--link``) and ``--design``.
+
     Parameters
     ----------
-    subparsers
+    subparsers : argparse._SubParsersAction
         The object returned by ``ArgumentParser.add_subparsers``.
     add_design_options : callable
         Adds the shared design options (``--params``, ``--kd-fraction``, ...,
-        ``--gamma-e``, ``--gamma-u``) to a parser.
+        ``--gamma-e``, ``--gamma-u``) to a parser; default
+        :func:`~sea_impedance.cli.options.add_design_options`.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> parser = argparse.ArgumentParser(prog="sea-impedance")
+    >>> add_deploy_commands(parser.add_subparsers(dest="command"))
+    >>> args = parser.parse_args(["export", "--kd-fraction", "0.9", "--out", "build/"])
+    >>> args.command, args.rate, args.method, args.prefix
+    ('export', 1000.0, 'tustin', 'sea_controller')
     """
     p = subparsers.add_parser(
         "export", help="design, discretize and export the controller as C99",

@@ -109,8 +109,35 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_design_commands(sub: Any, epilog: str) -> None:
-    """Register ``reproduce``, ``design`` and ``analyze`` on the main parser's subparsers."""
+def add_design_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser],
+                        epilog: str) -> None:
+    """Register ``reproduce``, ``design``, ``analyze`` and ``compare`` on the main parser's
+    subparsers.
+
+    ``design`` and ``compare`` take the design and specification options and
+    ``--request``; ``analyze`` the design options and ``--design``; ``reproduce``
+    its own (``--out``, ``--no-compare``, ``--compare``, ``--compare-samples``,
+    ``--quiet``).
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        What ``ArgumentParser.add_subparsers`` returned.
+    epilog : str
+        The text shown after ``design --help`` (the main parser's examples).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> parser = argparse.ArgumentParser(prog="sea-impedance")
+    >>> sub = parser.add_subparsers(dest="command")
+    >>> add_design_commands(sub, "examples: ...")
+    >>> sorted(sub.choices)
+    ['analyze', 'compare', 'design', 'reproduce']
+    >>> args = parser.parse_args(["reproduce", "--no-compare", "--quiet"])
+    >>> args.out, args.no_compare, args.compare_samples
+    ('results', True, 8)
+    """
 
     p = sub.add_parser("reproduce", help="reproduce the paper's four cases: table, figures, report",
                        description="Design, simulate and analyze the paper's four cases, compare "

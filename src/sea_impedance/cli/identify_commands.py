@@ -15,7 +15,6 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
 
 from ..errors import InvalidParameterError
 
@@ -39,7 +38,35 @@ examples:
 
 
 def parse_known(items: list[str] | None) -> dict[str, float]:
-    """``["K_pv=0.0457", ...]`` as a mapping; bad items name the fix."""
+    """``["K_pv=0.0457", ...]`` as a mapping; bad items name the fix.
+
+    Parameters
+    ----------
+    items : list of str or None
+        ``NAME=VALUE`` words, the values in the field's own unit (N·m/(rad/s) for
+        ``K_pv``, m for ``r``, ...); None: none.
+
+    Returns
+    -------
+    dict of str to float
+        Each name (stripped) to its value, in the given order.
+
+    Raises
+    ------
+    InvalidParameterError
+        If an item is not ``NAME=VALUE`` (for a ``.csv`` word, the message says
+        that the log goes before ``--known``), a name is given twice, or a value is
+        not a number.
+
+    Examples
+    --------
+    >>> parse_known(["K_pv=0.0457", "r=0.00725"])
+    {'K_pv': 0.0457, 'r': 0.00725}
+    >>> parse_known(["K_pv"])
+    Traceback (most recent call last):
+    ...
+    sea_impedance.errors.InvalidParameterError: --known 'K_pv' is not NAME=VALUE; write e.g. ...
+    """
     known: dict[str, float] = {}
     for item in items or []:
         name, sep, value = item.partition("=")
@@ -131,8 +158,29 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_identify_commands(sub: Any) -> None:
-    """Register ``excite`` and ``identify`` on the main parser's subparsers."""
+def add_identify_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register ``excite`` and ``identify`` on the main parser's subparsers.
+
+    ``excite --out FILE.csv`` writes a velocity command (``t, omega_d``) for the
+    rig, sized inside the velocity limit; ``identify LOG.csv --known NAME=VALUE ...
+    --out FILE.toml`` fits the actuator's parameters to a rig log and writes the
+    parameter file with its ``[uncertainty]`` table.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        What ``ArgumentParser.add_subparsers`` returned.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> parser = argparse.ArgumentParser(prog="sea-impedance")
+    >>> add_identify_commands(parser.add_subparsers(dest="command"))
+    >>> args = parser.parse_args(["identify", "log.csv", "--known", "K_pv=0.0457",
+    ...                           "r=0.00725", "--out", "my_sea.toml"])
+    >>> str(args.log), parse_known(args.known), args.validation
+    ('log.csv', {'K_pv': 0.0457, 'r': 0.00725}, 0.2)
+    """
     p = sub.add_parser("excite", help="write a velocity-command excitation for the rig",
                        description="Write a velocity command t, omega_d (CSV) for identifying "
                                    "the actuator, sized inside its velocity limit.",

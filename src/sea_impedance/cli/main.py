@@ -55,7 +55,24 @@ examples:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``sea-impedance`` argument parser with every command."""
+    """The ``sea-impedance`` argument parser with every command.
+
+    The commands ``reproduce``, ``design``, ``analyze``, ``compare``, ``export``,
+    ``experiment``, ``sweep``, ``excite`` and ``identify``; each parsed namespace
+    carries ``command`` and ``func``, the handler :func:`main` calls.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser, a command required.
+
+    Examples
+    --------
+    >>> parser = build_parser()
+    >>> args = parser.parse_args(["design", "--kd-fraction", "0.9", "--robust", "0.1"])
+    >>> args.command, args.kd_fraction, args.robust
+    ('design', 0.9, 0.1)
+    """
     parser = argparse.ArgumentParser(
         prog="sea-impedance", description=_DESCRIPTION, epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -72,6 +89,43 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``sea-impedance`` command line; returns its exit status.
+
+    A package error (:class:`~sea_impedance.errors.SeaImpedanceError`) or an
+    :class:`OSError` of the command ends with a one-line message on stderr,
+    ``sea-impedance COMMAND: error: ...``, and status 2, without a traceback.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program name; default None: ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The command's status: 0 done; 2 bad input or a failed command (the message
+        on stderr); 3 with ``--strict`` when the design's metrics carry a warning;
+        130 interrupted.
+
+    Raises
+    ------
+    SystemExit
+        From argparse: status 2 on a usage error (an unknown option, a missing
+        argument), 0 after ``--help`` or ``--version``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     main(["excite", "--type", "chirp", "--duration", "20",
+    ...           "--out", str(Path(folder) / "excite.csv")])
+    chirp 0.1-40 Hz, 20000 samples at 1000 Hz (20 s), peak 11 rad/s ... crest factor 1.43
+    wrote .../excite.csv
+    0
+    >>> main(["design", "--kd", "0.02", "--kd-fraction", "0.5"])   # the message on stderr
+    2
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

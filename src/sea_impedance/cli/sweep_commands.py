@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
 
 __all__ = ["add_sweep_commands"]
 
@@ -41,8 +40,29 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_sweep_commands(sub: Any) -> None:
-    """Register ``sweep`` on the main parser's subparsers."""
+def add_sweep_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register ``sweep`` on the main parser's subparsers.
+
+    ``sweep GRID.toml --out DIR`` loads the grid
+    (:func:`~sea_impedance.workflows.sweep.grid.load_grid`) and runs it
+    (:func:`~sea_impedance.workflows.sweep.runner.run_sweep`) with ``--workers``,
+    ``--scheduler``, ``--resume``, ``--retry-failed`` (which implies ``--resume``)
+    and ``--quiet``.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        What ``ArgumentParser.add_subparsers`` returned.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> parser = argparse.ArgumentParser(prog="sea-impedance")
+    >>> add_sweep_commands(parser.add_subparsers(dest="command"))
+    >>> args = parser.parse_args(["sweep", "grid.toml", "--out", "sweep/", "--workers", "0"])
+    >>> str(args.grid), args.out, args.workers, args.resume
+    ('grid.toml', 'sweep/', 0, False)
+    """
     p = sub.add_parser("sweep", help="design every point of a grid file, on Dask",
                        description="Design, verify and measure every point of a grid of "
                                    "design options exactly as `design` does, on a Dask "

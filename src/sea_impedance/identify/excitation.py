@@ -64,6 +64,9 @@ CLIP_LEVEL = 0.85
 class Excitation:
     """A sampled velocity command for an identification experiment.
 
+    Built by :func:`excitation`; the constructor stores ``t``, ``omega_d``
+    and ``lines_hz`` as read-only float arrays.
+
     Attributes
     ----------
     t : numpy.ndarray
@@ -82,6 +85,24 @@ class Excitation:
         Period of a periodic signal (multisine, prbs), s; None for the chirp.
     lines_hz : numpy.ndarray or None
         Excited frequencies of the multisine, Hz; None for the other kinds.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``t`` and ``omega_d`` are not 1-D arrays of one length.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> e = excitation(band_hz=(0.5, 20.0), duration=10.0, rate_hz=200.0)
+    >>> e.kind, e.t.size, e.period_s, len(e.lines_hz), round(e.crest_factor, 2)
+    ('multisine', 2000, 2.0, 40, 1.52)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = e.to_csv(Path(tmp) / "excitation.csv")
+    ...     np.loadtxt(path, delimiter=",", skiprows=1).shape
+    (2000, 2)
     """
 
     t: np.ndarray
@@ -114,6 +135,17 @@ class Excitation:
         """Write ``t,omega_d`` (s, rad/s), one row per sample, repr-exact; return the path.
 
         Read it back with ``numpy.loadtxt(path, delimiter=",", skiprows=1)``.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV file to write (overwritten); its folder must exist.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``. The file has the header ``t,omega_d`` and the floats as
+            ``%.17g``.
         """
         path = Path(path)
         np.savetxt(path, np.column_stack([self.t, self.omega_d]), fmt="%.17g", delimiter=",",
@@ -151,6 +183,24 @@ def excitation(kind: str = "multisine", *, band_hz: tuple[float, float] = (0.1, 
         Non-negative; selects the initial state of the PRBS register (a circular
         shift of the sequence). The multisine and the chirp are deterministic.
 
+    Returns
+    -------
+    Excitation
+        The command ``omega_d`` (rad/s) at ``t = k / rate_hz`` (s), with peak
+        ``abs(omega_d)`` equal to the amplitude.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``kind`` is unknown; ``rate_hz`` or ``duration`` is not a positive
+        finite number; ``band_hz`` is not a pair with
+        ``0 < low < high < rate_hz / 2``; ``seed`` is not a non-negative
+        integer; ``params`` is not ``SEAParameters``; ``fraction`` is not in
+        (0, 1); ``amplitude`` is not positive or not below the velocity limit;
+        the band holds no harmonic of ``f0`` (multisine); ``duration`` holds
+        fewer than two periods (multisine, prbs) or of the low edge (chirp);
+        or a PRBS would need a register of more than 32 bits.
+
     Notes
     -----
     Multisine: ``f0 = rate_hz / floor(rate_hz / low)``, the smallest frequency
@@ -161,6 +211,14 @@ def excitation(kind: str = "multisine", *, band_hz: tuple[float, float] = (0.1, 
     the bit rate is >= 2.5 high (power at ``high`` within about 2.4 dB of the low-
     frequency power); the shortest register whose period lasts >= ``1 / low``.
 
+    References
+    ----------
+    M. R. Schroeder, "Synthesis of low-peak-factor signals and binary sequences
+    with low autocorrelation", IEEE Trans. Inf. Theory 16(1), 85-89, 1970.
+    E. Van der Ouderaa, J. Schoukens and J. Renneboog, "Peak factor
+    minimization using a time-frequency domain swapping algorithm", IEEE
+    Trans. Instrum. Meas. 37(1), 145-147, 1988.
+
     Examples
     --------
     >>> e = excitation()
@@ -168,6 +226,12 @@ def excitation(kind: str = "multisine", *, band_hz: tuple[float, float] = (0.1, 
     (11.0, 10.0, 400)
     >>> bool(e.crest_factor < 1.7)
     True
+
+    A PRBS keeps three whole periods (of 2.54 s) of the 10 s asked for:
+
+    >>> p = excitation("prbs", band_hz=(0.5, 20.0), duration=10.0, rate_hz=200.0)
+    >>> p.period_s, p.t.size
+    (2.54, 1524)
     """
     if not isinstance(kind, str) or kind not in KINDS:
         raise InvalidParameterError(

@@ -1,7 +1,7 @@
 """Fit the SEA's parameters to a rig log, with honest 95 % intervals.
 
 The method is output error in the time domain (Ljung 1999, sec. 7.3): the
-sampled model of :mod:`.model`, driven by the logged command (and link
+sampled model of :mod:`sea_impedance.identify.model`, driven by the logged command (and link
 position), is fitted to the logged torque (and motor position) by nonlinear
 least squares, each channel weighted by its residual's standard deviation; the
 unknowns are searched on a logarithmic scale (b_f, which may be 0, on a linear
@@ -130,6 +130,39 @@ class Identification:
         Covariance of the estimates' search variables (logarithms; b_f over its
         scale), in ``estimated`` order, then (with friction) of the logarithms of
         ``tau_c`` and ``omega_c`` over their starting values.
+
+    See Also
+    --------
+    identify : The fit that returns it.
+
+    Examples
+    --------
+    A 6 s stand-in log of the paper's actuator, link clamped (see
+    :func:`identify`), fitted without friction:
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from sea_impedance import SEAParameters
+    >>> from sea_impedance.deploy import simulate_open_loop
+    >>> from sea_impedance.identify import RigLog, excitation, identify
+    >>> p = SEAParameters.paper()
+    >>> e = excitation(band_hz=(0.5, 40.0), duration=6.0, rate_hz=200.0)
+    >>> m = simulate_open_loop(p, e.omega_d, e.rate_hz).measured(seed=0)
+    >>> log = RigLog.from_arrays(m["t"], m["omega_d"], m["tau_L"])
+    >>> known = {n: getattr(p, n) for n in ("K_pv", "K_iv", "r", "K_g", "velocity_limit")}
+    >>> result = identify(log, known, friction=False)
+    >>> {n: f"{h:.2g}" for n, h in result.half_width.items()}
+    {'J_A': '0.0015', 'b_f': '0.0072', 'K_s': '0.00037'}
+    >>> [f"{v:.4g}" for v in result.interval("K_s")], round(result.fit_percent["tau_L"], 1)
+    (['0.04838', '0.04842'], 99.6)
+    >>> sorted(result.uncertainty().relative)
+    ['J_A', 'K_s', 'b_f']
+    >>> result.predict(log)["tau_L"].shape
+    (1200,)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = result.to_toml(Path(tmp) / "identified.toml", source="stand-in")
+    ...     SEAParameters.from_toml(path) == result.params
+    True
     """
 
     params: SEAParameters
@@ -148,11 +181,40 @@ class Identification:
     covariance: np.ndarray = field(repr=False)
 
     def interval(self, name: str) -> tuple[float, float]:
-        """The 95 % interval of an estimated field, in its unit (asymmetric but for b_f)."""
+        """The 95 % interval of an estimated field, in its unit (asymmetric but for b_f).
+
+        Parameters
+        ----------
+        name : str
+            One of :attr:`estimated` (a ``KeyError`` for another name).
+
+        Returns
+        -------
+        tuple of float
+            ``(low, high)`` in the field's unit (e.g. N·m/rad for ``K_s``):
+            ``value * exp(+-1.96 s)`` with ``s`` the standard error of the
+            field's logarithm, and ``value +- 1.96 std`` (low end at least 0)
+            for ``b_f``.
+        """
         return self.bounds[name]
 
     def predict(self, log: RigLog) -> dict[str, np.ndarray]:
-        """The model's channels for ``log``'s command, with the estimated offsets and friction."""
+        """The model's channels for ``log``'s command, with the estimated offsets and friction.
+
+        Parameters
+        ----------
+        log : RigLog
+            A log with the fitted channels' command (``omega_d``, and
+            ``phi_L`` unless the link is clamped), at its own ``dt``.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Each of :attr:`channels` at the log's samples, from rest, plus its
+            offset: ``tau_L`` in Nm, ``phi_A`` in rad, ``omega_A`` in rad/s.
+            With a ``coulomb_friction`` the friction is in the loop
+            (:func:`~sea_impedance.identify.model.simulate_friction`).
+        """
         if self.coulomb_friction:
             out = simulate_friction(self.params, log.omega_d, log.phi_L, log.dt,
                                     self.delay_samples, tau_c=self.coulomb_friction,
@@ -163,7 +225,14 @@ class Identification:
         return {c: out[c] + self.offsets[c] for c in self.channels}
 
     def uncertainty(self) -> ParameterUncertainty:
-        """The estimated fields' 95 % intervals as the spec design's uncertainty set."""
+        """The estimated fields' 95 % intervals as the spec design's uncertainty set.
+
+        Returns
+        -------
+        ParameterUncertainty
+            The relative half-width (dimensionless) of each estimated field,
+            capped at ``MAX_TABLE_HALF_WIDTH`` (0.9).
+        """
         return ParameterUncertainty({n: min(h, MAX_TABLE_HALF_WIDTH)
                                      for n, h in self.half_width.items()})
 
@@ -173,6 +242,21 @@ class Identification:
         ``design --params FILE`` then designs for every actuator in the 95 %
         box (the table is the spec design's uncertainty set, see
         :class:`~sea_impedance.ParameterUncertainty`).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The TOML file to write (overwritten; its folders are created).
+        source : str, optional
+            Where the log came from, quoted in the first comment line.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``. Comments name the estimated and known fields, the delay,
+            the friction, the held-out fit and each interval; the
+            ``[uncertainty]`` table holds :meth:`uncertainty`, each half-width
+            capped at 0.9 with a comment where it was.
         """
         path = Path(path)
         units = {f.name: f.metadata["unit"] for f in dataclasses.fields(SEAParameters)}
@@ -200,6 +284,17 @@ class Identification:
         return path
 
     def to_dict(self) -> dict[str, Any]:
+        """The result as plain data (for JSON), without the covariance.
+
+        Returns
+        -------
+        dict of str to object
+            ``params`` (``SEAParameters.to_dict()``), ``estimated``, ``std``,
+            ``half_width_95``, ``interval_95`` (lists), ``delay_samples``,
+            ``channels``, ``residual_std``, ``fit_percent``, ``offsets``,
+            ``split_s``, ``coulomb_friction`` and ``friction_velocity``, in the
+            units of the attributes.
+        """
         return {"params": self.params.to_dict(), "estimated": list(self.estimated),
                 "std": self.std, "half_width_95": self.half_width,
                 "interval_95": {n: list(b) for n, b in self.bounds.items()},
@@ -249,15 +344,18 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
         Centre of the search box (default: the paper's Table 1); the box spans
         1/30 to 30 times it.
     validation : float
-        Fraction of the log held out for validation (0 to 0.5).
+        Fraction of the log held out for validation (0 to 0.5; default 0.2):
+        the last part of the log, kept out of the fit.
+    max_half_width : float
+        Refuse a result whose 95 % interval on any estimate is wider than this
+        relative half-width (default 0.5; for ``b_f`` relative to
+        ``b_f + K_pv``): the log does not determine it.
     friction : bool
         Also estimate a Coulomb friction torque on the motor side (reported as
         ``coulomb_friction``; the linear model has only ``b_f``). Without it a
-        rig's dry friction is read as viscous damping and biases ``b_f``.
-    max_half_width : float
-        Refuse a result whose 95 % interval on any estimate is wider than this
-        relative half-width (the log does not determine it).
-
+        rig's dry friction is read as viscous damping and biases ``b_f``. With
+        it the final fit integrates the friction in the loop, the slow part
+        (seconds per 10 s of log).
     progress : callable, optional
         Called with a line of text as each stage starts (the fit takes seconds
         to a minute).
@@ -265,13 +363,57 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
     Returns
     -------
     Identification
+        The parameters (known fields and estimates), the 95 % intervals, the
+        delay, the offsets, the friction and the held-out fit.
 
     Raises
     ------
     InvalidParameterError
-        When the log's columns cannot determine the unknowns (naming which to
-        fix), or it determines them too loosely (naming the interval and what
-        to change in the experiment).
+        If ``log`` is not a :class:`RigLog`; ``known`` names a field that is
+        not one of ``SEAParameters``, lacks ``r``, ``K_g`` or
+        ``velocity_limit``, holds a value ``SEAParameters`` refuses, or leaves
+        no dynamic field to estimate; the log's columns cannot determine the
+        unknowns (naming which to fix), or fit two actuators equally;
+        ``validation`` is not in [0, 0.5]; the delay reaches the end of its
+        search; the fit runs away (more than 1000 times from the reference);
+        an interval is wider than ``max_half_width`` (naming the interval and
+        what to change in the experiment); or the model explains less than
+        90 % of a channel on the held-out part.
+
+    References
+    ----------
+    L. Ljung, *System Identification: Theory for the User*, 2nd ed., Prentice
+    Hall, 1999, sec. 7.3 and 9.3. W. K. Newey and K. D. West, "A simple,
+    positive semi-definite, heteroskedasticity and autocorrelation consistent
+    covariance matrix", Econometrica 55(3), 703-708, 1987.
+
+    Examples
+    --------
+    Six seconds of a multisine on the stand-in of the paper's actuator
+    (:func:`~sea_impedance.deploy.simulate_open_loop`: Coulomb friction,
+    a one-sample delay, encoder quantization and noise), link clamped, only
+    ``tau_L`` logged, the drive's gains known:
+
+    >>> from sea_impedance import SEAParameters
+    >>> from sea_impedance.deploy import simulate_open_loop
+    >>> from sea_impedance.identify import RigLog, excitation, identify
+    >>> p = SEAParameters.paper()
+    >>> e = excitation(band_hz=(0.5, 40.0), duration=6.0, rate_hz=200.0)
+    >>> m = simulate_open_loop(p, e.omega_d, e.rate_hz).measured(seed=0)
+    >>> log = RigLog.from_arrays(m["t"], m["omega_d"], m["tau_L"])
+    >>> known = {n: getattr(p, n) for n in ("K_pv", "K_iv", "r", "K_g", "velocity_limit")}
+    >>> result = identify(log, known, friction=False)
+    >>> result.estimated, result.delay_samples
+    (('J_A', 'b_f', 'K_s'), 1)
+    >>> {n: f"{getattr(result.params, n):.3g}" for n in result.estimated}
+    {'J_A': '0.000692', 'b_f': '0.00723', 'K_s': '0.0484'}
+
+    ``J_A`` and ``K_s`` are the stand-in's (0.00069, 0.0484); without
+    ``friction=True`` its 0.01 Nm of Coulomb friction is read as damping, and
+    ``b_f`` comes out above its 0.0059, outside its own interval:
+
+    >>> [f"{v:.3g}" for v in result.interval("b_f")]
+    ['0.00718', '0.00728']
     """
     if not isinstance(log, RigLog):
         raise InvalidParameterError(f"log must be a RigLog (read_log(path)), got "

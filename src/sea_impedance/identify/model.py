@@ -68,12 +68,36 @@ def invariants(values: Mapping[str, float], *, motor_side: bool, link_moves: boo
 
     Parameters
     ----------
-    values : mapping
-        ``J_A, b_f, K_s, K_pv, K_iv``.
+    values : mapping of str to float
+        ``J_A`` (kg·m²), ``b_f`` (N·m/(rad/s)), ``K_s`` (N·m/rad), ``K_pv``
+        (N·m/(rad/s)), ``K_iv`` (N·m/rad); other keys are ignored.
     motor_side : bool
         ``phi_A`` or ``omega_A`` is logged.
     link_moves : bool
         ``phi_L`` is logged (the link is not clamped).
+
+    Returns
+    -------
+    numpy.ndarray
+        G1's normalized coefficients ``[K_s K_pv / J_A, K_s K_iv / J_A,
+        (b_f + K_pv) / J_A, (K_iv + K_s) / J_A]`` (N·m/(rad·s), N·m/(rad·s²),
+        1/s, 1/s²), then ``K_s`` (N·m/rad) when ``motor_side`` or
+        ``link_moves``, then ``K_iv / J_A`` (1/s²) when ``link_moves``: 4 to 6
+        numbers.
+
+    References
+    ----------
+    Yu & Zou (2017), Eqs. (2)-(3).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sea_impedance import SEAParameters
+    >>> v = SEAParameters.paper().to_dict()
+    >>> np.round(invariants(v, motor_side=False, link_moves=False), 3)
+    array([   3.206,   94.38 ,   74.783, 2020.145])
+    >>> invariants(v, motor_side=True, link_moves=True).size
+    6
     """
     J, b, Ks, Kp, Ki = (values[n] for n in DYNAMIC)
     out = [Ks * Kp / J, Ks * Ki / J, (b + Kp) / J, (Ki + Ks) / J]
@@ -102,7 +126,35 @@ def undetermined(unknown: Sequence[str], *, motor_side: bool, link_moves: bool
     """None when the log determines every ``unknown``, else the smallest sets to fix.
 
     Each returned tuple is a smallest set of the unknowns which, once known,
-    makes the rest determined.
+    makes the rest determined. The test is the rank of the Jacobian of
+    :func:`invariants` at a generic point (local identifiability); see
+    :func:`alternatives` for two actuators with the same invariants.
+
+    Parameters
+    ----------
+    unknown : sequence of str
+        The dynamic fields to estimate, a subset of :data:`DYNAMIC`.
+    motor_side : bool
+        ``phi_A`` or ``omega_A`` is logged.
+    link_moves : bool
+        ``phi_L`` is logged (the link is not clamped).
+
+    Returns
+    -------
+    list of tuple of str or None
+        None when every unknown is determined; else each smallest set of the
+        unknowns which, once known, determines the rest.
+
+    Examples
+    --------
+    With the link clamped and only ``tau_L`` logged, any one of the five
+    dynamic fields must be known; with the drive's gains known the rest is
+    determined:
+
+    >>> undetermined(DYNAMIC, motor_side=False, link_moves=False)
+    [('J_A',), ('b_f',), ('K_s',), ('K_pv',), ('K_iv',)]
+    >>> print(undetermined(["J_A", "b_f", "K_s"], motor_side=False, link_moves=False))
+    None
     """
     unknown = list(unknown)
     rank = _rank(unknown, motor_side, link_moves)
@@ -117,6 +169,10 @@ def undetermined(unknown: Sequence[str], *, motor_side: bool, link_moves: bool
 
 class Inputs:
     """The inputs of a log, transformed once, for many responses (one per parameter set).
+
+    The inputs act on the model of
+    :func:`~sea_impedance.model.plant.sea_matrices` (states ``phi_A``,
+    ``omega_A``, ``xi``), sampled exactly with their holds.
 
     Parameters
     ----------
@@ -136,11 +192,30 @@ class Inputs:
     -----
     Each response is the convolution of an input with the sampled model's
     impulse response, by FFT; the inputs' transforms are kept, so a response
-    costs one transform per output and input pair.
+    costs one transform per output and input pair. The signals given have one
+    length ``n``; at least one of them must be given.
+
+    References
+    ----------
+    L. Ljung, *System Identification: Theory for the User*, 2nd ed., 1999,
+    sec. 4.5 (sampling) and 7.3 (output error).
+
+    Examples
+    --------
+    One command, two actuators:
+
+    >>> import numpy as np
+    >>> from sea_impedance import SEAParameters
+    >>> p = SEAParameters.paper()
+    >>> inputs = Inputs(1e-3, np.ones(2000), delay=1)
+    >>> round(float(inputs.response(p)["tau_L"][-1]), 4)
+    0.0932
+    >>> round(float(inputs.response(p.replace(K_s=0.06))["tau_L"][-1]), 4)
+    0.1146
     """
 
     def __init__(self, dt: float, omega_d: np.ndarray | None, phi_L: np.ndarray | None = None,
-                 delay: int = 0, torque: np.ndarray | None = None):
+                 delay: int = 0, torque: np.ndarray | None = None) -> None:
         self.n = next(len(x) for x in (omega_d, phi_L, torque) if x is not None)
         self.dt = dt
         self.nfft = next_fast_len(2 * self.n - 1, real=True)
@@ -155,7 +230,24 @@ class Inputs:
 
     def response(self, params: Values, outputs: Sequence[str] = ("tau_L",)
                  ) -> dict[str, np.ndarray]:
-        """Each of ``outputs`` (``"tau_L"`` Nm, ``"phi_A"`` rad, ``"omega_A"`` rad/s), from rest."""
+        """Each of ``outputs`` (``"tau_L"`` Nm, ``"phi_A"`` rad, ``"omega_A"`` rad/s), from rest.
+
+        Parameters
+        ----------
+        params : SEAParameters or mapping of str to float
+            The actuator, or trial values of its dynamic fields ``J_A`` (kg·m²),
+            ``b_f`` (N·m/(rad/s)), ``K_s`` (N·m/rad), ``K_pv`` (N·m/(rad/s)) and
+            ``K_iv`` (N·m/rad); a mapping is not checked.
+        outputs : sequence of str
+            Any of ``"tau_L"``, ``"phi_A"``, ``"omega_A"``; default
+            ``("tau_L",)``.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Each output at the ``n`` samples: ``tau_L`` in Nm, ``phi_A`` in
+            rad, ``omega_A`` in rad/s.
+        """
         v = _numbers(params)
         A, B2, C, D2 = sea_matrices(*(v[n] for n in DYNAMIC))
         B = np.column_stack([B2, [0.0, 1.0 / v["J_A"], 0.0]])
@@ -184,11 +276,38 @@ def alternatives(values: Mapping[str, float], unknown: Sequence[str], *, motor_s
     100 times ``values`` in each unknown, for other solutions of
     ``invariants(...) == invariants(values)``; b_f may be 0, the others positive.
 
+    Parameters
+    ----------
+    values : mapping of str to float
+        The estimate: every dynamic field (units as in :func:`invariants`).
+    unknown : sequence of str
+        The estimated fields, which the search moves; the others stay.
+    motor_side : bool
+        ``phi_A`` or ``omega_A`` is logged.
+    link_moves : bool
+        ``phi_L`` is logged (the link is not clamped).
+    starts : int
+        Number of random starting points of the search (default 48).
+    seed : int
+        Seed of the starting points (default 0): the result is deterministic.
+
     Returns
     -------
     list of dict
         Each other solution (all dynamic fields), differing from ``values`` by
         more than 0.1 % in some unknown.
+
+    Examples
+    --------
+    With only ``J_A`` known and the link clamped, the paper's actuator and one
+    with ``K_s`` and ``K_iv`` swapped give the same G1:
+
+    >>> from sea_impedance import SEAParameters
+    >>> v = SEAParameters.paper().to_dict()
+    >>> other, = alternatives(v, ["b_f", "K_s", "K_pv", "K_iv"], motor_side=False,
+    ...                       link_moves=False, starts=8)
+    >>> {n: round(other[n], 4) for n in ("b_f", "K_s", "K_pv", "K_iv")}
+    {'b_f': 0.05, 'K_s': 1.3455, 'K_pv': 0.0016, 'K_iv': 0.0484}
     """
     from scipy.optimize import least_squares
 
@@ -234,10 +353,49 @@ def simulate(params: Values, omega_d: np.ndarray | None, phi_L: np.ndarray | Non
 
     The arguments are those of :class:`Inputs` and :meth:`Inputs.response`.
 
+    Parameters
+    ----------
+    params : SEAParameters or mapping of str to float
+        The actuator, or trial values of its dynamic fields ``J_A`` (kg·m²),
+        ``b_f`` (N·m/(rad/s)), ``K_s`` (N·m/rad), ``K_pv`` (N·m/(rad/s)) and
+        ``K_iv`` (N·m/rad); a mapping is not checked.
+    omega_d : numpy.ndarray or None
+        Logged command, rad/s, zero-order hold, reaching the servo ``delay``
+        samples after it was logged; None: no command.
+    phi_L : numpy.ndarray or None
+        Measured link position, rad (first-order hold); None for a clamped link.
+    dt : float
+        Sample period, s.
+    delay : int
+        Samples between logging a command and its reaching the servo.
+    outputs : sequence of str
+        Any of ``"tau_L"``, ``"phi_A"``, ``"omega_A"``; default ``("tau_L",)``.
+    torque : numpy.ndarray, optional
+        A torque acting on the motor side, Nm (first-order hold).
+
     Returns
     -------
     dict of str to numpy.ndarray
-        Each output at the samples.
+        Each output at the samples: ``tau_L`` in Nm, ``phi_A`` in rad,
+        ``omega_A`` in rad/s.
+
+    References
+    ----------
+    Yu & Zou (2017), Eqs. (1)-(3).
+
+    Examples
+    --------
+    A 1 rad/s step against the clamped link: the torque ramps at
+    ``K_s K_iv / (K_s + K_iv)`` N·m/s, G1's gain at low frequency:
+
+    >>> import numpy as np
+    >>> from sea_impedance import SEAParameters
+    >>> p = SEAParameters.paper()
+    >>> y = simulate(p, np.ones(2000), None, 1e-3, 0, outputs=("tau_L", "omega_A"))
+    >>> round(float(np.diff(y["tau_L"])[-1] / 1e-3), 4), round(p.K_s * p.K_iv / (p.K_s + p.K_iv), 4)
+    (0.0467, 0.0467)
+    >>> round(float(y["omega_A"][-1]), 4)
+    0.9653
     """
     return Inputs(dt, omega_d, phi_L, delay, torque).response(params, outputs)
 
@@ -286,6 +444,44 @@ def motor_velocity(params: Values, omega_d: np.ndarray, phi_L: np.ndarray | None
     motor turns). The fine grid places each reversal to a fraction of a
     sample; at the samples alone the sampled friction torque is off by up to a
     sample at every reversal, a model error that biases the fit.
+
+    Parameters
+    ----------
+    params : SEAParameters or mapping of str to float
+        The actuator, or trial values of its dynamic fields ``J_A`` (kg·m²),
+        ``b_f`` (N·m/(rad/s)), ``K_s`` (N·m/rad), ``K_pv`` (N·m/(rad/s)) and
+        ``K_iv`` (N·m/rad); a mapping is not checked.
+    omega_d : numpy.ndarray
+        Logged command, rad/s (held over each sample).
+    phi_L : numpy.ndarray or None
+        Measured link position, rad (interpolated linearly); None for a
+        clamped link.
+    dt : float
+        Sample period, s.
+    delay : int
+        Command delay, samples.
+    tau_c : float
+        Coulomb friction torque, Nm; 0 (default) for the linear model alone.
+    omega_c : float
+        Smoothing velocity of the friction, rad/s (0: a sign).
+    oversample : int
+        Sub-steps per sample of the fine grid (default
+        :data:`FRICTION_OVERSAMPLE`, 10).
+
+    Returns
+    -------
+    numpy.ndarray
+        The motor velocity ``omega_A``, rad/s, at ``len(omega_d) * oversample``
+        points spaced ``dt / oversample``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from sea_impedance import SEAParameters
+    >>> w = motor_velocity(SEAParameters.paper(), np.ones(2000), None, 1e-3, 0,
+    ...                    tau_c=0.01, omega_c=0.1)
+    >>> w.size, round(float(w[-1]), 4)
+    (20000, 0.9653)
     """
     cmd, phi, h = _fine(dt, omega_d, phi_L, oversample)
     omega = simulate(params, cmd, phi, h, delay * oversample,
@@ -307,6 +503,53 @@ def simulate_friction(params: Values, omega_d: np.ndarray, phi_L: np.ndarray | N
     until the loop's torque overcomes it, which no superposition of linear
     responses reproduces. About 20 microseconds a sample (10 substeps) as Python, a
     fiftieth of that compiled by numba (:mod:`sea_impedance.model.rk4`).
+
+    Parameters
+    ----------
+    params : SEAParameters or mapping of str to float
+        The actuator, or trial values of its dynamic fields ``J_A`` (kg·m²),
+        ``b_f`` (N·m/(rad/s)), ``K_s`` (N·m/rad), ``K_pv`` (N·m/(rad/s)) and
+        ``K_iv`` (N·m/rad); a mapping is not checked.
+    omega_d : numpy.ndarray
+        Logged command, rad/s, held over each sample and delayed by ``delay``
+        samples.
+    phi_L : numpy.ndarray or None
+        Measured link position, rad (interpolated linearly); None for a
+        clamped link.
+    dt : float
+        Sample period, s.
+    delay : int
+        Command delay, samples.
+    tau_c : float
+        Coulomb friction torque, Nm (0: the linear model).
+    omega_c : float
+        Smoothing velocity of the ``tanh``, rad/s (floored at 1e-12).
+    outputs : sequence of str
+        Any of ``"tau_L"``, ``"phi_A"``, ``"omega_A"``; default ``("tau_L",)``.
+    substeps : int
+        RK4 steps per sample (default :data:`FRICTION_OVERSAMPLE`, 10).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Each output at the samples, from rest: ``tau_L = K_s (phi_A - phi_L)``
+        in Nm, ``phi_A`` in rad, ``omega_A`` in rad/s.
+
+    Examples
+    --------
+    Without friction it is :func:`simulate`; 0.01 Nm of friction lowers the
+    torque of a 1 rad/s step:
+
+    >>> import numpy as np
+    >>> from sea_impedance import SEAParameters
+    >>> p = SEAParameters.paper()
+    >>> cmd = np.ones(2000)
+    >>> y0 = simulate_friction(p, cmd, None, 1e-3, 0, tau_c=0.0, omega_c=0.1)
+    >>> bool(np.allclose(y0["tau_L"], simulate(p, cmd, None, 1e-3, 0)["tau_L"], atol=1e-12))
+    True
+    >>> y = simulate_friction(p, cmd, None, 1e-3, 0, tau_c=0.01, omega_c=0.1)
+    >>> round(float(y0["tau_L"][-1]), 4), round(float(y["tau_L"][-1]), 4)
+    (0.0932, 0.0929)
     """
     v = _numbers(params)
     n = omega_d.size
@@ -323,7 +566,29 @@ def simulate_friction(params: Values, omega_d: np.ndarray, phi_L: np.ndarray | N
 
 
 def friction_shape(omega: np.ndarray, omega_c: float) -> np.ndarray:
-    """Direction of a unit Coulomb friction: ``-tanh(omega / omega_c)``, ``-sign`` at 0."""
+    """Direction of a unit Coulomb friction: ``-tanh(omega / omega_c)``, ``-sign`` at 0.
+
+    Parameters
+    ----------
+    omega : numpy.ndarray
+        Motor velocity, rad/s.
+    omega_c : float
+        Smoothing velocity, rad/s; ``-sign(omega)`` when it is not positive.
+
+    Returns
+    -------
+    numpy.ndarray
+        The friction per N·m of ``tau_c``, from -1 to 1, the shape of
+        ``omega``: it opposes the motion.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> friction_shape(np.array([-1.0, 0.0, 1.0]), 0.0)
+    array([ 1., -0., -1.])
+    >>> np.round(friction_shape(np.array([-1.0, 1.0]), 0.5), 3)
+    array([ 0.964, -0.964])
+    """
     return -np.tanh(omega / omega_c) if omega_c > 0 else -np.sign(omega)
 
 
@@ -333,6 +598,42 @@ def friction_response(params: Values, push: np.ndarray, dt: float,
     """The outputs at the samples for a Coulomb torque ``push`` (Nm per Nm of ``tau_c``).
 
     ``push`` is on the fine grid of :func:`motor_velocity` (same ``oversample``).
+
+    Parameters
+    ----------
+    params : SEAParameters or mapping of str to float
+        The actuator, or trial values of its dynamic fields ``J_A`` (kg·m²),
+        ``b_f`` (N·m/(rad/s)), ``K_s`` (N·m/rad), ``K_pv`` (N·m/(rad/s)) and
+        ``K_iv`` (N·m/rad); a mapping is not checked.
+    push : numpy.ndarray
+        Torque on the motor side per N·m of ``tau_c`` (e.g.
+        :func:`friction_shape` of :func:`motor_velocity`), on the fine grid:
+        ``oversample`` points per sample.
+    dt : float
+        Sample period, s.
+    outputs : sequence of str
+        Any of ``"tau_L"``, ``"phi_A"``, ``"omega_A"``.
+    oversample : int
+        Points of ``push`` per sample (default :data:`FRICTION_OVERSAMPLE`).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Each output at the samples, from rest, per N·m of ``tau_c``: ``tau_L``
+        in N·m/N·m, ``phi_A`` in rad/N·m, ``omega_A`` in (rad/s)/N·m.
+
+    Examples
+    --------
+    A constant push of -1 Nm on the clamped actuator settles at
+    ``-K_s / (K_s + K_iv)`` of torque (the velocity loop's integral holds the
+    motor):
+
+    >>> import numpy as np
+    >>> from sea_impedance import SEAParameters
+    >>> p = SEAParameters.paper()
+    >>> y = friction_response(p, -np.ones(20000), 1e-3, ("tau_L",))
+    >>> y["tau_L"].size, round(float(y["tau_L"][-1]), 4), round(-p.K_s / (p.K_s + p.K_iv), 4)
+    (2000, -0.0347, -0.0347)
     """
     fine = simulate(params, None, None, dt / oversample, 0, outputs=outputs, torque=push)
     return {name: y[::oversample] for name, y in fine.items()}

@@ -109,10 +109,40 @@ def _validation(log: RigLog, result: Identification, model: dict[str, np.ndarray
 def write_report(log: RigLog, result: Identification, out: str | Path) -> list[Path]:
     """Write ``bode.png``, ``residuals.png``, ``validation.png`` and ``report.html`` in ``out``.
 
+    The figures are those of the module docstring, drawn without a display
+    (``matplotlib.figure.Figure``, 110 dpi); the HTML page embeds them and
+    lists each parameter with its 95 % interval.
+
+    Parameters
+    ----------
+    log : RigLog
+        The whole log that was identified (fitted and held-out parts).
+    result : Identification
+        The result of :func:`~sea_impedance.identify.identify` on ``log``.
+    out : str or pathlib.Path
+        The folder to write into (created if needed; files of the same names
+        are overwritten).
+
     Returns
     -------
-    list of Path
-        The files written.
+    list of pathlib.Path
+        The files written: the three figures, then ``report.html``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from sea_impedance import SEAParameters
+    >>> from sea_impedance.deploy import simulate_open_loop
+    >>> from sea_impedance.identify import RigLog, excitation, identify
+    >>> p = SEAParameters.paper()
+    >>> e = excitation(band_hz=(0.5, 40.0), duration=6.0, rate_hz=200.0)
+    >>> m = simulate_open_loop(p, e.omega_d, e.rate_hz).measured(seed=0)
+    >>> log = RigLog.from_arrays(m["t"], m["omega_d"], m["tau_L"])
+    >>> known = {n: getattr(p, n) for n in ("K_pv", "K_iv", "r", "K_g", "velocity_limit")}
+    >>> result = identify(log, known, friction=False)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     [f.name for f in write_report(log, result, tmp)]
+    ['bode.png', 'residuals.png', 'validation.png', 'report.html']
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -79,7 +79,7 @@ VELOCITY_LIMIT_FACTOR = 5.0
 #: With a velocity limit, a velocity command above this many times the limit is a unit error
 #: (the command is limited to it; the margin allows the limiter's rounding).
 VELOCITY_COMMAND_MARGIN = 1.01
-#: |omega_d| >= SATURATION_LEVEL * limit is saturated; refused in more than SATURATION_SHARE of samples.
+#: ``|omega_d|`` >= SATURATION_LEVEL * limit is saturated; refused in more than SATURATION_SHARE of samples.
 SATURATION_LEVEL = 0.999
 SATURATION_SHARE = 0.01
 
@@ -106,6 +106,30 @@ class RigLog:
         Link position (rad; None: link clamped), motor position (rad), motor velocity (rad/s).
     source : str
         Where the data came from, quoted in error messages.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``t``, ``omega_d`` or ``tau_L`` is None, or a column is not an
+        array of numbers.
+
+    Examples
+    --------
+    Six seconds of the stand-in of the paper's actuator driven by a
+    multisine, link clamped (:func:`~sea_impedance.deploy.simulate_open_loop`):
+
+    >>> from sea_impedance import SEAParameters
+    >>> from sea_impedance.deploy import simulate_open_loop
+    >>> from sea_impedance.identify import RigLog, excitation
+    >>> p = SEAParameters.paper()
+    >>> e = excitation(band_hz=(0.5, 40.0), duration=6.0, rate_hz=200.0)
+    >>> m = simulate_open_loop(p, e.omega_d, e.rate_hz).measured(seed=0)
+    >>> log = RigLog.from_arrays(m["t"], m["omega_d"], m["tau_L"], phi_A=m["phi_A"])
+    >>> log.columns, log.link_clamped, round(log.rate_hz, 6), round(log.duration, 6)
+    (('t', 'omega_d', 'tau_L', 'phi_A'), True, 200.0, 6.0)
+    >>> part = log.segment(1.0, 3.0)
+    >>> part.t.size, part.source, float(part.t[0])
+    (400, '<memory>[1:3 s]', 0.0)
     """
 
     t: np.ndarray
@@ -167,6 +191,25 @@ class RigLog:
 
         The segment is not checked again; pass it to :func:`check_log` to apply
         the length checks to it.
+
+        Parameters
+        ----------
+        start : float
+            Start, s from the log's first sample (zero or positive).
+        stop : float
+            End (excluded), s from the log's first sample.
+
+        Returns
+        -------
+        RigLog
+            The same columns on those samples, ``source`` suffixed with
+            ``[start:stop s]``.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``start`` is negative or not finite, ``stop`` is not finite, or
+            no sample lies in ``[start, stop)``.
         """
         start = finite_float("segment start (s)", start, nonnegative=True)
         stop = finite_float("segment stop (s)", stop)
@@ -181,7 +224,19 @@ class RigLog:
         return RigLog(**data, source=f"{self.source}[{start:g}:{stop:g} s]")
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
-        """Write the present columns to ``path`` with repr-exact floats (``%.17g``); return the path."""
+        """Write the present columns to ``path`` with repr-exact floats (``%.17g``); return the path.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The CSV file to write (overwritten); its folder must exist.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``: a header row of :attr:`columns`, then one row per
+            sample, which :func:`read_log` reads back exactly.
+        """
         path = Path(path)
         table = np.column_stack([getattr(self, n) for n in self.columns])
         np.savetxt(path, table, fmt="%.17g", delimiter=",", header=",".join(self.columns), comments="")
@@ -192,7 +247,39 @@ class RigLog:
                     phi_L: _ArrayLike | None = None, phi_A: _ArrayLike | None = None,
                     omega_A: _ArrayLike | None = None, source: str = "<memory>",
                     velocity_limit: float | None = None) -> RigLog:
-        """Build a log from arrays (units as in the module docstring) and run :func:`check_log` on it."""
+        """Build a log from arrays (units as in the module docstring) and run :func:`check_log` on it.
+
+        Parameters
+        ----------
+        t : array_like
+            Sample times, s, strictly increasing at a fixed rate.
+        omega_d : array_like
+            Velocity command, rad/s.
+        tau_L : array_like
+            Interaction (spring) torque, Nm.
+        phi_L : array_like, optional
+            Link position, rad; None (default) for a clamped link.
+        phi_A : array_like, optional
+            Motor-side position, rad.
+        omega_A : array_like, optional
+            Motor velocity, rad/s.
+        source : str
+            Where the data came from, quoted in error messages.
+        velocity_limit : float, optional
+            Motor velocity limit, rad/s; enables the saturation check (see
+            :func:`check_log`).
+
+        Returns
+        -------
+        RigLog
+            The checked log.
+
+        Raises
+        ------
+        InvalidParameterError
+            If a required column is None or a column is not numeric, or at the
+            first failed check of :func:`check_log`.
+        """
         log = cls(t=t, omega_d=omega_d, tau_L=tau_L, phi_L=phi_L, phi_A=phi_A,  # type: ignore[arg-type]
                   omega_A=omega_A, source=str(source))  # type: ignore[arg-type]
         return check_log(log, velocity_limit=velocity_limit)
@@ -217,7 +304,33 @@ def check_log(log: RigLog, *, velocity_limit: float | None = None) -> RigLog:
     Raises
     ------
     InvalidParameterError
-        At the first failed check of the module docstring, naming the column, rows and fix.
+        At the first failed check of the module docstring, naming the column, rows and fix;
+        also if ``log`` is not a :class:`RigLog` or ``velocity_limit`` is not a positive
+        finite number.
+
+    Examples
+    --------
+    >>> from sea_impedance import SEAParameters
+    >>> from sea_impedance.deploy import simulate_open_loop
+    >>> from sea_impedance.identify import RigLog, excitation
+    >>> p = SEAParameters.paper()
+    >>> e = excitation(band_hz=(0.5, 40.0), duration=6.0, rate_hz=200.0)
+    >>> m = simulate_open_loop(p, e.omega_d, e.rate_hz).measured(seed=0)
+    >>> log = RigLog.from_arrays(m["t"], m["omega_d"], m["tau_L"], phi_A=m["phi_A"])
+    >>> check_log(log, velocity_limit=p.velocity_limit) is log
+    True
+
+    The same command logged in rpm:
+
+    >>> import math
+    >>> rpm = RigLog(t=log.t, omega_d=log.omega_d * 60 / (2 * math.pi), tau_L=log.tau_L)
+    >>> try:
+    ...     check_log(rpm, velocity_limit=p.velocity_limit)
+    ... except ValueError as err:
+    ...     print(err)
+    rig log '<memory>': omega_d (the velocity command) peaks at 105.042 rad/s, above the velocity
+    limit 44 rad/s that the command is limited to (in rpm it would peak at 11 rad/s, within the
+    limit; ...
     """
     return _check(log, velocity_limit, None)
 
@@ -375,6 +488,46 @@ def read_log(path: str | os.PathLike[str], *, velocity_limit: float | None = Non
     -------
     RigLog
         The checked log, with ``source`` set to ``str(path)``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the file does not exist, is a directory, is not UTF-8 or not a
+        readable CSV; is empty, has no header or no data rows; the header is
+        not comma-separated, has an empty, repeated or unknown name, or lacks
+        a required column; a row has the wrong number of cells or a cell that
+        is not a number; or at the first failed check of :func:`check_log`
+        (naming the CSV lines).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from sea_impedance import SEAParameters
+    >>> from sea_impedance.deploy import simulate_open_loop
+    >>> from sea_impedance.identify import RigLog, excitation
+    >>> p = SEAParameters.paper()
+    >>> e = excitation(band_hz=(0.5, 40.0), duration=6.0, rate_hz=200.0)
+    >>> m = simulate_open_loop(p, e.omega_d, e.rate_hz).measured(seed=0)
+    >>> log = RigLog.from_arrays(m["t"], m["omega_d"], m["tau_L"], phi_A=m["phi_A"])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = log.to_csv(Path(tmp) / "run.csv")
+    ...     back = read_log(path, velocity_limit=p.velocity_limit)
+    ...     print(back.columns, back.t.size, bool((back.tau_L == log.tau_L).all()))
+    ('t', 'omega_d', 'tau_L', 'phi_A') 1200 True
+
+    A misnamed column is refused, never ignored:
+
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp) / "run.csv"
+    ...     _ = path.write_text("t,omega_d,tau_l\\n0.0,1.0,0.1\\n", encoding="utf-8")
+    ...     try:
+    ...         read_log(path)
+    ...     except ValueError as err:
+    ...         print(err)
+    rig log '.../run.csv' is missing the required column(s) ['tau_L'] (found ['t', 'omega_d', 'tau_l']);
+    column 'tau_l' is not known, did you mean 'tau_L'?; the header must name ['t', 'omega_d', 'tau_L']
+    (case-sensitive).
     """
     src = f"rig log {str(path)!r}"
     ignore = {ignore_columns} if isinstance(ignore_columns, str) else {str(c).strip() for c in ignore_columns}

@@ -66,6 +66,60 @@ class ComparisonRow:
     over the models of the spec's uncertainty (:func:`~sea_impedance.robust_analysis`; the 2 Hz
     error and the margin also sampled at the loop rate, the band error in continuous time);
     ``loop_rate_hz`` is :func:`~sea_impedance.loop_rate_needed` (``inf`` above 20 kHz).
+    A controller that could not be made keeps its row, its figures NaN and the reason in
+    ``note``. The columns of ``compare.csv`` are :data:`CSV_COLUMNS`, these fields.
+
+    Parameters
+    ----------
+    controller : str
+        The controller's name, e.g. ``"DOB torque control"``.
+    kind : str
+        ``"paper"``, ``"baseline"``, ``"synthesis"`` or ``"limit"``.
+    tracking_error_Nm : float
+        Nominal steady-state peak tracking error on the spec's sinusoid (2 rad at
+        2 Hz by default), N·m.
+    worst_band_error_Nm : float
+        Nominal worst peak error over the tracking band (0-5 Hz by default), N·m.
+    peak_velocity_rad_s : float
+        Nominal steady-state peak velocity command, rad/s.
+    passivity_margin_deg : float
+        Nominal worst ``90 - |phase Z|`` over the passivity band, deg (negative:
+        not passive).
+    worst_model_error_Nm : float
+        Worst 2 Hz peak error over the models, continuous and sampled, N·m (for
+        the ``"limit"`` row, the lower bound).
+    worst_model_band_error_Nm : float
+        Worst band error over the models (continuous), N·m.
+    worst_passivity_margin_deg : float
+        Worst passivity margin over the models, continuous and sampled, deg.
+    worst_model_velocity_rad_s : float
+        Worst peak velocity command over the models, rad/s: on the spec's
+        broadband motion when it has one, else on the sinusoid.
+    worst_motion_error_Nm : float
+        Worst steady-state RMS error on the spec's hand motion over the models, N·m.
+    worst_motion_error_percent : float
+        That error in % of the RMS desired torque on the motion (NaN when that
+        torque is zero).
+    all_stable, all_passive : bool or None
+        Every model's loop stable, passive over the band; None where not judged.
+    order : int or None
+        The controller's number of states.
+    loop_rate_hz : float
+        The lowest loop rate that keeps the continuous-time figures, Hz (``inf``:
+        none of the candidates up to 20 kHz).
+    design_time_s : float
+        Time to make the controller (or the bound), s.
+    design : str
+        The path of its saved design JSON, empty when none was written.
+    note : str
+        Remarks: the tuned gains and whether their constraints held, a judgment
+        made in continuous time only, or why the controller was not made.
+
+    Examples
+    --------
+    >>> row = ComparisonRow("DOB torque control", "baseline", tracking_error_Nm=0.0302)
+    >>> row.peak_velocity_rad_s, row.all_stable
+    (nan, None)
     """
 
     controller: str
@@ -91,7 +145,24 @@ class ComparisonRow:
 
 @dataclass(frozen=True)
 class ComparisonCase:
-    """One target of the standard comparison: its name, the target and the spec it is judged on."""
+    """One target of the standard comparison: its name, the target and the spec it is judged on.
+
+    Parameters
+    ----------
+    name : str
+        The case's name, e.g. ``"stiffness-0.3"``.
+    target : ImpedanceTarget
+        The desired impedance (N·m/rad, N·m·s/rad, kg·m²).
+    spec : ImpedanceSpec
+        What the specification design must meet and what every controller is judged
+        on.
+
+    Examples
+    --------
+    >>> case = comparison_cases(SEAParameters.paper())[0]
+    >>> case.name, round(case.target.K_d, 5), case.spec.max_velocity_rad_s
+    ('stiffness-0.3', 0.01452, 16.9859)
+    """
 
     name: str
     target: ImpedanceTarget
@@ -103,11 +174,38 @@ def comparison_cases(params: SEAParameters, *, robust: float = 0.1,
     """The paper's three stiffness cases and two damping targets, each with its spec.
 
     The stiffness cases (K_d = 0.3, 0.6, 0.9 K_s) cap the velocity command at the
-    paper's simulated peak for that case (Table 2 of Yu and Zou 2017); the damping
-    targets are B_d = b_f at 0.6 K_s and the paper's general case (0.9 K_s,
-    0.5 b_f, 0.1 J_A), with the motor's own limit. Every spec has
-    ``+-robust`` on J_A, b_f, K_s, K_pv, K_iv, 1 kHz with one sample of delay and
-    ``samples`` random models beside the vertices.
+    paper's simulated peak for that case (16.99, 9.81 and 2.42 rad/s, Section 4
+    "Simulation and results"); the damping targets are B_d = b_f at 0.6 K_s and the
+    paper's general case (0.9 K_s, 0.5 b_f, 0.1 J_A), with the motor's own limit.
+    Every spec is :meth:`ImpedanceSpec.for_actuator
+    <sea_impedance.model.spec.ImpedanceSpec.for_actuator>` with ``+-robust`` on J_A,
+    b_f, K_s, K_pv, K_iv, 1 kHz with one sample of delay and ``samples`` random
+    models beside the vertices.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    robust : float
+        Relative half-width of the uncertainty on each dynamic parameter
+        (dimensionless, 0.1 = +-10 %); default 0.1.
+    samples : int
+        Random models checked beside the vertices; default 8.
+
+    Returns
+    -------
+    list of ComparisonCase
+        ``stiffness-0.3``, ``stiffness-0.6``, ``stiffness-0.9``, ``damping-1.0bf``
+        and ``general``, in that order.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``robust`` or ``samples`` is refused by the specification's checks.
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4 (the cases and their simulated peaks).
 
     Examples
     --------
@@ -132,7 +230,29 @@ def comparison_cases(params: SEAParameters, *, robust: float = 0.1,
 
 def row_json(row: ComparisonRow) -> dict[str, Any]:
     """A row as JSON-ready values: NaN as None, a loop rate above every candidate as
-    ``"> 20000"``."""
+    ``"> 20000"``.
+
+    Parameters
+    ----------
+    row : ComparisonRow
+        The row.
+
+    Returns
+    -------
+    dict of str to value
+        Every field by name (the :data:`CSV_COLUMNS`), in the fields' units; a
+        non-finite float as None, an infinite ``loop_rate_hz`` as the string
+        ``"> 20000"`` (the largest candidate rate, Hz).
+
+    Examples
+    --------
+    >>> import math
+    >>> row = ComparisonRow("limit", "limit", math.nan, worst_model_error_Nm=0.0012,
+    ...                     loop_rate_hz=math.inf)
+    >>> out = row_json(row)
+    >>> out["tracking_error_Nm"], out["worst_model_error_Nm"], out["loop_rate_hz"]
+    (None, 0.0012, '> 20000')
+    """
     from ..analysis.robust import LOOP_RATES_HZ
 
     out: dict[str, Any] = {}
@@ -199,23 +319,63 @@ def compare_controllers(params: SEAParameters, target: ImpedanceTarget,
                         progress: Callable[[str], None] | None = None) -> list[ComparisonRow]:
     """Design and judge the paper's, the baseline and the specification controllers.
 
+    The rows, in order: the mixed H2/H-infinity design at the bounds it derives; the
+    PI cascade with feedforward, the PI cascade with the passivity rule's gains
+    (stiffness targets only) and the DOB with a practitioner's gains; the same three
+    tuned for ``spec``; the specification design; and, when that was made, the limit
+    of the best feedforward for its feedback. A controller that cannot be made (a package error)
+    keeps its row with the reason in ``note``, and the comparison goes on. It takes a
+    minute or more (the tuning and the specification design dominate).
+
     Parameters
     ----------
-    params, target : SEAParameters, ImpedanceTarget
-        The actuator and the desired impedance.
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
     spec : ImpedanceSpec, optional
         What the specification design must meet and what every controller
         is judged on (hand motion, bands, loop rate, uncertainty); default
-        :class:`ImpedanceSpec`.
-    out_dir : path, optional
+        :meth:`ImpedanceSpec.for_actuator(params)
+        <sea_impedance.model.spec.ImpedanceSpec.for_actuator>`.
+    out_dir : str or Path, optional
         Writes ``compare.csv``, ``designs/<controller>.json``,
-        ``impedance.png`` and ``compare.html`` there.
+        ``impedance.png`` and ``compare.html`` there (created if needed); default
+        None: nothing written.
     progress : callable, optional
-        Called with a line of text per controller.
+        Called with a line of text per step (designing, judging) of each
+        controller; default None.
 
     Returns
     -------
     list of ComparisonRow
+        One per controller, in the order above.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``params`` is not an :class:`~sea_impedance.SEAParameters`, ``target`` not
+        an :class:`~sea_impedance.ImpedanceTarget` or ``spec`` not an
+        :class:`~sea_impedance.model.spec.ImpedanceSpec`.
+
+    See Also
+    --------
+    comparison_cases : The standard targets and their specs.
+
+    References
+    ----------
+    Yu & Zou (2017), Section 3 (the mixed design) and Section 4 (the hand motion,
+    relaxed passivity).
+
+    Examples
+    --------
+    The arguments are checked before anything is designed; a full comparison is
+    ``compare_controllers(params, target, spec, out_dir="compare/")``.
+
+    >>> compare_controllers(SEAParameters.paper(), 0.6 * 0.0484)
+    Traceback (most recent call last):
+    ...
+    sea_impedance.errors.InvalidParameterError: target must be an ImpedanceTarget, got float.
     """
     from ..analysis.limits import tracking_error_bound
     from ..design.mixed import design_impedance_controller

@@ -24,7 +24,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -40,6 +40,10 @@ from ..model.paper import (
 )
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.weights import Weights
+
+if TYPE_CHECKING:
+    from ..analysis.frequency import PassivityReport
+    from ..analysis.simulation import SimulationMetrics, SimulationResult
 
 __all__ = ["CaseOutcome", "GeneralCaseDesign", "design_general_case", "reproduce_paper",
            "GENERAL_CASE_GAMMA_U", "GENERAL_CASE_CUTOFFS_HZ"]
@@ -68,7 +72,52 @@ class SweepPoint:
 
 @dataclass(frozen=True)
 class GeneralCaseDesign:
-    """The general impedance case: why the paper's weights fail, and the fix."""
+    r"""The general impedance case: why the paper's weights fail, and the fix.
+
+    Made by :func:`design_general_case`.
+
+    Parameters
+    ----------
+    floor_with_paper_weights : FloorReport
+        The H-infinity floor of the error channel with the paper's weights
+        (:func:`~sea_impedance.design.diagnostics.feedthrough_floor`): 17.25 on the
+        paper's platform, the feedthrough :math:`M_d \cdot 500^2` N·m/rad of the
+        desired torque.
+    paper_weights_error : str
+        The message of the design with the paper's weights at ``gamma_e = 1``
+        (refused as infeasible), or ``"(unexpectedly feasible)"``.
+    sweep : tuple of sea_impedance.workflows.reproduce.SweepPoint
+        One entry per candidate cutoff: the cutoff (Hz), the verified H-infinity
+        and H2 norms, the steady-state max tracking error (N·m) and velocity
+        command (rad/s) of the simulated hand motion, or the failure message.
+    cutoff_hz : float
+        The cutoff kept for the W_e roll-off, Hz.
+    order : int
+        The roll-off's order.
+    weights : Weights
+        The paper's weights with W_e rolled off at ``cutoff_hz``.
+    result : ImpedanceDesign
+        The design at those weights, H-infinity norm minimized under ``gamma_u``.
+    gamma_u : float
+        The H2 bound of the design.
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4 and Table 1 (the general case,
+    :math:`W_\varphi = (500/(s+500))^2`), Eq. (20) (W_e).
+
+    Examples
+    --------
+    The floor the first field reports (the design itself, :func:`design_general_case`,
+    takes minutes):
+
+    >>> from sea_impedance.design.diagnostics import feedthrough_floor
+    >>> from sea_impedance.model.paper import paper_case
+    >>> p = SEAParameters.paper()
+    >>> target = paper_case("general").target(p)
+    >>> round(feedthrough_floor(p, target, Weights.paper(p, target)).floor, 2)
+    17.25
+    """
 
     floor_with_paper_weights: FloorReport
     paper_weights_error: str
@@ -82,15 +131,70 @@ class GeneralCaseDesign:
 
 @dataclass(frozen=True)
 class CaseOutcome:
-    """Everything computed for one case."""
+    r"""Everything computed for one case of :func:`reproduce_paper`.
+
+    Parameters
+    ----------
+    case : PaperCase
+        The paper's case and its published figures.
+    target : ImpedanceTarget
+        The desired impedance on the actuator.
+    weights : Weights
+        The weights designed with.
+    result : ImpedanceDesign
+        The design.
+    simulation : SimulationResult
+        The simulated hand motion :math:`\varphi_L = 2 \sin(2 \pi \cdot 2 t)` rad,
+        40 s (``SIM_DURATION_S``).
+    metrics : SimulationMetrics
+        Its steady-state figures (max tracking error in N·m, max velocity command
+        in rad/s, ...).
+    passivity : PassivityReport
+        The rendered impedance's passivity, relaxed to the band 0-``band_hz`` Hz.
+    gamma_e : float or None
+        The H-infinity bound asked (Eq. (15)); None: minimized.
+    gamma_u : float or None
+        The H2 bound asked (Eq. (16)); None: minimized.
+    notes : tuple of str
+        Remarks on the case, e.g. how the general case's weights were fixed;
+        default empty.
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4.
+
+    Examples
+    --------
+    The paper's 0.9 K_s case, as :func:`reproduce_paper` computes it:
+
+    >>> from sea_impedance.analysis.frequency import passivity
+    >>> from sea_impedance.analysis.simulation import simulate
+    >>> from sea_impedance.loop import closed_loop_physical
+    >>> from sea_impedance.model.motion import Sinusoid
+    >>> from sea_impedance.model.paper import paper_case
+    >>> p, case = SEAParameters.paper(), paper_case("stiffness-0.9")
+    >>> target = case.target(p)
+    >>> w = Weights.paper(p, target)
+    >>> design = design_impedance_controller(p, target, weights=w, gamma_e=case.gamma_e,
+    ...                                      gamma_u=case.gamma_u)
+    >>> sim = simulate(design, Sinusoid(), params=p, target=target, weights=w,
+    ...                duration=SIM_DURATION_S)
+    >>> loop = closed_loop_physical(design, params=p, target=target, weights=w)
+    >>> outcome = CaseOutcome(case, target, w, design, sim, sim.metrics(),
+    ...                       passivity(loop, f_max_hz=5.0), case.gamma_e, case.gamma_u)
+    >>> round(outcome.metrics.max_tracking_error, 4), case.sim_max_error   # N·m
+    (0.005, 0.006)
+    >>> bool(outcome.passivity.relaxed_passive)
+    True
+    """
 
     case: PaperCase
     target: ImpedanceTarget
     weights: Weights
     result: ImpedanceDesign
-    simulation: Any
-    metrics: Any
-    passivity: Any
+    simulation: SimulationResult
+    metrics: SimulationMetrics
+    passivity: PassivityReport
     gamma_e: float | None
     gamma_u: float | None
     notes: tuple[str, ...] = field(default=())
@@ -119,13 +223,57 @@ def design_general_case(params: SEAParameters, *, order: int = 2,
                         cutoffs_hz: tuple[float, ...] = GENERAL_CASE_CUTOFFS_HZ,
                         gamma_u: float = GENERAL_CASE_GAMMA_U,
                         progress: Callable[[str], None] | None = None) -> GeneralCaseDesign:
-    """Diagnose the paper's general case and design it with well-posed weights.
+    r"""Diagnose the paper's general case and design it with well-posed weights.
 
-    For each candidate cutoff the W_e roll-off is applied, the H-infinity norm
-    of the error channel is minimized under ``||T_{w,W_u u}||_2 <= gamma_u``,
-    and the paper's hand motion is simulated; the cutoff with the smallest
-    steady-state tracking error whose velocity command stays within the motor
-    limit is kept.
+    With the paper's weights the case is ill posed: the feedthrough of the desired
+    torque gives the error channel an H-infinity floor (17.25 on the paper's
+    platform), and the design at ``gamma_e = 1`` is refused. For each candidate
+    cutoff the W_e roll-off is applied, the H-infinity norm of the error channel is
+    minimized under :math:`\|T_{w \tilde u}\|_2 \le` ``gamma_u``, and the paper's
+    hand motion is simulated; the cutoff with the smallest steady-state tracking
+    error whose velocity command stays within the motor limit is kept. Each
+    candidate's design takes minutes.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    order : int
+        Order of the W_e roll-off low-pass; default 2.
+    cutoffs_hz : tuple of float
+        Candidate cutoffs of the roll-off, Hz; default
+        :data:`GENERAL_CASE_CUTOFFS_HZ` (2, 3, 5, 8).
+    gamma_u : float
+        Bound on :math:`\|T_{w \tilde u}\|_2` (Eq. (16)); default
+        :data:`GENERAL_CASE_GAMMA_U` (43.4, the paper's bound for 0.3 K_s).
+    progress : callable, optional
+        Called with a line of text per step; default None.
+
+    Returns
+    -------
+    GeneralCaseDesign
+        The floor, the sweep and the design kept.
+
+    Raises
+    ------
+    InfeasibleSpecificationError
+        If no cutoff gives a design whose velocity command stays within
+        ``params.velocity_limit`` (a candidate that fails is recorded in the sweep,
+        not raised).
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4 (the general case, K_d = 0.9 K_s, B_d = 0.5 b_f,
+    M_d = 0.1 J_A) and Eq. (15)-(16), (20).
+
+    Examples
+    --------
+    With no candidate cutoff only the diagnosis runs, and nothing is kept:
+
+    >>> design_general_case(SEAParameters.paper(), cutoffs_hz=())
+    Traceback (most recent call last):
+    ...
+    sea_impedance.errors.InfeasibleSpecificationError: no W_e roll-off ... tried cutoffs [] Hz.
     """
     say = progress or (lambda _m: None)
     case = next(c for c in PAPER_CASES if c.name == "general")
@@ -284,31 +432,69 @@ def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
                     compare_samples: int = 8) -> dict[str, Any]:
     """Run the paper's four cases and write the results to ``out_dir``.
 
+    The three stiffness cases are designed at the paper's bounds with its weights,
+    the general case by :func:`design_general_case`; each is simulated on the
+    paper's hand motion and checked for relaxed passivity. The side-by-side table
+    (``format_table``) and the general case's diagnosis are printed on stdout, the
+    progress on stderr. The whole
+    run takes minutes, more with ``compare``.
+
     Parameters
     ----------
-    out_dir : path
-        Where ``results.json``, the figures and ``report.html`` go.
+    out_dir : str or Path
+        Where ``results.json``, the figures and ``report.html`` go (created if
+        needed).
     params : SEAParameters, optional
         The actuator; default the paper's Table 1.
     progress : bool
-        Print a line per step.
+        Print a line per step on stderr; default True.
     band_hz : float
-        Upper end of the relaxed passivity band, Hz.
+        Upper end of the relaxed passivity band, Hz; default 5.
     figures : bool
-        Write the figures (and embed them in the report).
+        Write the figures (and embed them in the report); default True.
     compare : bool or tuple of str
         Also compare every controller side by side
         (:func:`~sea_impedance.workflows.compare.compare_controllers`) on the
         targets of :func:`~sea_impedance.workflows.compare.comparison_cases`
         (True: all five; a tuple: those named), writing
-        ``compare/<case>/`` and a section of the report.
+        ``compare/<case>/`` and a section of the report; default False.
     compare_samples : int
-        Random models beside the vertices for the comparison.
+        Random models beside the vertices for the comparison; default 8.
 
     Returns
     -------
     dict
-        The content of ``results.json``.
+        The content of ``results.json``: the actuator, the hand motion, one entry
+        per case (bounds asked and verified, simulated errors in N·m and velocities
+        in rad/s beside the paper's, passivity, the controller's matrices), the
+        general case's diagnosis, the figures' names and captions, and the
+        comparison when asked.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``compare`` names a case that is not one of
+        :func:`~sea_impedance.workflows.compare.comparison_cases` (checked before
+        anything is designed).
+    InfeasibleSpecificationError
+        If a case cannot be designed (:func:`design_general_case`).
+
+    References
+    ----------
+    Yu & Zou (2017), Section 4, Table 1, Eq. (15)-(16); Scherer (1995), "Mixed
+    H2/H-infinity control", in Trends in Control: A European Perspective
+    (the suboptimal problem of the stiffness cases).
+
+    Examples
+    --------
+    The case names of ``compare`` are checked first:
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     reproduce_paper(folder, compare=("stiffness-0.5",), progress=False)
+    Traceback (most recent call last):
+    ...
+    sea_impedance.errors.InvalidParameterError: compare names unknown cases ['stiffness-0.5']; choose from ...
     """
     say = _progress(progress)
     params = params if params is not None else SEAParameters.paper()
@@ -322,7 +508,7 @@ def reproduce_paper(out_dir: str | Path, *, params: SEAParameters | None = None,
         target = case.target(params)
         if case.is_stiffness:
             weights = Weights.paper(params, target)
-            # The paper's suboptimal problem (eq. 13-14): any stabilizing controller
+            # The paper's suboptimal problem (eq. 15-16): any stabilizing controller
             # meeting both bounds, as in Scherer (1995).
             result = design_impedance_controller(params, target, weights=weights,
                                                  gamma_e=case.gamma_e, gamma_u=case.gamma_u)
@@ -456,7 +642,7 @@ def _write_figures(outcomes: list[CaseOutcome], general: GeneralCaseDesign | Non
          "the sensitivity |S| = |e/e_open| of the torque-matching error to the controller "
          "(solid), in dB over frequency. Below 0 dB the error is smaller than with the "
          "controller switched off (omega_d = 0); |S| staying under the dotted bound "
-         "gamma_e/|W_e e_open| is what the H-infinity constraint (eq. 13) guarantees, so the gap "
+         "gamma_e/|W_e e_open| is what the H-infinity constraint (eq. 15) guarantees, so the gap "
          "between the two is the margin left in the design."),
         ("figure6_stiffness_simulations.png",
          lambda: F.figure6([(title(o), o.simulation) for o in stiff]),

@@ -44,7 +44,7 @@ DEFAULT_KD_FRACTION = 0.6
 SPEC_GROUP = "specification mode (any of these: design for the specification, no gamma needed)"
 
 _ACTUATOR = "actuator and target"
-_BOUNDS = "norm bounds (paper eq. 13-14)"
+_BOUNDS = "norm bounds (paper eq. 15-16)"
 _WEIGHTS = ("weights (by default Weights.for_actuator: the paper's Table 1 scaled to the "
             "actuator's bandwidth, W_u = 1/velocity limit)")
 
@@ -67,8 +67,42 @@ def _asked(flag: str, metavar: str, help: str, group: str, **more: Any) -> dict[
 
 @dataclass(frozen=True)
 class DesignSpec:
-    """The actuator, target, weights and bounds a request resolves to (the mixed design's
-    inputs), and a name for messages."""
+    r"""The actuator, target, weights and bounds a request resolves to (the mixed design's
+    inputs), and a name for messages.
+
+    Made by :meth:`DesignRequest.design_spec` (or, for a saved design, by
+    :func:`given_design`); :func:`design_from_spec` designs it.
+
+    Parameters
+    ----------
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance :math:`P_d(s) = M_d s^2 + B_d s + K_d` (N·m/rad,
+        N·m·s/rad, kg·m²).
+    weights : Weights
+        The weights of the generalized plant (W_e, W_u, W_d, W_n, W_phi).
+    gamma_e : float or None
+        Bound on :math:`\|T_{w \tilde e}\|_\infty`, the weighted error channel
+        (Eq. (15)); None: none given.
+    gamma_u : float or None
+        Bound on :math:`\|T_{w \tilde u}\|_2`, the weighted motor-effort channel
+        (Eq. (16)); None: none given. With neither bound the design chooses them
+        (:func:`~sea_impedance.design.mixed.design_impedance_controller`).
+    name : str
+        A short label for messages, e.g. ``"K_d=0.6K_s"``.
+
+    References
+    ----------
+    Yu & Zou (2017), Eq. (6) (the target), Eq. (15)-(16) (the bounds), Table 1
+    (the weights).
+
+    Examples
+    --------
+    >>> spec = DesignRequest(kd_fraction=0.3).design_spec()
+    >>> spec.name, round(spec.target.K_d, 5), spec.gamma_e, spec.gamma_u
+    ('K_d=0.3K_s', 0.01452, None, None)
+    """
 
     params: SEAParameters
     target: ImpedanceTarget
@@ -80,16 +114,95 @@ class DesignSpec:
 
 @dataclass(frozen=True)
 class DesignRequest:
-    """The options of one design, by the names of ``sea-impedance design``'s options.
+    r"""The options of one design, by the names of ``sea-impedance design``'s options.
 
-    Every field but :attr:`spec` declares its command-line option; :attr:`spec`
+    Every field but ``spec`` declares its command-line option (its flag is the
+    field's name with dashes: ``kd_fraction`` is ``--kd-fraction``); ``spec``
     holds the specification options given (``--robust``, ``--rate``, ...: the
     :class:`~sea_impedance.model.spec.ImpedanceSpec` fields that declare one), by
     option name. Any of those asks for the specification design
     (:func:`~sea_impedance.design_for_spec`); none, the mixed H2/H-infinity design.
+    A field left at None takes the default its option's help states.
 
-    >>> DesignRequest.from_options({"kd_fraction": 0.3, "robust": 0.1}).spec
+    Parameters
+    ----------
+    params : Path or None
+        The actuator's TOML file (keys: the :class:`~sea_impedance.SEAParameters`
+        fields; an ``[uncertainty]`` table asks for the specification mode). Default
+        None: the paper's Table 1.
+    kd_fraction : float or None
+        Virtual stiffness :math:`K_d` as a fraction of :math:`K_s` (dimensionless).
+        Default None: :data:`DEFAULT_KD_FRACTION` (0.6), unless ``kd`` is given.
+    bd_fraction : float
+        Virtual damping :math:`B_d` as a fraction of :math:`b_f` (dimensionless);
+        default 0.
+    md_fraction : float
+        Virtual inertia :math:`M_d` as a fraction of :math:`J_A` (dimensionless);
+        default 0.
+    kd : float or None
+        Virtual stiffness :math:`K_d`, N·m/rad, instead of ``kd_fraction`` (not both).
+    gamma_e : float or None
+        Bound on :math:`\|T_{w \tilde e}\|_\infty` (Eq. (15)); alone, the H2 norm is
+        minimized under it. With neither bound (the mixed design), the paper's bounds
+        for its stiffness cases on its platform, else 1.5 times the lowest H-infinity
+        norm reachable (3 or 10 times if no controller of finite H2 norm is found
+        there), with the H2 norm minimized.
+    gamma_u : float or None
+        Bound on :math:`\|T_{w \tilde u}\|_2` (Eq. (16)); alone, the H-infinity norm
+        is minimized under it.
+    epsilon : float or None
+        W_e's low-frequency error ratio :math:`\varepsilon` (dimensionless, > 0);
+        default Table 1's 0.005.
+    peak_sensitivity : float or None
+        W_e's peak sensitivity :math:`M` (dimensionless, > 0; W_e's high-frequency
+        gain is 1/M); default Table 1's 1.
+    bandwidth : float or None
+        W_e's bandwidth :math:`\omega_0`, rad/s; default Table 1's 60 rad/s times
+        the actuator's velocity-loop frequency over the paper's 44.9 rad/s.
+    we_rolloff_hz : float or None
+        Multiply W_e by a low-pass at this frequency, Hz (removes the H-infinity
+        floor of a feedthrough, as in the paper's general case); default None: none.
+    we_rolloff_order : int
+        Order of that low-pass; default 2.
+    wd : float or None
+        Disturbance weight :math:`W_d`, rad/s; default Table 1's 0.1.
+    wn : float or None
+        Noise weight :math:`W_n`, rad; default Table 1's 0.1.
+    wphi_cutoff : float or None
+        Cutoff of the low-pass :math:`W_\varphi` used when :math:`B_d` or
+        :math:`M_d` > 0, rad/s; default Table 1's 500 rad/s scaled as ``bandwidth``.
+    track_warning : float or None
+        Tracking error, in % of the desired torque, from which the design's metrics
+        warn that it does not track; default None: the metrics' own (10 %).
+    spec : tuple of (str, value)
+        The specification options given, ``(name, value)`` by option name (e.g.
+        ``("robust", 0.1)``, ``("motion_band", (0.1, 3.0))``); default empty. Kept in
+        the declared order, lists as tuples, None values dropped.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``spec`` names an option that is not a specification option, or a value
+        (of ``spec`` or of a field) is not of its option's kind: a finite number, an
+        integer, a file path, or the option's count of numbers.
+
+    See Also
+    --------
+    design_from_request : The design a request asks for.
+    request_option_table : Every option by name.
+
+    References
+    ----------
+    Yu & Zou (2017), Eq. (6) (the target), Eq. (15)-(16) (the bounds), Eq. (20)
+    and Table 1 (the weights).
+
+    Examples
+    --------
+    >>> request = DesignRequest.from_options({"kd_fraction": 0.3, "robust": 0.1})
+    >>> request.spec
     (('robust', 0.1),)
+    >>> request.options()
+    {'kd_fraction': 0.3, 'robust': 0.1}
     """
 
     params: Path | None = field(default=None, metadata=_asked(
@@ -168,9 +281,44 @@ class DesignRequest:
     def from_options(cls, values: Mapping[str, Any], *, source: str = "the request",
                      by_flag: bool = False) -> DesignRequest:
         """A request from option names (underscored: ``kd_fraction``, ``robust``, ...) and
-        values; None means not given. Unknown names and values of the wrong kind are
-        refused with the option's name (its flag, ``--gamma-e``, with ``by_flag``) and
-        what it takes."""
+        values; None means not given.
+
+        Unknown names and values of the wrong kind are refused with the option's name
+        (its flag, ``--gamma-e``, with ``by_flag``) and what it takes. A path option
+        takes a string as a :class:`~pathlib.Path`, a float field of the request's
+        own an integer as a float.
+
+        Parameters
+        ----------
+        values : mapping of str to value
+            Option names (the keys of :func:`request_option_table`) to their values, in
+            the options' own units (see :class:`DesignRequest`).
+        source : str
+            Where the values come from, for the messages; default ``"the request"``.
+        by_flag : bool
+            Name an option by its flag (``--gamma-e``) in the messages rather than by
+            its name (``gamma_e``); default False.
+
+        Returns
+        -------
+        DesignRequest
+            The request.
+
+        Raises
+        ------
+        InvalidParameterError
+            If a name is not an option (the message suggests the closest), or a value
+            is not of its option's kind.
+
+        Examples
+        --------
+        >>> DesignRequest.from_options({"kd": 0.02, "gamma_e": 0.05}).options()
+        {'kd': 0.02, 'gamma_e': 0.05}
+        >>> DesignRequest.from_options({"kd_frac": 0.3})
+        Traceback (most recent call last):
+        ...
+        sea_impedance.errors.InvalidParameterError: the request: 'kd_frac' ... did you mean 'kd_fraction'? ...
+        """
         table = request_option_table()
         own: dict[str, Any] = {}
         spec: list[tuple[str, Any]] = []
@@ -188,13 +336,40 @@ class DesignRequest:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> DesignRequest:
-        """A request from a TOML file whose keys are option names, as in a sweep grid but
-        one value each; ``params`` is relative to the file::
+        r"""A request from a TOML file whose keys are option names.
+
+        As in a sweep grid, but one value each; ``params`` is relative to the file::
 
             params = "my_sea.toml"
             kd_fraction = 0.5
             robust = 0.1
             motion_band = [0.1, 3.0]
+
+        Parameters
+        ----------
+        path : str or Path
+            The request file.
+
+        Returns
+        -------
+        DesignRequest
+            The request its keys make (:meth:`from_options`).
+
+        Raises
+        ------
+        InvalidParameterError
+            If the file is missing, not UTF-8 or not valid TOML, or a key or value is
+            refused by :meth:`from_options`.
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> from pathlib import Path
+        >>> with tempfile.TemporaryDirectory() as folder:
+        ...     path = Path(folder) / "request.toml"
+        ...     _ = path.write_text("kd_fraction = 0.5\nrobust = 0.1\n")
+        ...     DesignRequest.from_toml(path).options()
+        {'kd_fraction': 0.5, 'robust': 0.1}
         """
         path = Path(path)
         data = read_toml(path, "request file")
@@ -203,7 +378,15 @@ class DesignRequest:
         return cls.from_options(data, source=f"request file {str(path)!r}")
 
     def options(self) -> dict[str, Any]:
-        """The options given (those that differ from the declared defaults), by name."""
+        """The options given (those that differ from the declared defaults), by name.
+
+        Returns
+        -------
+        dict of str to value
+            The request's own fields that differ from their defaults, then the
+            specification options of ``spec``; :meth:`from_options` of it gives this
+            request back.
+        """
         defaults = request_defaults(DesignRequest)
         out = {o.dest: getattr(self, o.field) for o in request_options(DesignRequest)
                if getattr(self, o.field) != defaults[o.field]}
@@ -211,7 +394,28 @@ class DesignRequest:
         return out
 
     def design_spec(self) -> DesignSpec:
-        """The actuator, target, weights and bounds of the request, validated."""
+        """The actuator, target, weights and bounds of the request, validated.
+
+        The actuator is read from ``params`` (default the paper's Table 1); the target
+        is :math:`K_d` = ``kd`` or ``kd_fraction`` :math:`K_s` (default 0.6 :math:`K_s`),
+        :math:`B_d` = ``bd_fraction`` :math:`b_f`, :math:`M_d` = ``md_fraction``
+        :math:`J_A`; the weights are
+        :meth:`Weights.for_actuator <sea_impedance.model.weights.Weights.for_actuator>`
+        with the weight options given, W_e rolled off at ``we_rolloff_hz`` if given
+        (:func:`~sea_impedance.design.diagnostics.roll_off_error_weight`).
+
+        Returns
+        -------
+        DesignSpec
+            The inputs of the mixed design, with the bounds as given (None when not).
+
+        Raises
+        ------
+        InvalidParameterError
+            If both ``kd`` and ``kd_fraction`` are given, or the parameter file, the
+            target or a weight is refused by its own checks (a
+            :class:`~sea_impedance.errors.WeightError` for a weight).
+        """
         from ..model.parameters import ImpedanceTarget, SEAParameters
         from ..model.weights import Weights
 
@@ -248,7 +452,38 @@ class DesignRequest:
         A ``params`` file with an ``[uncertainty]`` table (as ``identify`` writes) asks
         for the specification mode by itself, robust to that table; bounds
         (``--gamma-e``, ``--gamma-u``) with such a file are refused, since they would
-        ignore the table. Defaults come from ``params`` (:meth:`ImpedanceSpec.for_actuator`).
+        ignore the table. ``robust`` is the relative half-width of a uniform
+        uncertainty box on the dynamic parameters.
+
+        Parameters
+        ----------
+        params : SEAParameters or None
+            The actuator the unset fields default from
+            (:meth:`ImpedanceSpec.for_actuator
+            <sea_impedance.model.spec.ImpedanceSpec.for_actuator>`); default None: the
+            :class:`~sea_impedance.model.spec.ImpedanceSpec` defaults.
+
+        Returns
+        -------
+        ImpedanceSpec or None
+            The specification; None when the request has no specification option and
+            its ``params`` file no ``[uncertainty]`` table.
+
+        Raises
+        ------
+        InvalidParameterError
+            If the specification mode is asked (by an option or by the file's table)
+            together with ``gamma_e``, ``gamma_u`` or ``we_rolloff_hz``; if ``robust``
+            is given with a file that has an ``[uncertainty]`` table; or if the
+            specification refuses a value.
+
+        Examples
+        --------
+        >>> spec = DesignRequest(spec=(("robust", 0.1),)).impedance_spec()
+        >>> spec.uncertainty.to_dict()["K_s"], spec.rate_hz
+        (0.1, 1000.0)
+        >>> DesignRequest(kd_fraction=0.3).impedance_spec() is None
+        True
         """
         from ..model.spec import ImpedanceSpec, ParameterUncertainty
 
@@ -289,8 +524,26 @@ class DesignRequest:
 
 def request_option_table() -> dict[str, RequestOption]:
     """Every option of a design request by its underscored name: the request's own
-    (their ``group`` set) and the specification's. What the command line, a sweep grid and
-    :meth:`DesignRequest.from_options` accept."""
+    (their ``group`` set) and the specification's.
+
+    What the command line, a sweep grid and :meth:`DesignRequest.from_options` accept.
+
+    Returns
+    -------
+    dict of str to RequestOption
+        The :class:`~sea_impedance.model.spec.RequestOption` of each option (flag,
+        help, kind, ``field`` of the request or of the
+        :class:`~sea_impedance.model.spec.ImpedanceSpec`), the request's first, in
+        their declared order.
+
+    Examples
+    --------
+    >>> table = request_option_table()
+    >>> table["gamma_e"].flag, table["robust"].flag, table["robust"].field
+    ('--gamma-e', '--robust', 'uncertainty')
+    >>> len(table)
+    30
+    """
     return {o.dest: o for o in (*request_options(DesignRequest), *request_options())}
 
 
@@ -333,7 +586,35 @@ def check_option_value(option: RequestOption, value: Any, source: str, *,
 
 def with_track_warning(design: ImpedanceDesign, percent: float | None) -> ImpedanceDesign:
     """The design with its metrics' "does not track" threshold at ``percent`` (None: as
-    it is)."""
+    it is).
+
+    Parameters
+    ----------
+    design : ImpedanceDesign
+        The design.
+    percent : float or None
+        Tracking error, in % of the desired torque, from which the metrics warn that
+        the design does not track (> 0); None keeps the design's.
+
+    Returns
+    -------
+    ImpedanceDesign
+        ``design`` itself for None, else a copy whose ``metrics.track_warning_percent``
+        is ``percent`` (nothing is re-designed).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``percent`` is not a finite positive number.
+
+    Examples
+    --------
+    >>> _, design = design_from_request(DesignRequest(kd_fraction=0.9))
+    >>> with_track_warning(design, 5.0).metrics.track_warning_percent
+    5.0
+    >>> with_track_warning(design, None) is design
+    True
+    """
     if percent is None:
         return design
     from .._validation import finite_float
@@ -345,7 +626,40 @@ def with_track_warning(design: ImpedanceDesign, percent: float | None) -> Impeda
 
 
 def design_from_spec(spec: DesignSpec) -> ImpedanceDesign:
-    """The mixed H2/H-infinity design a :class:`DesignSpec` describes."""
+    """The mixed H2/H-infinity design a :class:`DesignSpec` describes.
+
+    Parameters
+    ----------
+    spec : DesignSpec
+        The actuator, target, weights and bounds.
+
+    Returns
+    -------
+    ImpedanceDesign
+        :func:`~sea_impedance.design.mixed.design_impedance_controller` of them (with
+        neither bound, the bounds it chooses; its notes say which).
+
+    Raises
+    ------
+    InfeasibleSpecificationError
+        If no controller meets the bounds (from the design).
+    InvalidParameterError
+        If a bound is not a finite positive number.
+
+    References
+    ----------
+    Yu & Zou (2017), Eq. (15)-(16); Scherer, Gahinet & Chilali (1997),
+    "Multiobjective output-feedback control via LMI optimization", IEEE TAC 42(7).
+
+    Examples
+    --------
+    >>> spec = DesignRequest(kd_fraction=0.9).design_spec()
+    >>> design = design_from_spec(spec)
+    >>> design.gamma_inf, design.gamma_2          # the paper's bounds for 0.9 K_s
+    (0.0222, 0.685)
+    >>> bool(design.hinf_norm <= design.gamma_inf)
+    True
+    """
     from ..design.mixed import design_impedance_controller
 
     return design_impedance_controller(spec.params, spec.target, weights=spec.weights,
@@ -356,8 +670,47 @@ def design_from_request(request: DesignRequest,
                         progress: Callable[[str], None] | None = None
                         ) -> tuple[DesignSpec, ImpedanceDesign]:
     """The design a request asks for: by :func:`~sea_impedance.design_for_spec` when it
-    asks for a specification, else the mixed H2/H-infinity design; ``progress`` follows
-    the specification design."""
+    asks for a specification, else the mixed H2/H-infinity design.
+
+    The one path of ``sea-impedance design``, a sweep point and a script, so that the
+    same request makes the same design.
+
+    Parameters
+    ----------
+    request : DesignRequest
+        The options.
+    progress : callable, optional
+        Called with a line of text at each step of the specification design (not
+        called by the mixed design); default None.
+
+    Returns
+    -------
+    spec : DesignSpec
+        The actuator, target, weights and bounds of the request.
+    design : ImpedanceDesign
+        The design, its "does not track" threshold at ``request.track_warning`` if
+        given.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the request's values are refused (:meth:`DesignRequest.design_spec`,
+        :meth:`DesignRequest.impedance_spec`).
+    InfeasibleSpecificationError
+        If no controller meets the bounds or the specification.
+
+    References
+    ----------
+    Yu & Zou (2017), Eq. (15)-(16).
+
+    Examples
+    --------
+    >>> spec, design = design_from_request(DesignRequest(kd_fraction=0.9))
+    >>> spec.name, design.gamma_inf, design.gamma_2
+    ('K_d=0.9K_s', 0.0222, 0.685)
+    >>> round(design.hinf_norm, 4)
+    0.0217
+    """
     spec = request.design_spec()
     ispec = request.impedance_spec(spec.params)
     if ispec is None:
@@ -376,7 +729,52 @@ _REPLACED_BY_DESIGN = ("params", "kd_fraction", "kd", "gamma_e", "gamma_u", "we_
 def given_design(request: DesignRequest, path: Path | None
                  ) -> tuple[DesignSpec, ImpedanceDesign]:
     """The design a command uses: loaded from ``path`` (a saved design, never re-designed)
-    when given, else the mixed design of the request."""
+    when given, else the mixed design of the request.
+
+    Parameters
+    ----------
+    request : DesignRequest
+        The options. With ``path``, those a saved design fixes must not be set (see
+        Raises), and of the others only ``track_warning`` is used.
+    path : Path or None
+        A design file (``sea-impedance design --out``,
+        :meth:`ImpedanceDesign.save <sea_impedance.design.value.ImpedanceDesign.save>`);
+        None: design from ``request`` (its specification options are not used).
+
+    Returns
+    -------
+    spec : DesignSpec
+        The actuator, target, weights and bounds (for a file, those it carries, and a
+        name that says where it came from).
+    design : ImpedanceDesign
+        The design, its "does not track" threshold at ``request.track_warning`` if
+        given.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``path`` is given with any of ``params``, ``kd_fraction``, ``kd``,
+        ``gamma_e``, ``gamma_u``, ``we_rolloff_hz``, or a nonzero ``bd_fraction`` or
+        ``md_fraction``; or if the file is not a valid design file
+        (:func:`~sea_impedance.design.file.load_design`).
+    InfeasibleSpecificationError
+        Without ``path``, if no controller meets the bounds.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> _, design = given_design(DesignRequest(kd_fraction=0.9), None)
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = design.save(Path(folder) / "K.json")
+    ...     spec, loaded = given_design(DesignRequest(), path)
+    >>> round(loaded.target.K_d / loaded.params.K_s, 3)
+    0.9
+    >>> given_design(DesignRequest(kd_fraction=0.5), Path("K.json"))
+    Traceback (most recent call last):
+    ...
+    sea_impedance.errors.InvalidParameterError: --design K.json already fixes ...; drop --kd-fraction ...
+    """
     if path is None:
         spec = request.design_spec()
         return spec, with_track_warning(design_from_spec(spec), request.track_warning)

@@ -23,7 +23,45 @@ def schedule_from_sweep(sweep_dir: str | Path, rate_hz: float, *,
     """The schedule of the designed points of a sweep over ``kd_fraction`` (or ``kd``).
 
     Every other option of the sweep must have one value among the designed points (a
-    schedule is one-dimensional in K_d).
+    schedule is one-dimensional in K_d). The points whose status is ``ok`` are
+    loaded from their design files; the failed ones are left out.
+
+    Parameters
+    ----------
+    sweep_dir : str or Path
+        The sweep's folder (``results.csv`` and ``designs/``, as
+        :func:`~sea_impedance.workflows.sweep.runner.run_sweep` writes them).
+    rate_hz : float
+        The loop rate the schedule runs at, Hz (> 0).
+    hysteresis : float
+        Fraction of the spacing of two adjacent designs by which the commanded K_d
+        must be nearer the new one before the schedule switches, in [0, 0.5);
+        default :data:`~sea_impedance.deploy.schedule.DEFAULT_HYSTERESIS` (0.25).
+
+    Returns
+    -------
+    ScheduledImpedanceController
+        The designs, sorted by K_d (N·m/rad), discretized at ``rate_hz``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the folder has no designed point; if an option other than
+        ``kd_fraction`` and ``kd`` varies among them; or if the schedule refuses
+        the designs or the values (fewer than two designs, a design with
+        :math:`B_d` or :math:`M_d`, two with one K_d, ``rate_hz`` not positive,
+        ``hysteresis`` outside [0, 0.5)), or a design file is invalid.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from sea_impedance.workflows.sweep import SweepGrid, run_sweep
+    >>> grid = SweepGrid.from_dict({"kd_fraction": [0.6, 0.9]})
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     _ = run_sweep(grid, folder, workers=0, progress=False)
+    ...     schedule = schedule_from_sweep(folder, 1000.0)
+    >>> schedule.K_d.round(5).tolist(), schedule.rate_hz
+    ([0.02904, 0.04356], 1000.0)
     """
     from ...design.file import load_design
 

@@ -38,7 +38,20 @@ __all__ = ["SweepGrid", "SweepPoint", "load_grid", "grid_options"]
 
 def grid_options() -> dict[str, RequestOption]:
     """The ``design`` options a grid may set: underscored name -> its declared option
-    (``params`` is the grid's own key)."""
+    (``params`` is the grid's own key).
+
+    Returns
+    -------
+    dict of str to RequestOption
+        :func:`~sea_impedance.workflows.request.request_option_table` without
+        ``params``.
+
+    Examples
+    --------
+    >>> options = grid_options()
+    >>> options["kd_fraction"].flag, "params" in options
+    ('--kd-fraction', False)
+    """
     return {k: v for k, v in request_option_table().items() if k != "params"}
 
 
@@ -46,12 +59,29 @@ def grid_options() -> dict[str, RequestOption]:
 class SweepPoint:
     """One point of a sweep: its options (name -> value) in grid order.
 
+    Made by :meth:`SweepGrid.points`.
+
     Attributes
     ----------
     index : int
-        Position in the grid's product.
+        Position in the grid's product (from 0).
     options : tuple of (str, value)
-        The ``design`` options of this point.
+        The ``design`` options of this point, by underscored name, in the options'
+        own units (see :class:`~sea_impedance.workflows.request.DesignRequest`).
+    actuator : str
+        The actuator TOML file's text, part of the point's :attr:`id`; default
+        empty: the paper's platform.
+
+    Examples
+    --------
+    >>> grid = SweepGrid.from_dict({"kd_fraction": [0.3, 0.6], "robust": 0.1})
+    >>> point = grid.points()[1]
+    >>> point.index, point.options
+    (1, (('kd_fraction', 0.6), ('robust', 0.1)))
+    >>> point.argv()
+    ['design', '--kd-fraction=0.6', '--robust=0.1']
+    >>> len(point.id)
+    12
     """
 
     index: int
@@ -66,14 +96,45 @@ class SweepPoint:
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
     def request(self, params_file: str | Path | None = None) -> DesignRequest:
-        """The design request of this point (its actuator from ``params_file``)."""
+        """The design request of this point (its actuator from ``params_file``).
+
+        Parameters
+        ----------
+        params_file : str or Path, optional
+            The actuator's TOML file; default None: the paper's platform.
+
+        Returns
+        -------
+        DesignRequest
+            :meth:`DesignRequest.from_options
+            <sea_impedance.workflows.request.DesignRequest.from_options>` of the
+            point's options (and ``params``).
+
+        Raises
+        ------
+        InvalidParameterError
+            If an option or value is refused (the message names the point's index).
+        """
         options = dict(self.options)
         if params_file is not None:
             options["params"] = params_file
         return DesignRequest.from_options(options, source=f"sweep point {self.index}")
 
     def argv(self, params_file: str | None = None) -> list[str]:
-        """The ``sea-impedance design`` arguments of this point."""
+        """The ``sea-impedance design`` arguments of this point.
+
+        Parameters
+        ----------
+        params_file : str, optional
+            The actuator's TOML file, given as ``--params``; default None: none.
+
+        Returns
+        -------
+        list of str
+            ``["design", "--params", FILE, "--kd-fraction=0.6", ...]``: each option as
+            ``--flag=value`` (so that a negative value is not read as a flag), a list
+            as ``--flag v1 v2``, a true boolean as the bare flag.
+        """
         out = ["design"]
         if params_file is not None:
             out += ["--params", params_file]
@@ -93,14 +154,28 @@ class SweepPoint:
 class SweepGrid:
     """A parsed grid: the swept options, the fixed ones and the actuator file.
 
+    Made by :func:`load_grid` or :meth:`from_dict`; its points are the Cartesian
+    product of the axes, the last varying fastest.
+
     Attributes
     ----------
     axes : tuple of (str, tuple)
-        Every option with its values (one value for a fixed option).
+        Every option with its values (one value for a fixed option), in the options'
+        own units, in the grid's order.
     params_file : Path or None
-        The actuator's TOML file, resolved against the grid file's folder.
+        The actuator's TOML file, resolved against the grid file's folder; default
+        None: the paper's platform.
     source : str
-        Where the grid came from (for messages).
+        Where the grid came from (for messages); default ``"the grid"``.
+
+    Examples
+    --------
+    >>> grid = SweepGrid.from_dict({"kd_fraction": [0.3, 0.6, 0.9],
+    ...                             "bd_fraction": [0.0, 0.5], "robust": 0.1})
+    >>> grid.swept, len(grid.points())
+    (('kd_fraction', 'bd_fraction'), 6)
+    >>> grid.points()[1].options
+    (('kd_fraction', 0.3), ('bd_fraction', 0.5), ('robust', 0.1))
     """
 
     axes: tuple[tuple[str, tuple[Any, ...]], ...]
@@ -114,6 +189,7 @@ class SweepGrid:
 
     @property
     def names(self) -> tuple[str, ...]:
+        """Every option of the grid, in its order."""
         return tuple(name for name, _ in self.axes)
 
     @property
@@ -122,7 +198,14 @@ class SweepGrid:
         return self.params_file.read_text(encoding="utf-8") if self.params_file else ""
 
     def points(self) -> list[SweepPoint]:
-        """The Cartesian product of the axes, the last axis varying fastest."""
+        """The Cartesian product of the axes, the last axis varying fastest.
+
+        Returns
+        -------
+        list of SweepPoint
+            One per combination, ``index`` from 0, each with the actuator file's text
+            (read now).
+        """
         names, actuator = self.names, self.actuator
         return [SweepPoint(i, tuple(zip(names, combo, strict=True)), actuator)
                 for i, combo in enumerate(itertools.product(*(v for _, v in self.axes)))]
@@ -130,7 +213,34 @@ class SweepGrid:
     @classmethod
     def from_dict(cls, data: dict[str, Any], *, base: Path | None = None,
                   source: str = "the grid") -> SweepGrid:
-        """Check a grid's keys and values against the ``design`` options."""
+        """Check a grid's keys and values against the ``design`` options.
+
+        A value is one value or a list of values (for an option of several numbers,
+        such as ``motion_band``, a list of lists); a float option's integers are
+        taken as floats, so that ``1`` and ``1.0`` are one point.
+
+        Parameters
+        ----------
+        data : dict of str to value
+            The grid's table: option names (:func:`grid_options`) and ``params``.
+        base : Path, optional
+            The folder ``params`` is relative to (the grid file's); default None: the
+            current folder.
+        source : str
+            Where the grid came from, for the messages; default ``"the grid"``.
+
+        Returns
+        -------
+        SweepGrid
+            The grid.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``data`` is empty or sets only ``params``; if ``params`` is not a path
+            or names no file; if a key is not an option, a list is empty or repeats a
+            value, or a value is not of its option's kind.
+        """
         if not isinstance(data, dict) or not data:
             raise InvalidParameterError(
                 f"{source} is empty; give at least one design option, e.g. "
@@ -177,7 +287,36 @@ class SweepGrid:
 
 
 def load_grid(path: str | Path) -> SweepGrid:
-    """Read a grid TOML file (see the module docstring)."""
+    """Read a grid TOML file (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        The grid file; its ``params`` is relative to its folder.
+
+    Returns
+    -------
+    SweepGrid
+        The grid (:meth:`SweepGrid.from_dict`), its ``source`` naming the file.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the file is missing, not UTF-8 or not valid TOML, or its content is
+        refused by :meth:`SweepGrid.from_dict`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = Path(folder) / "grid.toml"
+    ...     _ = path.write_text("kd_fraction = [0.3, 0.6]\\ngamma_e = [0.03, 0.05]\\n")
+    ...     grid = load_grid(path)
+    >>> grid.axes
+    (('kd_fraction', (0.3, 0.6)), ('gamma_e', (0.03, 0.05)))
+    >>> len(grid.points())
+    4
+    """
     path = Path(path)
     data = read_toml(path, "grid file")
     return SweepGrid.from_dict(data, base=path.parent, source=f"grid file {str(path)!r}")

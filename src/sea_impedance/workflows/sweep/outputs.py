@@ -36,7 +36,21 @@ LIBRARIES = ("pyarrow.parquet", "matplotlib.figure", "matplotlib.backends.backen
 def import_in_background() -> threading.Thread:
     """Import ``LIBRARIES`` in a daemon thread (about 0.5 s on a first use), so that a sweep
     whose workers are starting has them loaded by the time it writes its outputs. A library
-    that is missing or fails to import is left for :func:`write_outputs` to report."""
+    that is missing or fails to import is left for :func:`write_outputs` to report.
+
+    Returns
+    -------
+    threading.Thread
+        The started daemon thread, named ``"sweep-output-imports"``; join it to wait
+        for the imports.
+
+    Examples
+    --------
+    >>> thread = import_in_background()
+    >>> thread.join()
+    >>> thread.name, thread.is_alive()
+    ('sweep-output-imports', False)
+    """
     def load() -> None:
         for name in LIBRARIES:
             try:
@@ -63,6 +77,21 @@ def _float(x: Any) -> float:
 def pareto_front(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Indices of the points no other point beats in both ``x`` and ``y`` (both minimized),
     sorted by ``x``.
+
+    A point is dominated when another is no worse in both and better in one; points
+    with a non-finite coordinate are never on the front.
+
+    Parameters
+    ----------
+    x, y : numpy.ndarray
+        The two figures of each point, of one length (any units, e.g. rad/s and
+        N·m); anything :func:`numpy.asarray` takes as floats.
+
+    Returns
+    -------
+    numpy.ndarray
+        The indices (integers) of the non-dominated points, by increasing ``x``
+        (ties by ``y``).
 
     Examples
     --------
@@ -233,7 +262,41 @@ def _report(out: Path, grid: SweepGrid, rows: list[dict[str, Any]],
 
 
 def write_outputs(out: Path, grid: SweepGrid, rows: list[dict[str, Any]]) -> list[Path]:
-    """Write the Parquet file, the figures and the report; returns their paths."""
+    """Write the Parquet file, the figures and the report; returns their paths.
+
+    ``pareto.png`` needs a designed point, ``zwidth.png`` a grid that sweeps
+    ``kd_fraction`` (or ``kd``) and ``bd_fraction`` (see the module docstring).
+
+    Parameters
+    ----------
+    out : Path
+        The sweep's folder.
+    grid : SweepGrid
+        The grid the rows are of.
+    rows : list of dict
+        The rows of ``results.csv`` in grid order, as
+        :attr:`~sea_impedance.workflows.sweep.runner.SweepResult.rows` holds them.
+
+    Returns
+    -------
+    list of Path
+        ``results.parquet``, the figures written, ``report.html``; empty (nothing
+        written) when ``rows`` is empty.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> grid = SweepGrid.from_dict({"kd_fraction": [0.6, 0.9]})
+    >>> rows = [{"point": "a1", "kd_fraction": 0.6, "status": "ok", "error": "",
+    ...          "tracking_error_Nm": 0.0109, "peak_velocity_rad_s": 8.85},
+    ...         {"point": "b2", "kd_fraction": 0.9, "status": "ok", "error": "",
+    ...          "tracking_error_Nm": 0.0050, "peak_velocity_rad_s": 1.69}]
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     files = write_outputs(Path(folder), grid, rows)
+    >>> [path.name for path in files]
+    ['results.parquet', 'pareto.png', 'report.html']
+    """
     if not rows:
         return []
     files = [_parquet(out, grid, rows)]

@@ -32,7 +32,29 @@ def _number(x: Any) -> float | None:
 
 
 def failed_point(exc: BaseException, seconds: float = 0.0) -> dict[str, Any]:
-    """The outcome of a point that could not be designed (its row says why)."""
+    """The outcome of a point that could not be designed (its row says why).
+
+    Parameters
+    ----------
+    exc : BaseException
+        What stopped the design.
+    seconds : float
+        Time spent on the point, s; default 0.
+
+    Returns
+    -------
+    dict
+        ``{"row": row, "json": None}``: ``row`` has every :data:`METRIC_COLUMNS`
+        key, ``status`` the exception's class name, ``error`` its message,
+        ``seconds`` as given and the figures None.
+
+    Examples
+    --------
+    >>> from sea_impedance.errors import InfeasibleSpecificationError
+    >>> out = failed_point(InfeasibleSpecificationError("gamma_e too small"), 1.5)
+    >>> out["row"]["status"], out["row"]["error"], out["row"]["hinf_norm"], out["json"]
+    ('InfeasibleSpecificationError', 'gamma_e too small', None, None)
+    """
     row: dict[str, Any] = {k: None for k in METRIC_COLUMNS}
     row.update(status=type(exc).__name__, error=str(exc), seconds=seconds)
     return {"row": row, "json": None}
@@ -41,6 +63,10 @@ def failed_point(exc: BaseException, seconds: float = 0.0) -> dict[str, Any]:
 def design_point(options: Mapping[str, Any], params_text: str | None = None
                  ) -> dict[str, Any]:
     """Design one point; returns ``{"row": {...}, "json": text or None}``.
+
+    The actuator text is written to a temporary file for the design and removed
+    after. Nothing is raised: any exception of the design makes the point's row
+    (:func:`failed_point`).
 
     Parameters
     ----------
@@ -51,6 +77,25 @@ def design_point(options: Mapping[str, Any], params_text: str | None = None
         takes.
     params_text : str, optional
         The actuator TOML file's content; default the paper's platform.
+
+    Returns
+    -------
+    dict
+        ``"row"``: the :data:`METRIC_COLUMNS` of the point (``status`` ``"ok"`` or
+        the error's class name, ``error``, the verified ``hinf_norm`` and
+        ``h2_norm``, ``tracking_error_Nm`` and ``worst_band_error_Nm`` in N·m,
+        ``peak_velocity_rad_s`` in rad/s, ``passivity_margin_deg`` in deg, a
+        non-finite figure as None, ``seconds`` in s; ``design`` None, set by the
+        sweep); ``"json"``: the design file's text
+        (:func:`~sea_impedance.design.file.design_json`), None for a failed point.
+
+    Examples
+    --------
+    >>> out = design_point({"kd_fraction": 0.9})
+    >>> out["row"]["status"], round(out["row"]["hinf_norm"], 4), out["json"] is not None
+    ('ok', 0.0217, True)
+    >>> design_point({"kd_fraction": "high"})["row"]["error"]
+    "the point: kd_fraction = 'high' is not a number."
     """
     from ...design.file import design_json
     from ..request import DesignRequest, design_from_request

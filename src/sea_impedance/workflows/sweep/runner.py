@@ -27,11 +27,14 @@ from collections.abc import Callable, Generator, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ...errors import InvalidParameterError
 from .grid import SweepGrid, SweepPoint
 from .point import METRIC_COLUMNS, design_point, failed_point
+
+if TYPE_CHECKING:  # imported where used: a serial sweep needs no Dask
+    from distributed import LocalCluster
 
 __all__ = ["SweepResult", "run_sweep", "read_results", "local_cluster"]
 
@@ -44,18 +47,30 @@ WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THRE
 
 @dataclass(frozen=True)
 class SweepResult:
-    """A finished sweep.
+    """A finished sweep, as :func:`run_sweep` returns it.
 
     Attributes
     ----------
     out_dir : Path
         Its folder.
     rows : list of dict
-        One per point, in grid order (the content of ``results.csv``).
+        One per point of the grid, in grid order (the content of ``results.csv``):
+        ``point`` (the id), the options, then the
+        :data:`~sea_impedance.workflows.sweep.point.METRIC_COLUMNS` (N·m, rad/s,
+        deg, s) and ``design``, the design JSON's path relative to ``out_dir``.
     designed : int
         Points designed by this call (the others were already in the folder).
     files : tuple of Path
-        Everything written besides the designs.
+        Everything written besides the designs: ``results.csv``, then
+        ``results.parquet``, the figures and ``report.html``.
+
+    Examples
+    --------
+    >>> result = SweepResult(Path("sweep"), rows=[
+    ...     {"point": "a1", "status": "ok"},
+    ...     {"point": "b2", "status": "InfeasibleSpecificationError"}], designed=2, files=())
+    >>> [r["point"] for r in result.failed]
+    ['b2']
     """
 
     out_dir: Path
@@ -65,6 +80,7 @@ class SweepResult:
 
     @property
     def failed(self) -> list[dict[str, Any]]:
+        """The rows whose ``status`` is not ``"ok"``."""
         return [r for r in self.rows if r["status"] != "ok"]
 
 
@@ -103,7 +119,31 @@ def _typed(row: dict[str, str], point: SweepPoint | None) -> dict[str, Any]:
 
 def read_results(out_dir: str | Path) -> list[dict[str, str]]:
     """The rows of ``DIR/results.csv`` (strings), one per point (the last written, after an
-    interrupted retry of failed points); empty when there is none."""
+    interrupted retry of failed points); empty when there is none.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        The sweep's folder.
+
+    Returns
+    -------
+    list of dict of str to str
+        One row per point id, in the order the ids first appear, each the last
+        row written for it; every value a string (empty for None). Empty when the
+        folder has no ``results.csv``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     _ = (Path(folder) / "results.csv").write_text(
+    ...         "point,kd_fraction,status\\n"
+    ...         "a1,0.3,InfeasibleSpecificationError\\nb2,0.6,ok\\na1,0.3,ok\\n")
+    ...     rows = read_results(folder)
+    >>> [(r["point"], r["status"]) for r in rows]
+    [('a1', 'ok'), ('b2', 'ok')]
+    """
     path = Path(out_dir) / "results.csv"
     if not path.is_file():
         return []
@@ -188,7 +228,7 @@ def _start_forkserver() -> bool:
     return True
 
 
-def local_cluster(n_workers: int) -> Any:
+def local_cluster(n_workers: int) -> LocalCluster:
     """The LocalCluster a sweep runs on: ``n_workers`` processes of one thread, on 127.0.0.1.
 
     No dashboard. Where the platform has it (Linux, macOS), the workers are forked
@@ -210,6 +250,30 @@ def local_cluster(n_workers: int) -> Any:
     process's environment while it starts the workers (its ``pre-spawn-environ``)
     are set back once they are up (a worker restarted later writes them
     again). Close the cluster (or use it as a context manager) when done.
+
+    Parameters
+    ----------
+    n_workers : int
+        Worker processes, each of one thread.
+
+    Returns
+    -------
+    distributed.LocalCluster
+        The running cluster, without dashboards, its workers' environment
+        :data:`WORKER_ENV`.
+
+    Examples
+    --------
+    A cluster starts processes, so it is not started here; a sweep on two workers
+    is ``run_sweep(grid, "sweep/", workers=2)``, and a cluster of one's own::
+
+        with local_cluster(2) as cluster, distributed.Client(cluster) as client:
+            ...
+
+    Every worker runs with single-threaded BLAS:
+
+    >>> WORKER_ENV["OPENBLAS_NUM_THREADS"], WORKER_ENV["MPLBACKEND"]
+    ('1', 'Agg')
     """
     return _local_cluster(n_workers, _start_forkserver())
 
@@ -310,12 +374,19 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
               progress: bool = True, on_point: Callable[[dict[str, Any]], None] | None = None) -> SweepResult:
     """Design every point of ``grid`` and write the sweep to ``out_dir``.
 
+    Each point is designed as ``sea-impedance design`` does
+    (:func:`~sea_impedance.workflows.sweep.point.design_point`); a point that
+    fails keeps its row with the error, and the sweep goes on. Every finished
+    point is appended to ``results.csv`` at once, its design to
+    ``designs/<id>.json``; at the end the file is rewritten in grid order and the
+    outputs are written (:func:`~sea_impedance.workflows.sweep.outputs.write_outputs`).
+
     Parameters
     ----------
     grid : SweepGrid
         The points (:func:`~sea_impedance.workflows.sweep.grid.load_grid`).
-    out_dir : path
-        The sweep's folder.
+    out_dir : str or Path
+        The sweep's folder (created if needed).
     workers : int, optional
         Worker processes of the LocalCluster (default the number of cores);
         0 designs in this process, one point after the other.
@@ -329,13 +400,37 @@ def run_sweep(grid: SweepGrid, out_dir: str | Path, *, workers: int | None = Non
         With ``resume``, also design again the points that failed (after a fix, or
         with more time).
     progress : bool
-        A progress bar with the ETA on stderr.
+        A progress bar with the ETA on stderr (with tqdm installed); default True.
     on_point : callable, optional
-        Called with each finished row (after it is on disk).
+        Called with each finished row (after it is on disk); default None.
 
     Returns
     -------
     SweepResult
+        The rows of every point of the grid, in grid order, and the files written.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``grid`` is not a :class:`~sea_impedance.workflows.sweep.grid.SweepGrid`;
+        ``workers`` is not an integer >= 0; both ``workers`` and ``scheduler`` are
+        given; ``retry_failed`` is given without ``resume``; ``out_dir`` holds a
+        sweep and ``resume`` is False; or a Dask run lacks ``distributed``.
+
+    Examples
+    --------
+    Serially, in this process (``workers=0``); run again with ``resume=True``, the
+    same folder would design nothing more (``designed`` 0):
+
+    >>> import tempfile
+    >>> from sea_impedance.workflows.sweep.grid import SweepGrid
+    >>> grid = SweepGrid.from_dict({"kd_fraction": 0.9})
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     result = run_sweep(grid, folder, workers=0, progress=False)
+    >>> result.designed, result.rows[0]["status"], round(result.rows[0]["hinf_norm"], 4)
+    (1, 'ok', 0.0217)
+    >>> [path.name for path in result.files]
+    ['results.csv', 'results.parquet', 'pareto.png', 'report.html']
     """
     if not isinstance(grid, SweepGrid):
         raise InvalidParameterError(f"grid must be a SweepGrid (load_grid), got "

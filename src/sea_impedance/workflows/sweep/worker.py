@@ -11,7 +11,10 @@ makes one thread per worker hold whatever the worker's start.
 from __future__ import annotations
 
 import logging
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from distributed import Worker
 
 __all__ = ["dask_setup"]
 
@@ -19,9 +22,32 @@ __all__ = ["dask_setup"]
 _LIMITS: list[Any] = []
 
 
-def dask_setup(worker: Any) -> None:
+def dask_setup(worker: Worker | None) -> None:
     """Load numpy's and scipy's BLAS, then cap every BLAS library loaded at one thread (one
-    loaded later reads the worker's environment, which Dask has set by then)."""
+    loaded later reads the worker's environment, which Dask has set by then).
+
+    Dask calls it once in each worker that loads this module as a preload. The cap
+    (``threadpoolctl``) holds for the process's lifetime; without ``threadpoolctl`` it
+    logs a warning and leaves the threads to the environment.
+
+    Parameters
+    ----------
+    worker : distributed.Worker or None
+        The worker Dask passes; not used (None when called outside a worker).
+
+    Examples
+    --------
+    Called here, it caps this process's BLAS, which is then set back:
+
+    >>> import scipy.linalg
+    >>> from threadpoolctl import threadpool_info, threadpool_limits
+    >>> before = {lib["prefix"]: lib["num_threads"] for lib in threadpool_info()
+    ...           if lib["user_api"] == "blas"}
+    >>> dask_setup(None)
+    >>> {lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"}
+    {1}
+    >>> _ = threadpool_limits(limits=before)
+    """
     import numpy  # noqa: F401  - loaded first, so that the cap reaches them
     import scipy.linalg  # noqa: F401
 
