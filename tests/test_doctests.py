@@ -1,4 +1,8 @@
-"""The examples in the public docstrings run and give what they say."""
+"""The examples in the public docstrings run and give what they say.
+
+Every public module (see ``docstring_rules.public_modules``) whose public names have
+examples runs them; ``test_docstrings.py`` requires the examples.
+"""
 
 from __future__ import annotations
 
@@ -6,31 +10,26 @@ import doctest
 import importlib
 
 import pytest
+from docstring_rules import public_modules
 
-MODULES = [
-    "sea_impedance.synthesis.norms",
-    "sea_impedance.synthesis.api",
-    "sea_impedance.loop.physical",
-    "sea_impedance.lti.frequency",
-    "sea_impedance.model.motion",
-    "sea_impedance.model.reference",
-    "sea_impedance.lti.discretize",
-    "sea_impedance.analysis.metrics",
-    "sea_impedance.analysis.envelope",
-    "sea_impedance.analysis.coupling",
-    "sea_impedance.design.baselines",
-    "sea_impedance.lti.reduction",
-    "sea_impedance.design.tuning",
-    "sea_impedance.analysis.robust",
-    "sea_impedance.workflows.compare",
-    "sea_impedance.workflows.sweep.outputs",
-    "sea_impedance.identify.excitation",
-]
+FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+
+# Modules whose examples need minutes of CPU between them run in the exhaustive tier.
+SLOW = {"sea_impedance.design.spec": "one specification design, about 20 s of CPU"}
 
 
-@pytest.mark.parametrize("name", MODULES)
+def _has_examples(name: str) -> bool:
+    module = importlib.import_module(name)
+    return bool(doctest.DocTestFinder().find(module)) and any(
+        test.examples for test in doctest.DocTestFinder().find(module))
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(name, marks=pytest.mark.slow) if name in SLOW else name
+    for name in public_modules()])
 def test_docstring_examples(name):
     module = importlib.import_module(name)
-    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted > 0, f"{name} has no examples to run"
+    if not _has_examples(name):
+        pytest.skip(f"{name} has no examples (test_docstrings.py says which names need them)")
+    result = doctest.testmod(module, optionflags=FLAGS)
     assert result.failed == 0
