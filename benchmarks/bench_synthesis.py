@@ -2,7 +2,7 @@
 
 Two problems per case: the H2 norm minimized under the paper's gamma_e (an optimization:
 the result must be confirmed, else the regularized plants are solved too), and both of the
-paper's bounds given (eq. 13-14: a feasibility problem, what a sweep at fixed bounds does).
+paper's bounds given (eq. 15-16: a feasibility problem, what a sweep at fixed bounds does).
 
 Reported as the median over several runs, next to python-control's ``hinfsyn``
 (SLICOT sb10ad) on the same generalized plant in the same run, as a ratio.

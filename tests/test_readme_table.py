@@ -2,7 +2,7 @@
 
 Each row of the table under "What `make reproduce` gives" is parsed from README.md and
 recomputed here the way ``reproduce`` does it: the paper's three stiffness cases designed at
-the paper's bounds (eq. 13-14, Table 1) and the general case with W_e rolled off at the cutoff
+the paper's bounds (eq. 15-16, Table 1) and the general case with W_e rolled off at the cutoff
 the README names; the maxima are the steady state of a simulation of the paper's hand motion
 2 sin(2 pi 2 t) rad (Section 4.1). The paper's own figures in the table are checked against
 ``PAPER_CASES`` (its Section 4.1 simulations and Section 4.3 experiments).

@@ -1,4 +1,4 @@
-"""Weighting functions: the paper's W_e (eq. 16), low-pass W_phi, makeweight, validation."""
+"""Weighting functions: the paper's W_e (eq. 20), low-pass W_phi, makeweight, validation."""
 
 from __future__ import annotations
 
