@@ -21,7 +21,7 @@ PIP := $(BIN)/python -m pip install --quiet --constraint $(LOCK)
 XDIST := -n 2 --dist loadfile --no-loadscope-reorder
 PYTEST := $(ONE_THREAD) MPLBACKEND=Agg $(BIN)/python -m pytest -q $(XDIST) --durations=15
 
-.PHONY: reproduce test test-exhaustive test-all check coverage lock bench clean
+.PHONY: reproduce test test-exhaustive test-all check coverage docs lock bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -61,6 +61,11 @@ lock: | $(BIN)/python
 	$(BIN)/uv pip compile pyproject.toml requirements/tooling.in --extra test \
 	    --python-version 3.11 --universal --fork-strategy fewest --upgrade \
 	    --custom-compile-command "make lock" --quiet -o $(LOCK)
+
+# The reference site and its gallery (every example script runs) into build/docs/html;
+# any Sphinx warning fails the build.
+docs: $(TEST_STAMP)
+	$(ONE_THREAD) MPLBACKEND=Agg $(BIN)/sphinx-build -W --keep-going -q -b html docs build/docs/html
 
 bench: $(TEST_STAMP)
 	$(ONE_THREAD) $(BIN)/python benchmarks/run_all.py
