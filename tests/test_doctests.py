@@ -14,22 +14,23 @@ from docstring_rules import public_modules
 
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
-# Modules whose examples need minutes of CPU between them run in the exhaustive tier.
+# Modules whose examples take tens of seconds run in the exhaustive tier.
 SLOW = {"sea_impedance.design.spec": "one specification design, about 20 s of CPU"}
 
 
 def _has_examples(name: str) -> bool:
     module = importlib.import_module(name)
-    return bool(doctest.DocTestFinder().find(module)) and any(
-        test.examples for test in doctest.DocTestFinder().find(module))
+    return any(test.examples for test in doctest.DocTestFinder().find(module))
+
+
+# A module without examples (a package's __init__ that only re-exports) has nothing to
+# run; test_docstrings.py fails when a public name it defines lacks its example.
+MODULES = [name for name in public_modules() if _has_examples(name)]
 
 
 @pytest.mark.parametrize("name", [
-    pytest.param(name, marks=pytest.mark.slow) if name in SLOW else name
-    for name in public_modules()])
+    pytest.param(name, marks=pytest.mark.slow) if name in SLOW else name for name in MODULES])
 def test_docstring_examples(name):
     module = importlib.import_module(name)
-    if not _has_examples(name):
-        pytest.skip(f"{name} has no examples (test_docstrings.py says which names need them)")
     result = doctest.testmod(module, optionflags=FLAGS)
-    assert result.failed == 0
+    assert result.attempted > 0 and result.failed == 0
