@@ -84,8 +84,8 @@ def _private_names(tree: ast.Module) -> list[str]:
 
 def test_every_script_is_a_gallery_page_of_one_of_the_six_workflows():
     assert {p.name for p in SCRIPTS} == set(WORKFLOWS), "the gallery's six workflows"
-    readme = (GALLERY / "README.rst").read_text(encoding="utf-8")
-    assert TITLE.search(readme), "examples/gallery/README.rst needs the gallery's title"
+    readme = (GALLERY / "GALLERY_HEADER.rst").read_text(encoding="utf-8")
+    assert TITLE.search(readme), "examples/gallery/GALLERY_HEADER.rst needs the gallery's title"
     for path in SCRIPTS:
         source = path.read_text(encoding="utf-8")
         tree = ast.parse(source, filename=str(path))
