@@ -56,6 +56,17 @@ def test_general_case_infeasible_with_paper_weights_names_floor(params):
     assert info.value.quantity == "gamma_e"
 
 
+def test_explain_advises_nothing_when_there_is_no_floor(params):
+    """A W_e already rolled off has no floor; the advice to roll it off would be wrong."""
+    target = si.paper_case("general").target(params)
+    weights = roll_off_error_weight(si.Weights.paper(params, target), cutoff_hz=2.0, order=2)
+    report = feedthrough_floor(params, target, weights)
+    assert report.floor == 0.0
+    text = report.explain()
+    assert text.startswith("No H-infinity floor from feedthrough: ")
+    assert "roll_off_error_weight" not in text and "no controller can do better" not in text
+
+
 @pytest.mark.slow
 def test_roll_off_removes_floor_and_gives_verified_design(params):
     target = si.paper_case("general").target(params)

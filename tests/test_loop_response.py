@@ -75,6 +75,20 @@ def test_the_design_models_are_the_nominal_the_vertices_and_interior_draws():
                for p in grid.models[5:])
 
 
+@pytest.mark.parametrize("band", [(0.1, 5.0), (0.37, 2.9), (0.0, 5.0)])
+def test_the_passivity_band_edges_are_grid_points(band):
+    """The judge reads the margin from the band's lower edge up; the design's grid must
+    hold that edge too. Its first band point was 0.1023 Hz for a 0.1-5 Hz band (the edge
+    was dropped), so on a stiffness target, whose margin is least at the lowest frequency,
+    a margin asked for came out 0.977 times itself and the design could not meet it."""
+    spec = ImpedanceSpec(passivity_band_hz=band)
+    target = ImpedanceTarget.stiffness(0.6, P)
+    grid = ModelGrid([P], target, Weights.paper(P, target), spec)
+    in_band = grid.f[grid.band]
+    assert in_band[0] == pytest.approx(max(band[0], 1e-3), rel=1e-12)
+    assert in_band[-1] == pytest.approx(band[1], rel=1e-12)
+
+
 def test_the_tuner_judges_on_the_grid_it_reports():
     # The tuned baseline's reported worst error is the grid's figure for its controller, on
     # the design models (nominal, vertices and interior draws) of the same specification.

@@ -75,8 +75,17 @@ class FloorReport:
         str
             The floor and its two terms (N·m/rad from the hand motion, and the
             noise channel's); when the desired torque's feedthrough dominates, the
-            advice to roll ``W_e`` off (:func:`roll_off_error_weight`).
+            advice to roll ``W_e`` off (:func:`roll_off_error_weight`). A floor of
+            zero (e.g. a ``W_e`` already rolled off) says so and advises nothing.
         """
+        if self.floor == 0.0:
+            return (
+                "No H-infinity floor from feedthrough: at infinite frequency the weighted error "
+                f"is W_e(inf) = {self.error_weight_at_infinity:.4g} times "
+                f"{_signed_sum([self.desired_torque_feedthrough, self.spring_feedthrough])} "
+                f"Nm/rad from the hand motion, and {self.from_noise:.4g} from the noise channel, "
+                "so nothing at infinite frequency bounds what a controller reaches."
+            )
         text = (
             f"H-infinity floor {self.floor:.4g}: at infinite frequency the weighted error is "
             f"W_e(inf) = {self.error_weight_at_infinity:.4g} times (P_d W_phi)(inf) + "

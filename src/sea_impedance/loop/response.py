@@ -118,7 +118,7 @@ class GridFigures:
     >>> round(float(fig.error_Nm[0]), 4), round(float(fig.peak_sensitivity[0]), 3)
     (0.0113, 1.279)
     >>> fig.margin_deg.shape, round(float(fig.margin_deg.min()), 2)   # not passive
-    ((1, 223), -3.86)
+    ((1, 224), -3.86)
     """
 
     error_Nm: np.ndarray
@@ -202,7 +202,7 @@ class ModelGrid:
     >>> target = si.ImpedanceTarget.stiffness(0.6, p)
     >>> grid = ModelGrid([p], target, si.Weights.for_actuator(p, target), si.ImpedanceSpec())
     >>> grid.g1.shape, float(grid.f[grid.i_hand])
-    ((1, 460), 2.0)
+    ((1, 461), 2.0)
     """
 
     def __init__(self, models: Sequence[SEAParameters], target: ImpedanceTarget,
@@ -211,15 +211,18 @@ class ModelGrid:
         rate = spec.rate_hz
         top = 0.45 * rate if rate else 2000.0
         line_f, self.line_amplitudes = spec.motion_lines()
+        lo, hi = spec.passivity_band_hz
+        lo = max(lo, 1e-3)
+        # The band's edges are grid points: the judge (robust_analysis) reads the margin
+        # from the lower edge up, and a margin asked for must hold there too.
         f = np.unique(np.concatenate([
             np.logspace(-1.5, math.log10(top), 400), [spec.frequency_hz], line_f,
-            np.linspace(*spec.passivity_band_hz, 60)[1:]]))
+            np.linspace(lo, hi, 60)]))
         self.f = f[f > 0]
         self.s = 2j * np.pi * self.f
         self.i_hand = int(np.argmin(np.abs(self.f - spec.frequency_hz)))
         self.i_lines = np.array([int(np.argmin(np.abs(self.f - x))) for x in line_f])
-        lo, hi = spec.passivity_band_hz
-        self.band = (self.f >= max(lo, 1e-3)) & (self.f <= hi)
+        self.band = (self.f >= lo) & (self.f <= hi)
         self.track = self.f <= spec.tracking_band_hz
         self.high = self.f >= spec.gain_band_hz
         self.g1 = np.array([G1(p)(self.s) for p in self.models])
