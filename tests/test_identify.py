@@ -361,3 +361,13 @@ def test_the_command_line_knows_every_excitation():
     from sea_impedance.identify import KINDS
 
     assert EXCITATION_KINDS == KINDS
+
+
+def test_the_model_inputs_refuse_no_signal_and_signals_of_different_lengths():
+    from sea_impedance.errors import DimensionError
+    from sea_impedance.identify.model import Inputs
+
+    with pytest.raises(DimensionError, match="at least one signal: omega_d, phi_L and torque"):
+        Inputs(1e-3, None)
+    with pytest.raises(DimensionError, match=r"different lengths \{'omega_d': 100, 'phi_L': 99\}"):
+        Inputs(1e-3, np.ones(100), np.ones(99))

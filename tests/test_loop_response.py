@@ -183,3 +183,12 @@ def test_one_controller_through_every_path_gives_the_same_figures(rate_hz):
     judged = grid.controller_figures(problem.controller(x))
     assert_allclose(rows[:, 0], judged.error_Nm, rtol=1e-9)
     assert_allclose(rows[:, 3], judged.velocity_rad_s, rtol=1e-9)
+
+
+@pytest.mark.parametrize("rate", [0, -1000.0, float("nan")])
+def test_the_held_sea_refuses_a_rate_that_is_not_positive(rate):
+    from sea_impedance.errors import InvalidParameterError
+    from sea_impedance.loop.sampled import held_sea
+
+    with pytest.raises(InvalidParameterError, match=r"rate_hz \(Hz\) must be (positive|finite)"):
+        held_sea(P, rate)

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.fft import next_fast_len
 from scipy.signal import cont2discrete
 
+from ..errors import DimensionError
 from ..model.parameters import SEAParameters
 from ..model.plant import SeaMotion, sea_matrices
 
@@ -188,6 +189,11 @@ class Inputs:
     torque : numpy.ndarray, optional
         A torque acting on the motor side, Nm (first-order hold), e.g. friction.
 
+    Raises
+    ------
+    DimensionError
+        If no signal is given, or the signals given differ in length.
+
     Notes
     -----
     Each response is the convolution of an input with the sampled model's
@@ -216,7 +222,16 @@ class Inputs:
 
     def __init__(self, dt: float, omega_d: np.ndarray | None, phi_L: np.ndarray | None = None,
                  delay: int = 0, torque: np.ndarray | None = None) -> None:
-        self.n = next(len(x) for x in (omega_d, phi_L, torque) if x is not None)
+        given = {name: x for name, x in (("omega_d", omega_d), ("phi_L", phi_L),
+                                          ("torque", torque)) if x is not None}
+        if not given:
+            raise DimensionError("Inputs needs at least one signal: omega_d, phi_L and torque "
+                                 "are all None; give the logged command or link position.")
+        lengths = {name: len(x) for name, x in given.items()}
+        if len(set(lengths.values())) > 1:
+            raise DimensionError(f"the signals have different lengths {lengths}; give each "
+                                 "with one sample per row of the log.")
+        self.n = next(iter(lengths.values()))
         self.dt = dt
         self.nfft = next_fast_len(2 * self.n - 1, real=True)
         self.inputs: list[tuple[int, str, np.ndarray]] = []

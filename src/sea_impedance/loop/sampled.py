@@ -162,6 +162,11 @@ def held_sea(params: SEAParameters, rate_hz: float | None, computation_delay: bo
         (3 states), or its zero-order-hold sampling at ``dt = 1 / rate_hz`` s
         (3 states, 4 with the delay).
 
+    Raises
+    ------
+    InvalidParameterError
+        If ``rate_hz`` is not a positive finite number (or None).
+
     References
     ----------
     Yu and Zou (2017), Eq. (1)-(2); Astrom and Wittenmark, *Computer-Controlled
@@ -179,7 +184,9 @@ def held_sea(params: SEAParameters, rate_hz: float | None, computation_delay: bo
     A, Bv, _, C, *_ = _sea_matrices(params)
     if rate_hz is None:
         return control.ss(A, Bv, C, np.zeros((1, 1)))
-    dt = 1.0 / rate_hz
+    dt = 1.0 / finite_float("rate_hz (Hz)", rate_hz, positive=True,
+                            range_hint="give the loop rate, e.g. 1000, or None for the "
+                                       "continuous SEA")
     Phi, Gamma = _sampled_sea(params, dt, 1.0)[:2]
     held = control.ss(Phi, Gamma, C, np.zeros((1, 1)), dt)
     return held * control.tf([1.0], [1.0, 0.0], dt) if computation_delay else held
