@@ -39,7 +39,7 @@ reproduce: $(STAMP)
 	$(ONE_THREAD) $(BIN)/sea-impedance reproduce --out results/
 
 check: $(TEST_STAMP)
-	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks examples docs
 	$(BIN)/mypy src
 
 test: check
