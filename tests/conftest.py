@@ -23,6 +23,7 @@ LONG_FILES = (
     "test_identify_intervals.py",
     "test_identify.py",
     "test_robustness.py",
+    "test_gallery.py",
     "test_cli.py",
     "test_compare.py",
     "test_every_target.py",
@@ -39,6 +40,8 @@ LONG_FILES = (
     "test_without_slycot.py",
     "test_readme_table.py",
     "test_diagnostics.py",
+    "test_docs.py",
+    "test_doctests.py",
 )
 
 
