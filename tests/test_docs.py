@@ -118,3 +118,19 @@ def test_no_page_shows_an_unrendered_role_or_substitution(site):
         bad += [f"{path.name}: a type's docstring {doc[:40]!r}" for doc in builtin_docs
                 if doc and doc in plain]
     assert not bad, "\n".join(bad[:20])
+
+
+@pytest.mark.slow
+def test_every_cross_reference_of_the_guide_resolves(site):
+    """A ``:py:func:`` to a name that is not documented renders as bare code, no link.
+
+    The guide's references are all to the package (the reference pages also name numpy,
+    python-control and builtins, which this offline build does not link)."""
+    unresolved = []
+    for path in [site / "index.html", *sorted((site / "guide").glob("*.html"))]:
+        text = path.read_text(encoding="utf-8")
+        for match in re.finditer(r'<code class="xref py[^"]*"><span class="pre">([^<]*)</span>',
+                                 text):
+            if not text[:match.start()].endswith('">'):  # not the text of an <a ...> link
+                unresolved.append(f"{path.relative_to(site)}: {match.group(1)}")
+    assert not unresolved, "\n".join(unresolved)

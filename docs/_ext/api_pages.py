@@ -151,6 +151,14 @@ def _import_target(target: str) -> str | None:
     return None
 
 
+# The object types a role may name (``:func:`discretize``` is the function, not the
+# module of that name); ``:obj:`` names any.
+_FUNCTIONS = {"function", "method", "staticmethod", "classmethod"}
+_ROLE_KINDS = {"func": _FUNCTIONS, "meth": _FUNCTIONS, "class": {"class", "exception"},
+               "exc": {"class", "exception"}, "data": {"data", "attribute"},
+               "attr": {"attribute", "property", "data"}, "mod": {"module"}}
+
+
 def _on_missing_reference(app, env, node, contnode):
     """Resolve a reference to a re-exported name, or a short name that is unique.
 
@@ -166,8 +174,10 @@ def _on_missing_reference(app, env, node, contnode):
     objects = env.get_domain("py").objects
     resolved = _import_target(target) if target.startswith(PACKAGE + ".") else None
     if resolved not in objects:
-        matches = [name for name in objects
-                   if name.startswith(PACKAGE + ".") and name.endswith("." + target)]
+        kinds = _ROLE_KINDS.get(node.get("reftype", "obj"))
+        matches = [name for name, entry in objects.items()
+                   if name.startswith(PACKAGE + ".") and name.endswith("." + target)
+                   and (kinds is None or entry.objtype in kinds)]
         resolved = matches[0] if len(matches) == 1 else None
     if resolved is None:
         return None

@@ -8,7 +8,7 @@ vertices of its uncertainty box and a few random interior models) subject to
 what :func:`~sea_impedance.design_for_spec` must meet on the same models:
 
 * the loop stable, continuous and sampled at the specification's rate, and
-  the controller within :func:`~sea_impedance.discretize`'s rate rule;
+  the controller within :func:`~sea_impedance.lti.discretize.discretize`'s rate rule;
 * peak sensitivity ``|1 / (1 + L)|`` of the sampled-data loop at the
   specification's rate (the continuous loop without one) at most
   ``max_sensitivity``;

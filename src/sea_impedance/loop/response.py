@@ -371,7 +371,7 @@ class ModelGrid:
                            broadband=self.spec.motion_band_hz is not None)
 
     def prewarp_hz(self, K: control.StateSpace) -> float | None:
-        """The pre-warp :func:`~sea_impedance.discretize` gives a controller at the spec's rate.
+        """The Tustin pre-warp, Hz, :func:`~sea_impedance.lti.discretize.discretize` uses at the rate.
 
         Parameters
         ----------
@@ -402,7 +402,7 @@ class ModelGrid:
         continuous, sampled : tuple of (numpy.ndarray, numpy.ndarray, None)
             ``(K_tau, K_e, None)``, (rad/s)/(N·m), one entry per frequency: at
             ``s``, and at :meth:`sampled_points` for the Tustin discretization
-            :func:`~sea_impedance.discretize` makes at the specification's rate
+            :func:`~sea_impedance.lti.discretize.discretize` makes at the specification's rate
             (:meth:`prewarp_hz`); the continuous ones twice without a rate.
         """
         Kc = controller_response(K, self.s)

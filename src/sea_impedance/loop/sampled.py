@@ -423,9 +423,9 @@ def sampled_data_check(design: DesignLike, rate_hz: float, *, params: SEAParamet
         Overrides the design's; only ``W_phi`` is used (desired-torque filter).
     method : {"tustin", "zoh"}, optional
         Discretization of a continuous design, as in
-        :func:`~sea_impedance.discretize`; default ``"tustin"``.
+        :func:`~sea_impedance.lti.discretize.discretize`; default ``"tustin"``.
     prewarp_hz : float, optional
-        Tustin pre-warp, Hz, as in :func:`~sea_impedance.discretize`; default the
+        Tustin pre-warp, Hz, as in :func:`~sea_impedance.lti.discretize.discretize`; default the
         fastest controller pole's frequency.
     computation_delay : bool, optional
         Apply each command one sample late (a controller that writes its output
@@ -436,7 +436,7 @@ def sampled_data_check(design: DesignLike, rate_hz: float, *, params: SEAParamet
         The hand motion's frequency, Hz, positive and below the Nyquist
         frequency ``rate_hz / 2``; default 2 (the paper's).
     nyquist_margin : float, optional
-        The rate rule's margin, as in :func:`~sea_impedance.discretize`; default
+        The rate rule's margin, as in :func:`~sea_impedance.lti.discretize.discretize`; default
         :data:`~sea_impedance.lti.discretize.NYQUIST_MARGIN`.
 
     Returns
@@ -456,7 +456,7 @@ def sampled_data_check(design: DesignLike, rate_hz: float, *, params: SEAParamet
     DimensionError
         If the controller does not map ``[tau_L, e]`` to ``omega_d``.
     DiscretizationError
-        From :func:`~sea_impedance.discretize`: the rate is too low for the
+        From :func:`~sea_impedance.lti.discretize.discretize`: the rate is too low for the
         controller's fastest pole, or the pre-warp is not below the Nyquist
         frequency.
 
