@@ -24,13 +24,14 @@ Yu and Zou (2017), Fig. 3-4, eq. (1)-(3) and (9)-(10).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, TypeAlias, runtime_checkable
+from typing import TypeAlias
 
 import control
 import numpy as np
 
 from ..errors import DimensionError, InvalidParameterError
 from ..lti import freqresp
+from ..lti.discretize import CarriesController, Controller
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import sea_state_space
 from ..model.reference import shaped_reference
@@ -41,50 +42,7 @@ __all__ = ["CarriesController", "DesignLike", "PHYSICAL_INPUTS", "PHYSICAL_OUTPU
            "resolve_design", "controller_response"]
 
 
-@runtime_checkable
-class CarriesController(Protocol):
-    """A value that holds a controller ``[tau_L, e] -> omega_d`` in its ``controller``.
-
-    An :class:`~sea_impedance.ImpedanceDesign` (which also carries its actuator,
-    target and weights) or a :class:`~sea_impedance.SynthesisResult`. A
-    runtime-checkable protocol: ``isinstance(x, CarriesController)`` tells whether
-    ``x`` has a ``controller`` attribute.
-
-    Parameters
-    ----------
-    *args, **kwargs
-        None: a protocol is not instantiated (calling it raises ``TypeError``).
-
-    Returns
-    -------
-    CarriesController
-        Nothing; see above.
-
-    Attributes
-    ----------
-    controller : control.StateSpace
-        The continuous controller, inputs ``[tau_L, e]`` (N·m), output
-        ``omega_d`` (rad/s).
-
-    Examples
-    --------
-    >>> import sea_impedance as si
-    >>> from sea_impedance.design.baselines import cascade_pi
-    >>> p = si.PAPER_PLATFORM
-    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
-    >>> K = cascade_pi(p, target, kp=200.0, ki=2000.0)
-    >>> isinstance(K, CarriesController)
-    False
-    >>> design = si.make_design(p, target, si.Weights.for_actuator(p, target), K)
-    >>> isinstance(design, CarriesController)
-    True
-    """
-
-    @property
-    def controller(self) -> control.StateSpace: ...
-
-
-DesignLike: TypeAlias = CarriesController | control.StateSpace | control.TransferFunction
+DesignLike: TypeAlias = Controller
 """What closes a loop: an :class:`~sea_impedance.ImpedanceDesign` (which carries its
 actuator, target and weights), a :class:`~sea_impedance.SynthesisResult`, or a bare
 controller ``[tau_L, e] -> omega_d`` (``control.StateSpace`` or ``TransferFunction``)."""

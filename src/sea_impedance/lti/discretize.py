@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Protocol, TypeAlias
+from typing import Any, Protocol, TypeAlias, runtime_checkable
 
 import control
 import numpy as np
@@ -27,6 +27,7 @@ from .._validation import finite_float
 from ..errors import DimensionError, DiscretizationError, InvalidParameterError
 
 __all__ = [
+    "CarriesController",
     "DiscreteController",
     "discretize",
     "default_prewarp_hz",
@@ -49,16 +50,49 @@ discretized continuous designs.
 _METHODS = ("tustin", "zoh")
 
 
-class HasController(Protocol):
-    """Anything with a continuous ``controller``, e.g. a ``SynthesisResult`` or an
-    ``ImpedanceDesign`` (named by its attribute: this layer imports no SEA code)."""
+@runtime_checkable
+class CarriesController(Protocol):
+    """A value that holds a continuous controller in its ``controller`` attribute.
+
+    A ``SynthesisResult`` or an ``ImpedanceDesign`` (named by the attribute: this
+    layer imports no SEA code). A runtime-checkable protocol:
+    ``isinstance(x, CarriesController)`` tells whether ``x`` has a ``controller``
+    attribute. :func:`discretize`, :func:`minimum_rate_hz` and the loop engine
+    (:mod:`sea_impedance.loop`) take such a value wherever they take a controller.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        None: a protocol is not instantiated (calling it raises ``TypeError``).
+
+    Returns
+    -------
+    CarriesController
+        Nothing; see above.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        The continuous controller; for the SEA's designs, inputs ``[tau_L, e]``
+        (N·m), output ``omega_d`` (rad/s).
+
+    Examples
+    --------
+    >>> import control
+    >>> from types import SimpleNamespace
+    >>> K = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
+    >>> isinstance(K, CarriesController)
+    False
+    >>> isinstance(SimpleNamespace(controller=K), CarriesController)
+    True
+    """
 
     @property
     def controller(self) -> control.StateSpace: ...
 
 
 #: What :func:`discretize` and :func:`minimum_rate_hz` accept as the controller.
-Controller: TypeAlias = control.StateSpace | control.TransferFunction | HasController
+Controller: TypeAlias = CarriesController | control.StateSpace | control.TransferFunction
 
 
 def _readonly(a: Any, shape: tuple[int, int]) -> np.ndarray:
