@@ -483,8 +483,7 @@ def _tone_check(design: DesignLike, params: SEAParameters, kind: str, spec: Impe
                           sampled_passivity_margin_deg=-math.inf,
                           sampled_tracking_error_Nm=math.inf,
                           sampled_peak_velocity_rad_s=math.inf)
-    lo, hi = spec.passivity_band_hz
-    lo = max(lo, 1e-3)
+    lo, hi = spec.checked_passivity_band_hz
     grid = np.logspace(math.log10(lo), math.log10(hi), _GRID_POINTS)
 
     def margin_of(f: float | np.ndarray) -> np.ndarray:

@@ -211,8 +211,7 @@ class ModelGrid:
         rate = spec.rate_hz
         top = 0.45 * rate if rate else 2000.0
         line_f, self.line_amplitudes = spec.motion_lines()
-        lo, hi = spec.passivity_band_hz
-        lo = max(lo, 1e-3)
+        lo, hi = spec.checked_passivity_band_hz
         # The band's edges are grid points: the judge (robust_analysis) reads the margin
         # from the lower edge up, and a margin asked for must hold there too.
         f = np.unique(np.concatenate([

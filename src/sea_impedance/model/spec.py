@@ -862,6 +862,13 @@ class ImpedanceSpec:
         return min(cap, params.velocity_limit)
 
     @property
+    def checked_passivity_band_hz(self) -> tuple[float, float]:
+        """The passivity band as the design and the judge grid it, Hz: a lower edge of 0
+        starts at 1e-3 Hz (the phase of a rendered impedance is not defined at DC)."""
+        lo, hi = self.passivity_band_hz
+        return max(lo, 1e-3), hi
+
+    @property
     def delay_s(self) -> float:
         """The loop's effective dead time for a design model: hold plus computation, s."""
         if self.rate_hz is None:
