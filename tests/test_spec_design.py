@@ -188,3 +188,47 @@ def test_cli_specification_mode(tmp_path, capsys):
     assert main(["design", "--kd-fraction", "0.3", "--robust", "0.1", "--gamma-e", "0.05"]) == 2
     assert "drop --gamma-e or the specification options" in capsys.readouterr().err
 
+
+
+@pytest.mark.parametrize("at_upper_bound", [False, True], ids=["interior", "upper-bound"])
+def test_the_design_jacobian_is_scipys_forward_difference(at_upper_bound):
+    # The specification design hands SLSQP its own Jacobian (the value at the point reused,
+    # the log-error column exact, the loop's stability margins reused where C_fb does not
+    # move). It must be the forward difference SLSQP computes itself (scipy's
+    # approx_derivative with SLSQP's absolute step, backwards at an upper bound), on a fresh
+    # problem so that no cached value helps it.
+    from scipy.optimize._numdiff import approx_derivative
+
+    from sea_impedance.design.spec import _BOUNDS, _FD_STEP, _STARTS, _T_BOUNDS, _Problem
+    from sea_impedance.loop import ModelGrid
+
+    target = si.ImpedanceTarget.stiffness(0.6, P)
+    spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1, ("J_A", "K_s")))
+    weights = si.Weights.for_actuator(P, target)
+    margins = {"sensitivity": 1.94, "passivity_buffer_deg": 0.1, "velocity": 0.995,
+               "band_error": 0.97, "gain": 9700.0, "pole": 0.98}
+    start = _STARTS[1]
+    y = np.array([math.log(v) for v in start[:5]] + [start[5], math.log(start[6]), -3.0])
+    if at_upper_bound:
+        y[5] = _BOUNDS[5][1]          # the damping at its upper bound: a backward step
+    bounds = np.array([*_BOUNDS, _T_BOUNDS]).T
+
+    def fresh():
+        return _Problem(P, target, spec, ModelGrid.for_design(P, target, weights, spec))
+
+    mine = fresh().constraint_jacobian(y, margins)
+    reference = fresh()
+    theirs = approx_derivative(lambda v: reference._constraint_values(v, margins), y,
+                               method="2-point", abs_step=_FD_STEP, bounds=tuple(bounds))
+    assert mine.shape == theirs.shape == (fresh().constraints(y, margins).size, y.size)
+    np.testing.assert_allclose(mine, theirs, rtol=1e-6, atol=1e-6 * np.abs(theirs).max())
+    # the cached stability margins are those computed afresh
+    problem = fresh()
+    x = y[:-1].copy()
+    first = problem.stability(x).copy()
+    x[5] += 0.5                       # the damping: C_fb unchanged, the cache answers
+    np.testing.assert_array_equal(problem.stability(x), first)
+    np.testing.assert_array_equal(fresh().stability(x), first)
+    x[0] += 0.01                      # the crossover: C_fb moves
+    assert not np.array_equal(problem.stability(x), first)
+    np.testing.assert_array_equal(problem.stability(x), fresh().stability(x))

@@ -96,6 +96,9 @@ FEEDFORWARD_ORDERS = (3, 5)
 #: SLSQP iterations of the screening run from every start and order, and of the polish of
 #: the best screened candidates.
 _SCREEN_ITER, _POLISH_ITER, _POLISHED = 25, 300, 2
+#: Bounds of the log worst error, and SLSQP's finite-difference step (an absolute sqrt(eps)).
+_T_BOUNDS = (-30.0, 5.0)
+_FD_STEP = float(np.sqrt(np.finfo(float).eps))
 
 
 class _Problem:
@@ -107,6 +110,12 @@ class _Problem:
         self.order = FEEDFORWARD_ORDERS[-1]
         self.closest = np.zeros(0)     # the least infeasible numbers when optimize finds none
         self._blocks: tuple[tuple[int, bytes], tuple[Rational, Rational, Rational]] | None = None
+        # The last stability margins (keyed by the feedback's numbers and pre-warp) and the
+        # last constraint values (keyed by the order, the numbers and the margins): SLSQP asks
+        # for the constraints at a point and then for their Jacobian there, and half of the
+        # Jacobian's steps leave the feedback unchanged (see constraint_jacobian).
+        self._stability: tuple[tuple[bytes, float | None], np.ndarray] | None = None
+        self._constraints: tuple[tuple[object, ...], np.ndarray] | None = None
         # The judge's grid and responses (loop/response.py), which the tuner reads too.
         self.grid = grid
         self.s = grid.s
@@ -198,19 +207,55 @@ class _Problem:
         ``-max Re(pole) / w_c`` of the continuous loop, or of the sampled-data loop (its
         poles ``z`` as ``log(z) / T``) when that is smaller; positive when both are stable
         (:meth:`~sea_impedance.loop.ModelGrid.poles`)."""
+        rate = self.spec.rate_hz
+        prewarp = default_prewarp_hz(self.fastest_pole_hz(x), rate) if rate else None
+        # C_fb is made of the first four numbers alone; its discretization reads the pre-warp.
+        key = (np.asarray(x[:4], dtype=float).tobytes(), prewarp)
+        if self._stability is not None and self._stability[0] == key:
+            return self._stability[1]
         Cfb = self.blocks(x)[0]
         wc = 2 * math.pi * math.exp(x[0])
         Ac, Bc, Cc, Dc = Cfb.statespace(wc)
-        rate = self.spec.rate_hz
-        real, radius = self.grid.poles(
-            (Ac, -Bc, Cc, -Dc),
-            default_prewarp_hz(self.fastest_pole_hz(x), rate) if rate else None)
+        real, radius = self.grid.poles((Ac, -Bc, Cc, -Dc), prewarp)
         margin = -real / wc
         if rate:
             margin = np.minimum(margin, -np.log(radius) * rate / wc)
-        return np.asarray(margin)
+        self._stability = (key, np.asarray(margin))
+        return self._stability[1]
 
     def constraints(self, y: np.ndarray, margins: dict[str, float]) -> np.ndarray:
+        """Every design constraint at ``y = (numbers, log worst error)``, non-negative when met."""
+        key = (self.order, np.asarray(y, dtype=float).tobytes(), tuple(sorted(margins.items())))
+        if self._constraints is not None and self._constraints[0] == key:
+            return self._constraints[1]
+        values = self._constraint_values(y, margins)
+        self._constraints = (key, values)
+        return values
+
+    def constraint_jacobian(self, y: np.ndarray, margins: dict[str, float]) -> np.ndarray:
+        """The Jacobian of :meth:`constraints` by forward differences.
+
+        The steps are SLSQP's own (an absolute ``sqrt(eps)``, backwards at an upper
+        bound), but the value at ``y`` is the one SLSQP has just asked for, the
+        column of the log worst error ``t`` is exact (the constraints are affine in
+        it), and a step in a number of ``C_ff`` or ``R`` reuses the loop's
+        stability margins (:meth:`stability`), which only ``C_fb`` moves.
+        """
+        y = np.asarray(y, dtype=float)
+        c0 = self.constraints(y, margins)
+        J = np.zeros((c0.size, y.size))
+        upper = np.array([hi for _, hi in (*_BOUNDS, _T_BOUNDS)])
+        for i in range(y.size - 1):
+            h = _FD_STEP if y[i] + _FD_STEP <= upper[i] else -_FD_STEP
+            y1 = y.copy()
+            y1[i] += h
+            J[:, i] = (self.constraints(y1, margins) - c0) / (y1[i] - y[i])
+        n_stab = len(self.grid.models)
+        n_err = n_stab + 1
+        J[n_err:n_err + n_stab, -1] = 1.0      # t - log(error) per model
+        return J
+
+    def _constraint_values(self, y: np.ndarray, margins: dict[str, float]) -> np.ndarray:
         x, t = y[:-1], y[-1]
         rows, gain, band_error = self.responses(x, margins["passivity_buffer_deg"])
         band_limit = self.spec.max_band_error_Nm
@@ -232,8 +277,9 @@ class _Problem:
             warnings.simplefilter("ignore")
             res = minimize(lambda y: y[-1], y0, method="SLSQP",
                            constraints=[{"type": "ineq",
-                                         "fun": lambda y: self.constraints(y, margins)}],
-                           bounds=[*_BOUNDS, (-30.0, 5.0)],
+                                         "fun": lambda y: self.constraints(y, margins),
+                                         "jac": lambda y: self.constraint_jacobian(y, margins)}],
+                           bounds=[*_BOUNDS, _T_BOUNDS],
                            options={"maxiter": maxiter, "ftol": 1e-7})
         return np.asarray(res.x)
 
