@@ -313,6 +313,43 @@ def test_excite_identify_design_round_trip(tmp_path):
     assert spec == pytest.approx({n: data["half_width_95"][n] for n in DYNAMIC}, rel=1e-12)
 
 
+INDUSTRIAL = SEAParameters(K_s=300.0, J_A=0.05, b_f=0.5, K_pv=10.0, K_iv=200.0, r=0.01,
+                           K_g=50.0, velocity_limit=6.0)
+
+
+def test_identify_starts_from_the_actuator_the_excitation_was_sized_for(tmp_path):
+    # Issue 24: on a 300 Nm/rad actuator a correct fit (K_s = 300) was called "ran away"
+    # (more than 1000 times the paper's 0.0484), though excite --params had the guess. excite
+    # now writes the guess beside the CSV, and identify --excitation starts there.
+    guess = INDUSTRIAL.replace(K_s=200.0, J_A=0.08, b_f=0.3)      # 33-60 % off
+    (tmp_path / "guess.toml").write_text(
+        "".join(f"{k} = {v!r}\n" for k, v in guess.to_dict().items()))
+    (tmp_path / "true.toml").write_text(
+        "".join(f"{k} = {v!r}\n" for k, v in INDUSTRIAL.to_dict().items()))
+    proc = run_cli("excite", "--params", "guess.toml", "--duration", "20", "--out", "excite.csv",
+                   cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "excite.reference.toml" in proc.stdout
+    sidecar = tomllib.loads((tmp_path / "excite.reference.toml").read_text())
+    assert sidecar["sea"] == guess.to_dict()
+    proc = run_cli("experiment", "--excite", "excite.csv", "--params", "true.toml", "--log",
+                   "log.csv", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    known = [f"{k}={v!r}" for k, v in static(INDUSTRIAL).items()]
+    proc = run_cli("identify", "log.csv", "--excitation", "excite.csv", "--known", *known,
+                   "--out", "my_sea.toml", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    fitted = SEAParameters.from_toml(tmp_path / "my_sea.toml")
+    assert fitted.K_s == pytest.approx(INDUSTRIAL.K_s, rel=TOLERANCE)
+    assert fitted.J_A == pytest.approx(INDUSTRIAL.J_A, rel=TOLERANCE)
+    # an excitation without its parameter file is refused, naming the file and the fix
+    (tmp_path / "excite.reference.toml").unlink()
+    proc = run_cli("identify", "log.csv", "--excitation", "excite.csv", "--known", *known,
+                   "--out", "x.toml", cwd=tmp_path)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "excite.reference.toml is missing" in proc.stderr and "--reference" in proc.stderr
+
+
 @pytest.mark.parametrize("args, match", [
     (("--known", "K_pv"), "is not NAME=VALUE"),
     (("--known", "r=1", "log.csv"), "If it is the log, put it before --known"),

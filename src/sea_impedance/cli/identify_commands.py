@@ -31,8 +31,8 @@ optional phi_L (rad; absent: the link is clamped), phi_A (rad), omega_A (rad/s).
 examples:
   sea-impedance excite --out excite.csv                       # 60 s multisine 0.1-40 Hz
   sea-impedance experiment --excite excite.csv --log log.csv  # the stand-in plays it
-  sea-impedance identify log.csv --known K_pv=0.0457 K_iv=1.3455 r=0.00725 K_g=14 \\
-      velocity_limit=44 --out my_sea.toml --report ident/
+  sea-impedance identify log.csv --excitation excite.csv --known K_pv=0.0457 \\
+      K_iv=1.3455 r=0.00725 K_g=14 velocity_limit=44 --out my_sea.toml --report ident/
   sea-impedance design --params my_sea.toml --kd-fraction 0.6   # robust to the intervals
 """
 
@@ -89,20 +89,22 @@ def parse_known(items: list[str] | None) -> dict[str, float]:
 
 
 def _cmd_excite(args: argparse.Namespace) -> int:
-    from ..identify import excitation
+    from ..identify import excitation, reference_path
     from ..model.parameters import SEAParameters
 
     params = SEAParameters.from_toml(args.params) if args.params else SEAParameters.paper()
     ex = excitation(args.type, band_hz=tuple(args.band), duration=args.duration,
                     rate_hz=args.rate, amplitude=args.amplitude, params=params,
                     fraction=args.fraction, seed=args.seed)
-    path = ex.to_csv(args.out)
+    path = ex.to_csv(args.out, reference=params)
     period = f", period {ex.period_s:g} s" if ex.period_s else ""
     print(f"{ex.kind} {ex.band_hz[0]:g}-{ex.band_hz[1]:g} Hz, {ex.t.size} samples at "
           f"{ex.rate_hz:g} Hz ({ex.t.size / ex.rate_hz:g} s{period}), peak {ex.amplitude:.4g} "
           f"rad/s ({100 * ex.amplitude / params.velocity_limit:.0f} % of the "
           f"{params.velocity_limit:g} rad/s limit), crest factor {ex.crest_factor:.2f}")
     print(f"wrote {path}")
+    print(f"wrote {reference_path(path)} (the actuator it was sized for: identify LOG.csv "
+          f"--excitation {path} starts its fit there)")
     return 0
 
 
@@ -114,7 +116,7 @@ def _writable_file(flag: str, path: Path) -> None:
 
 
 def _cmd_identify(args: argparse.Namespace) -> int:
-    from ..identify import identify, read_log
+    from ..identify import excitation_reference, identify, read_log
     from ..model.parameters import SEAParameters
 
     known = parse_known(args.known)
@@ -129,7 +131,13 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     if args.report is not None and Path(args.report).exists() and not Path(args.report).is_dir():
         raise InvalidParameterError(f"--report {args.report!r} is a file; give a folder.")
     log = read_log(args.log, velocity_limit=known.get("velocity_limit"))
-    reference = SEAParameters.from_toml(args.reference) if args.reference else None
+    # The search's centre: --reference, else the actuator the excitation was sized for.
+    if args.reference:
+        reference = SEAParameters.from_toml(args.reference)
+    elif args.excitation:
+        reference = excitation_reference(args.excitation)
+    else:
+        reference = None
     result = identify(log, known, reference=reference, validation=args.validation,
                       max_half_width=args.max_half_width, friction=not args.no_friction,
                       progress=lambda line: print(f"identify: {line} ...", file=sys.stderr,
@@ -219,9 +227,12 @@ def add_identify_commands(sub: argparse._SubParsersAction[argparse.ArgumentParse
     p.add_argument("--report", default=None, metavar="DIR",
                    help="write data-against-model figures and report.html there")
     p.add_argument("--json", default=None, metavar="FILE.json", help="the estimates as JSON")
+    p.add_argument("--excitation", type=Path, default=None, metavar="FILE.csv",
+                   help="the excitation the rig played (from excite): the search starts at the "
+                        "actuator it was sized for (its FILE.reference.toml)")
     p.add_argument("--reference", type=Path, default=None, metavar="FILE.toml",
-                   help="centre of the search (default the paper's Table 1; the search spans "
-                        "1/30 to 30 times it)")
+                   help="centre of the search (default: the --excitation's actuator, else the "
+                        "paper's Table 1; the search spans 1/30 to 30 times it)")
     p.add_argument("--validation", type=float, default=0.2,
                    help="fraction of the log held out for validation (default 0.2)")
     p.add_argument("--max-half-width", type=float, default=0.5,

@@ -122,6 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ...           "--out", str(Path(folder) / "excite.csv")])
     chirp 0.1-40 Hz, 20000 samples at 1000 Hz (20 s), peak 11 rad/s ... crest factor 1.43
     wrote .../excite.csv
+    wrote .../excite.reference.toml (the actuator it was sized for: ...)
     0
     >>> main(["design", "--kd", "0.02", "--kd-fraction", "0.5"])   # the message on stderr
     2

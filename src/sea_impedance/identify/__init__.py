@@ -7,7 +7,7 @@ gives the non-parametric estimate and its coherence, ``write_report`` the
 figures and HTML that compare the data with the fitted model.
 """
 
-from .excitation import KINDS, Excitation, excitation
+from .excitation import KINDS, Excitation, excitation, excitation_reference, reference_path
 from .fit import Identification, identify
 from .frequency import FrequencyResponse, frequency_response
 from .model import DYNAMIC, STATIC, undetermined
@@ -17,6 +17,8 @@ __all__ = [
     "KINDS",
     "Excitation",
     "excitation",
+    "excitation_reference",
+    "reference_path",
     "Identification",
     "identify",
     "FrequencyResponse",

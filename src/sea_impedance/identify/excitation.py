@@ -46,7 +46,7 @@ from .._validation import finite_float
 from ..errors import InvalidParameterError
 from ..model.parameters import SEAParameters
 
-__all__ = ["Excitation", "KINDS", "excitation"]
+__all__ = ["Excitation", "KINDS", "excitation", "excitation_reference", "reference_path"]
 
 KINDS = ("multisine", "chirp", "prbs")
 
@@ -131,7 +131,7 @@ class Excitation:
         """Peak over root-mean-square of ``omega_d`` (1 for a square wave, sqrt(2) for a sine)."""
         return _crest(self.omega_d)
 
-    def to_csv(self, path: str | Path) -> Path:
+    def to_csv(self, path: str | Path, reference: SEAParameters | None = None) -> Path:
         """Write ``t,omega_d`` (s, rad/s), one row per sample, repr-exact; return the path.
 
         Read it back with ``numpy.loadtxt(path, delimiter=",", skiprows=1)``.
@@ -140,17 +140,103 @@ class Excitation:
         ----------
         path : str or pathlib.Path
             The CSV file to write (overwritten); its folder must exist.
+        reference : SEAParameters, optional
+            The actuator the command was sized for (the guess a fit of the rig's
+            log starts from): written beside the CSV as a parameter file,
+            :func:`reference_path`, which :func:`excitation_reference` reads.
 
         Returns
         -------
         pathlib.Path
             ``path``. The file has the header ``t,omega_d`` and the floats as
             ``%.17g``.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``reference`` is given and is not :class:`SEAParameters`.
         """
+        if reference is not None and not isinstance(reference, SEAParameters):
+            raise InvalidParameterError(
+                f"reference must be SEAParameters, got {type(reference).__name__}.")
         path = Path(path)
         np.savetxt(path, np.column_stack([self.t, self.omega_d]), fmt="%.17g", delimiter=",",
                    header="t,omega_d", comments="")
+        if reference is not None:
+            reference_path(path).write_text(
+                f"# The actuator {path.name} was sized for: the fit of its rig log starts "
+                "here\n# (sea-impedance identify LOG.csv --excitation "
+                f"{path.name} ...).\n[sea]\n"
+                + "".join(f"{k} = {v!r}\n" for k, v in reference.to_dict().items()),
+                encoding="utf-8")
         return path
+
+
+def reference_path(csv_path: str | Path) -> Path:
+    """The parameter file written beside an excitation: ``NAME.csv`` -> ``NAME.reference.toml``.
+
+    Parameters
+    ----------
+    csv_path : str or pathlib.Path
+        The excitation's CSV file.
+
+    Returns
+    -------
+    pathlib.Path
+        The parameter file's path, in the CSV's folder.
+
+    Examples
+    --------
+    >>> reference_path("runs/excite.csv").as_posix()
+    'runs/excite.reference.toml'
+    """
+    path = Path(csv_path)
+    return path.with_name(f"{path.stem}.reference.toml")
+
+
+def excitation_reference(csv_path: str | Path) -> SEAParameters:
+    """The actuator an excitation was sized for, read from its :func:`reference_path`.
+
+    :meth:`Excitation.to_csv` writes it (``sea-impedance excite`` always does),
+    so that the fit of the rig's log (:func:`~sea_impedance.identify.identify`,
+    ``identify --excitation``) starts from the guess the command was made for,
+    not the paper's actuator.
+
+    Parameters
+    ----------
+    csv_path : str or pathlib.Path
+        The excitation's CSV file.
+
+    Returns
+    -------
+    SEAParameters
+        The actuator of the parameter file beside it.
+
+    Raises
+    ------
+    InvalidParameterError
+        If there is no parameter file beside the CSV (the message names the
+        file looked for and the fix), or it is refused by
+        :meth:`~sea_impedance.SEAParameters.from_toml`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import sea_impedance as si
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     e = excitation(duration=2.0, band_hz=(1.0, 20.0), rate_hz=200.0)
+    ...     path = e.to_csv(Path(tmp) / "excite.csv", reference=si.PAPER_PLATFORM)
+    ...     excitation_reference(path) == si.PAPER_PLATFORM
+    True
+    """
+    path = reference_path(csv_path)
+    if not path.is_file():
+        raise InvalidParameterError(
+            f"the excitation {str(csv_path)!r} has no parameter file beside it ({path.name} "
+            "is missing; sea-impedance excite writes it with the CSV); give the actuator's "
+            "guess as --reference FILE.toml instead.")
+    return SEAParameters.from_toml(path)
 
 
 def excitation(kind: str = "multisine", *, band_hz: tuple[float, float] = (0.1, 40.0),

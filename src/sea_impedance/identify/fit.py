@@ -524,7 +524,8 @@ def identify(log: RigLog, known: Mapping[str, float], *, reference: SEAParameter
             "the fit ran away: " + ", ".join(f"{n} = {values[n]:.3g}" for n in far)
             + f", more than {RUNAWAY:g} times from the reference; the log does not hold enough "
             "of the actuator's response (raise the excitation's amplitude, widen its band) or "
-            "the reference is far off (give --reference FILE.toml nearer your actuator).")
+            "the reference is far off (give --reference FILE.toml nearer your actuator, or "
+            "--excitation FILE.csv for the actuator excite sized the command for).")
     say("intervals (Newey-West covariance)")
     cov = problem.covariance(x, delay)
     sd = np.sqrt(np.diag(cov))
