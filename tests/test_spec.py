@@ -108,7 +108,7 @@ def test_uncertainty_table_in_the_parameter_file(tmp_path):
         si.ParameterUncertainty.from_toml(bad)
 
 
-def test_every_declared_request_option_reaches_its_field_and_shows_its_default(capsys):
+def test_every_declared_request_option_reaches_its_field_and_shows_its_default(capsys, tmp_path):
     # The specification options of `design` are generated from ImpedanceSpec's fields: each
     # sets its field, and its help shows the field's default (written nowhere else).
     from sea_impedance.cli.main import build_parser
@@ -119,7 +119,11 @@ def test_every_declared_request_option_reaches_its_field_and_shows_its_default(c
              "passivity_band_hz": ["0.2", "4"], "passivity_margin_deg": ["1.5"],
              "uncertainty": ["0.1"], "rate_hz": ["500"], "max_sensitivity": ["1.5"],
              "max_controller_gain": ["5000"], "max_order": ["6"], "verification_samples": ["3"],
-             "amplitude_rad": ["0.5"], "frequency_hz": ["1.5"], "motion_components": ["7"]}
+             "amplitude_rad": ["0.5"], "frequency_hz": ["1.5"], "motion_components": ["7"],
+             "motion_shape": ["chirp"], "motion_file": [str(tmp_path / "hand.csv")]}
+    t = np.linspace(0.0, 10.0, 1001)
+    np.savetxt(tmp_path / "hand.csv", np.column_stack([t, 0.3 * np.sin(2 * np.pi * 0.5 * t)]),
+               delimiter=",", header="time,phi_L", comments="")
     options = request_options()
     assert {o.field for o in options} == set(given)
     parser = build_parser()
@@ -131,6 +135,8 @@ def test_every_declared_request_option_reaches_its_field_and_shows_its_default(c
             assert value == si.ParameterUncertainty.uniform(0.1)
         elif option.nargs:
             assert value == tuple(float(v) for v in given[option.field])
+        elif option.field == "motion_file":
+            assert value == given[option.field][0]
         else:
             assert value == option.kind(given[option.field][0])
         # every other field keeps its default

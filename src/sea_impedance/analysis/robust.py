@@ -36,8 +36,6 @@ from ..loop import (
     DesignLike,
     as_controller,
     controller_response,
-    motion_peak,
-    motion_rms,
     passivity_margin_deg,
     physical_loop,
     resolve_design,
@@ -289,9 +287,12 @@ class RobustReport:
         sens, _ = self.worst("peak_sensitivity")
         band, _ = self.worst("band_error_Nm")
         motion = {}
-        if self.spec.motion_band_hz is not None:
+        if self.spec.broadband:
             merr, _ = self.worst("motion_error_Nm")
-            motion = {"motion_band_hz": list(self.spec.motion_band_hz),
+            where = ({"motion_band_hz": list(self.spec.motion_band_hz)}
+                     if self.spec.motion_band_hz is not None else
+                     {"motion_file": self.spec.motion_file})
+            motion = {**where,
                       "motion_rms_torque_Nm": self.motion_torque_Nm,
                       "worst_motion_rms_error_Nm": merr,
                       "worst_motion_error_percent": 100.0 * merr / self.motion_torque_Nm
@@ -436,20 +437,21 @@ def _check(design: DesignLike, params: SEAParameters, kind: str, spec: Impedance
            dc: Any) -> ModelCheck:
     """One model's check: the tone's figures, and the motion's (its lines) beside them."""
     c = _tone_check(design, params, kind, spec, dc)
-    f, a = spec.motion_lines()
+    lines = spec.motion_spectrum()
+    f = lines.frequencies_hz
     if not c.stable:
         return dataclasses.replace(c, motion_error_Nm=math.inf, motion_velocity_rad_s=math.inf)
     loop = physical_loop(design, params=params).statespace()
     G = freqresp(loop, 2j * np.pi * f)[:, :, 0]       # [tau_L, tau_d, e, omega_d, omega_A]
-    out: dict[str, Any] = {"motion_error_Nm": float(motion_rms(G[:, 2], a)),
-                           "motion_velocity_rad_s": float(motion_peak(G[:, 3], a))}
+    out: dict[str, Any] = {"motion_error_Nm": float(lines.rms(G[:, 2])),
+                           "motion_velocity_rad_s": float(lines.peak(G[:, 3]))}
     if c.sampled_stable is True:
         parts = resolve_design(design, params=params)
         S = sampled_frequency_response(dc, f, params=params, target=parts.target,
                                        weights=parts.weights,
                                        computation_delay=spec.computation_delay)
-        out |= {"sampled_motion_error_Nm": float(motion_rms(S[:, 0], a)),
-                "sampled_motion_velocity_rad_s": float(motion_peak(S[:, 1], a))}
+        out |= {"sampled_motion_error_Nm": float(lines.rms(S[:, 0])),
+                "sampled_motion_velocity_rad_s": float(lines.peak(S[:, 1]))}
     elif c.sampled_stable is False:
         out |= {"sampled_motion_error_Nm": math.inf, "sampled_motion_velocity_rad_s": math.inf}
     return dataclasses.replace(c, **out)
@@ -724,6 +726,6 @@ def robust_analysis(design: DesignLike, uncertainty: ParameterUncertainty | None
 
 def _motion_torque(design: DesignLike, spec: ImpedanceSpec) -> float:
     """The RMS desired torque on the spec's motion, Nm (it does not depend on the model)."""
-    f, a = spec.motion_lines()
-    G = freqresp(physical_loop(design).statespace(), 2j * np.pi * f)[:, :, 0]
-    return float(motion_rms(G[:, 1], a))
+    lines = spec.motion_spectrum()
+    G = freqresp(physical_loop(design).statespace(), 2j * np.pi * lines.frequencies_hz)[:, :, 0]
+    return float(lines.rms(G[:, 1]))

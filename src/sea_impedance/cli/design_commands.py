@@ -9,11 +9,13 @@ from typing import Any
 from .options import (
     add_design_file_option,
     add_design_options,
+    add_motion_options,
     add_request_file_option,
     add_spec_options,
     design_from_args,
     design_spec_from_args,
     impedance_spec_from_args,
+    motion_from_args,
     quality_exit_code,
     spec_and_design,
 )
@@ -40,7 +42,8 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     spec, design = spec_and_design(args)
     report = analyze_design(design, band_hz=args.band_hz,
                             out_dir=Path(args.out) if args.out else None,
-                            limbs=human_limb_range(args.limb, design.params))
+                            limbs=human_limb_range(args.limb, design.params),
+                            motion=motion_from_args(args, design.params))
     print(f"design {spec.name}")
     print(design.summary())
     print(report)
@@ -171,9 +174,11 @@ def add_design_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]
 
     p = sub.add_parser("analyze", help="design, then impedance, passivity and hand-motion metrics",
                        description="Design a controller, then report its rendered impedance, "
-                                   "(relaxed) passivity, poles and 2 Hz hand-motion metrics.")
+                                   "(relaxed) passivity, poles and hand-motion metrics (on the "
+                                   "motion the design was made for, or the one asked).")
     add_design_options(p)
     add_design_file_option(p)
+    add_motion_options(p)
     p.add_argument("--band-hz", type=float, default=5.0,
                    help="relaxed passivity band [0, f] in Hz (default 5, as in the paper)")
     p.add_argument("--limb", choices=("hand", "wrist", "elbow"), default="hand",

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..model.spec import request_defaults, request_options
+from ..model.spec import MOTION_FIELDS, request_defaults, request_options
 from ..workflows.request import (
     SPEC_GROUP,
     DesignRequest,
@@ -29,19 +29,24 @@ from ..workflows.request import (
 
 if TYPE_CHECKING:
     from ..design.value import ImpedanceDesign
+    from ..model.motion import Scenario
     from ..model.parameters import SEAParameters
     from ..model.spec import ImpedanceSpec
 
 __all__ = ["DesignSpec", "add_design_options", "add_design_file_option", "add_spec_options",
+           "add_motion_options", "motion_from_args",
            "add_request_file_option", "request_from_args", "design_spec_from_args",
            "impedance_spec_from_args", "design_from_args", "spec_and_design",
            "quality_exit_code", "design_from_spec"]
 
 
-def _add(parser: argparse.ArgumentParser, declared: Any) -> None:
+def _add(parser: argparse.ArgumentParser, declared: Any,
+         only: tuple[str, ...] | None = None) -> None:
     defaults = request_defaults(declared)
     groups: dict[str, Any] = {}
     for option in request_options(declared):
+        if only is not None and option.field not in only:
+            continue
         heading = option.group or SPEC_GROUP
         if heading not in groups:
             groups[heading] = parser.add_argument_group(heading)
@@ -98,6 +103,81 @@ def add_spec_options(parser: argparse.ArgumentParser) -> None:
     (0.1, [0.1, 3.0], None)
     """
     _add(parser, None)
+
+
+def add_motion_options(parser: argparse.ArgumentParser) -> None:
+    """The options of the hand motion alone (:data:`~sea_impedance.model.spec.MOTION_FIELDS`):
+    ``--amplitude``, ``--frequency``, ``--motion-band``, ``--motion-lines``,
+    ``--motion-shape`` and ``--motion-file``, as :func:`add_spec_options` declares them.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser (of a command) to add them to.
+
+    Examples
+    --------
+    >>> import argparse
+    >>> parser = argparse.ArgumentParser(prog="demo")
+    >>> add_motion_options(parser)
+    >>> args = parser.parse_args(["--motion-band", "0.1", "3", "--motion-shape", "chirp"])
+    >>> motion_from_args(args, None)
+    Chirp(f0_hz=0.1, f1_hz=3.0, amplitude_rad=2.0, sweep_time_s=20.0)
+    """
+    _add(parser, None, MOTION_FIELDS)
+
+
+def motion_from_args(args: argparse.Namespace, params: SEAParameters | None
+                     ) -> Scenario | None:
+    """The hand motion the motion options ask for (:func:`add_motion_options`), or None.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+    params : SEAParameters or None
+        The actuator the unset motion fields default from
+        (:meth:`~sea_impedance.ImpedanceSpec.for_actuator`); None: the
+        :class:`~sea_impedance.ImpedanceSpec` defaults.
+
+    Returns
+    -------
+    Scenario or None
+        The motion (:meth:`~sea_impedance.ImpedanceSpec.motion`), or None when no
+        motion option is given.
+
+    Raises
+    ------
+    InvalidParameterError
+        If a value is refused (e.g. both ``--motion-file`` and ``--motion-band``).
+
+    Examples
+    --------
+    >>> import argparse
+    >>> import sea_impedance as si
+    >>> parser = argparse.ArgumentParser(prog="demo")
+    >>> add_motion_options(parser)
+    >>> print(motion_from_args(parser.parse_args([]), None))
+    None
+    >>> p = si.PAPER_PLATFORM.replace(velocity_limit=6.0)   # off the paper's platform: broadband
+    >>> motion_from_args(parser.parse_args(["--amplitude", "0.5"]), p).band_hz
+    (0.1, 5.0)
+    >>> motion_from_args(parser.parse_args(["--frequency", "1"]), si.PAPER_PLATFORM)
+    Sinusoid(amplitude_rad=2.0, frequency_hz=1.0, phase_rad=0.0)
+    """
+    from ..model.spec import ImpedanceSpec
+
+    given: dict[str, Any] = {}
+    for option in request_options():
+        if option.field in MOTION_FIELDS and getattr(args, option.dest, None) is not None:
+            value = getattr(args, option.dest)
+            given[option.field] = (tuple(value) if option.nargs else
+                                   str(value) if option.kind is Path else value)
+    if not given:
+        return None
+    if params is None:
+        return ImpedanceSpec(**given).motion()
+    return ImpedanceSpec.for_actuator(params, **given).motion()
 
 
 def add_design_file_option(parser: argparse.ArgumentParser) -> None:

@@ -410,7 +410,7 @@ def _failures(report: RobustReport, spec: ImpedanceSpec, params: SEAParameters,
         out.append(("sensitivity", "peak sensitivity |S| on every model", sens,
                     spec.max_sensitivity))
     # the velocity the motion asks: the tone's peak, or the broadband motion's peak bound
-    velocity = "motion_velocity_rad_s" if spec.motion_band_hz is not None \
+    velocity = "motion_velocity_rad_s" if spec.broadband \
         else "peak_velocity_rad_s"
     vel = report.nominal.worst(velocity)
     if vel > spec.velocity_cap(params) * (1 + 1e-6):

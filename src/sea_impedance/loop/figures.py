@@ -28,6 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..model.motion_lines import motion_peak, motion_rms
+
 __all__ = ["LoopFigures", "close_loop", "motion_peak", "motion_rms", "passivity_margin_deg",
            "rendered_impedance_of", "sensitivity"]
 
@@ -84,63 +86,6 @@ def passivity_margin_deg(Z: ArrayLike) -> np.ndarray:
     """
     Z = np.asarray(Z)
     return np.degrees(np.arctan2(Z.real, np.abs(Z.imag)))
-
-
-def motion_rms(response: ArrayLike, amplitudes: ArrayLike) -> np.ndarray:
-    """The RMS of a signal's steady state on a sum of sines (Parseval).
-
-    ``sqrt(sum_k (a_k |H_k|)^2 / 2)`` over the lines of the motion (the last axis).
-
-    Parameters
-    ----------
-    response : array_like of complex
-        The signal's response per unit amplitude at each line (last axis), in the
-        signal's unit per rad (N·m/rad for a torque, (rad/s)/rad for a velocity).
-    amplitudes : array_like of float
-        The lines' amplitudes ``a_k``, rad; broadcast against ``response``.
-
-    Returns
-    -------
-    numpy.ndarray
-        The RMS, in the signal's unit (N·m, rad/s), of the shape of ``response``
-        without its last axis.
-
-    Examples
-    --------
-    >>> float(motion_rms([1.0], [2.0]))  # one line: the amplitude over sqrt(2)
-    1.4142135623730951
-    >>> round(float(motion_rms([0.5, 0.1], [2.0, 1.0])), 4)
-    0.7106
-    """
-    return np.sqrt(np.sum((np.abs(response) * amplitudes) ** 2, axis=-1) / 2)
-
-
-def motion_peak(response: ArrayLike, amplitudes: ArrayLike) -> np.ndarray:
-    """The largest peak of a signal's steady state on a sum of sines, over all phases.
-
-    ``sum_k a_k |H_k|`` over the lines of the motion (the last axis): the bound is
-    reached when the lines' peaks coincide.
-
-    Parameters
-    ----------
-    response : array_like of complex
-        The signal's response per unit amplitude at each line (last axis), in the
-        signal's unit per rad.
-    amplitudes : array_like of float
-        The lines' amplitudes ``a_k``, rad; broadcast against ``response``.
-
-    Returns
-    -------
-    numpy.ndarray
-        The peak, in the signal's unit (N·m, rad/s), of the shape of ``response``
-        without its last axis.
-
-    Examples
-    --------
-    >>> float(motion_peak([0.5, 0.1], [2.0, 1.0]))
-    1.1
-    """
-    return np.sum(np.abs(response) * amplitudes, axis=-1)
 
 
 def rendered_impedance_of(tau_L: ArrayLike, s: ArrayLike) -> np.ndarray:

@@ -47,8 +47,6 @@ from ..model.weights import Weights
 from .figures import (
     LoopFigures,
     close_loop,
-    motion_peak,
-    motion_rms,
     passivity_margin_deg,
     rendered_impedance_of,
 )
@@ -210,7 +208,8 @@ class ModelGrid:
         self.models, self.target, self.weights, self.spec = list(models), target, weights, spec
         rate = spec.rate_hz
         top = 0.45 * rate if rate else 2000.0
-        line_f, self.line_amplitudes = spec.motion_lines()
+        self.lines = spec.motion_spectrum()
+        line_f, self.line_amplitudes = self.lines.frequencies_hz, self.lines.amplitudes_rad
         lo, hi = spec.checked_passivity_band_hz
         # The band's edges are grid points: the judge (robust_analysis) reads the margin
         # from the lower edge up, and a margin asked for must hold there too.
@@ -359,15 +358,15 @@ class ModelGrid:
                          - margin_needed for lp in loops], axis=0)
         band_error = max(float(np.max(np.abs(lp.e[0, self.track]))) for lp in loops) * A
         gain = float(np.max(np.abs(np.vstack([continuous[0], continuous[1]]))[:, self.high]))
-        a, il = self.line_amplitudes, self.i_lines
-        motion_error = np.max([motion_rms(lp.e[:, il], a) for lp in loops], axis=0)
-        motion_velocity = np.max([motion_peak(lp.omega_d[:, il], a) for lp in loops], axis=0)
-        torque = float(motion_rms(self.tau_d[il], a))
+        lines, il = self.lines, self.i_lines
+        motion_error = np.max([lines.rms(lp.e[:, il]) for lp in loops], axis=0)
+        motion_velocity = np.max([lines.peak(lp.omega_d[:, il]) for lp in loops], axis=0)
+        torque = float(lines.rms(self.tau_d[il]))
         return GridFigures(error_Nm=error, peak_sensitivity=np.max(np.abs(loops[0].S), axis=1),
                            margin_deg=margin, velocity_rad_s=velocity, gain=gain,
                            band_error_Nm=band_error, motion_error_Nm=motion_error,
                            motion_velocity_rad_s=motion_velocity, motion_torque_Nm=torque,
-                           broadband=self.spec.motion_band_hz is not None)
+                           broadband=self.spec.broadband)
 
     def prewarp_hz(self, K: control.StateSpace) -> float | None:
         """The Tustin pre-warp, Hz, :func:`~sea_impedance.lti.discretize.discretize` uses at the rate.

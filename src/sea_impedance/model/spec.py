@@ -30,7 +30,8 @@ import numpy as np
 
 from .._validation import finite_float, read_toml
 from ..errors import InvalidParameterError
-from .motion import Multisine, Sinusoid
+from .motion import Chirp, Multisine, RecordedMotion, Sinusoid
+from .motion_lines import MotionLines, motion_lines
 from .paper import HAND_MOTION_AMPLITUDE, HAND_MOTION_FREQUENCY, RELAXED_PASSIVITY_BAND_HZ
 from .parameters import PAPER_PLATFORM, SEAParameters
 
@@ -40,7 +41,7 @@ if TYPE_CHECKING:
 __all__ = ["ParameterUncertainty", "ImpedanceSpec", "DYNAMIC_FIELDS", "RequestOption",
            "request_defaults", "request_options", "default_amplitude_rad",
            "default_controller_gain", "PAPER_VELOCITY_LIMIT", "PAPER_K_S",
-           "DEFAULT_MOTION_BAND_HZ"]
+           "DEFAULT_MOTION_BAND_HZ", "MOTION_SHAPES", "CHIRP_SWEEP_S", "MOTION_FIELDS"]
 
 #: The paper's platform (Table 1): velocity limit, rad/s, and spring stiffness, Nm/rad, to
 #: which the paper's hand motion (2 rad, Section 4.1) and gain bound (1e4 (rad/s)/Nm above
@@ -51,6 +52,18 @@ PAPER_VELOCITY_LIMIT, PAPER_K_S = PAPER_PLATFORM.velocity_limit, PAPER_PLATFORM.
 #: The band of a default broadband hand motion off the paper's platform, Hz: a human
 #: hand's interaction band (the paper's Section 4.2 gives 5 Hz as its top).
 DEFAULT_MOTION_BAND_HZ = (0.1, RELAXED_PASSIVITY_BAND_HZ)
+
+#: The shapes of a broadband motion over ``motion_band_hz``: a 1/f multisine, or a linear
+#: chirp from its low to its high edge over :data:`CHIRP_SWEEP_S`.
+MOTION_SHAPES = ("multisine", "chirp")
+#: The sweep time of a chirp motion, s.
+CHIRP_SWEEP_S = 20.0
+#: The fields of :class:`ImpedanceSpec` that say what the hand motion is.
+MOTION_FIELDS = ("amplitude_rad", "frequency_hz", "motion_band_hz", "motion_components",
+                 "motion_shape", "motion_file")
+
+# The lines of a motion, by what makes them (a recording by its path and modification time).
+_LINES_CACHE: dict[tuple[Any, ...], MotionLines] = {}
 
 
 def default_amplitude_rad(params: SEAParameters) -> float:
@@ -417,7 +430,7 @@ class RequestOption:
         Parameters
         ----------
         default : float, tuple of float, ParameterUncertainty or None
-            The field's default. An integer is written as it is, a float and
+            The field's default. An integer or a string is written as it is, a float and
             the entries of a tuple with ``:g``; None or a
             :class:`ParameterUncertainty` take :attr:`when_none`.
 
@@ -431,7 +444,7 @@ class RequestOption:
             return f"default {self.from_actuator}"
         if default is None or isinstance(default, ParameterUncertainty):
             return f"default {self.when_none}"
-        if isinstance(default, int) and not isinstance(default, bool):
+        if isinstance(default, int | str) and not isinstance(default, bool):
             return f"default {default}"
         if isinstance(default, tuple):
             return "default " + " ".join(f"{v:g}" for v in default)
@@ -539,6 +552,17 @@ class ImpedanceSpec:
         for any phases). Default None: the tone alone.
     motion_components : int
         Lines of the broadband motion (default 10).
+    motion_shape : str
+        The broadband motion's shape over ``motion_band_hz``: ``"multisine"``
+        (default) or ``"chirp"`` (a linear sweep from the band's low edge to its
+        high one over :data:`CHIRP_SWEEP_S`, amplitude ``amplitude_rad``).
+    motion_file : str or None
+        A recorded hand motion, a CSV with the columns ``time`` (s) and
+        ``phi_L`` (rad) (:meth:`~sea_impedance.RecordedMotion.from_csv`): the
+        motion the design is made and judged for instead of the band or the tone
+        (the tone is reported beside it). Its lines are the record's spectrum up
+        to ``tracking_band_hz`` (:mod:`~sea_impedance.model.motion_lines`).
+        Default None.
     tracking_band_hz : float
         Upper end of the band over which the worst tracking error is
         reported, Hz (default 5, the paper's interaction band).
@@ -628,6 +652,13 @@ class ImpedanceSpec:
         when_none="the tone alone (from the actuator: 0.1-5 Hz off the paper's platform)"))
     motion_components: int = field(default=10, metadata=_asked(
         "--motion-lines", "N", "lines of the broadband motion", kind=int))
+    motion_shape: str = field(default="multisine", metadata=_asked(
+        "--motion-shape", "SHAPE", "the broadband motion's shape: multisine (1/f) or chirp (a "
+        f"linear sweep over the band in {CHIRP_SWEEP_S:g} s)", kind=str))
+    motion_file: str | None = field(default=None, metadata=_asked(
+        "--motion-file", "FILE.csv", "a recorded hand motion (columns time in s, phi_L in rad) "
+        "the design is made and judged for, instead of the band or the tone", kind=Path,
+        when_none="none"))
     tracking_band_hz: float = RELAXED_PASSIVITY_BAND_HZ
     max_band_error_Nm: float | None = field(default=None, metadata=_asked(
         "--max-band-error", "NM", "largest nominal tracking error over 0-{tracking_band_hz:g} Hz "
@@ -689,6 +720,20 @@ class ImpedanceSpec:
                     f"band ({self.tracking_band_hz:g} Hz); raise tracking_band_hz or narrow "
                     "the motion's band.")
             object.__setattr__(self, "motion_band_hz", band)
+        if self.motion_shape not in MOTION_SHAPES:
+            raise InvalidParameterError(
+                f"ImpedanceSpec.motion_shape must be one of {MOTION_SHAPES}, got "
+                f"{self.motion_shape!r}.")
+        if self.motion_file is not None:
+            if not isinstance(self.motion_file, str | Path):
+                raise InvalidParameterError(
+                    "ImpedanceSpec.motion_file must be the path of a CSV (time, phi_L), got "
+                    f"{type(self.motion_file).__name__}.")
+            object.__setattr__(self, "motion_file", str(self.motion_file))
+            if self.motion_band_hz is not None:
+                raise InvalidParameterError(
+                    f"ImpedanceSpec has both motion_file={self.motion_file!r} and "
+                    f"motion_band_hz={self.motion_band_hz}; give one motion.")
         n = self.motion_components
         if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 200:
             raise InvalidParameterError(
@@ -708,6 +753,8 @@ class ImpedanceSpec:
         if self.rate_hz is not None:
             object.__setattr__(self, "rate_hz", finite_float("ImpedanceSpec.rate_hz (Hz)",
                                                              self.rate_hz, positive=True))
+        if self.motion_file is not None:
+            self.motion_spectrum()       # read and checked now, not in the middle of a design
         if not isinstance(self.computation_delay, bool):
             raise InvalidParameterError(
                 f"ImpedanceSpec.computation_delay must be True or False, got "
@@ -780,26 +827,73 @@ class ImpedanceSpec:
                 f"params must be SEAParameters, got {type(params).__name__}.")
         fields.setdefault("amplitude_rad", default_amplitude_rad(params))
         fields.setdefault("max_controller_gain", default_controller_gain(params))
-        if params != PAPER_PLATFORM:
+        if params != PAPER_PLATFORM and fields.get("motion_file") is None:
             fields.setdefault("motion_band_hz", DEFAULT_MOTION_BAND_HZ)
         return cls(**fields)
 
-    def motion(self) -> Sinusoid | Multisine:
+    @property
+    def broadband(self) -> bool:
+        """The design is made for a broadband motion (a band or a recording), not the tone."""
+        return self.motion_band_hz is not None or self.motion_file is not None
+
+    def motion(self) -> Sinusoid | Multisine | Chirp | RecordedMotion:
         """The hand motion the design is made and judged for.
 
-        The broadband multisine of ``motion_band_hz`` when given (1/f spectrum,
-        ``motion_components`` lines, phases from ``seed``), else the tone; both
-        run in :func:`~sea_impedance.simulate` too.
+        The recording of ``motion_file`` when given; else over ``motion_band_hz``
+        the 1/f multisine (``motion_components`` lines, phases from ``seed``) or
+        the chirp of ``motion_shape``; else the tone. Each runs in
+        :func:`~sea_impedance.simulate` too.
 
         Returns
         -------
-        Sinusoid or Multisine
-            The motion, its amplitude ``amplitude_rad``.
+        Sinusoid, Multisine, Chirp or RecordedMotion
+            The motion; but for a recording, its amplitude is ``amplitude_rad``.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``motion_file`` cannot be read as a motion
+            (:meth:`~sea_impedance.RecordedMotion.from_csv`).
         """
+        if self.motion_file is not None:
+            return RecordedMotion.from_csv(self.motion_file)
         if self.motion_band_hz is None:
             return Sinusoid(amplitude_rad=self.amplitude_rad, frequency_hz=self.frequency_hz)
+        lo, hi = self.motion_band_hz
+        if self.motion_shape == "chirp":
+            return Chirp(f0_hz=lo, f1_hz=hi, amplitude_rad=self.amplitude_rad,
+                         sweep_time_s=CHIRP_SWEEP_S)
         return Multisine(band_hz=self.motion_band_hz, amplitude_rad=self.amplitude_rad,
                          n_components=self.motion_components, seed=self.seed, spectrum="1/f")
+
+    def motion_spectrum(self) -> MotionLines:
+        """The lines the judge reads the loop at for :meth:`motion` (:mod:`.motion_lines`).
+
+        Returns
+        -------
+        MotionLines
+            The tone's one line, the multisine's lines, or a chirp's or a
+            recording's spectrum up to ``tracking_band_hz`` gathered into bands.
+
+        Raises
+        ------
+        InvalidParameterError
+            If the motion cannot be read, or holds no motion below
+            ``tracking_band_hz``.
+        """
+        key: tuple[Any, ...]
+        if self.motion_file is not None:
+            path = Path(self.motion_file)
+            stamp = path.stat().st_mtime_ns if path.is_file() else None
+            key = ("file", str(path.resolve()), stamp, self.tracking_band_hz)
+        else:
+            key = ("made", self.motion_band_hz, self.motion_shape, self.motion_components,
+                   self.seed, self.amplitude_rad, self.frequency_hz, self.tracking_band_hz)
+        lines = _LINES_CACHE.get(key)
+        if lines is None:
+            lines = motion_lines(self.motion(), top_hz=self.tracking_band_hz)
+            _LINES_CACHE[key] = lines
+        return lines
 
     def motion_lines(self) -> tuple[np.ndarray, np.ndarray]:
         """The motion's lines: frequencies, Hz, and amplitudes, rad (one line for the tone).
@@ -809,13 +903,10 @@ class ImpedanceSpec:
         frequencies : numpy.ndarray
             ``(k,)``, Hz.
         amplitudes : numpy.ndarray
-            ``(k,)``, rad.
+            ``(k,)``, rad (:meth:`motion_spectrum`'s).
         """
-        m = self.motion()
-        if isinstance(m, Sinusoid):
-            return np.array([self.frequency_hz]), np.array([self.amplitude_rad])
-        return np.asarray(m.frequencies_hz, dtype=float), np.asarray(m.amplitudes_rad,
-                                                                      dtype=float)
+        lines = self.motion_spectrum()
+        return lines.frequencies_hz, lines.amplitudes_rad
 
     def models(self, params: SEAParameters, samples: int | None = None,
                seed: int | None = None) -> list[tuple[SEAParameters, str]]:

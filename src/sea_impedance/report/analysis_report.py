@@ -17,9 +17,10 @@ if TYPE_CHECKING:
     from ..analysis.coupling import HumanLimb, LimbImpedanceRange
     from ..analysis.simulation import SimulationResult
     from ..design.value import ImpedanceDesign
+    from ..model.motion import Scenario
     from ..model.spec import ImpedanceSpec
 
-__all__ = ["analyze_design", "analysis_figures", "ANALYSIS_FIGURES", "ROBUST_FIGURES",
+__all__ = ["analyze_design", "describe_motion", "analysis_figures", "ANALYSIS_FIGURES", "ROBUST_FIGURES",
            "envelope_figure", "robust_text"]
 
 ANALYSIS_FIGURES = ("impedance.png", "hand_motion.png", "controller_bode.png",
@@ -201,16 +202,58 @@ def robust_text(robust: dict[str, Any]) -> str:
         f"  worst passivity margin {robust['worst_passivity_margin_deg']:.4g} deg"])
 
 
+def describe_motion(motion: Scenario) -> str:
+    """A hand motion in a few words, for reports.
+
+    Parameters
+    ----------
+    motion : Scenario
+        The motion.
+
+    Returns
+    -------
+    str
+        E.g. ``"2 rad at 2 Hz"``, ``"a 1/f multisine of 10 lines over 0.1-5 Hz (0.3 rad)"``,
+        ``"a chirp 0.1-5 Hz (0.3 rad)"`` or ``"recorded in hand.csv (20 s)"``.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> describe_motion(si.Sinusoid())
+    '2 rad at 2 Hz'
+    >>> describe_motion(si.Multisine(band_hz=(0.1, 5.0), amplitude_rad=0.3, spectrum="1/f"))
+    'a 1/f multisine of 10 lines over 0.1-5 Hz (amplitudes summing to 0.3 rad)'
+    """
+    from ..model.motion import Chirp, Multisine, RecordedMotion, Sinusoid
+
+    if isinstance(motion, Sinusoid):
+        return f"{motion.amplitude_rad:.4g} rad at {motion.frequency_hz:g} Hz"
+    if isinstance(motion, Multisine):
+        lo, hi = motion.band_hz
+        return (f"a {motion.spectrum} multisine of {motion.n_components} lines over "
+                f"{lo:g}-{hi:g} Hz (amplitudes summing to {motion.amplitude_rad:.4g} rad)")
+    if isinstance(motion, Chirp):
+        return (f"a chirp {motion.f0_hz:g}-{motion.f1_hz:g} Hz over {motion.sweep_time_s:g} s "
+                f"({motion.amplitude_rad:.4g} rad)")
+    if isinstance(motion, RecordedMotion):
+        return f"recorded in {Path(motion.source).name} ({motion.duration:.4g} s)"
+    return type(motion).__name__
+
+
 def analyze_design(design: ImpedanceDesign, *, band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
-                   out_dir: Path | None = None, duration: float = 40.0,
-                   limbs: LimbImpedanceRange | HumanLimb | Sequence[HumanLimb] | None = None
-                   ) -> str:
+                   out_dir: Path | None = None, duration: float | None = None,
+                   limbs: LimbImpedanceRange | HumanLimb | Sequence[HumanLimb] | None = None,
+                   motion: Scenario | None = None) -> str:
     """Impedance, passivity, poles and hand-motion figures of an :class:`ImpedanceDesign`.
 
     Everything comes from the design itself (its actuator, target, weights,
     controller and, for a design made from a specification, its spec). The
-    hand-motion figure is the steady state of a ``duration``-second
-    simulation of the paper's 2 rad, 2 Hz motion; with ``out_dir`` the
+    hand-motion figures are the steady state of a ``duration``-second
+    simulation of ``motion``: by default the one the design was made for (its
+    spec's :meth:`~sea_impedance.ImpedanceSpec.motion`), or for a design without
+    a spec the default of its actuator
+    (:meth:`~sea_impedance.ImpedanceSpec.for_actuator`: the paper's 2 rad at 2 Hz
+    on the paper's platform, a broadband 0.1-5 Hz motion elsewhere); with ``out_dir`` the
     figures of :func:`analysis_figures` are written there, and the envelope
     of :data:`ROBUST_FIGURES` when the spec has an uncertainty. The text
     ends with the robust check recorded with the design (when it has one)
@@ -227,11 +270,16 @@ def analyze_design(design: ImpedanceDesign, *, band_hz: float = RELAXED_PASSIVIT
         5 Hz as in the paper (Section 4.2).
     out_dir : Path, optional
         Folder for the PNG figures (created if missing), written at 120 dpi.
-    duration : float
-        Simulated time, s; default 40 s.
+    duration : float, optional
+        Simulated time, s; default the recording's length for a
+        :class:`~sea_impedance.RecordedMotion`, else 40 s.
     limbs : LimbImpedanceRange, HumanLimb or sequence of HumanLimb, optional
         Limbs of the coupled-stability check; default the hand range
         reflected by the actuator's ``r`` (:func:`~sea_impedance.human_limb_range`).
+    motion : Scenario, optional
+        The hand motion simulated (a :class:`~sea_impedance.Sinusoid`,
+        :class:`~sea_impedance.Multisine`, :class:`~sea_impedance.Chirp`,
+        :class:`~sea_impedance.RecordedMotion`, ...); default as above.
 
     Returns
     -------
@@ -269,18 +317,24 @@ def analyze_design(design: ImpedanceDesign, *, band_hz: float = RELAXED_PASSIVIT
     from ..analysis.frequency import closed_loop_poles, passivity
     from ..analysis.simulation import simulate
     from ..loop import closed_loop_physical
-    from ..model.motion import Sinusoid
+    from ..model.motion import RecordedMotion
+    from ..model.spec import ImpedanceSpec
 
+    spec = getattr(design, "spec", None)
+    if motion is None:
+        motion = (spec if spec is not None else ImpedanceSpec.for_actuator(design.params)
+                  ).motion()
+    if duration is None:
+        duration = motion.duration if isinstance(motion, RecordedMotion) else 40.0
     loop = closed_loop_physical(design)
     pas = passivity(loop, f_max_hz=band_hz)
-    sim = simulate(design, Sinusoid(), duration=duration)
+    sim = simulate(design, motion, duration=duration)
     poles = closed_loop_poles(loop)
     lines = [f"passivity (relaxed: phase of Z within +-90 deg below f_max = {band_hz:g} Hz):",
-             pas.summary(), "hand motion 2 rad at 2 Hz (simulated):",
+             pas.summary(), f"hand motion {describe_motion(motion)} (simulated, {duration:g} s):",
              sim.metrics().summary(),
              f"closed-loop poles (rad/s): slowest {np.min(np.abs(poles)):.4g}, fastest "
              f"{np.max(np.abs(poles)):.4g}, max real part {np.max(poles.real):.4g}"]
-    spec = getattr(design, "spec", None)
     robust = design.metrics.robust if design.metrics is not None else None
     if robust:
         lines.append(robust_text(robust))

@@ -303,7 +303,7 @@ def _row(name: str, kind: str, design: ImpedanceDesign, spec: ImpedanceSpec, sec
         worst_model_band_error_Nm=report.worst("band_error_Nm")[0],
         worst_passivity_margin_deg=report.worst("passivity_margin_deg")[0],
         worst_model_velocity_rad_s=report.worst(
-            "motion_velocity_rad_s" if spec.motion_band_hz is not None
+            "motion_velocity_rad_s" if spec.broadband
             else "peak_velocity_rad_s")[0],
         worst_motion_error_Nm=motion_error,
         worst_motion_error_percent=100.0 * motion_error / report.motion_torque_Nm

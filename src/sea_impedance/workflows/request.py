@@ -542,7 +542,7 @@ def request_option_table() -> dict[str, RequestOption]:
     >>> table["gamma_e"].flag, table["robust"].flag, table["robust"].field
     ('--gamma-e', '--robust', 'uncertainty')
     >>> len(table)
-    30
+    32
     """
     return {o.dest: o for o in (*request_options(DesignRequest), *request_options())}
 
@@ -560,7 +560,7 @@ def option_named(name: str, table: Mapping[str, RequestOption], source: str) -> 
 
 def check_option_value(option: RequestOption, value: Any, source: str, *,
                        by_flag: bool = False) -> None:
-    """Refuse a value that is not of the option's kind (a number, an integer, a path, or
+    """Refuse a value that is not of the option's kind (a number, an integer, a path, a word or
     ``option.nargs`` of them), naming the option (by its flag with ``by_flag``)."""
     key = option.flag if by_flag else option.dest
     several = isinstance(value, list | tuple)
@@ -575,6 +575,10 @@ def check_option_value(option: RequestOption, value: Any, source: str, *,
         if option.kind is Path:
             if not isinstance(item, str | Path) or not str(item):
                 raise InvalidParameterError(f"{source}: {key} = {item!r} is not a file path.")
+            continue
+        if option.kind is str:
+            if not isinstance(item, str) or not item:
+                raise InvalidParameterError(f"{source}: {key} = {item!r} is not a word.")
             continue
         if isinstance(item, bool) or not isinstance(item, int | float):
             raise InvalidParameterError(f"{source}: {key} = {item!r} is not a number.")
