@@ -8,7 +8,9 @@ verification samples, 1 kHz with one sample of delay). Off the paper's platform 
 is the default broadband 1/f multisine over 0.1-5 Hz; on it, the paper's 2 Hz tone and the
 same broadband motion. Per design: the time, the worst model's RMS error on the motion (% of
 the RMS desired torque), the nominal tone error, the worst velocity against the limit, the
-worst passivity margin, or the binding constraint of a refusal.
+worst passivity margin, or the binding constraint of a refusal; and the design's worst RMS error
+on its design models over the best any feedforward reaches with its feedback
+(``SpecDesignInfo.feedforward_bound``, the sampled loop).
 
 Nothing here times a test. Run: ``.venv/bin/python benchmarks/bench_actuators.py [NAME ...]``
 (about 10 minutes for all).
@@ -57,17 +59,21 @@ def row(name: str, label: str, p: si.SEAParameters, target: si.ImpedanceTarget,
     r, m = d.metrics.robust, d.metrics
     rms = r.get("worst_motion_error_percent")
     velocity = r.get("worst_motion_velocity_rad_s", r["worst_peak_velocity_rad_s"])
+    bound = d.spec_info.feedforward_bound
+    ratio = "-" if bound is None else f"{bound.ratio:.2f}"
     return (f"| {name} | {label} | {motion} | {seconds:.0f} s | "
-            f"{'-' if rms is None else f'{rms:.2f} %'} | {m.tracking_error_percent:.2f} % | "
+            f"{'-' if rms is None else f'{rms:.2f} %'} | {ratio} | "
+            f"{m.tracking_error_percent:.2f} % | "
             f"{velocity:.3g} / {p.velocity_limit:g} rad/s | "
             f"{r['worst_passivity_margin_deg']:.2g} deg | "
             f"{'yes' if r['all_stable'] and r['all_passive'] else 'NO'} |")
 
 
 def main(names: list[str]) -> None:
-    print("| actuator | target | motion | time | worst-model RMS error | nominal tone error | "
-          "worst velocity | worst margin | stable and passive on every model |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| actuator | target | motion | time | worst-model RMS error | ratio to the best "
+          "feedforward | nominal tone error | worst velocity | worst margin | stable and "
+          "passive on every model |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for name in names or list(ACTUATORS):
         p = ACTUATORS[name]
         for label, target in targets(p):

@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal, get_args
 
+from ..analysis.motion_bound import MotionErrorBound
 from ..analysis.robust import RobustReport
 from ..errors import InvalidParameterError
 from ..synthesis import SolverInfo
@@ -51,6 +52,11 @@ class SpecDesignInfo:
         The verification on models the design did not use, and the sampled loop.
     time_s : float
         Wall time, s.
+    feedforward_bound : MotionErrorBound or None
+        The design's worst RMS error on the motion over its design models (the
+        sampled loop) against the best any feedforward does with its feedback
+        (:func:`~sea_impedance.analysis.motion_bound.motion_error_bound`); its
+        ``ratio`` is at least 1. None when not computed.
 
     Examples
     --------
@@ -58,7 +64,7 @@ class SpecDesignInfo:
 
     >>> import dataclasses
     >>> [f.name for f in dataclasses.fields(SpecDesignInfo)]
-    ['parameters', 'design_models', 'attempts', 'robust', 'time_s']
+    ['parameters', 'design_models', 'attempts', 'robust', 'time_s', 'feedforward_bound']
     """
 
     parameters: dict[str, float]
@@ -66,6 +72,7 @@ class SpecDesignInfo:
     attempts: int
     robust: RobustReport
     time_s: float
+    feedforward_bound: MotionErrorBound | None = None
 
 
 DesignKind = Literal["mixed", "spec", "baseline", "tuned", "given"]

@@ -66,6 +66,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..analysis.metrics import design_metrics
+from ..analysis.motion_bound import motion_error_bound
 from ..analysis.robust import RobustReport, robust_analysis
 from ..errors import InfeasibleSpecificationError, InvalidParameterError
 from ..loop import ModelGrid, controller_response
@@ -571,9 +572,11 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
         if not last:
             numbers = dict(zip(_NAMES, [*np.exp(x[:5]), x[5], math.exp(x[6])], strict=True))
             numbers["feedforward_order"] = float(problem.order)
+            say(f"design round {attempt}: the best feedforward for its feedback (a bound)")
             info = SpecDesignInfo(parameters=numbers,
                                   design_models=len(models), attempts=attempt, robust=report,
-                                  time_s=time.perf_counter() - t0)
+                                  time_s=time.perf_counter() - t0,
+                                  feedforward_bound=motion_error_bound(K, problem.grid))
             return _with_robust(design, report, info, spec)
         say("  failed: " + "; ".join(f"{w} {v:.4g} (bound {b:.4g})" for _, w, v, b in last))
         for key in {key for key, *_ in last}:
@@ -598,6 +601,11 @@ def _with_robust(design: ImpedanceDesign, report: RobustReport, info: SpecDesign
     note = (f"specification design: crossover {p['crossover_hz']:.3g} Hz, feedforward "
             f"{p['feedforward_hz']:.3g} Hz, verified on {len(report.models)} models "
             f"({info.design_models} used in the design) in {info.time_s:.1f} s")
+    bound = info.feedforward_bound
+    if bound is not None:
+        note += (f"; on its design models, its worst RMS error on the motion is "
+                 f"{bound.ratio:.3g} x the best any feedforward reaches with its feedback "
+                 f"({bound.bound_Nm:.4g} Nm)")
     provenance = dataclasses.replace(design.provenance, spec_info=info, time_s=info.time_s)
     return dataclasses.replace(design, metrics=metrics, notes=design.notes + (note,),
                                spec=spec, provenance=provenance)
