@@ -16,6 +16,11 @@ one sample of delay, the script reports:
   what the internal model does to the worst error, and which check of the specification
   it breaks.
 
+- the broadband objective: the specification design for a 0.1-5 Hz 1/f motion (+-10 % on J_A
+  and K_s), its worst RMS error on its design models, and the best any feedforward reaches with
+  its feedback (``motion_error_bound``, over every feedback the bound is zero on a motion of
+  lines, for the reason above), with their ratio.
+
 Nothing here times a test; the peer measured in the same run is the paper's design.
 Run: ``.venv/bin/python benchmarks/bench_quality.py [--basis N] [--json PATH]``.
 """
@@ -217,9 +222,37 @@ def main() -> None:
               f"{ratio(r['spec_worst_Nm'], r.get('floor_Nm')):>11}"
               f"{num(r.get('floor_s'), '.1f'):>9}{num(r.get('im_worst_Nm')):>11}  "
               f"{r.get('im_fails', '-')}")
+    # The broadband objective (issue 24): the worst model's RMS error on a 0.1-5 Hz 1/f
+    # motion against the best feedforward for the design's feedback on its design models.
+    print("\nbroadband 0.1-5 Hz 1/f motion (2 rad), +-10 % on J_A and K_s: the design's worst "
+          "RMS error over its design models against the best feedforward for its feedback")
+    print(f"{'case':<15}{'RMS %':>9}{'bound %':>9}{'ratio':>8}{'verified worst %':>18}"
+          f"{'design s':>10}")
+    broadband = []
+    for name, target, _cap in cases():
+        spec = si.ImpedanceSpec(uncertainty=si.ParameterUncertainty.uniform(0.1, ("J_A", "K_s")),
+                                motion_band_hz=(0.1, 5.0), verification_samples=8)
+        t0 = time.perf_counter()
+        try:
+            design = si.design_for_spec(P, target, spec)
+        except si.InfeasibleSpecificationError as exc:
+            print(f"{name:<15}  refused: {str(exc)[:90]}")
+            broadband.append({"case": name, "infeasible": str(exc)})
+            continue
+        b = design.spec_info.feedforward_bound
+        assert b is not None
+        pct = 100.0 / b.torque_Nm
+        row = {"case": name, "rms_percent": b.achieved_Nm * pct, "bound_percent": b.bound_Nm * pct,
+               "ratio": b.ratio, "design_s": time.perf_counter() - t0,
+               "verified_worst_percent": design.metrics.robust["worst_motion_error_percent"]}
+        broadband.append(row)
+        print(f"{name:<15}{row['rms_percent']:>9.3g}{row['bound_percent']:>9.3g}"
+              f"{row['ratio']:>8.3g}{row['verified_worst_percent']:>18.3g}"
+              f"{row['design_s']:>10.1f}", flush=True)
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"rows": rows, "convergence": convergence}, indent=1) + "\n",
+        args.json.write_text(json.dumps({"rows": rows, "convergence": convergence,
+                                         "broadband": broadband}, indent=1) + "\n",
                              encoding="utf-8")
         print(f"\nwritten {args.json}")
 
