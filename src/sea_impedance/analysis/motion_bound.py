@@ -11,15 +11,20 @@ discrete desired torque ``T_k``, the hand's torque ``G2_ik``)::
 with ``F_k = K_tau,k T_k`` the velocity command of the feedforward path per rad
 of hand motion, one number per line common to every model (limits.py derives
 it for the tone). Keeping the feedback ``C``, the best any feedforward can do
-is the second-order cone program
+is the second-order cone program::
 
     min over F  of  max_i sqrt(sum_k (A_k |e_ik|)^2 / 2)
 
 (``A_k`` the lines' amplitudes): a lower bound on the worst model's RMS error
-of every controller with this feedback, causal or not, passive or not. Its
-ratio to the controller's own figure says how much of the error is the
-feedforward's (a ratio near 1: the feedforward is as good as any; the rest is
-the feedback's ``|S|`` over the motion).
+of every controller with this feedback, causal or not. At the lines inside
+the specification's passivity band every model must render a passive
+impedance with the specification's margin, ``|arg Z_ik| <= 90 deg - margin``
+with ``Z_ik = (e_ik - T_k) / (j w_k)``: two linear inequalities in ``F_k`` per
+model (a necessary part of band passivity, as limits.py imposes at the tone),
+so the bound holds for every controller with this feedback that meets the
+specification's passivity. Its ratio to the controller's own figure says how
+much of the error is the feedforward's (a ratio near 1: the feedforward is as
+good as any; the rest is the feedback's ``|S|`` over the motion).
 
 For *any* feedback the same bound is zero on a motion of lines: a feedback
 with an internal model of every line (resonators at the line frequencies)
@@ -120,7 +125,8 @@ class MotionErrorBound:
                 f"on the {self.models} models: ratio {self.ratio:.3g}")
 
 
-def motion_error_bound(controller: control.StateSpace, grid: ModelGrid) -> MotionErrorBound:
+def motion_error_bound(controller: control.StateSpace, grid: ModelGrid, *,
+                       passive: bool = True) -> MotionErrorBound:
     """The best any feedforward does with a controller's feedback on a grid's motion and models.
 
     See the module docstring for the program.
@@ -133,6 +139,10 @@ def motion_error_bound(controller: control.StateSpace, grid: ModelGrid) -> Motio
         (:meth:`~sea_impedance.loop.ModelGrid.controller_responses`).
     grid : ModelGrid
         The models, the motion's lines, the loop rate and delay.
+    passive : bool, optional
+        Keep every model passive with the specification's margin at the lines
+        inside its passivity band (default True); False bounds every
+        feedforward, passive or not.
 
     Returns
     -------
@@ -187,10 +197,22 @@ def motion_error_bound(controller: control.StateSpace, grid: ModelGrid) -> Motio
     n_lines = il.size
     x, y, t = cp.Variable(n_lines), cp.Variable(n_lines), cp.Variable()
     cons = []
+    lo, hi = grid.spec.checked_passivity_band_hz
+    f_lines = grid.f[il]
+    inside = np.flatnonzero((f_lines >= lo) & (f_lines <= hi)) if passive else np.zeros(0, int)
+    margin = math.radians(grid.spec.passivity_margin_deg)
+    T = grid.tau_d_sampled[il]
     for i in range(g.shape[0]):
         re = cp.multiply(lin[i].real, x) - cp.multiply(lin[i].imag, y) + off[i].real
         im = cp.multiply(lin[i].imag, x) + cp.multiply(lin[i].real, y) + off[i].imag
         cons.append(cp.norm(cp.hstack([re, im]), 2) <= t)
+        if inside.size:
+            # |arg((e - T) / j)| <= 90 - m  <=>  Re(c (e - T)) >= 0 for c = exp(+-j m) / j;
+            # e = e_scaled e_scale / A_k
+            for r in (np.exp(1j * margin), np.exp(-1j * margin)):
+                c = r / 1j
+                rhs = (c * T[inside]).real * amp[inside] / e_scale
+                cons.append(c.real * re[inside] - c.imag * im[inside] >= rhs)
     problem = cp.Problem(cp.Minimize(t), cons)
     try:
         problem.solve(solver="CLARABEL")
