@@ -1,9 +1,9 @@
 """The best feedforward for a controller's feedback on the user's motion (issue 24, item 4).
 
 Checked against what it must be: zero on a single model (a feedforward cancels one model's
-error line by line), never above the controller's own figure, and the minimum an independent
-optimizer (scipy's Nelder-Mead and Powell on the same convex max of RMS errors, from the
-controller's own feedforward) reaches.
+error line by line), never above the controller's own figure, and, without the passivity
+constraints, the minimum an independent optimizer (scipy's Nelder-Mead and Powell on the same
+convex max of RMS errors, from the controller's own feedforward) reaches.
 """
 
 from __future__ import annotations
@@ -42,8 +42,10 @@ def test_one_model_leaves_the_feedforward_nothing_to_miss():
 
 def test_the_bound_is_the_minimum_an_independent_optimizer_finds():
     grid = _grid(("K_s", "J_A"))
-    b = motion_error_bound(K, grid)
+    b = motion_error_bound(K, grid, passive=False)
     assert b.models == 1 + 4 + 8
+    # keeping every model passive at the lines in the band can only raise it
+    assert b.bound_Nm < motion_error_bound(K, grid).bound_Nm <= b.achieved_Nm
     # the controller's own figure is the judge's (its sampled loop is the worse one here)
     assert b.achieved_Nm == pytest.approx(float(np.max(grid.controller_figures(K)
                                                        .motion_error_Nm)), rel=1e-9)

@@ -93,7 +93,7 @@ class MotionErrorBound:
     >>> grid = ModelGrid.for_design(p, target, si.Weights.for_actuator(p, target), spec)
     >>> b = motion_error_bound(cascade_pi(p, target, kp=200.0, ki=2000.0), grid)
     >>> b.bound_Nm <= b.achieved_Nm, round(b.ratio, 2)
-    (True, 2.44)
+    (True, 1.55)
     """
 
     bound_Nm: float
