@@ -34,7 +34,12 @@ which the baseline tuner reads too) twice: in continuous time, and as the
 sampled-data loop runs, exactly (the SEA sampled with a zero-order hold, the
 Tustin controller, the discrete desired-torque filter and the computation
 delay). SLSQP runs briefly from every start and order, and the two best
-candidates are polished. The passivity constraint carries a safety buffer
+candidates are polished. With the feedback so fixed, the feedforward is then
+corrected by one convex program (``C_ff`` times ``1 + sum c_j phi_j``, Laguerre
+functions, :mod:`~sea_impedance.design.feedforward`): every figure of the judge
+is affine or convex in it, so the worst error on the design models is
+minimized under the same constraints, and the corrected design is verified
+first (the uncorrected one if it fails). The passivity constraint carries a safety buffer
 that grows as ``f^2`` to the top of the band, for the models the
 verification draws and the design did not see. The controller is reduced to
 a minimal realization (or to
@@ -77,6 +82,7 @@ from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import G1, G2
 from ..model.spec import ImpedanceSpec
 from ..model.weights import Weights
+from .feedforward import feedforward_correction
 from .provenance import SpecDesignInfo
 from .value import ImpedanceDesign, make_design
 
@@ -110,13 +116,16 @@ class _Problem:
         self.params, self.target, self.spec = params, target, spec
         self.order = FEEDFORWARD_ORDERS[-1]
         self.closest = np.zeros(0)     # the least infeasible numbers when optimize finds none
-        self._blocks: tuple[tuple[int, bytes], tuple[Rational, Rational, Rational]] | None = None
+        self._blocks: tuple[tuple[int, bytes, int], tuple[Rational, Rational, Rational]] | None \
+            = None
         # The last stability margins (keyed by the feedback's numbers and pre-warp) and the
         # last constraint values (keyed by the order, the numbers and the margins): SLSQP asks
         # for the constraints at a point and then for their Jacobian there, and half of the
         # Jacobian's steps leave the feedback unchanged (see constraint_jacobian).
         self._stability: tuple[tuple[bytes, float | None], np.ndarray] | None = None
         self._constraints: tuple[tuple[object, ...], np.ndarray] | None = None
+        # The convex correction of C_ff (feedforward.py) applied by the blocks, if any.
+        self.correction: Rational | None = None
         # The judge's grid and responses (loop/response.py), which the tuner reads too.
         self.grid = grid
         self.s = grid.s
@@ -154,7 +163,7 @@ class _Problem:
 
         The last result is kept: one evaluation of :meth:`constraints` asks for the
         same ``x`` twice (:meth:`responses` and :meth:`stability`)."""
-        key = (self.order, np.asarray(x, dtype=float).tobytes())
+        key = (self.order, np.asarray(x, dtype=float).tobytes(), id(self.correction))
         if self._blocks is not None and self._blocks[0] == key:
             return self._blocks[1]
         out = self._build_blocks(x)
@@ -177,7 +186,25 @@ class _Problem:
         R = F * (one + sB * inv_pd)
         inv_g1 = Rational(self.G1n.den, self.G1n.num)
         Cff = inv_g1 * F * (one + (sB + self.G2n) * inv_pd)
+        if self.correction is not None:
+            Cff = Cff * self.correction
         return Cfb, Cff, R
+
+    def corrected(self, x: np.ndarray, margins: dict[str, float]
+                  ) -> tuple[Rational, float, float] | None:
+        """The convex correction of ``C_ff`` at the numbers ``x`` and the design's margins
+        (:func:`~sea_impedance.design.feedforward.feedforward_correction`), or None."""
+        rate = self.spec.rate_hz
+        band_limit = self.spec.max_band_error_Nm
+        caps = margins["velocity"] * self.velocity_limits
+        caps[0] = min(caps[0], margins["velocity"] * self.velocity_cap)
+        return feedforward_correction(
+            self.grid, self._build_blocks(x),
+            default_prewarp_hz(self.fastest_pole_hz(x), rate) if rate else None,
+            need_deg=self.spec.passivity_margin_deg
+            + margins["passivity_buffer_deg"] * self.buffer_shape,
+            gain=margins["gain"], velocity_caps=caps,
+            band_error_Nm=None if band_limit is None else margins["band_error"] * band_limit)
 
     def responses(self, x: np.ndarray, buffer_deg: float = 0.0) -> tuple[np.ndarray, float, float]:
         """Per model (error, peak ``|S|``, passivity margin less the spec's margin and the design
@@ -542,42 +569,66 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
                      "from its bound.")
             break
         x, _ = found
-        reduced = reduce_controller(problem.controller(x), spec.max_order)
-        K = reduced.controller
-        fastest = fastest_pole(K) / (2 * math.pi)
-        if spec.rate_hz and fastest > problem.rate_pole_hz:
-            # The realized controller (its blocks' product, reduced) has a pole faster than its
-            # structure's (repeated poles at the limit split apart): the loop-rate rule is a
-            # constraint of the design, so the next round keeps the structure further below it.
-            last = [("pole", f"fastest pole of the realized controller at {spec.rate_hz:g} Hz "
-                     f"(Hz; the rule rate >= 2 x {NYQUIST_MARGIN:g} x pole)", fastest,
-                     problem.rate_pole_hz)]
+        problem.correction = None
+        correction = problem.corrected(x, margins)
+        corrections: list[tuple[Rational | None, str]] = [(None, "")]
+        if correction is not None:
+            found_factor, before, after = correction
+            say(f"  the feedforward corrected at fixed feedback: worst error on the design "
+                f"models {before:.4g} -> {after:.4g}")
+            corrections.insert(0, (found_factor, f"the feedforward corrected at fixed feedback by a "
+                                           f"convex program: worst error on the design models "
+                                           f"{before:.4g} -> {after:.4g}"))
+        rate_failed = False
+        for factor, correction_note in corrections:
+            # the corrected feedforward first; the design as optimized if it fails a check
+            problem.correction = factor
+            reduced = reduce_controller(problem.controller(x), spec.max_order)
+            K = reduced.controller
+            fastest = fastest_pole(K) / (2 * math.pi)
+            if spec.rate_hz and fastest > problem.rate_pole_hz:
+                # The realized controller (its blocks' product, reduced) has a pole faster than
+                # its structure's (repeated poles at the limit split apart): the loop-rate rule
+                # is a constraint of the design, so the next round keeps the structure further
+                # below it.
+                last = [("pole", f"fastest pole of the realized controller at {spec.rate_hz:g} "
+                         f"Hz (Hz; the rule rate >= 2 x {NYQUIST_MARGIN:g} x pole)", fastest,
+                         problem.rate_pole_hz)]
+                rate_failed = True
+                continue
+            rate_failed = False
+            design = make_design(params, target, weights, K, kind="spec", solver_name="SLSQP",
+                                 solver_status="converged",
+                                 notes=("designed from a specification (design_for_spec): "
+                                        "feedforward inversion with a loop-shaped feedback",
+                                        _order_note(reduced))
+                                 + ((correction_note,) if correction_note else ()))
+            design = dataclasses.replace(design, metrics=design_metrics(
+                design, amplitude_rad=spec.amplitude_rad, frequency_hz=spec.frequency_hz,
+                band_hz=spec.tracking_band_hz, passivity_band_hz=spec.passivity_band_hz))
+            say(f"design round {attempt}: verifying on independent models")
+            report = robust_analysis(design, spec=spec, seed=spec.seed + 1000 + attempt)
+            gain = _controller_gain(K, spec)
+            last = _failures(report, spec, params, gain, design.metrics.worst_band_error_Nm)
+            if not last:
+                numbers = dict(zip(_NAMES, [*np.exp(x[:5]), x[5], math.exp(x[6])],
+                                   strict=True))
+                numbers["feedforward_order"] = float(problem.order)
+                say(f"design round {attempt}: the best feedforward for its feedback (a bound)")
+                info = SpecDesignInfo(parameters=numbers,
+                                      design_models=len(models), attempts=attempt,
+                                      robust=report, time_s=time.perf_counter() - t0,
+                                      feedforward_bound=motion_error_bound(K, problem.grid))
+                return _with_robust(design, report, info, spec)
+            if factor is not None:
+                say("  the corrected feedforward failed: " + "; ".join(
+                    f"{w} {v:.4g} (bound {b:.4g})" for _, w, v, b in last))
+        if rate_failed:
             say(f"  the realized controller's fastest pole {fastest:.4g} Hz is above the "
                 f"loop-rate rule's {problem.rate_pole_hz:.4g} Hz: the structure's poles go "
                 "lower")
             margins["pole"] *= min(0.9, 0.97 * problem.rate_pole_hz / fastest)
             continue
-        design = make_design(params, target, weights, K, kind="spec", solver_name="SLSQP",
-                             solver_status="converged",
-                             notes=("designed from a specification (design_for_spec): "
-                                    "feedforward inversion with a loop-shaped feedback",
-                                    _order_note(reduced)))
-        design = dataclasses.replace(design, metrics=design_metrics(
-            design, amplitude_rad=spec.amplitude_rad, frequency_hz=spec.frequency_hz,
-            band_hz=spec.tracking_band_hz, passivity_band_hz=spec.passivity_band_hz))
-        say(f"design round {attempt}: verifying on independent models")
-        report = robust_analysis(design, spec=spec, seed=spec.seed + 1000 + attempt)
-        gain = _controller_gain(K, spec)
-        last = _failures(report, spec, params, gain, design.metrics.worst_band_error_Nm)
-        if not last:
-            numbers = dict(zip(_NAMES, [*np.exp(x[:5]), x[5], math.exp(x[6])], strict=True))
-            numbers["feedforward_order"] = float(problem.order)
-            say(f"design round {attempt}: the best feedforward for its feedback (a bound)")
-            info = SpecDesignInfo(parameters=numbers,
-                                  design_models=len(models), attempts=attempt, robust=report,
-                                  time_s=time.perf_counter() - t0,
-                                  feedforward_bound=motion_error_bound(K, problem.grid))
-            return _with_robust(design, report, info, spec)
         say("  failed: " + "; ".join(f"{w} {v:.4g} (bound {b:.4g})" for _, w, v, b in last))
         for key in {key for key, *_ in last}:
             margins[key] = _TIGHTEN[key](margins[key])
