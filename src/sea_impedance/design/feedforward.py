@@ -37,12 +37,13 @@ programs).
 from __future__ import annotations
 
 import math
+import warnings
 from typing import TYPE_CHECKING
 
 import cvxpy as cp
 import numpy as np
 
-from ..lti.rational import Rational
+from ..lti.rational import Rational, Series
 
 if TYPE_CHECKING:
     from ..loop.response import ModelGrid
@@ -84,7 +85,7 @@ def laguerre(pole: float, n: int) -> list[Rational]:
     return out
 
 
-def feedforward_correction(grid: ModelGrid, blocks: tuple[Rational, Rational, Rational],
+def feedforward_correction(grid: ModelGrid, blocks: tuple[Rational, Rational | Series, Rational],
                            prewarp_hz: float | None, *, need_deg: np.ndarray,
                            gain: float, velocity_caps: np.ndarray,
                            band_error_Nm: float | None) -> tuple[Rational, float, float] | None:
@@ -185,7 +186,10 @@ def feedforward_correction(grid: ModelGrid, blocks: tuple[Rational, Rational, Ra
                                     2, axis=0) <= 1.0)
     problem = cp.Problem(cp.Minimize(t), cons)
     try:
-        problem.solve(solver="CLARABEL")
+        with warnings.catch_warnings():
+            # an inaccurate solution is judged below like any: only a better one is kept
+            warnings.simplefilter("ignore", UserWarning)
+            problem.solve(solver="CLARABEL")
     except cp.SolverError:
         return None
     if problem.status not in ("optimal", "optimal_inaccurate") or c.value is None:
@@ -194,13 +198,13 @@ def feedforward_correction(grid: ModelGrid, blocks: tuple[Rational, Rational, Ra
     factor = Rational([1.0], [1.0])
     for cj, f in zip(coef, phi, strict=True):
         factor = factor + Rational(cj * f.num, f.den)
-    after = _worst(grid, (Cfb, Cff * factor, R), prewarp_hz, idx, weight)
+    after = _worst(grid, (Cfb, Series(Cff, factor), R), prewarp_hz, idx, weight)
     if not after < 0.995 * before:
         return None
     return factor, before, after
 
 
-def _worst(grid: ModelGrid, blocks: tuple[Rational, Rational, Rational],
+def _worst(grid: ModelGrid, blocks: tuple[Rational, Rational | Series, Rational],
            prewarp_hz: float | None, idx: np.ndarray, weight: np.ndarray) -> float:
     """The worst model's error on the motion of both loops for the blocks (the objective)."""
     Cfb, Cff, R = blocks

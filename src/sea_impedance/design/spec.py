@@ -76,7 +76,7 @@ from ..analysis.robust import RobustReport, robust_analysis
 from ..errors import InfeasibleSpecificationError, InvalidParameterError
 from ..loop import ModelGrid, controller_response
 from ..lti.discretize import NYQUIST_MARGIN, default_prewarp_hz, fastest_pole
-from ..lti.rational import Rational, flat_lowpass, rational_of
+from ..lti.rational import Rational, Series, flat_lowpass, rational_of
 from ..lti.reduction import ReducedController, reduce_controller
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import G1, G2
@@ -116,7 +116,7 @@ class _Problem:
         self.params, self.target, self.spec = params, target, spec
         self.order = FEEDFORWARD_ORDERS[-1]
         self.closest = np.zeros(0)     # the least infeasible numbers when optimize finds none
-        self._blocks: tuple[tuple[int, bytes, int], tuple[Rational, Rational, Rational]] | None \
+        self._blocks: tuple[tuple[int, bytes, int], tuple[Rational, Rational | Series, Rational]] | None \
             = None
         # The last stability margins (keyed by the feedback's numbers and pre-warp) and the
         # last constraint values (keyed by the order, the numbers and the margins): SLSQP asks
@@ -158,7 +158,7 @@ class _Problem:
             B = 2 * 0.05 * math.sqrt(M * K)
         return [M, B, K] if M else ([B, K] if B else [K])
 
-    def blocks(self, x: np.ndarray) -> tuple[Rational, Rational, Rational]:
+    def blocks(self, x: np.ndarray) -> tuple[Rational, Rational | Series, Rational]:
         """C_fb, C_ff, R for the numbers x (logs of the positive ones).
 
         The last result is kept: one evaluation of :meth:`constraints` asks for the
@@ -170,7 +170,7 @@ class _Problem:
         self._blocks = (key, out)
         return out
 
-    def _build_blocks(self, x: np.ndarray) -> tuple[Rational, Rational, Rational]:
+    def _build_blocks(self, x: np.ndarray) -> tuple[Rational, Rational | Series, Rational]:
         fc, ai, r, b, fff = np.exp(x[:5])
         beta, wb = x[5] * self.damping_unit, 2 * math.pi * math.exp(x[6])
         wc, wf = 2 * math.pi * fc, 2 * math.pi * fff
@@ -187,7 +187,7 @@ class _Problem:
         inv_g1 = Rational(self.G1n.den, self.G1n.num)
         Cff = inv_g1 * F * (one + (sB + self.G2n) * inv_pd)
         if self.correction is not None:
-            Cff = Cff * self.correction
+            return Cfb, Series(Cff, self.correction), R
         return Cfb, Cff, R
 
     def corrected(self, x: np.ndarray, margins: dict[str, float]
@@ -583,7 +583,14 @@ def design_for_spec(params: SEAParameters, target: ImpedanceTarget,
         for factor, correction_note in corrections:
             # the corrected feedforward first; the design as optimized if it fails a check
             problem.correction = factor
-            reduced = reduce_controller(problem.controller(x), spec.max_order)
+            try:
+                realized = problem.controller(x)
+            except InvalidParameterError:
+                if factor is None:
+                    raise
+                say("  the corrected feedforward has no accurate realization: kept as optimized")
+                continue
+            reduced = reduce_controller(realized, spec.max_order)
             K = reduced.controller
             fastest = fastest_pole(K) / (2 * math.pi)
             if spec.rate_hz and fastest > problem.rate_pole_hz:

@@ -18,7 +18,7 @@ from scipy.signal import tf2ss
 
 from ..errors import InvalidParameterError
 
-__all__ = ["Rational", "flat_lowpass", "rational_of"]
+__all__ = ["Rational", "Series", "flat_lowpass", "rational_of"]
 
 
 def _poly_add(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -133,6 +133,58 @@ class Rational:
             A = (A * sc) / sc[:, None]
             B, C = B / sc[:, None], C * sc
         return scale * A, scale * B, C, D
+
+
+class Series:
+    """Two rational functions in series, ``first(s) second(s)``, kept apart.
+
+    Evaluated as the product of the two values and realized as two state
+    spaces in series, so that neither the product's coefficients (whose
+    degree adds up, and whose conditioning multiplies) nor a realization of
+    them is formed.
+
+    Parameters
+    ----------
+    first, second : Rational or Series
+        The factors; ``first`` acts first on the input.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> h = Series(Rational([1.0], [1.0, 1.0]), Rational([2.0], [1.0, 3.0]))
+    >>> product = Rational([1.0], [1.0, 1.0]) * Rational([2.0], [1.0, 3.0])
+    >>> bool(np.isclose(h(np.array([1j]))[0], product(np.array([1j]))[0], rtol=1e-15))
+    True
+    >>> [m.shape for m in h.statespace(1.0)]
+    [(2, 2), (2, 1), (1, 2), (1, 1)]
+    """
+
+    def __init__(self, first: Rational | Series, second: Rational | Series) -> None:
+        self.first, self.second = first, second
+
+    def __call__(self, s: np.ndarray) -> np.ndarray:
+        return self.first(s) * self.second(s)
+
+    def statespace(self, scale: float) -> tuple[np.ndarray, ...]:
+        """A state-space realization ``(A, B, C, D)``: each factor's (:meth:`Rational.statespace`) in series.
+
+        Parameters
+        ----------
+        scale : float
+            Frequency, rad/s, that normalizes ``s`` in each factor's realization.
+
+        Returns
+        -------
+        A, B, C, D : numpy.ndarray
+            The series connection, ``first``'s states first.
+        """
+        A1, B1, C1, D1 = self.first.statespace(scale)
+        A2, B2, C2, D2 = self.second.statespace(scale)
+        n1, n2 = A1.shape[0], A2.shape[0]
+        A = np.block([[A1, np.zeros((n1, n2))], [B2 @ C1, A2]])
+        B = np.vstack([B1, B2 @ D1])
+        C = np.hstack([D2 @ C1, C2])
+        return A, B, C, D2 @ D1
 
 
 def flat_lowpass(w: float, n: int) -> Rational:
