@@ -34,7 +34,8 @@ from .._validation import finite_float
 from ..design.value import ImpedanceDesign
 from ..errors import InvalidParameterError
 from ..lti.discretize import discretize
-from ..model.motion import Multisine, Scenario, Sinusoid
+from ..model.motion import Multisine, Scenario
+from ..model.motion_lines import describe_motion
 from ..model.paper import PAPER_CASES, PaperCase, paper_case
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.weights import Weights
@@ -195,7 +196,7 @@ class ExperimentReport:
         peak = float(np.max(np.abs(self.runs[0].run.phi_L))) if self.runs else 0.0
         lines.append(
             f"(loop {self.rate_hz:g} Hz {self.method}, {self.duration:g} s per run, hand motion "
-            f"{_describe(self.hand_motion)}, peak {peak:.3g} rad, seed {self.seed}; "
+            f"{describe_motion(self.hand_motion)}, peak {peak:.3g} rad, seed {self.seed}; "
             "paper: Section 4.3 experiments)"
         )
         return "\n".join(lines)
@@ -243,13 +244,6 @@ class ExperimentReport:
         return plot_experiments(self, **kwargs)
 
 
-def _describe(motion: Scenario) -> str:
-    if isinstance(motion, Multisine):
-        return (f"of {motion.n_components} sine(s) up to {motion.band_hz[1]:g} Hz "
-                f"({motion.spectrum} spectrum)")
-    if isinstance(motion, Sinusoid):
-        return f"{motion.amplitude_rad:g} rad at {motion.frequency_hz:g} Hz"
-    return type(motion).__name__
 
 
 def _motion_dict(motion: Scenario) -> dict[str, Any]:

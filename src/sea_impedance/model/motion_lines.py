@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -49,7 +50,8 @@ from numpy.typing import ArrayLike
 from ..errors import InvalidParameterError
 from .motion import Chirp, Multisine, RecordedMotion, Scenario, Sinusoid
 
-__all__ = ["MotionLines", "motion_lines", "motion_rms", "motion_peak", "MAX_LINES"]
+__all__ = ["MotionLines", "motion_lines", "motion_rms", "motion_peak", "describe_motion",
+           "MAX_LINES"]
 
 #: Bands a sampled motion (a chirp, a recording) is gathered into at most.
 MAX_LINES = 24
@@ -335,3 +337,39 @@ def motion_lines(motion: Scenario, *, top_hz: float, max_lines: int = MAX_LINES,
     for name in ("frequencies_hz", "amplitudes_rad", "components"):
         getattr(out, name).flags.writeable = False
     return out
+
+
+def describe_motion(motion: Scenario) -> str:
+    """A hand motion in a few words, for reports.
+
+    Parameters
+    ----------
+    motion : Scenario
+        The motion.
+
+    Returns
+    -------
+    str
+        E.g. ``"2 rad at 2 Hz"``, ``"a 1/f multisine of 10 lines over 0.1-5 Hz (0.3 rad)"``,
+        ``"a chirp 0.1-5 Hz (0.3 rad)"`` or ``"recorded in hand.csv (20 s)"``.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> describe_motion(si.Sinusoid())
+    '2 rad at 2 Hz'
+    >>> describe_motion(si.Multisine(band_hz=(0.1, 5.0), amplitude_rad=0.3, spectrum="1/f"))
+    'a 1/f multisine of 10 lines over 0.1-5 Hz (amplitudes summing to 0.3 rad)'
+    """
+    if isinstance(motion, Sinusoid):
+        return f"{motion.amplitude_rad:.4g} rad at {motion.frequency_hz:g} Hz"
+    if isinstance(motion, Multisine):
+        lo, hi = motion.band_hz
+        return (f"a {motion.spectrum} multisine of {motion.n_components} lines over "
+                f"{lo:g}-{hi:g} Hz (amplitudes summing to {motion.amplitude_rad:.4g} rad)")
+    if isinstance(motion, Chirp):
+        return (f"a chirp {motion.f0_hz:g}-{motion.f1_hz:g} Hz over {motion.sweep_time_s:g} s "
+                f"({motion.amplitude_rad:.4g} rad)")
+    if isinstance(motion, RecordedMotion):
+        return f"recorded in {Path(motion.source).name} ({motion.duration:.4g} s)"
+    return type(motion).__name__

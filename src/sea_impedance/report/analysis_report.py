@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from ..model.motion import Scenario
     from ..model.spec import ImpedanceSpec
 
-__all__ = ["analyze_design", "describe_motion", "analysis_figures", "ANALYSIS_FIGURES", "ROBUST_FIGURES",
+__all__ = ["analyze_design", "analysis_figures", "ANALYSIS_FIGURES", "ROBUST_FIGURES",
            "envelope_figure", "robust_text"]
 
 ANALYSIS_FIGURES = ("impedance.png", "hand_motion.png", "controller_bode.png",
@@ -202,44 +202,6 @@ def robust_text(robust: dict[str, Any]) -> str:
         f"  worst passivity margin {robust['worst_passivity_margin_deg']:.4g} deg"])
 
 
-def describe_motion(motion: Scenario) -> str:
-    """A hand motion in a few words, for reports.
-
-    Parameters
-    ----------
-    motion : Scenario
-        The motion.
-
-    Returns
-    -------
-    str
-        E.g. ``"2 rad at 2 Hz"``, ``"a 1/f multisine of 10 lines over 0.1-5 Hz (0.3 rad)"``,
-        ``"a chirp 0.1-5 Hz (0.3 rad)"`` or ``"recorded in hand.csv (20 s)"``.
-
-    Examples
-    --------
-    >>> import sea_impedance as si
-    >>> describe_motion(si.Sinusoid())
-    '2 rad at 2 Hz'
-    >>> describe_motion(si.Multisine(band_hz=(0.1, 5.0), amplitude_rad=0.3, spectrum="1/f"))
-    'a 1/f multisine of 10 lines over 0.1-5 Hz (amplitudes summing to 0.3 rad)'
-    """
-    from ..model.motion import Chirp, Multisine, RecordedMotion, Sinusoid
-
-    if isinstance(motion, Sinusoid):
-        return f"{motion.amplitude_rad:.4g} rad at {motion.frequency_hz:g} Hz"
-    if isinstance(motion, Multisine):
-        lo, hi = motion.band_hz
-        return (f"a {motion.spectrum} multisine of {motion.n_components} lines over "
-                f"{lo:g}-{hi:g} Hz (amplitudes summing to {motion.amplitude_rad:.4g} rad)")
-    if isinstance(motion, Chirp):
-        return (f"a chirp {motion.f0_hz:g}-{motion.f1_hz:g} Hz over {motion.sweep_time_s:g} s "
-                f"({motion.amplitude_rad:.4g} rad)")
-    if isinstance(motion, RecordedMotion):
-        return f"recorded in {Path(motion.source).name} ({motion.duration:.4g} s)"
-    return type(motion).__name__
-
-
 def analyze_design(design: ImpedanceDesign, *, band_hz: float = RELAXED_PASSIVITY_BAND_HZ,
                    out_dir: Path | None = None, duration: float | None = None,
                    limbs: LimbImpedanceRange | HumanLimb | Sequence[HumanLimb] | None = None,
@@ -318,6 +280,7 @@ def analyze_design(design: ImpedanceDesign, *, band_hz: float = RELAXED_PASSIVIT
     from ..analysis.simulation import simulate
     from ..loop import closed_loop_physical
     from ..model.motion import RecordedMotion
+    from ..model.motion_lines import describe_motion
     from ..model.spec import ImpedanceSpec
 
     spec = getattr(design, "spec", None)
