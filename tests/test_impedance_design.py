@@ -167,7 +167,9 @@ def test_a_mixed_design_is_composed_of_its_parts(damping_design):
     assert d.hinf_norm == d.verification.hinf_norm and d.gamma_u == d.provenance.gamma_u == 43.4
     assert d.gamma_2 == d.gamma_u and d.gamma_inf is d.gamma_e is None
     assert d.solver_info is d.provenance.solver and d.closed_loop is d.verification.closed_loop
-    assert d.provenance.time_s == d.solver_info.time > 0
+    # the wall time of the whole design (its metrics, the synthesis routes tried), not the
+    # solves of the synthesis kept alone
+    assert d.provenance.time_s >= d.solver_info.time > 0
     assert d.summary().startswith("mixed H2/H-infinity design (LMIs, solver ")
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -241,6 +242,19 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
     >>> round(d.metrics.tracking_error_Nm, 3)   # the paper simulates 0.0130 N·m
     0.011
     """
+    t0 = time.perf_counter()
+    design = _design(params, target, weights=weights, gamma_e=gamma_e, gamma_u=gamma_u,
+                     solver=solver, tolerance=tolerance, rate_hz=rate_hz)
+    # The wall time of the whole design: the default bounds' searches and the loop-rate
+    # refits included, not the last synthesis alone.
+    return dataclasses.replace(design, provenance=dataclasses.replace(
+        design.provenance, time_s=time.perf_counter() - t0))
+
+
+def _design(params: SEAParameters, target: ImpedanceTarget, *, weights: Weights | None,
+            gamma_e: float | None, gamma_u: float | None, solver: str, tolerance: float,
+            rate_hz: float | None) -> ImpedanceDesign:
+    """:func:`design_impedance_controller` without its wall time."""
     if not isinstance(params, SEAParameters):
         raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
     if not isinstance(target, ImpedanceTarget):

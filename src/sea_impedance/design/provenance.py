@@ -153,7 +153,10 @@ class Provenance:
         False when the mixed LMIs failed at the H-infinity bound and the controller is
         the H-infinity one with a roll-off.
     time_s : float
-        Wall time of the design, s (nan when unknown, as for a file).
+        Wall time of the whole design, s: for a mixed design by
+        :func:`~sea_impedance.design_impedance_controller` the searches for
+        default bounds and the loop-rate refits included (nan when unknown, as
+        for a file).
     controller_changed : bool
         The controller is not the one designed (a design file edited by hand): its
         verified norms differ from those stored with it and the certificate is dropped.
@@ -204,14 +207,16 @@ class Provenance:
         -------
         str
             E.g. ``"mixed H2/H-infinity design (LMIs, solver CLARABEL
-            optimal_inaccurate, 1 solve(s), 395 ms)"``; the time is left out when
-            unknown.
+            optimal_inaccurate, 1 solve(s) in the synthesis kept, 395 ms in all)"``:
+            the solves of the synthesis whose controller was kept, and the wall
+            time of the whole design (left out when unknown).
         """
         s = self.solver
         took = "" if math.isnan(self.time_s) else f", {_duration(self.time_s)}"
         if self.kind == "mixed":
             return (f"mixed H2/H-infinity design (LMIs, solver {s.name} {s.status}, "
-                    f"{len(s.stages)} solve(s){took})")
+                    f"{len(s.stages)} solve(s) in the synthesis kept{took}"
+                    f"{'' if math.isnan(self.time_s) else ' in all'})")
         if self.kind == "spec":
             info = self.spec_info
             how = (f" on {info.design_models} design models, {info.attempts} round(s)"
