@@ -140,6 +140,7 @@ def feedforward_correction(grid: ModelGrid, blocks: tuple[Rational, Rational | S
         [spec.amplitude_rad])
     vel_weight = lines.amplitudes_rad if broadband else np.array([spec.amplitude_rad])
     band, s_band = grid.band, grid.s[grid.band]
+    scale = 0.0      # one unit of error for both loops (the first loop's largest line)
     for loop, (pts, G, T) in enumerate(points):
         cfb, cff, r = Cfb(pts), Cff(pts), R(pts)
         Phi = np.array([f(pts) for f in phi])                 # (basis, points)
@@ -149,7 +150,8 @@ def feedforward_correction(grid: ModelGrid, blocks: tuple[Rational, Rational | S
         E = -(S * G * T * cff)[:, None, :] * Phi[None, :, :]  # (models, basis, points)
         w0 = k_tau0 * T + cfb * e0
         W = (T * cff)[None, None, :] * Phi[None, :, :] + cfb[None, None, :] * E
-        scale = max(float(np.max(np.abs(e0[:, idx]) * weight)), 1e-300)
+        if loop == 0:
+            scale = max(float(np.max(np.abs(e0[:, idx]) * weight)), 1e-300)
         for i in range(e0.shape[0]):
             # the objective: the worst model's error on the motion
             M = np.concatenate([(E[i][:, idx] * weight).real, (E[i][:, idx] * weight).imag],

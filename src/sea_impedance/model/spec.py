@@ -64,6 +64,7 @@ MOTION_FIELDS = ("amplitude_rad", "frequency_hz", "motion_band_hz", "motion_comp
 
 # The lines of a motion, by what makes them (a recording by its path and modification time).
 _LINES_CACHE: dict[tuple[Any, ...], MotionLines] = {}
+_LINES_CACHE_SIZE = 64
 
 
 def default_amplitude_rad(params: SEAParameters) -> float:
@@ -892,6 +893,8 @@ class ImpedanceSpec:
         lines = _LINES_CACHE.get(key)
         if lines is None:
             lines = motion_lines(self.motion(), top_hz=self.tracking_band_hz)
+            if len(_LINES_CACHE) >= _LINES_CACHE_SIZE:
+                _LINES_CACHE.pop(next(iter(_LINES_CACHE)))     # the oldest
             _LINES_CACHE[key] = lines
         return lines
 
