@@ -116,8 +116,8 @@ class _Problem:
         self.params, self.target, self.spec = params, target, spec
         self.order = FEEDFORWARD_ORDERS[-1]
         self.closest = np.zeros(0)     # the least infeasible numbers when optimize finds none
-        self._blocks: tuple[tuple[int, bytes, int], tuple[Rational, Rational | Series, Rational]] | None \
-            = None
+        self._blocks: tuple[tuple[int, bytes, Rational | None],
+                            tuple[Rational, Rational | Series, Rational]] | None = None
         # The last stability margins (keyed by the feedback's numbers and pre-warp) and the
         # last constraint values (keyed by the order, the numbers and the margins): SLSQP asks
         # for the constraints at a point and then for their Jacobian there, and half of the
@@ -163,7 +163,9 @@ class _Problem:
 
         The last result is kept: one evaluation of :meth:`constraints` asks for the
         same ``x`` twice (:meth:`responses` and :meth:`stability`)."""
-        key = (self.order, np.asarray(x, dtype=float).tobytes(), id(self.correction))
+        # the correction itself, not its id: the key keeps it alive, so that a new one
+        # never matches an old one's cached blocks
+        key = (self.order, np.asarray(x, dtype=float).tobytes(), self.correction)
         if self._blocks is not None and self._blocks[0] == key:
             return self._blocks[1]
         out = self._build_blocks(x)
@@ -320,6 +322,7 @@ class _Problem:
     def optimize(self, margins: dict[str, float]) -> tuple[np.ndarray, float] | None:
         """The best feasible numbers (and log worst error) over the starts and orders, or None;
         ``self.order`` is left at the winner's feedforward order."""
+        self.correction = None     # the numbers are chosen for the structure as it is
         screened = []
         for order in FEEDFORWARD_ORDERS:
             self.order = order
