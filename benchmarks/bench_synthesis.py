@@ -3,6 +3,7 @@
 Two problems per case: the H2 norm minimized under the paper's gamma_e (an optimization:
 the result must be confirmed, else the regularized plants are solved too), and both of the
 paper's bounds given (eq. 15-16: a feasibility problem, what a sweep at fixed bounds does).
+Each row also gives the routes the synthesis ran and its LMI solves (its trace).
 
 Reported as the median over several runs, next to python-control's ``hinfsyn``
 (SLICOT sb10ad) on the same generalized plant in the same run, as a ratio.
@@ -36,7 +37,8 @@ def main() -> None:
                        gamma_inf=first.gamma_e)
     print(f"first design in this process (compiles the LMI templates): "
           f"{(time.perf_counter() - t0) * 1e3:.1f} ms")
-    print(f"{'case':<16}{'problem':<22}{'design (ms)':>12}{'hinfsyn (ms)':>14}{'ratio':>8}")
+    print(f"{'case':<16}{'problem':<22}{'design (ms)':>12}{'hinfsyn (ms)':>14}{'ratio':>8}"
+          f"{'routes':>8}{'solves':>8}")
     jobs = []
     for case in si.PAPER_CASES:
         if case.gamma_e is None:
@@ -64,7 +66,9 @@ def main() -> None:
         except Exception as exc:  # noqa: BLE001 - report the peer's failure, keep going
             peer_text, ratio = f"{'failed':>14}", f"{'-':>8}"
             print(f"  hinfsyn failed: {exc}")
-        print(f"{case.name:<16}{label:<22}{t_design * 1e3:12.1f}{peer_text}{ratio}")
+        trace = design().trace
+        print(f"{case.name:<16}{label:<22}{t_design * 1e3:12.1f}{peer_text}{ratio}"
+              f"{len(trace):8d}{sum(r.solves for r in trace):8d}")
 
 
 if __name__ == "__main__":

@@ -266,14 +266,16 @@ def design_from_dict(data: dict[str, Any], *, source: str = "the design") -> Imp
 
 
 def _stages(value: Any, source: str) -> tuple[StageInfo, ...]:
-    """The LMI solves of the solver record (absent from older files)."""
+    """The LMI solves of the solver record (absent from older files; a solve without its kind,
+    written before the kinds, is read as an optimization)."""
     if not isinstance(value, list):
         raise InvalidParameterError(f"{source}: solver.stages must be a list of solves.")
     try:
         return tuple(StageInfo(purpose=str(v["purpose"]), status=str(v["status"]),
                                iterations=int(v["iterations"]),
                                setup_time=float(v["setup_time"]),
-                               solve_time=float(v["solve_time"])) for v in value)
+                               solve_time=float(v["solve_time"]),
+                               kind=str(v.get("kind", "optimize"))) for v in value)
     except (KeyError, TypeError, ValueError) as exc:
         raise InvalidParameterError(f"{source}: solver.stages holds a solve without its "
                                     f"purpose, status, iterations, setup_time and solve_time "

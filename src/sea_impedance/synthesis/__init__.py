@@ -6,6 +6,7 @@ from .closedloop import closed_loop
 from .norms import h2_norm, hinf_norm, is_stable, peak_frequency
 from .plant import GeneralizedPlant, PlantBlocks
 from .result import SolverInfo, StageInfo, SynthesisResult
+from .strategy import STRATEGIES, Budget, BudgetSpentError, RouteRecord, Strategy
 
 __all__ = [
     "GeneralizedPlant",
@@ -16,6 +17,11 @@ __all__ = [
     "SynthesisResult",
     "SolverInfo",
     "StageInfo",
+    "Budget",
+    "BudgetSpentError",
+    "RouteRecord",
+    "Strategy",
+    "STRATEGIES",
     "closed_loop",
     "hinf_norm",
     "h2_norm",

@@ -44,6 +44,7 @@ from .pipeline import LMIProblem, verified_result
 from .plant import GeneralizedPlant
 from .result import SynthesisResult
 from .routes import DESIGN_ERRORS, Ask, design
+from .strategy import Budget, BudgetSpentError, Ledger, strategy_named
 
 __all__ = ["hinf_synthesis", "h2_synthesis", "mixed_synthesis"]
 
@@ -113,22 +114,31 @@ def _channel(gp: GeneralizedPlant, keep: str) -> GeneralizedPlant:
     return GeneralizedPlant(sys, gp.n_w, gp.n_u, 0, gp.n_z2, gp.n_y, gp.metadata)
 
 
-def _try(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult | Exception:
+def _try(gp: GeneralizedPlant, ask: Ask, context: str) -> SynthesisResult | Exception:
+    """``design`` of a relaxed problem (its routes recorded under ``context``), or its error;
+    a spent budget is raised."""
+    ask.ledger.context = context
     try:
         return design(gp, ask)
+    except BudgetSpentError:
+        raise
     except (InfeasibleSpecificationError, *DESIGN_ERRORS) as exc:
         return exc
+    finally:
+        ask.ledger.context = ""
 
 
 def _reverify(gp: GeneralizedPlant, res: SynthesisResult, ask: Ask,
               note: str) -> SynthesisResult:
     """A controller designed on a relaxed problem, checked on ``gp`` against the bounds asked."""
-    return verified_result(gp, res.controller, method=ask.method, gamma_inf=ask.gamma_inf,
-                           gamma_2=ask.gamma_2, cert_hinf=res.certified_hinf,
-                           cert_h2=res.certified_h2,
-                           floor=res.hinf_floor, solver=ask.solver,
-                           status=res.solver_info.status, stages=list(res.solver_info.stages),
-                           t_start=ask.t_start, notes=res.notes + (note,))
+    out = verified_result(gp, res.controller, method=ask.method, gamma_inf=ask.gamma_inf,
+                          gamma_2=ask.gamma_2, cert_hinf=res.certified_hinf,
+                          cert_h2=res.certified_h2,
+                          floor=res.hinf_floor, solver=ask.solver,
+                          status=res.solver_info.status, stages=list(res.solver_info.stages),
+                          t_start=ask.t_start, notes=res.notes + (note,))
+    ask.ledger.adopt(out, res)
+    return out
 
 
 def _relaxed(gp: GeneralizedPlant, ask: Ask, first: Exception) -> SynthesisResult:
@@ -146,7 +156,7 @@ def _relaxed(gp: GeneralizedPlant, ask: Ask, first: Exception) -> SynthesisResul
 
     def relax(quantity: str, plant: GeneralizedPlant, relaxed_ask: Ask,
               what: str) -> SynthesisResult | None:
-        out = _try(plant, relaxed_ask)
+        out = _try(plant, relaxed_ask, what)
         if isinstance(out, Exception):
             return None
         if plant is gp:
@@ -257,7 +267,9 @@ def _rolled_off(gp: GeneralizedPlant, res: SynthesisResult, ask: Ask) -> Synthes
         except VerificationError:
             continue
         if np.isfinite(out.h2_norm):
-            return dataclasses.replace(out, h2_minimized=False)
+            rolled = dataclasses.replace(out, h2_minimized=False)
+            ask.ledger.adopt(rolled, res)
+            return rolled
     return None
 
 
@@ -271,11 +283,28 @@ class _Met(Exception):
 
 def _synthesize(gp: GeneralizedPlant, *, method: str, gamma_inf: float | None,
                 gamma_2: float | None, solver: str, tolerance: float,
-                algorithm: str = "lmi") -> SynthesisResult:
-    ask = Ask(method, gamma_inf, gamma_2, solver, tolerance, time.perf_counter(), algorithm)
+                algorithm: str = "lmi", strategy: str = "confirm",
+                budget: Budget | None = None) -> SynthesisResult:
+    """One public call: the request checked, designed (its relaxed problems if the bounds are
+    not met), and its trace attached to the result."""
+    plan = strategy_named(strategy)
+    if budget is not None and not isinstance(budget, Budget):
+        raise InvalidParameterError(
+            f"budget must be a Budget (e.g. Budget(solves=40, seconds=5.0)) or None, got "
+            f"{type(budget).__name__}.")
+    t_start = time.perf_counter()
+    ledger = Ledger(budget or Budget(), t_start)
+    ask = Ask(method, gamma_inf, gamma_2, solver, tolerance, t_start, algorithm, plan, ledger)
+    res = _solve(gp, ask)
+    info = dataclasses.replace(res.solver_info, time=time.perf_counter() - t_start)
+    return dataclasses.replace(res, solver_info=info, strategy=plan.name, trace=ledger.trace(res))
+
+
+def _solve(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
+    gamma_inf, gamma_2 = ask.gamma_inf, ask.gamma_2
     if gp.nstates:
         check_stabilizable_detectable(gp.blocks())
-    floor = LMIProblem(gp, solver).floor if gp.n_zinf else 0.0
+    floor = LMIProblem(gp, ask.solver).floor if gp.n_zinf else 0.0
     if gp.n_zinf and gamma_inf is not None and gamma_inf <= floor * (1.0 + 1e-9):
         raise InfeasibleSpecificationError(
             f"gamma_inf={gamma_inf:.6g} cannot be met: the direct feedthrough of the z_inf channel "
@@ -287,6 +316,8 @@ def _synthesize(gp: GeneralizedPlant, *, method: str, gamma_inf: float | None,
         return design(gp, ask)
     except InfeasibleSpecificationError as exc:
         first: Exception = exc
+    except BudgetSpentError:
+        raise
     except DESIGN_ERRORS as exc:
         if not (gamma_inf is not None or gamma_2 is not None):
             raise SolverError(
@@ -320,7 +351,8 @@ def _options(solver: str, tolerance: float) -> tuple[str, float]:
 def hinf_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = None,
                    n_ctrl: int | None = None, *,
                    solver: str = "CLARABEL", tolerance: float = 0.002,
-                   algorithm: str = "auto") -> SynthesisResult:
+                   algorithm: str = "auto", strategy: str = "confirm",
+                   budget: Budget | None = None) -> SynthesisResult:
     """Near-optimal H-infinity output-feedback controller, by Riccati equations or LMI.
 
     Parameters
@@ -346,6 +378,17 @@ def hinf_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None 
         ``"lmi"``: the LMIs, which also handle singular plants (regularized).
         ``"auto"`` (default) tries the Riccati route and falls back to the LMIs
         when the plant is singular or its controller fails the check.
+    strategy : {"confirm", "exhaustive", "first"}, optional
+        When the regularized plants are solved after the plant as given
+        (:data:`~sea_impedance.synthesis.strategy.STRATEGIES`): ``"confirm"``
+        (default) when the optimum is not confirmed or no controller passed,
+        ``"exhaustive"`` always (the best verified value kept), ``"first"`` only
+        when no controller passed.
+    budget : Budget, optional
+        Most LMI solves and wall time of the call
+        (:class:`~sea_impedance.synthesis.strategy.Budget`); when spent, the best
+        verified controller so far is returned (its ``trace`` says so) or
+        ``BudgetSpentError`` is raised. None (default): no limit.
 
     Returns
     -------
@@ -358,13 +401,17 @@ def hinf_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None 
     ------
     InvalidParameterError
         If ``solver`` is unknown or not installed, ``tolerance`` is not a finite
-        number in (0, 0.5), or ``algorithm`` is unknown.
+        number in (0, 0.5), ``algorithm`` or ``strategy`` is unknown, or ``budget``
+        is not a Budget.
     DimensionError
         If ``P`` is neither a ``control.StateSpace`` nor a ``GeneralizedPlant``,
         ``n_meas`` or ``n_ctrl`` is missing for a StateSpace or contradicts a
         GeneralizedPlant's partition, or the sizes do not fit the plant.
     AssumptionError
         If the plant is not stabilizable from ``u`` or not detectable from ``y``.
+    BudgetSpentError
+        If ``budget`` is spent before any controller passed the check (a
+        :class:`~sea_impedance.errors.SolverError`).
     SolverError
         If no route gives a controller that passes the independent check (with
         ``algorithm="riccati"``: if the Riccati route gives none).
@@ -403,12 +450,13 @@ def hinf_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None 
             "tries the Riccati equations and falls back to the LMIs).")
     gp = _as_plant(P, n_meas, n_ctrl, None, "hinf")
     return _synthesize(gp, method="hinf", gamma_inf=None, gamma_2=None, solver=solver,
-                       tolerance=tol, algorithm=algorithm)
+                       tolerance=tol, algorithm=algorithm, strategy=strategy, budget=budget)
 
 
 def h2_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = None,
                  n_ctrl: int | None = None, *,
-                 solver: str = "CLARABEL", tolerance: float = 0.002) -> SynthesisResult:
+                 solver: str = "CLARABEL", tolerance: float = 0.002, strategy: str = "confirm",
+                 budget: Budget | None = None) -> SynthesisResult:
     r"""Near-optimal H2 output-feedback controller by LMI.
 
     All of ``z`` is the H2 channel. The controller's feedthrough is restricted
@@ -430,6 +478,17 @@ def h2_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = 
         Relative back-off of the optimized bound before the final, centering
         solve, in (0, 0.5) (the default 0.002 returns a controller within 0.2 %
         of the optimum found).
+    strategy : {"confirm", "exhaustive", "first"}, optional
+        When the regularized plants are solved after the plant as given
+        (:data:`~sea_impedance.synthesis.strategy.STRATEGIES`): ``"confirm"``
+        (default) when the optimum is not confirmed or no controller passed,
+        ``"exhaustive"`` always (the best verified value kept), ``"first"`` only
+        when no controller passed.
+    budget : Budget, optional
+        Most LMI solves and wall time of the call
+        (:class:`~sea_impedance.synthesis.strategy.Budget`); when spent, the best
+        verified controller so far is returned (its ``trace`` says so) or
+        ``BudgetSpentError`` is raised. None (default): no limit.
 
     Returns
     -------
@@ -441,8 +500,9 @@ def h2_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = 
     Raises
     ------
     InvalidParameterError
-        If ``solver`` is unknown or not installed, or ``tolerance`` is not a
-        finite number in (0, 0.5).
+        If ``solver`` is unknown or not installed, ``tolerance`` is not a
+        finite number in (0, 0.5), ``strategy`` is unknown, or ``budget`` is not a
+        Budget.
     DimensionError
         If ``P`` is neither a ``control.StateSpace`` nor a ``GeneralizedPlant``,
         ``n_meas`` or ``n_ctrl`` is missing for a StateSpace or contradicts a
@@ -451,6 +511,9 @@ def h2_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = 
         If the plant is not stabilizable from ``u`` or not detectable from ``y``,
         or no controller feedthrough cancels ``z``'s feedthrough from ``w`` (the
         H2 norm would be infinite for every controller).
+    BudgetSpentError
+        If ``budget`` is spent before any controller passed the check (a
+        :class:`~sea_impedance.errors.SolverError`).
     SolverError
         If no controller passes the independent check.
 
@@ -478,14 +541,15 @@ def h2_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = 
     solver, tol = _options(solver, tolerance)
     gp = _as_plant(P, n_meas, n_ctrl, None, "h2")
     return _synthesize(gp, method="h2", gamma_inf=None, gamma_2=None, solver=solver,
-                       tolerance=tol)
+                       tolerance=tol, strategy=strategy, budget=budget)
 
 
 def mixed_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = None,
                     n_ctrl: int | None = None,
                     n_z2: int | None = None, *, gamma_inf: float | None = None,
                     gamma_2: float | None = None, solver: str = "CLARABEL",
-                    tolerance: float = 0.002) -> SynthesisResult:
+                    tolerance: float = 0.002, strategy: str = "confirm",
+                    budget: Budget | None = None) -> SynthesisResult:
     """Mixed H2/H-infinity output-feedback synthesis (common Lyapunov matrix).
 
     Parameters
@@ -510,6 +574,17 @@ def mixed_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None
     tolerance : float, optional
         Relative back-off of the optimized bound before the final, centering
         solve, in (0, 0.5) (default 0.002).
+    strategy : {"confirm", "exhaustive", "first"}, optional
+        When the regularized plants are solved after the plant as given
+        (:data:`~sea_impedance.synthesis.strategy.STRATEGIES`): ``"confirm"``
+        (default) when the optimum is not confirmed or no controller passed,
+        ``"exhaustive"`` always (the best verified value kept), ``"first"`` only
+        when no controller passed.
+    budget : Budget, optional
+        Most LMI solves and wall time of the call
+        (:class:`~sea_impedance.synthesis.strategy.Budget`); when spent, the best
+        verified controller so far is returned (its ``trace`` says so) or
+        ``BudgetSpentError`` is raised. None (default): no limit.
 
     Returns
     -------
@@ -524,8 +599,8 @@ def mixed_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None
     ------
     InvalidParameterError
         If a bound is not a positive finite number up to 1e12, ``solver`` is
-        unknown or not installed, or ``tolerance`` is not a finite number in
-        (0, 0.5).
+        unknown or not installed, ``tolerance`` is not a finite number in
+        (0, 0.5), ``strategy`` is unknown, or ``budget`` is not a Budget.
     DimensionError
         If ``P`` is neither a ``control.StateSpace`` nor a ``GeneralizedPlant``,
         a size is missing for a StateSpace or contradicts a GeneralizedPlant's
@@ -538,6 +613,9 @@ def mixed_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None
         floor, or the LMIs infeasible and no relaxed design meets them);
         ``quantity`` names the bound that failed and ``best_achievable`` holds
         the best value found for it.
+    BudgetSpentError
+        If ``budget`` is spent before any controller passed the check (a
+        :class:`~sea_impedance.errors.SolverError`).
     SolverError
         If the LMI solves fail numerically and no relaxed problem gives a value.
 
@@ -576,4 +654,4 @@ def mixed_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None
             f"n_z2={gp.n_z2}."
         )
     return _synthesize(gp, method="mixed", gamma_inf=g_inf, gamma_2=g_2, solver=solver,
-                       tolerance=tol)
+                       tolerance=tol, strategy=strategy, budget=budget)

@@ -37,6 +37,7 @@ from .norms import h2_norm, is_stable, peak_frequency
 from .plant import GeneralizedPlant, PlantBlocks
 from .result import SolverInfo, StageInfo, SynthesisResult
 from .scaling import Scaling, initial_scaling, lqg_scaling, rebalanced, scaled_data, unscale_controller
+from .strategy import BudgetSpentError, Ledger
 
 __all__ = ["LMIProblem", "lmi_design", "static_design", "verified_result", "feedthrough_floor",
            "admissible_feedthroughs"]
@@ -269,6 +270,9 @@ class LMIProblem:
     floor : float
         The H-infinity floor over those feedthroughs (:func:`feedthrough_floor`),
         units of ``z_inf`` per unit of ``w``.
+    ledger : Ledger or None
+        The synthesis's account (:class:`~sea_impedance.synthesis.strategy.Ledger`),
+        charged one solve before each; None counts nothing.
 
     Raises
     ------
@@ -293,8 +297,8 @@ class LMIProblem:
     (0.7321, ['optimize'])
     """
 
-    def __init__(self, gp: GeneralizedPlant, solver: str) -> None:
-        self.gp, self.solver = gp, solver
+    def __init__(self, gp: GeneralizedPlant, solver: str, ledger: Ledger | None = None) -> None:
+        self.gp, self.solver, self.ledger = gp, solver, ledger
         self.hinf, self.h2 = gp.n_zinf > 0, gp.n_z2 > 0
         self.blk = gp.blocks()
         self.stages: list[StageInfo] = []
@@ -302,7 +306,8 @@ class LMIProblem:
         self.floor = feedthrough_floor(self.blk, self.dk_offset, self.dk_basis, solver)
 
     def solve(self, sc: Scaling, purpose: str, *, gamma: float | None, nu: float | None,
-              objective: str, bound: float | None = 1e6) -> tuple[LMIData, LMISolution]:
+              objective: str, bound: float | None = 1e6,
+              kind: str = "optimize") -> tuple[LMIData, LMISolution]:
         """Solve the LMIs in the coordinates ``sc`` and record the stage.
 
         Parameters
@@ -321,6 +326,9 @@ class LMIProblem:
             As in :func:`~sea_impedance.synthesis.lmi.solve_lmi`.
         bound : float or None, optional
             Bound on the mean eigenvalue of ``X`` and ``Y`` (default 1e6).
+        kind : str, optional
+            What the solve is to the strategy (:attr:`StageInfo.kind`, default
+            ``"optimize"``).
 
         Returns
         -------
@@ -329,6 +337,8 @@ class LMIProblem:
         sol : LMISolution
             The solution, bounds in scaled units (see :meth:`certified`).
         """
+        if self.ledger is not None:
+            self.ledger.charge()
         data = scaled_data(self.gp, self.dk_offset, self.dk_basis, sc)
         # Bounds in scaled units: gamma_s = c1 gamma, nu_s = c2^2 nu.
         g_s = None if gamma is None else sc.c1 * gamma
@@ -336,7 +346,9 @@ class LMIProblem:
         sol = solve_lmi(data, hinf=self.hinf, h2=self.h2, gamma=g_s, nu=n_s,
                         objective=objective, bound=bound, solver=self.solver)
         self.stages.append(StageInfo(purpose, sol.status, sol.iterations, sol.setup_time,
-                                     sol.solve_time))
+                                     sol.solve_time, kind))
+        if self.ledger is not None:
+            self.ledger.statuses.append(sol.status)
         return data, sol
 
     def certified(self, sol: LMISolution, sc: Scaling) -> tuple[float | None, float | None]:
@@ -441,7 +453,8 @@ def _stage_start(lp: LMIProblem, goal: _Goal, gamma_2: float | None) -> list[_Ca
     for label, sc in starts:
         purpose = f"optimize ({label})" if goal.objective != "center" else f"feasibility ({label})"
         data, sol = lp.solve(sc, purpose, gamma=goal.gamma_inf, nu=goal.nu,
-                             objective=goal.objective)
+                             objective=goal.objective,
+                             kind="optimize" if goal.objective != "center" else "feasibility")
         statuses.append(sol.status)
         if _ok(sol):
             found.append(_Candidate(data, sol, sc, *lp.certified(sol, sc),
@@ -474,12 +487,13 @@ def _retry_relaxed(lp: LMIProblem, goal: _Goal, starts: list[tuple[str, Scaling]
     relaxed_objective = "gamma" if lp.hinf else "nu"
     for label, sc in starts:
         _d, sol = lp.solve(sc, f"relaxed ({label})", gamma=None, nu=None,
-                           objective=relaxed_objective)
+                           objective=relaxed_objective, kind="relaxed")
         if not _ok(sol):
             continue
         sc_bal = rebalanced(sc, sol, sc.c1, sc.c2)
         data, sol2 = lp.solve(sc_bal, "retry (balanced for the relaxed solution)",
-                              gamma=goal.gamma_inf, nu=goal.nu, objective=goal.objective)
+                              gamma=goal.gamma_inf, nu=goal.nu, objective=goal.objective,
+                              kind="optimize" if goal.objective != "center" else "feasibility")
         if _ok(sol2):
             return _Candidate(data, sol2, sc_bal, *lp.certified(sol2, sc_bal), "optimize (retry)")
         return None
@@ -503,7 +517,8 @@ def _stage_refine(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
         c2 = 1.0 / v_ref if lp.h2 and v_ref else best.sc.c2
         sc = rebalanced(best.sc, best.sol, c1, c2)
         data, sol = lp.solve(sc, f"optimize (Lyapunov-balanced {round_ + 1})",
-                             gamma=goal.gamma_inf, nu=goal.nu, objective=goal.objective)
+                             gamma=goal.gamma_inf, nu=goal.nu, objective=goal.objective,
+                             kind="refine")
         if not _ok(sol):
             break
         cand = _Candidate(data, sol, sc, *lp.certified(sol, sc), "optimize (balanced)")
@@ -548,7 +563,7 @@ def _stage_tighten(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
         c2 = 1.0 / v_ref if v_ref else best.sc.c2
         sc = rebalanced(best.sc, best.sol, c1, c2)
         data, sol = lp.solve(sc, f"tighten ({trial:.6g})", gamma=g_fix, nu=nu_fix,
-                             objective="center")
+                             objective="center", kind="probe")
         if _ok(sol):
             cand = _Candidate(data, sol, sc, g_ref, v_ref, "tighten")
             found.append(cand)
@@ -583,34 +598,43 @@ def _stage_center(lp: LMIProblem, goal: _Goal, best: _Candidate, tolerance: floa
              ("center (unbalanced)", best.sc,
               2.0 * max(float(np.trace(X) + np.trace(Y)) / (2 * X.shape[0]), 1.0)))
     for label, sc, bound in tries:
-        data, sol = lp.solve(sc, label, gamma=g_fix, nu=nu_fix, objective="center", bound=bound)
+        data, sol = lp.solve(sc, label, gamma=g_fix, nu=nu_fix, objective="center", bound=bound,
+                             kind="center")
         if _ok(sol):
             return [_Candidate(data, sol, sc, g_ref, v_ref, label)]
     return []
 
 
-def _candidates(lp: LMIProblem, goal: _Goal, found: list[_Candidate], tolerance: float
-                ) -> Iterator[_Candidate]:
+def _candidates(lp: LMIProblem, goal: _Goal, found: list[_Candidate], tolerance: float,
+                refused: list[BudgetSpentError]) -> Iterator[_Candidate]:
     """The solutions to recover a controller from, in the order they are tried.
 
     An optimum is backed off and centered first (stage 3), then the solutions
     found, best first. A feasibility problem's own solution is already centered
     (its objective is the distance from singularity), so it is tried first and
     re-centered in balanced coordinates only if its controller fails the check:
-    one solve instead of two for every design at fixed bounds.
+    one solve instead of two for every design at fixed bounds. A centering solve
+    the budget refuses is appended to ``refused``.
     """
+    def centered(best: _Candidate) -> list[_Candidate]:
+        try:
+            return _stage_center(lp, goal, best, tolerance)
+        except BudgetSpentError as exc:
+            refused.append(exc)
+            return []   # no solve left: the solutions found are tried as they are
+
     if goal.objective == "center":
         yield from found
-        yield from _stage_center(lp, goal, found[0], tolerance)
+        yield from centered(found[0])
         return
-    yield from _stage_center(lp, goal, min(found, key=goal.ranked), tolerance)
+    yield from centered(min(found, key=goal.ranked))
     yield from sorted(found, key=goal.ranked)
 
 
 def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: str,
                gamma_inf: float | None, gamma_2: float | None, solver: str, tolerance: float,
                t_start: float, notes: tuple[str, ...] = (),
-               tighten: bool | None = None) -> SynthesisResult:
+               tighten: bool | None = None, ledger: Ledger | None = None) -> SynthesisResult:
     """Solve the LMIs of ``design`` and return a controller verified on ``verify``.
 
     ``design`` and ``verify`` share the ports ``y -> u``; the bounds certified
@@ -646,6 +670,9 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
         Notes carried into the result (default none).
     tighten : bool or None, optional
         Run stage 2b always (True), never (False) or when unsure (None, default).
+    ledger : Ledger or None, optional
+        The synthesis's account, charged one solve before each (default None:
+        no budget).
 
     Returns
     -------
@@ -658,6 +685,9 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
         If a solve reports the bounds infeasible (``best_achievable`` None).
     SolverError
         If the solver fails in every starting coordinate system.
+    BudgetSpentError
+        If ``ledger``'s budget is spent before a controller passed (solutions
+        found before are still tried).
     VerificationError
         If no recovered controller passes the independent check.
     AssumptionError
@@ -683,7 +713,7 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
     >>> res.notes
     ("controller recovered from the 'center' LMI solution",)
     """
-    lp = LMIProblem(design, solver)
+    lp = LMIProblem(design, solver, ledger)
     if lp.hinf and gamma_inf is None:
         objective = "gamma"
     elif lp.h2 and gamma_2 is None:
@@ -693,14 +723,19 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
     goal = _Goal(gamma_inf=gamma_inf, nu=None if gamma_2 is None else gamma_2**2,
                  objective=objective)
     found = _stage_start(lp, goal, gamma_2)
-    found = _stage_refine(lp, goal, gamma_2, found, tolerance)
-    # A solve that broke down, or a best solution that is inaccurate, leaves the optimum unsure.
-    unsure = (any(st.status not in ("optimal", "optimal_inaccurate") for st in lp.stages)
-              or min(found, key=goal.ranked).sol.status != "optimal")
-    if tighten or (tighten is None and unsure):
-        found = _stage_tighten(lp, goal, gamma_2, found, tolerance)
+    refused: list[BudgetSpentError] = []
+    try:
+        found = _stage_refine(lp, goal, gamma_2, found, tolerance)
+        # A solve that broke down, or a best solution that is inaccurate, leaves the optimum
+        # unsure.
+        unsure = (any(st.status not in ("optimal", "optimal_inaccurate") for st in lp.stages)
+                  or min(found, key=goal.ranked).sol.status != "optimal")
+        if tighten or (tighten is None and unsure):
+            found = _stage_tighten(lp, goal, gamma_2, found, tolerance)
+    except BudgetSpentError as exc:
+        refused.append(exc)   # the solutions found so far are still tried
     failures = []
-    for cand in _candidates(lp, goal, found, tolerance):
+    for cand in _candidates(lp, goal, found, tolerance, refused):
         try:
             Ak, Bk, Ck, Dk = recover_controller(cand.data, cand.sol)
             K = unscale_controller(Ak, Bk, Ck, Dk, cand.sc, lp.blk.Dyu)
@@ -714,6 +749,10 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
                                                   f"{cand.purpose!r} LMI solution",))
         except (VerificationError, SolverError, np.linalg.LinAlgError) as exc:
             failures.append(f"{cand.purpose}: {exc}")
+    if refused:
+        raise BudgetSpentError(
+            f"{refused[0]}: no controller recovered from the LMI solutions found before passed "
+            "the independent check (" + " | ".join(failures) + ").")
     raise VerificationError(
         "no controller recovered from the LMI solutions passed the independent check ("
         + " | ".join(failures) + ").")

@@ -9,6 +9,7 @@ import control
 import numpy as np
 
 from ..lti import poles
+from .strategy import RouteRecord, describe_trace
 
 __all__ = ["SynthesisResult", "SolverInfo", "StageInfo"]
 
@@ -37,12 +38,20 @@ class StageInfo:
         Time to load the data into the (cached) problem, s.
     solve_time : float
         Time of the solve itself, s.
+    kind : {"optimize", "refine", "feasibility", "relaxed", "probe", "center", "riccati"}, optional
+        What the solve is to the strategy (default ``"optimize"``): a minimization
+        of the optimized bound from a starting coordinate system, the same
+        re-solved in coordinates balanced for the best solution so far, a
+        feasibility problem at the bounds asked, a solve with the bounds freed (to
+        balance a retry), a feasibility probe just below the incumbent (tighten), a
+        centering solve, or the Riccati gamma-iteration.
+        :func:`~sea_impedance.synthesis.strategy.confirmed` reads it.
 
     Examples
     --------
-    >>> stage = StageInfo("center", "optimal", 12, 0.002, 0.03)
-    >>> stage.status, stage.iterations
-    ('optimal', 12)
+    >>> stage = StageInfo("center", "optimal", 12, 0.002, 0.03, kind="center")
+    >>> stage.status, stage.iterations, stage.kind
+    ('optimal', 12, 'center')
     """
 
     purpose: str
@@ -50,6 +59,7 @@ class StageInfo:
     iterations: int
     setup_time: float
     solve_time: float
+    kind: str = "optimize"
 
 
 @dataclass(frozen=True)
@@ -135,6 +145,14 @@ class SynthesisResult:
         False when the H2 norm is finite but was not minimized (the mixed LMIs
         failed at the H-infinity bound and the controller is the H-infinity one
         with a roll-off); True otherwise.
+    strategy : str
+        The strategy the synthesis ran (:data:`~sea_impedance.synthesis.strategy.STRATEGIES`),
+        "" when not recorded.
+    trace : tuple of RouteRecord
+        Every route the synthesis ran, in order, with why it ran, its outcome,
+        solves, solver statuses and time; the one the controller came from is
+        ``kept`` (:class:`~sea_impedance.synthesis.strategy.RouteRecord`). Empty
+        when not recorded (a result built by hand or read from a file).
 
     Examples
     --------
@@ -169,6 +187,10 @@ class SynthesisResult:
     h2_minimized: bool = True
     """False when the H2 norm is finite but was not minimized (the mixed LMIs failed at the
     H-infinity bound and the controller is the H-infinity one with a roll-off)."""
+    strategy: str = ""
+    """The strategy the synthesis ran; "" when not recorded."""
+    trace: tuple[RouteRecord, ...] = ()
+    """The routes the synthesis ran (see the class's attributes)."""
 
     @property
     def controller_poles(self) -> np.ndarray:
@@ -213,6 +235,11 @@ class SynthesisResult:
             ]
         lines += [f"  note: {note}" for note in self.notes
                   if not note.startswith("controller recovered from")]
+        if self.trace:
+            solves = sum(r.solves for r in self.trace)
+            lines.append(f"  strategy {self.strategy!r}: {len(self.trace)} route(s), {solves} LMI "
+                         "solve(s) (* the route kept)")
+            lines += [f"    {line}" for line in describe_trace(self.trace)]
         if self.metrics is not None:
             lines.append(self.metrics.summary())
         return "\n".join(lines)

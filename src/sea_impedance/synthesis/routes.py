@@ -4,15 +4,20 @@
 (:class:`Ask`): the plant reduced to its minimal part; for a regular plant the
 Riccati gamma-iteration first, verified and kept when its bisection was
 consistent (else the LMIs decide and the better verified controller is kept);
-then the LMI design of the plant as given and of its regularizations
-(``regularize.py``). Every controller that leaves here passed the independent
-check (``pipeline.verified_result``).
+then the LMI design of the plant as given and, when the request's
+:class:`~sea_impedance.synthesis.strategy.Strategy` says so, of its
+regularizations (``regularize.py``). Each route run leaves a record in the
+request's ledger (the result's trace), and every solve is charged to its
+budget. Every controller that leaves here passed the independent check
+(``pipeline.verified_result``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
@@ -24,11 +29,10 @@ from .plant import GeneralizedPlant
 from .regularize import minimal_plant, regularized_plant, singular_structure
 from .result import StageInfo, SynthesisResult
 from .riccati import riccati_hinf
+from .strategy import STRATEGIES, BudgetSpentError, Ledger, RouteRecord, Strategy, confirmed
 
 __all__ = ["Ask", "design", "DESIGN_ERRORS", "confirmed"]
 
-# Relative sizes of the regularization tried when the plant as given fails or is singular.
-REGULARIZATION = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
 DESIGN_ERRORS = (SolverError, VerificationError)
 
 
@@ -52,6 +56,11 @@ class Ask:
     algorithm : {"lmi", "auto", "riccati"}, optional
         Route of an H-infinity design (default ``"lmi"``; see
         :func:`~sea_impedance.synthesis.hinf_synthesis`).
+    strategy : Strategy, optional
+        When the regularized plants are solved (default ``STRATEGIES["confirm"]``).
+    ledger : Ledger, optional
+        The account of the whole call (budget, solves, the routes' records),
+        shared by the relaxed problems of the same call.
 
     Examples
     --------
@@ -72,6 +81,8 @@ class Ask:
     tolerance: float
     t_start: float
     algorithm: str = "lmi"
+    strategy: Strategy = STRATEGIES["confirm"]
+    ledger: Ledger = field(default_factory=Ledger)
 
     def optimizes(self, gp: GeneralizedPlant) -> bool:
         """True unless every channel of the plant has a fixed bound (a feasibility problem).
@@ -117,42 +128,45 @@ class Ask:
         Ask
             A copy with these bounds and every other field kept.
         """
-        return Ask(self.method, gamma_inf, gamma_2, self.solver, self.tolerance, self.t_start,
-                    self.algorithm)
+        return dataclasses.replace(self, gamma_inf=gamma_inf, gamma_2=gamma_2)
 
 
 def design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
-    """The best verified controller over the plant as given and its regularizations.
+    """The best verified controller over the routes the request's strategy runs.
 
     The plant is first reduced to its minimal part (modes no input excites or
     no output sees make the LMI solution unbounded and change no closed-loop
-    transfer). When the LMI solve of that plant fails numerically, is not
-    accurate, or the plant is singular (rank-deficient ``D_yw`` or ``D_zu``),
-    the regularized plants of ``regularize.py`` are solved with decreasing
-    ``eps`` and the best controller verified on the user's plant is kept.
-
-    A reduced plant without states gets the static gain of
-    :func:`~sea_impedance.synthesis.pipeline.static_design`; with
-    ``ask.algorithm`` ``"auto"`` or ``"riccati"`` the Riccati route is tried first.
+    transfer). With ``ask.algorithm`` ``"auto"`` or ``"riccati"`` the Riccati
+    route is tried first. Then the LMIs of the plant as given; when they fail
+    (numerically or in the check), or ``ask.strategy`` asks for it (by default:
+    an optimum that is not :func:`confirmed`), the regularized plants of
+    ``regularize.py`` are solved with decreasing ``eps`` (for a singular plant
+    first in its singular directions only, then on every state) and the best
+    controller verified on the user's plant is kept. A reduced plant without
+    states gets the static gain of
+    :func:`~sea_impedance.synthesis.pipeline.static_design`.
 
     Parameters
     ----------
     gp : GeneralizedPlant
         The plant as given; every controller is verified on it.
     ask : Ask
-        The request.
+        The request; its ledger receives one record per route run.
 
     Returns
     -------
     SynthesisResult
         The verified controller; for an optimization the best over the routes
-        tried.
+        tried. When the budget is spent, the best found so far (its last record
+        says so).
 
     Raises
     ------
     InfeasibleSpecificationError
         If the LMIs of the plant as given (its minimal part) are reported
         infeasible at the bounds (the regularizations are then not tried).
+    BudgetSpentError
+        If the budget is spent before any controller passed.
     SolverError
         If no route gives a verified controller (including the Riccati route alone
         with ``algorithm="riccati"``).
@@ -168,9 +182,12 @@ def design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
     >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
     ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
     >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
-    >>> res = design(gp, Ask("hinf", None, None, "CLARABEL", 0.002, time.perf_counter(), "auto"))
+    >>> ask = Ask("hinf", None, None, "CLARABEL", 0.002, time.perf_counter(), "auto")
+    >>> res = design(gp, ask)
     >>> res.solver_info.name, round(res.hinf_norm, 4), confirmed(res)
     ('RICCATI', 0.7329, True)
+    >>> [(r.route, r.outcome) for r in ask.ledger.records]
+    [('Riccati gamma-iteration', 'verified')]
     """
     reduced = minimal_plant(gp)
     notes: tuple[str, ...] = ()
@@ -178,9 +195,11 @@ def design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
         notes = (f"designed on the plant's minimal part ({reduced.nstates} of {gp.nstates} "
                  "states: the others are neither excited nor seen), verified on the whole plant",)
     if reduced.nstates == 0:
-        return static_design(reduced, gp, method=ask.method, gamma_inf=ask.gamma_inf,
-                             gamma_2=ask.gamma_2, solver=ask.solver, t_start=ask.t_start,
-                             notes=notes)
+        return _route(ask, "static gain (no state is excited or seen)", "the minimal part has "
+                      "no states", lambda: static_design(
+                          reduced, gp, method=ask.method, gamma_inf=ask.gamma_inf,
+                          gamma_2=ask.gamma_2, solver=ask.solver, t_start=ask.t_start,
+                          notes=notes))[0]
     if ask.algorithm != "lmi":
         by_riccati, consistent = _riccati_design(gp, reduced, ask, notes)
         if by_riccati is not None and (consistent or ask.algorithm == "riccati"):
@@ -189,40 +208,76 @@ def design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
             # The Riccati test said "no" at a level it later passed below: its level is not
             # known to be optimal. The LMIs decide; the better verified controller is kept.
             try:
-                by_lmi = _lmi_route(gp, reduced, ask, notes)
+                by_lmi = _lmi_route(gp, reduced, ask, notes,
+                                    "the Riccati bisection was inconsistent: the LMIs decide")
             except DESIGN_ERRORS:
                 return by_riccati
             return by_lmi if by_lmi.hinf_norm < by_riccati.hinf_norm else by_riccati
-    return _lmi_route(gp, reduced, ask, notes)
+        return _lmi_route(gp, reduced, ask, notes,
+                          "the Riccati route gave no verified controller (or the plant is "
+                          "singular)")
+    return _lmi_route(gp, reduced, ask, notes, "first LMI route")
+
+
+_OUTCOMES = ((InfeasibleSpecificationError, "infeasible"), (BudgetSpentError, "budget spent"),
+             (VerificationError, "not verified"), (SolverError, "solver error"))
+
+
+def _route(ask: Ask, route: str, why: str,
+           run: Callable[[], SynthesisResult]) -> tuple[SynthesisResult, RouteRecord]:
+    """Run one route, record it in the ledger (outcome, solves, time) and return its result."""
+    ledger = ask.ledger
+    solves, t0 = ledger.solves, time.perf_counter()
+    try:
+        res = run()
+    except Exception as exc:
+        outcome = next((name for kind, name in _OUTCOMES if isinstance(exc, kind)), None)
+        if outcome is not None:
+            ledger.record(route, why, outcome, solves, t0, None)
+        raise
+    return res, ledger.record(route, why, "verified", solves, t0, ask.value(res), res)
 
 
 def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
-               notes: tuple[str, ...]) -> SynthesisResult:
+               notes: tuple[str, ...], why: str) -> SynthesisResult:
     """The LMI design of the plant as given, then of its regularizations (see :func:`design`)."""
     singular = singular_structure(reduced)
     optimizing = ask.optimizes(gp)
     best: SynthesisResult | None = None
     failures: list[str] = []
 
-    def attempt(design: GeneralizedPlant, label: str, extra: tuple[str, ...]) -> SynthesisResult:
-        return lmi_design(design, gp, method=ask.method, gamma_inf=ask.gamma_inf,
-                          gamma_2=ask.gamma_2, solver=ask.solver, tolerance=ask.tolerance,
-                          t_start=ask.t_start, notes=notes + extra)
+    def attempt(design: GeneralizedPlant, route: str, reason: str,
+                extra: tuple[str, ...]) -> SynthesisResult:
+        return _route(ask, route, reason, lambda: lmi_design(
+            design, gp, method=ask.method, gamma_inf=ask.gamma_inf, gamma_2=ask.gamma_2,
+            solver=ask.solver, tolerance=ask.tolerance, t_start=ask.t_start,
+            notes=notes + extra, ledger=ask.ledger))[0]
 
     try:
-        best = attempt(reduced, "as given", ())
-        if not optimizing or confirmed(best):
-            return best
+        best = attempt(reduced, "LMIs, plant as given", why, ())
+    except BudgetSpentError:
+        raise
     except DESIGN_ERRORS as exc:
         failures.append(f"as given: {exc}")
+    reason = ask.strategy.regularizes(optimizing, best)
+    if reason is None:
+        assert best is not None
+        return best
     for states in ((False, True) if singular else (True,)):
         previous: SynthesisResult | None = None
-        for eps in REGULARIZATION:
+        for eps in ask.strategy.eps:
             label = f"regularized, eps={eps:g}" + (", every state" if states else "")
             note = (f"solved {label} ({'; '.join(singular) or 'unbounded LMI solution'}); the "
                     "certified bounds hold for the plant as given",)
             try:
-                res = attempt(regularized_plant(reduced, eps, states=states), label, note)
+                res = attempt(regularized_plant(reduced, eps, states=states), f"LMIs, {label}",
+                              reason, note)
+            except BudgetSpentError as exc:
+                if best is not None:
+                    return best
+                raise BudgetSpentError(
+                    f"{exc} No route gave a verified controller before it ("
+                    + " | ".join(failures) + ").") from None
             except InfeasibleSpecificationError as exc:
                 failures.append(f"{label}: {exc}")
                 continue   # the regularization itself may cost more than a tight bound allows
@@ -238,8 +293,10 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
             if previous is not None and ask.value(res) > ask.value(previous) * (1 - ask.tolerance):
                 break   # converged: a smaller eps no longer helps
             previous = res
-        if best is not None and confirmed(best):
+        if best is not None and ask.strategy.regularizes(optimizing, best) is None:
             return best
+        reason = (ask.strategy.regularizes(optimizing, best)
+                  or "no regularization in the singular directions gave a verified controller")
     if best is not None:
         return best
     raise SolverError(
@@ -255,18 +312,20 @@ def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
     Only for a regular plant (see ``riccati.py``). The central controllers at
     the back-offs of ``riccati.BACK_OFFS`` are checked in turn; a singular
     plant, or no controller that passes, is left to the LMIs (and with
-    ``algorithm="riccati"`` raises).
+    ``algorithm="riccati"`` raises). The route is recorded in the ledger.
     """
     t0 = time.perf_counter()
+    solves = ask.ledger.solves
     blk = gp.blocks()
     floor = hinf_floor(blk.Dinf_w, blk.Dinf_u, blk.Dyw)
     failures: list[str] = []
+    route, why = "Riccati gamma-iteration", f'algorithm="{ask.algorithm}"'
     try:
         for sol in riccati_hinf(reduced.blocks(), tolerance=ask.tolerance):
             K = control.ss(sol.Ak, sol.Bk, sol.Ck, sol.Dk, inputs=gp.measurement_names(),
                            outputs=gp.control_names(), name="K")
             stage = StageInfo("gamma-iteration, two Riccati equations", "optimal", sol.tests,
-                              0.0, time.perf_counter() - t0)
+                              0.0, time.perf_counter() - t0, kind="riccati")
             try:
                 result = verified_result(
                     gp, K, method="hinf", gamma_inf=None, gamma_2=None, cert_hinf=sol.gamma,
@@ -281,11 +340,14 @@ def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
                         "level may be above the optimum" + (
                             "; the LMIs checked it" if ask.algorithm == "auto" else
                             ' (algorithm="auto" checks it by the LMIs)'),)))
+                ask.ledger.record(route, why, "verified", solves, t0, result.hinf_norm, result)
                 return result, sol.consistent
             except VerificationError as exc:
                 failures.append(f"at gamma={sol.gamma:.6g}: {exc}")
     except (np.linalg.LinAlgError, ValueError, FloatingPointError) as exc:
         failures.append(f"the Riccati computation failed ({type(exc).__name__}: {exc})")
+    ask.ledger.record(route, why, "not verified" if failures else "singular plant", solves, t0,
+                      None)
     if ask.algorithm == "riccati":
         # Each controller yielded is returned or leaves a failure: none means none was formed.
         why = ("; ".join(failures) if failures else
@@ -294,43 +356,3 @@ def _riccati_design(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
         raise SolverError(f"the Riccati route found no verified controller ({why}); use "
                           'algorithm="lmi" (or "auto"), which also solves singular plants.')
     return None, True
-
-
-def confirmed(res: SynthesisResult) -> bool:
-    """Whether no LMI solve behind a result broke down and its own solve ended optimal.
-
-    Otherwise the optimum is not confirmed: in poor coordinates a solve can
-    report success far above the optimum while the refining solves break down.
-
-    Parameters
-    ----------
-    res : SynthesisResult
-        A verified result.
-
-    Returns
-    -------
-    bool
-        True when ``res.solver_info.status`` is ``"optimal"`` and every stage ended
-        ``"optimal"`` or ``"optimal_inaccurate"``.
-
-    Examples
-    --------
-    >>> from sea_impedance.synthesis import StageInfo
-    >>> from sea_impedance.synthesis.pipeline import verified_result
-    >>> import control, time
-    >>> from sea_impedance.synthesis import GeneralizedPlant
-    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
-    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
-    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
-    >>> stages = [StageInfo("optimize", "solver_error", -1, 0.0, 0.0)]
-    >>> res = verified_result(gp, control.ss([], [], [], [[-0.5]]), method="hinf",
-    ...                       gamma_inf=None, gamma_2=None, cert_hinf=None, cert_h2=None,
-    ...                       floor=0.0, solver="CLARABEL", status="optimal", stages=stages,
-    ...                       t_start=0.0)
-    >>> confirmed(res)                       # a stage broke down
-    False
-    """
-    return res.solver_info.status == "optimal" and all(
-        stage.status in ("optimal", "optimal_inaccurate") for stage in res.solver_info.stages)
-
-

@@ -1,0 +1,164 @@
+"""The synthesis strategy as data: its trace, its budget, its named strategies (issue 25).
+
+References
+----------
+- The HE1 plant of COMPleib (F. Leibfritz, 2004) with a slow mode driven by ``u`` and
+  seen by ``y`` added, in transformed coordinates (``test_singular_plants.py``): its
+  optimum is HE1's, 0.073624 (SB10AD regularized, ``tests/data/compleib-cases.json``).
+  On it no controller recovered from the plant as given passes the check, and the first
+  regularization that verifies stops 2 % above the optimum: the default strategy goes
+  on (the result is not confirmed) and ends within 1 %.
+- The paper's 0.6 K_s case (Yu & Zou 2017, Table 1): the H2 norm minimized under its
+  gamma_e.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from test_compleib import check_hinf_result
+from test_singular_plants import MODE_RATES, augmented, regular_plants, transformed
+
+import sea_impedance as si
+from sea_impedance.errors import InvalidParameterError, SolverError
+from sea_impedance.synthesis import hinf_synthesis, mixed_synthesis
+from sea_impedance.synthesis.strategy import STRATEGIES, Budget, BudgetSpentError, confirmed
+
+
+@pytest.fixture(scope="module")
+def he1_augmented():
+    base, reference = regular_plants()["HE1"]
+    rate = MODE_RATES["slow"]
+    b = transformed(augmented(base, "u_driven_y_seen", rate, 0.5 * reference * rate))
+    return b, reference
+
+
+@pytest.fixture(scope="module")
+def by_strategy(he1_augmented):
+    b, _ = he1_augmented
+    return {name: hinf_synthesis(b.statespace(), n_meas=b.n_meas, n_ctrl=b.n_ctrl,
+                                 algorithm="lmi", strategy=name) for name in STRATEGIES}
+
+
+@pytest.fixture(scope="module")
+def paper_plant():
+    params = si.PAPER_PLATFORM
+    case = si.PAPER_CASES[1]
+    return si.build_impedance_plant(params, case.target(params)), case.gamma_e
+
+
+def test_the_trace_accounts_for_every_solve_and_marks_the_route_kept(by_strategy, he1_augmented):
+    b, reference = he1_augmented
+    res = by_strategy["confirm"]
+    assert res.strategy == "confirm"
+    assert [r.kept for r in res.trace].count(True) == 1
+    kept = next(r for r in res.trace if r.kept)
+    assert kept.outcome == "verified" and kept.value == pytest.approx(res.hinf_norm, rel=1e-12)
+    # every solve of the routes is in the trace, with its status
+    assert all(len(r.statuses) == r.solves for r in res.trace)
+    assert kept.solves == len(res.solver_info.stages)
+    assert [s.status for s in res.solver_info.stages] == list(kept.statuses)
+    # no controller of the plant as given passed, so the plant was regularized; the first
+    # regularization that verified was not confirmed, so the default went on (every state)
+    as_given = res.trace[0]
+    assert (as_given.route, as_given.outcome) == ("LMIs, plant as given", "not verified")
+    assert all(r.route.startswith("LMIs, regularized") for r in res.trace[1:])
+    assert "gave no verified controller" in res.trace[1].why
+    assert "not confirmed" in res.trace[-1].why
+    assert kept.route.startswith("LMIs, regularized")
+    check_hinf_result(b, res)
+    assert res.hinf_norm <= reference * 1.01
+    # the summary shows the trace, one line per route
+    text = res.summary()
+    assert "strategy 'confirm'" in text and text.count(" solve(s), ") == len(res.trace)
+
+
+def test_the_strategies_are_ordered_by_their_value(by_strategy, he1_augmented):
+    """The same routes in the same order (deterministic solves), each strategy running a prefix
+    of the next one's: the exhaustive ladder's value is at most the default's, which is at most
+    the first's; and here the first stops 2 % above the optimum (the reason for the default)."""
+    _, reference = he1_augmented
+    first, confirm, exhaustive = (by_strategy[k] for k in ("first", "confirm", "exhaustive"))
+    routes = [[r.route for r in res.trace] for res in (first, confirm, exhaustive)]
+    assert routes[1][:len(routes[0])] == routes[0] and routes[2][:len(routes[1])] == routes[1]
+    assert len(routes[0]) < len(routes[1])
+    assert not confirmed(first)
+    assert exhaustive.hinf_norm <= confirm.hinf_norm <= first.hinf_norm
+    assert first.hinf_norm > reference * 1.01 > confirm.hinf_norm
+
+
+def test_a_budget_of_solves_returns_the_best_so_far_and_says_so(he1_augmented, by_strategy):
+    """The default strategy given as many solves as the first strategy made: it makes the same
+    routes, then stops at the next solve and returns the first strategy's controller."""
+    b, _ = he1_augmented
+    first = by_strategy["first"]
+    budget = sum(r.solves for r in first.trace)
+    assert budget < sum(r.solves for r in by_strategy["confirm"].trace)
+    res = hinf_synthesis(b.statespace(), n_meas=b.n_meas, n_ctrl=b.n_ctrl, algorithm="lmi",
+                         budget=Budget(solves=budget))
+    assert sum(r.solves for r in res.trace) == budget
+    assert res.trace[-1].outcome == "budget spent" and res.trace[-1].solves == 0
+    assert [r.route for r in res.trace[:-1]] == [r.route for r in first.trace]
+    check_hinf_result(b, res)     # what is returned is verified, as always
+    assert res.hinf_norm == pytest.approx(first.hinf_norm, rel=1e-9)
+
+
+def test_a_budget_spent_before_any_controller_raises(paper_plant):
+    plant, gamma_e = paper_plant
+    with pytest.raises(BudgetSpentError, match=r"budget of 1 LMI solve\(s\) is spent") as err:
+        mixed_synthesis(plant, gamma_inf=gamma_e, budget=Budget(solves=1))
+    assert isinstance(err.value, SolverError)
+    with pytest.raises(BudgetSpentError, match=r"budget of 1e-09 s is spent"):
+        mixed_synthesis(plant, gamma_inf=gamma_e, budget=Budget(seconds=1e-9))
+
+
+def test_the_riccati_route_spends_no_solve():
+    """A regular plant answered by the Riccati route needs no LMI solve: a one-solve budget
+    does not stop it."""
+    import control
+    P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+                   [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])
+    res = hinf_synthesis(P, n_meas=1, n_ctrl=1, budget=Budget(solves=1))
+    assert res.solver_info.name == "RICCATI"
+    assert [(r.route, r.solves, r.kept) for r in res.trace] == [
+        ("Riccati gamma-iteration", 0, True)]
+    # the optimum of this plant is sqrt(3) - 1 (the LMI and the Riccati route agree on it)
+    assert res.hinf_norm == pytest.approx(math.sqrt(3) - 1, rel=2e-3)
+
+
+def test_the_paper_case_is_confirmed_on_the_plant_as_given(paper_plant):
+    """The tighten probes that break down just below the incumbent do not count against it:
+    the routine design stops after the plant as given."""
+    plant, gamma_e = paper_plant
+    res = mixed_synthesis(plant, gamma_inf=gamma_e)
+    assert [r.route for r in res.trace] == ["LMIs, plant as given"]
+    assert confirmed(res)
+    probes = [s for s in res.solver_info.stages if s.kind == "probe"]
+    assert all(s.status != "optimal" for s in probes)   # the probes this test is about
+    assert res.hinf_norm <= gamma_e * (1 + 1e-6) and np.isfinite(res.h2_norm)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"strategy": "fast"}, r"unknown strategy 'fast'; choose one of \['confirm', 'exhaustive', "
+                           r"'first'\]"),
+    ({"budget": 40}, r"budget must be a Budget \(e\.g\. Budget\(solves=40, seconds=5\.0\)\) or "
+                     r"None, got int"),
+])
+def test_bad_strategy_options_are_refused(paper_plant, kwargs, message):
+    plant, gamma_e = paper_plant
+    with pytest.raises(InvalidParameterError, match=message):
+        mixed_synthesis(plant, gamma_inf=gamma_e, **kwargs)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"solves": 0}, r"budget solves=0 must be a positive whole number of LMI solves"),
+    ({"solves": 2.5}, r"budget solves=2.5 must be a positive whole number"),
+    ({"solves": True}, r"budget solves=True must be a positive whole number"),
+    ({"seconds": float("nan")}, r"budget seconds"),
+    ({"seconds": -1.0}, r"budget seconds"),
+])
+def test_bad_budgets_are_refused(kwargs, message):
+    with pytest.raises(InvalidParameterError, match=message):
+        Budget(**kwargs)
