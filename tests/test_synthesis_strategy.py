@@ -162,3 +162,22 @@ def test_bad_strategy_options_are_refused(paper_plant, kwargs, message):
 def test_bad_budgets_are_refused(kwargs, message):
     with pytest.raises(InvalidParameterError, match=message):
         Budget(**kwargs)
+
+
+def test_contradicting_solves_leave_the_optimum_unconfirmed():
+    """Skogestad's S/KS design with a weight pole at 1e-3 rad/s (``test_mixed_sensitivity.py``)
+    on the LMI route: every minimization solve ends well, yet a re-solve from a feasible point
+    comes back worse and a centering solve just above a certified bound is reported
+    infeasible; the plant as given stops 10 times above SLICOT's optimum. Those
+    contradictions leave it unconfirmed, and the regularized plants reach the optimum."""
+    import control
+    from test_mixed_sensitivity import mixed_sensitivity
+
+    P = mixed_sensitivity("skogestad", 1e-3, "S/KS")
+    _, _, slicot, _ = control.hinfsyn(P, 1, 1)
+    first = hinf_synthesis(P, 1, 1, algorithm="lmi", strategy="first")
+    assert first.hinf_norm > 5 * slicot                       # the miss is real ...
+    assert not confirmed(first)                               # ... and seen
+    res = hinf_synthesis(P, 1, 1, algorithm="lmi")
+    assert any(r.route.startswith("LMIs, regularized") for r in res.trace)
+    assert res.hinf_norm <= slicot * 1.005, (res.hinf_norm, slicot)

@@ -275,7 +275,9 @@ def _stages(value: Any, source: str) -> tuple[StageInfo, ...]:
                                iterations=int(v["iterations"]),
                                setup_time=float(v["setup_time"]),
                                solve_time=float(v["solve_time"]),
-                               kind=str(v.get("kind", "optimize"))) for v in value)
+                               kind=str(v.get("kind", "optimize")),
+                               value=None if v.get("value") is None else float(v["value"]))
+                     for v in value)
     except (KeyError, TypeError, ValueError) as exc:
         raise InvalidParameterError(f"{source}: solver.stages holds a solve without its "
                                     f"purpose, status, iterations, setup_time and solve_time "

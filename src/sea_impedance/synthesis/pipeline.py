@@ -345,8 +345,12 @@ class LMIProblem:
         n_s = None if nu is None else sc.c2**2 * nu
         sol = solve_lmi(data, hinf=self.hinf, h2=self.h2, gamma=g_s, nu=n_s,
                         objective=objective, bound=bound, solver=self.solver)
+        value = None
+        if objective != "center" and sol.status in ("optimal", "optimal_inaccurate"):
+            gamma_c, h2_c = self.certified(sol, sc)
+            value = gamma_c if objective == "gamma" else h2_c
         self.stages.append(StageInfo(purpose, sol.status, sol.iterations, sol.setup_time,
-                                     sol.solve_time, kind))
+                                     sol.solve_time, kind, value))
         if self.ledger is not None:
             self.ledger.statuses.append(sol.status)
         return data, sol

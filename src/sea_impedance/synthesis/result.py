@@ -46,6 +46,10 @@ class StageInfo:
         balance a retry), a feasibility probe just below the incumbent (tighten), a
         centering solve, or the Riccati gamma-iteration.
         :func:`~sea_impedance.synthesis.strategy.confirmed` reads it.
+    value : float or None, optional
+        The bound a minimization solve certified for the optimized channel, in the
+        plant's units (the H2 bound as a norm); None for other solves and failed
+        ones (default).
 
     Examples
     --------
@@ -60,6 +64,7 @@ class StageInfo:
     setup_time: float
     solve_time: float
     kind: str = "optimize"
+    value: float | None = None
 
 
 @dataclass(frozen=True)

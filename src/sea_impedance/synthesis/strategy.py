@@ -16,13 +16,19 @@ other starting coordinates, or re-solved in coordinates balanced for the
 solution) breaks down. On the singular-plant family of the tests (an added
 mode that is driven but not excited, in transformed coordinates) a start that
 broke down while the other start and the re-solve succeeded still left the
-result 2-4 % above the optimum, so every minimization solve counts. A tighten
-probe does not: it asks for feasibility just below the incumbent's bound,
-where the problem is weakly infeasible at the optimum, so a breakdown there is
-what an optimal incumbent gives (measured: Clarabel stops with a numerical
-error after 40-odd iterations on every such probe of the paper's three cases,
-whatever the scaling). Nor do the centering solves. :func:`confirmed` reads
-the solves by their :attr:`StageInfo.kind`, never by their labels.
+result 2-4 % above the optimum, so every minimization solve counts. So do two
+contradictions among solves that ended well: a re-solve that starts from a
+feasible point and comes back worse, and a centering solve just above a
+certified bound that is reported infeasible (on mixed-sensitivity plants with
+a weight pole at 1e-3 rad/s both marked LMI results 22 % and 10 times above
+SLICOT's optimum, every solve "optimal"). A tighten probe does not count: it
+asks for feasibility just below the incumbent's bound, where the problem is
+weakly infeasible at the optimum, so a breakdown there is what an optimal
+incumbent gives (measured: Clarabel stops with a numerical error after 40-odd
+iterations on every such probe of the paper's three cases, whatever the
+scaling). Nor does a centering solve that breaks down (the controller is then
+recovered from the solutions found). :func:`confirmed` reads the solves by
+their :attr:`StageInfo.kind` and certified values, never by their labels.
 
 References
 ----------
@@ -45,6 +51,10 @@ __all__ = ["Strategy", "Budget", "RouteRecord", "Ledger", "BudgetSpentError", "S
            "strategy_named", "confirmed", "describe_trace"]
 
 _OK = ("optimal", "optimal_inaccurate")
+_INFEASIBLE = ("infeasible", "infeasible_inaccurate")
+#: A re-solve in coordinates balanced for the best solution starts from a feasible point, so
+#: one that ends more than this (relative) above that solution's bound has failed.
+_WORSE = 0.01
 
 
 class _Solve(Protocol):
@@ -55,6 +65,9 @@ class _Solve(Protocol):
 
     @property
     def kind(self) -> str: ...
+
+    @property
+    def value(self) -> float | None: ...
 
 
 class _Info(Protocol):
@@ -429,10 +442,13 @@ def confirmed(res: _Result) -> bool:
     -------
     bool
         True when the solve the controller came from ended ``"optimal"`` or
-        ``"optimal_inaccurate"`` and every minimization solve of its LMI design
-        (:attr:`StageInfo.kind` ``"optimize"`` or ``"refine"``) did too;
-        feasibility probes (``"probe"``) and centering solves are not read. The
-        Riccati route and a static gain are confirmed.
+        ``"optimal_inaccurate"``, every minimization solve of its LMI design
+        (:attr:`StageInfo.kind` ``"optimize"`` or ``"refine"``) did too, no
+        re-solve came back more than 1 % above the best bound an accurate
+        (``"optimal"``) minimization certified before it, and no
+        centering solve (just above a certified bound) was reported infeasible;
+        feasibility probes (``"probe"``) and centering breakdowns are not read.
+        The Riccati route and a static gain are confirmed.
 
     Examples
     --------
@@ -455,9 +471,20 @@ def confirmed(res: _Result) -> bool:
     ...                  StageInfo("tighten (0.9)", "solver_error", -1, 0.0, 0.0, kind="probe")))
     True
     """
-    return res.solver_info.status in _OK and all(
-        stage.status in _OK for stage in res.solver_info.stages
-        if stage.kind in ("optimize", "refine"))
+    stages = res.solver_info.stages
+    if res.solver_info.status not in _OK or any(
+            stage.status not in _OK for stage in stages if stage.kind in ("optimize", "refine")):
+        return False
+    if any(stage.kind == "center" and stage.status in _INFEASIBLE for stage in stages):
+        return False   # infeasible just above a certified bound: the certificate is wrong
+    best = None     # the lowest bound an accurate minimization certified so far
+    for stage in stages:
+        if stage.kind in ("optimize", "refine") and stage.value is not None:
+            if stage.kind == "refine" and best is not None and stage.value > best * (1 + _WORSE):
+                return False   # re-solved from a feasible point, it came back worse
+            if stage.status == "optimal":
+                best = stage.value if best is None else min(best, stage.value)
+    return True
 
 
 def describe_trace(trace: tuple[RouteRecord, ...]) -> list[str]:
