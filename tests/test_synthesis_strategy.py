@@ -181,3 +181,17 @@ def test_contradicting_solves_leave_the_optimum_unconfirmed():
     res = hinf_synthesis(P, 1, 1, algorithm="lmi")
     assert any(r.route.startswith("LMIs, regularized") for r in res.trace)
     assert res.hinf_norm <= slicot * 1.005, (res.hinf_norm, slicot)
+
+
+def test_an_infeasible_report_without_bounds_is_a_solver_failure():
+    """Skogestad's S/KS plant with a 1e-4 rad/s weight pole on the LMI route: the solver calls
+    the unbounded minimization infeasible. There is no bound to raise, so it is a numerical
+    failure, said as one (it named an empty list of bounds)."""
+    from test_mixed_sensitivity import mixed_sensitivity
+
+    P = mixed_sensitivity("skogestad", 1e-4, "S/KS")
+    with pytest.raises(SolverError, match=r"reported the problem infeasible with no bound "
+                                          r"given, a numerical failure") as err:
+        hinf_synthesis(P, 1, 1, algorithm="lmi")
+    assert "meets  (" not in str(err.value)
+    assert hinf_synthesis(P, 1, 1).solver_info.name == "RICCATI"   # the default route solves it

@@ -107,8 +107,9 @@ def default_bounds(params: SEAParameters, target: ImpedanceTarget,
     InvalidParameterError
         From :func:`~sea_impedance.build_impedance_plant`: arguments of the wrong
         type.
-    InfeasibleSpecificationError, SolverError
-        From the H-infinity synthesis, off the paper's cases.
+    SolverError
+        From the H-infinity synthesis, off the paper's cases (with no bound there
+        is nothing to be infeasible: a solver that reports so has failed).
 
     References
     ----------

@@ -315,6 +315,13 @@ def _solve(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
     try:
         return design(gp, ask)
     except InfeasibleSpecificationError as exc:
+        if gamma_inf is None and gamma_2 is None:
+            # With no bound there is nothing to be infeasible: the solver failed numerically.
+            raise SolverError(
+                f"the LMI solver {ask.solver} reported the problem infeasible with no bound "
+                f"given, a numerical failure ({exc}). Check that the weights are stable, "
+                "proper and of reasonable gain, or try algorithm=\"auto\" for a regular "
+                "H-infinity plant.") from exc
         first: Exception = exc
     except BudgetSpentError:
         raise
