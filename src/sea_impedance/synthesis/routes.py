@@ -293,10 +293,12 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
             if previous is not None and ask.value(res) > ask.value(previous) * (1 - ask.tolerance):
                 break   # converged: a smaller eps no longer helps
             previous = res
-        if best is not None and ask.strategy.regularizes(optimizing, best) is None:
+        if best is None:
+            reason = "no regularization in the singular directions gave a verified controller"
+            continue
+        reason = ask.strategy.regularizes(optimizing, best)
+        if reason is None:
             return best
-        reason = (ask.strategy.regularizes(optimizing, best)
-                  or "no regularization in the singular directions gave a verified controller")
     if best is not None:
         return best
     raise SolverError(

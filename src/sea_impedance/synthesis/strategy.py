@@ -39,6 +39,7 @@ and Optimal Control*, 1996, Section 17.5 (regularized singular problems).
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -426,8 +427,7 @@ class Ledger:
             Every record, in order.
         """
         kept = next((rec for res, rec in self.sources if res is result), None)
-        return tuple(RouteRecord(r.route, r.why, r.outcome, r.solves, r.statuses, r.seconds,
-                                 r.value, r is kept) for r in self.records)
+        return tuple(dataclasses.replace(r, kept=r is kept) for r in self.records)
 
 
 def confirmed(res: _Result) -> bool:
