@@ -142,7 +142,11 @@ def design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
     an optimum that is not :func:`confirmed`), the regularized plants of
     ``regularize.py`` are solved with decreasing ``eps`` (for a singular plant
     first in its singular directions only, then on every state) and the best
-    controller verified on the user's plant is kept. A reduced plant without
+    controller verified on the user's plant is kept. A regularized optimum grows
+    with ``eps`` and with every state regularized, so every state is not
+    regularized at the ``eps`` where the singular directions were reported
+    infeasible, nor above; and once a controller passed, an infeasible report on
+    every state leaves only the smallest ``eps`` to try. A reduced plant without
     states gets the static gain of
     :func:`~sea_impedance.synthesis.pipeline.static_design`.
 
@@ -263,9 +267,16 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
     if reason is None:
         assert best is not None
         return best
+    # The optimum of a regularized plant grows with eps, and with every state regularized
+    # beside the singular directions: where the singular directions regularized are reported
+    # infeasible, so is every state at that eps and above (those solves are not made).
+    infeasible_from: float | None = None     # the smallest eps reported infeasible
     for states in ((False, True) if singular else (True,)):
         previous: SynthesisResult | None = None
-        for eps in ask.strategy.eps:
+        queue = [eps for eps in ask.strategy.eps
+                 if not (states and infeasible_from is not None and eps >= infeasible_from)]
+        while queue:
+            eps = queue.pop(0)
             label = f"regularized, eps={eps:g}" + (", every state" if states else "")
             note = (f"solved {label} ({'; '.join(singular) or 'unbounded LMI solution'}); the "
                     "certified bounds hold for the plant as given",)
@@ -280,6 +291,12 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
                     + " | ".join(failures) + ").") from None
             except InfeasibleSpecificationError as exc:
                 failures.append(f"{label}: {exc}")
+                if not states:
+                    infeasible_from = eps
+                elif best is not None:
+                    # Every state regularized, after a verified controller: only the smallest
+                    # eps can still improve on it (a failure there leaves it as it is).
+                    queue = queue[-1:]
                 continue   # the regularization itself may cost more than a tight bound allows
             except DESIGN_ERRORS as exc:
                 failures.append(f"{label}: {exc}")
