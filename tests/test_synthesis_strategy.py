@@ -89,6 +89,27 @@ def test_the_strategies_are_ordered_by_their_value(by_strategy, he1_augmented):
     assert first.hinf_norm > reference * 1.01 > confirm.hinf_norm
 
 
+def test_two_regularizations_that_agree_settle_the_optimum():
+    """HE1 with an unexcited mode seen by ``y`` (slow, transformed): the plant as given's
+    optimum is unconfirmed, the singular directions regularized at eps = 1e-4 and 1e-5 agree
+    within 1 %, so the default does not regularize every state; the exhaustive ladder, which
+    does, keeps the same controller."""
+    base, reference = regular_plants()["HE1"]
+    rate = MODE_RATES["slow"]
+    b = transformed(augmented(base, "unexcited_seen", rate, 0.5 * reference * rate))
+    confirm, exhaustive = (hinf_synthesis(b.statespace(), n_meas=b.n_meas, n_ctrl=b.n_ctrl,
+                                          algorithm="lmi", strategy=name)
+                           for name in ("confirm", "exhaustive"))
+    regularized = [r for r in confirm.trace if r.route.startswith("LMIs, regularized")]
+    assert regularized and not any("every state" in r.route for r in confirm.trace)
+    last, before = regularized[-1].value, regularized[-2].value
+    assert STRATEGIES["confirm"].settles(before, last)
+    assert any("every state" in r.route for r in exhaustive.trace)
+    assert confirm.hinf_norm == pytest.approx(exhaustive.hinf_norm, rel=1e-9)
+    check_hinf_result(b, confirm)
+    assert confirm.hinf_norm <= reference * 1.01
+
+
 def test_a_budget_of_solves_returns_the_best_so_far_and_says_so(he1_augmented, by_strategy):
     """The default strategy given as many solves as the first strategy made: it makes the same
     routes, then stops at the next solve and returns the first strategy's controller."""

@@ -273,6 +273,7 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
     infeasible_from: float | None = None     # the smallest eps reported infeasible
     for states in ((False, True) if singular else (True,)):
         previous: SynthesisResult | None = None
+        agreed = False
         queue = [eps for eps in ask.strategy.eps
                  if not (states and infeasible_from is not None and eps >= infeasible_from)]
         while queue:
@@ -308,11 +309,16 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
             if best is None or ask.value(res) < ask.value(best) * (1 - ask.tolerance):
                 best = res   # a larger eps is kept unless a smaller one is noticeably better
             if previous is not None and ask.value(res) > ask.value(previous) * (1 - ask.tolerance):
-                break   # converged: a smaller eps no longer helps
+                # Converged: a smaller eps no longer helps. Two sizes that agree settle the
+                # optimum (see Strategy.settles).
+                agreed = ask.strategy.settles(ask.value(previous), ask.value(res))
+                break
             previous = res
         if best is None:
             reason = "no regularization in the singular directions gave a verified controller"
             continue
+        if agreed:
+            return best
         reason = ask.strategy.regularizes(optimizing, best)
         if reason is None:
             return best

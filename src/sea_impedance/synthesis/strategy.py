@@ -148,6 +148,48 @@ class Strategy:
                     "broke down, or the controller's own solve did not end optimal)")
         return None
 
+    def settles(self, larger: float, smaller: float) -> bool:
+        """Whether two regularized plants' verified values settle the optimum.
+
+        The ladder stops descending in ``eps`` when the smaller size is not
+        noticeably better. When, in addition, the two values agree within
+        :data:`AGREE` (relative), the regularized optimum has converged in
+        ``eps`` on two independent solves, and (``"confirm"``) the plant is not
+        regularized on every state as well: that plant's optimum is at least
+        this one's at every ``eps``, so it could only help solves stuck above
+        their optimum. Measured on the singular-plant family of the tests (80
+        plants) and on 38 syntheses of the fuzz benchmark's first 12 designs: the
+        value kept is the exhaustive ladder's in every case; the largest gap
+        seen, on HE1 with an unexcited mode seen by ``y``, was a regularization
+        on every state 0.2 % below the agreeing pair, still above the plant as
+        given's value. ``"exhaustive"`` runs it anyway.
+
+        Parameters
+        ----------
+        larger, smaller : float
+            The verified values at the larger and the smaller ``eps``.
+
+        Returns
+        -------
+        bool
+            True when they agree and the strategy is not ``"exhaustive"``.
+
+        Examples
+        --------
+        >>> STRATEGIES["confirm"].settles(1.000, 1.004)
+        True
+        >>> STRATEGIES["confirm"].settles(1.0, 1.5)
+        False
+        >>> STRATEGIES["exhaustive"].settles(1.000, 1.004)
+        False
+        """
+        return (self.regularize != "always"
+                and abs(smaller - larger) <= AGREE * max(abs(larger), abs(smaller)))
+
+
+#: Two regularized plants' values within this (relative) settle the optimum
+#: (:meth:`Strategy.settles`).
+AGREE = 0.01
 
 REGULARIZATION = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
 
