@@ -134,3 +134,33 @@ def test_rational_arithmetic_and_realization_match_python_control():
     with pytest.raises(InvalidParameterError, match=r"improper \(numerator degree 2 above the "
                                                     r"denominator's 1\)"):
         Rational([1.0, 0.0, 1.0], [1.0, 1.0]).statespace(scale=1.0)
+
+
+@pytest.mark.parametrize("degree", [0, 1, 2, 5])
+def test_the_realization_is_scipys_controllable_form(degree):
+    """``Rational.statespace`` builds ``scipy.signal.tf2ss``'s realization itself (it runs in
+    the specification design's inner loop): the same matrices, before the balancing."""
+    from scipy.signal import tf2ss
+
+    from sea_impedance.lti import rational
+
+    rng = np.random.default_rng(degree)
+    den = np.concatenate([[1.0], rng.uniform(0.5, 3.0, degree)])
+    num = rng.standard_normal(degree + 1)
+    for got, want in zip(rational._controllable_form(num, den), tf2ss(num, den)):
+        np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_bilinear_map_is_scipys(seed):
+    """``lti.discretize.bilinear`` is ``cont2discrete(..., method="bilinear")`` without its
+    validation (the peer: scipy)."""
+    from scipy.signal import cont2discrete
+
+    from sea_impedance.lti.discretize import bilinear
+
+    sys = _random_system(seed, 4, 1, 1)
+    A, B, C, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
+    want = cont2discrete((A, B, C, D), 1e-3, method="bilinear")[:4]
+    for got, ref in zip(bilinear(A, B, C, D, 1e-3), want):
+        np.testing.assert_allclose(got, ref, rtol=1e-13, atol=1e-15)

@@ -65,6 +65,7 @@ import math
 import time
 import warnings
 from collections.abc import Callable
+from typing import Any
 
 import control
 import numpy as np
@@ -116,8 +117,10 @@ class _Problem:
         self.params, self.target, self.spec = params, target, spec
         self.order = FEEDFORWARD_ORDERS[-1]
         self.closest = np.zeros(0)     # the least infeasible numbers when optimize finds none
-        self._blocks: tuple[tuple[int, bytes, Rational | None],
-                            tuple[Rational, Rational | Series, Rational]] | None = None
+        # The blocks' two parts (C_fb; C_ff and R) and their responses on the grid, each kept
+        # with its key (see blocks).
+        self._parts: dict[str, tuple[object, Any]] = {}
+        self._responses: dict[tuple[str, bool], tuple[object, tuple[np.ndarray, ...]]] = {}
         # The last stability margins (keyed by the feedback's numbers and pre-warp) and the
         # last constraint values (keyed by the order, the numbers and the margins): SLSQP asks
         # for the constraints at a point and then for their Jacobian there, and half of the
@@ -161,26 +164,58 @@ class _Problem:
     def blocks(self, x: np.ndarray) -> tuple[Rational, Rational | Series, Rational]:
         """C_fb, C_ff, R for the numbers x (logs of the positive ones).
 
-        The last result is kept: one evaluation of :meth:`constraints` asks for the
-        same ``x`` twice (:meth:`responses` and :meth:`stability`)."""
+        ``C_fb`` is made of the first four numbers alone, ``C_ff`` and ``R`` of the
+        last three (and the order and the correction), and each part's last value is
+        kept: one evaluation of :meth:`constraints` asks for the same ``x`` twice
+        (:meth:`responses` and :meth:`stability`), and each step of the Jacobian
+        moves one part only (see :meth:`constraint_jacobian`)."""
+        return (self._part("fb", x)[1], *self._part("ff", x)[1])
+
+    def _part(self, part: str, x: np.ndarray) -> tuple[object, Any]:
+        """``(key, value)`` of one part of the blocks at ``x``, kept while its key holds."""
+        x = np.asarray(x, dtype=float)
         # the correction itself, not its id: the key keeps it alive, so that a new one
         # never matches an old one's cached blocks
-        key = (self.order, np.asarray(x, dtype=float).tobytes(), self.correction)
-        if self._blocks is not None and self._blocks[0] == key:
-            return self._blocks[1]
-        out = self._build_blocks(x)
-        self._blocks = (key, out)
-        return out
+        key = (x[:4].tobytes() if part == "fb"
+               else (self.order, x[4:].tobytes(), self.correction))
+        kept = self._parts.get(part)
+        if kept is None or kept[0] != key:
+            kept = (key, self._feedback(x) if part == "fb" else self._feedforward(x))
+            self._parts[part] = kept
+        return kept
+
+    def _response(self, part: str, x: np.ndarray, where: object,
+                  points: Callable[[], np.ndarray]) -> tuple[np.ndarray, ...]:
+        """One part's blocks evaluated at the grid's points (``where`` names them), kept
+        while the part and the points are unchanged."""
+        key, value = self._part(part, x)
+        slot = (part, where is None)
+        kept = self._responses.get(slot)
+        if kept is None or kept[0] != (key, where):
+            s = points()
+            kept = ((key, where), (value(s),) if part == "fb"
+                    else tuple(blk(s) for blk in value))
+            self._responses[slot] = kept
+        return kept[1]
 
     def _build_blocks(self, x: np.ndarray) -> tuple[Rational, Rational | Series, Rational]:
-        fc, ai, r, b, fff = np.exp(x[:5])
-        beta, wb = x[5] * self.damping_unit, 2 * math.pi * math.exp(x[6])
-        wc, wf = 2 * math.pi * fc, 2 * math.pi * fff
+        return (self._feedback(x), *self._feedforward(x))
+
+    def _feedback(self, x: np.ndarray) -> Rational:
+        """C_fb of the first four numbers."""
+        fc, ai, r, b, _ = np.exp(x[:5])     # as the feedforward's (the same rounding)
+        wc = 2 * math.pi * fc
         wi, z, p, wlp = wc / ai, wc / math.sqrt(r), wc * math.sqrt(r), b * wc
         shape = (Rational([1.0, wi], [1.0, 0.0]) * Rational([1.0 / z, 1.0], [1.0 / p, 1.0])
                  * Rational([1.0], np.convolve([1.0 / wlp, 1.0], [1.0 / wlp, 1.0])))
         gain = 1.0 / abs(shape(np.array([1j * wc]))[0] * self.G1n(np.array([1j * wc]))[0])
-        Cfb = Rational(gain * shape.num, shape.den)
+        return Rational(gain * shape.num, shape.den)
+
+    def _feedforward(self, x: np.ndarray) -> tuple[Rational | Series, Rational]:
+        """C_ff and R of the last three numbers (the order and the correction)."""
+        fff = np.exp(x[:5])[4]
+        beta, wb = x[5] * self.damping_unit, 2 * math.pi * math.exp(x[6])
+        wf = 2 * math.pi * fff
         F = flat_lowpass(wf, self.order)
         sB = Rational([beta * wf, 0.0, 0.0], np.convolve([1.0, wb], [1.0, wf]))
         inv_pd = Rational([1.0], self.Pd.num)
@@ -189,8 +224,8 @@ class _Problem:
         inv_g1 = Rational(self.G1n.den, self.G1n.num)
         Cff = inv_g1 * F * (one + (sB + self.G2n) * inv_pd)
         if self.correction is not None:
-            return Cfb, Series(Cff, self.correction), R
-        return Cfb, Cff, R
+            return Series(Cff, self.correction), R
+        return Cff, R
 
     def corrected(self, x: np.ndarray, margins: dict[str, float]
                   ) -> tuple[Rational, float, float] | None:
@@ -213,13 +248,14 @@ class _Problem:
         buffer, velocity); the controller's gain above the control band; the nominal worst
         error over the tracking band: the judge's figures (:class:`~sea_impedance.loop.ModelGrid`),
         continuous and in the sampled-data loop."""
-        blocks = self.blocks(x)
         grid = self.grid
         rate = self.spec.rate_hz
+        prewarp = default_prewarp_hz(self.fastest_pole_hz(x), rate) if rate else None
         loops = []
-        for points in (grid.s, grid.sampled_points(
-                default_prewarp_hz(self.fastest_pole_hz(x), rate) if rate else None)):
-            Cfb, Cff, R = (blk(points) for blk in blocks)
+        for where, points in ((None, lambda: grid.s),
+                              (("z", prewarp), lambda: grid.sampled_points(prewarp))):
+            (Cfb,) = self._response("fb", x, where, points)
+            Cff, R = self._response("ff", x, where, points)
             loops.append((Cff + Cfb * (R - 1.0), Cff + Cfb * R, Cfb))
         need = self.spec.passivity_margin_deg + buffer_deg * self.buffer_shape
         fig = grid.figures(loops[0], loops[1], need)

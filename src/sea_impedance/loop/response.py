@@ -35,10 +35,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from ..lti import freqresp
-from ..lti.discretize import default_prewarp_hz, fastest_pole, tustin_points, warped_period
+from ..lti.discretize import bilinear, default_prewarp_hz, fastest_pole, tustin_points, warped_period
 from ..model.parameters import ImpedanceTarget, SEAParameters
 from ..model.plant import G1, G2
 from ..model.reference import desired_torque_filter
@@ -490,8 +489,7 @@ class ModelGrid:
             return real, np.exp(real)
         dt = 1.0 / rate
         if nk:
-            Ad, Bd, Cd, Dd, _ = cont2discrete((Ak, Bk, Ck, Dk), warped_period(dt, prewarp_hz),
-                                              method="bilinear")
+            Ad, Bd, Cd, Dd = bilinear(Ak, Bk, Ck, Dk, warped_period(dt, prewarp_hz))
         else:
             Ad, Bd, Cd, Dd = Ak, Bk, Ck, Dk
         Phi, Gam = self.sea_Phi, self.sea_Gamma

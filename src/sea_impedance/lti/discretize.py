@@ -30,6 +30,7 @@ __all__ = [
     "CarriesController",
     "DiscreteController",
     "discretize",
+    "bilinear",
     "default_prewarp_hz",
     "tustin_points",
     "warped_period",
@@ -322,6 +323,51 @@ def warped_period(dt: float, prewarp_hz: float | None) -> float:
         return dt
     w1 = 2.0 * math.pi * prewarp_hz
     return 2.0 * math.tan(w1 * dt / 2.0) / w1
+
+
+def bilinear(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, period: float
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The bilinear (Tustin) map of a state-space realization, without validation.
+
+    ``s = (2 / T) (z - 1)/(z + 1)``: with ``E = I - A T / 2``,
+    ``A_d = E^-1 (I + A T / 2)``, ``B_d = E^-1 B T``, ``C_d = C E^-1``,
+    ``D_d = D + C B_d / 2``, the generalized bilinear transformation with
+    ``alpha = 1/2`` (Zhang, Chen and Chen 2009), the realization
+    :func:`scipy.signal.cont2discrete` returns for ``method="bilinear"``, made
+    for the hot loops that discretize one small controller at a time (the
+    specification design's stability margins). Give :func:`warped_period`'s
+    period for Tustin with pre-warping.
+
+    Parameters
+    ----------
+    A, B, C, D : numpy.ndarray
+        Shapes ``(n, n)``, ``(n, m)``, ``(p, n)``, ``(p, m)``.
+    period : float
+        ``T``, s.
+
+    Returns
+    -------
+    Ad, Bd, Cd, Dd : numpy.ndarray
+        The discrete realization, same shapes.
+
+    References
+    ----------
+    G. Zhang, X. Chen and T. Chen, "Digital redesign via the generalized bilinear
+    transformation", Int. J. Control 82(4), 2009.
+
+    Examples
+    --------
+    >>> Ad, Bd, Cd, Dd = bilinear(np.array([[-2.0]]), np.array([[1.0]]), np.array([[1.0]]),
+    ...                           np.array([[0.0]]), 0.1)
+    >>> float(Ad[0, 0]), float(Bd[0, 0])     # (1 - 0.1) / (1 + 0.1), 0.1 / 1.1
+    (0.8181818181818181, 0.09090909090909091)
+    """
+    n = A.shape[0]
+    E = np.eye(n) - (0.5 * period) * A
+    Ad = np.linalg.solve(E, np.eye(n) + (0.5 * period) * A)
+    Bd = np.linalg.solve(E, period * B)
+    Cd = np.linalg.solve(E.T, C.T).T
+    return Ad, Bd, Cd, D + 0.5 * (C @ Bd)
 
 
 def tustin_points(frequency_hz: np.ndarray, rate_hz: float,

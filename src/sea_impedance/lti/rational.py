@@ -8,13 +8,11 @@ once at the end with a balanced state space.
 from __future__ import annotations
 
 import math
-import warnings
 
 import control
 import numpy as np
 import scipy.linalg as la
 from numpy.typing import ArrayLike
-from scipy.signal import tf2ss
 
 from ..errors import InvalidParameterError
 
@@ -125,14 +123,26 @@ class Rational:
         nn = num * scale ** k
         nn[np.abs(nn) < 1e-13 * np.abs(nn).max()] = 0.0    # exact cancellations of degree
         lead = dn[0]
-        with warnings.catch_warnings():    # exact cancellations leave tiny leading coefficients
-            warnings.simplefilter("ignore")
-            A, B, C, D = tf2ss(nn / lead, dn / lead)
+        A, B, C, D = _controllable_form(nn / lead, dn / lead)
         if A.size:
             _, (sc, _perm) = la.matrix_balance(A, permute=False, separate=True)
             A = (A * sc) / sc[:, None]
             B, C = B / sc[:, None], C * sc
         return scale * A, scale * B, C, D
+
+
+def _controllable_form(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``scipy.signal.tf2ss``'s realization of ``num / den`` (monic ``den``, ``num`` of the
+    same length), built directly: this runs in the specification design's inner loop."""
+    k = den.size
+    if k == 1:
+        return np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.array([[num[0]]])
+    A = np.eye(k - 1, k - 1, -1)
+    A[0] = -den[1:]
+    B = np.zeros((k - 1, 1))
+    B[0, 0] = 1.0
+    C = (num[1:] - num[0] * den[1:]).reshape(1, k - 1)
+    return A, B, C, np.array([[num[0]]])
 
 
 class Series:
