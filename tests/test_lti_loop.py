@@ -147,7 +147,7 @@ def test_the_realization_is_scipys_controllable_form(degree):
     rng = np.random.default_rng(degree)
     den = np.concatenate([[1.0], rng.uniform(0.5, 3.0, degree)])
     num = rng.standard_normal(degree + 1)
-    for got, want in zip(rational._controllable_form(num, den), tf2ss(num, den)):
+    for got, want in zip(rational._controllable_form(num, den), tf2ss(num, den), strict=True):
         np.testing.assert_array_equal(got, want)
 
 
@@ -162,5 +162,17 @@ def test_the_bilinear_map_is_scipys(seed):
     sys = _random_system(seed, 4, 1, 1)
     A, B, C, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
     want = cont2discrete((A, B, C, D), 1e-3, method="bilinear")[:4]
-    for got, ref in zip(bilinear(A, B, C, D, 1e-3), want):
+    for got, ref in zip(bilinear(A, B, C, D, 1e-3), want, strict=True):
         np.testing.assert_allclose(got, ref, rtol=1e-13, atol=1e-15)
+
+
+def test_rational_evaluation_is_numpys_polyval():
+    """``Rational.__call__`` evaluates by Horner's rule in place: numpy's ``polyval`` values
+    to the last bit."""
+    from sea_impedance.lti.rational import Rational
+
+    rng = np.random.default_rng(7)
+    s = 1j * np.logspace(-2, 4, 301)
+    for degree in (0, 1, 4, 9):
+        num, den = rng.standard_normal(degree + 1), np.concatenate([[1.0], rng.random(degree)])
+        np.testing.assert_array_equal(Rational(num, den)(s), np.polyval(num, s) / np.polyval(den, s))
