@@ -19,6 +19,7 @@ from ..synthesis import (
     closed_loop,
     h2_norm,
     hinf_norm,
+    hinf_synthesis,
     is_stable,
     mixed_synthesis,
 )
@@ -30,9 +31,8 @@ __all__ = ["design_impedance_controller", "default_bounds", "DefaultBounds",
 
 
 DEFAULT_BOUND_FACTORS = (1.5, 3.0, 10.0)
-"""Without bounds, gamma_e is the first of these factors times the lowest H-infinity norm at
-which the mixed LMIs find a controller (its motor-effort H2 norm finite, not bounded) and
-the motor effort's H2 norm is minimized under it (see :func:`default_bounds`)."""
+"""Without bounds, gamma_e is the first of these factors times the lowest H-infinity norm
+reachable (with the motor-effort channel free) at which a controller of finite H2 norm is found."""
 
 
 @dataclass(frozen=True)
@@ -77,10 +77,9 @@ def default_bounds(params: SEAParameters, target: ImpedanceTarget,
 
     The paper's bounds for its three stiffness cases on its own platform
     (Section 4.1). For any other actuator or target, the lowest H-infinity
-    norm of the error channel at which the mixed LMIs find a controller (the
-    motor effort's H2 norm finite but not bounded; the verified optimum of the
-    plant as given, without the regularized plants' corroboration) is returned
-    as ``lowest_hinf``: the design multiplies it by the first of
+    norm of the error channel that this actuator, target and weights reach
+    (an H-infinity design with the motor-effort channel free) is returned as
+    ``lowest_hinf``: the design multiplies it by the first of
     ``DEFAULT_BOUND_FACTORS`` at which a controller is found, and minimizes
     the motor effort's H2 norm under it.
 
@@ -132,15 +131,11 @@ def default_bounds(params: SEAParameters, target: ImpedanceTarget,
                              f"the paper's bounds for its case (gamma_e={bounds[0]:g}, "
                              f"gamma_u={bounds[1]:g})")
     plant = build_impedance_plant(params, target, weights)
-    if target.K_d == 0.0 and target.B_d == 0.0 and target.M_d == 0.0:
-        plant = _transparent_plant(plant)
-    # The mixed problem with both channels free: the lowest gamma_e at which the mixed LMIs
-    # (a controller without feedthrough to the motor effort, one Lyapunov matrix for both
-    # channels) are feasible. The error channel alone reaches far lower norms with a huge
-    # D_k (1e6-1e9 on damping targets), where no finite motor-effort H2 norm exists, so
-    # that a factor of it left the mixed LMIs infeasible. The value is only a basis for the
-    # factors: the plant as given's verified optimum is enough (strategy "first").
-    best = mixed_synthesis(plant, solver=solver, strategy="first").hinf_norm
+    error_only = GeneralizedPlant(plant.sys[list(range(plant.n_zinf))
+                                            + list(range(plant.n_zinf + plant.n_z2,
+                                                         plant.sys.noutputs)), :],
+                                  plant.n_w, plant.n_u, plant.n_zinf, 0, plant.n_y)
+    best = hinf_synthesis(error_only, solver=solver).hinf_norm
     return DefaultBounds(None, None, "derived from the actuator", lowest_hinf=best)
 
 
@@ -298,8 +293,8 @@ def _design(params: SEAParameters, target: ImpedanceTarget, *, weights: Weights 
                 last = exc
                 continue
             reason = (f"gamma_e = {factor:g} x the lowest H-infinity norm this actuator and "
-                      f"target reach with a finite motor-effort H2 norm ({lowest:.4g}) = "
-                      f"{bound:.4g}; the motor effort's H2 norm is minimized under it")
+                      f"target reach ({lowest:.4g}) = {bound:.4g}; the motor effort's H2 norm "
+                      "is minimized under it")
             derived = dataclasses.replace(derived, notes=(f"no bounds given: {reason}",)
                                           + derived.notes)
             if derived.h2_minimized:
@@ -405,13 +400,6 @@ def _paper_names(message: str) -> str:
     return message.replace("gamma_inf", "gamma_e").replace("gamma_2", "gamma_u")
 
 
-def _transparent_plant(plant: GeneralizedPlant) -> GeneralizedPlant:
-    """The zero-impedance plant with the measurement ``tau_L`` alone (see
-    :func:`_design_transparent`)."""
-    return GeneralizedPlant(plant.sys[[0, 1, 2], :], plant.n_w, plant.n_u, plant.n_zinf,
-                            plant.n_z2, 1)
-
-
 def _design_transparent(plant, gamma_e, gamma_u, solver, tolerance) -> SynthesisResult:
     """Zero impedance (the transparent mode): P_d = 0 makes e = -tau_L exactly.
 
@@ -421,7 +409,8 @@ def _design_transparent(plant, gamma_e, gamma_u, solver, tolerance) -> Synthesis
     """
     import control
 
-    reduced = _transparent_plant(plant)
+    reduced = GeneralizedPlant(plant.sys[[0, 1, 2], :], plant.n_w, plant.n_u, plant.n_zinf,
+                               plant.n_z2, 1)
     res = mixed_synthesis(reduced, gamma_inf=gamma_e, gamma_2=gamma_u, solver=solver,
                           tolerance=tolerance)
     K1 = res.controller
