@@ -73,7 +73,7 @@ class Rational:
                         np.convolve(self.den, other.den))
 
     def __call__(self, s: np.ndarray) -> np.ndarray:
-        return np.polyval(self.num, s) / np.polyval(self.den, s)
+        return _horner(self.num, s) / _horner(self.den, s)
 
     def statespace(self, scale: float) -> tuple[np.ndarray, ...]:
         """A state-space realization ``(A, B, C, D)``, scaled for numerical conditioning.
@@ -129,6 +129,17 @@ class Rational:
             A = (A * sc) / sc[:, None]
             B, C = B / sc[:, None], C * sc
         return scale * A, scale * B, C, D
+
+
+def _horner(p: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """``numpy.polyval(p, s)`` in place: the same operations in the same order (so the same
+    values), without its allocations (the specification design evaluates thousands)."""
+    s = np.asarray(s)
+    y = np.full(s.shape, p[0], dtype=np.result_type(s, p))
+    for c in p[1:]:
+        y *= s
+        y += c
+    return y
 
 
 def _controllable_form(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, ...]:
