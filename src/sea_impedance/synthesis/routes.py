@@ -292,7 +292,9 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
                     + " | ".join(failures) + ").") from None
             except InfeasibleSpecificationError as exc:
                 failures.append(f"{label}: {exc}")
-                if not states:
+                if not states and previous is None:
+                    # (after a verified larger eps the report contradicts the monotonicity
+                    # this rests on: a numerical one, not trusted)
                     infeasible_from = eps
                 elif best is not None:
                     # Every state regularized, after a verified controller: only the smallest
