@@ -158,7 +158,7 @@ class Strategy:
         regularized on every state as well: that plant's optimum is at least
         this one's at every ``eps``, so it could only help solves stuck above
         their optimum. Measured on the singular-plant family of the tests (80
-        plants) and on 38 syntheses of the fuzz benchmark's first 12 designs: the
+        plants) and on the 37 default syntheses of the fuzz benchmark's first 12 designs: the
         value kept is the exhaustive ladder's in every case; the largest gap
         seen, on HE1 with an unexcited mode seen by ``y``, was a regularization
         on every state 0.2 % below the agreeing pair, still above the plant as
