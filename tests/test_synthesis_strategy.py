@@ -216,3 +216,33 @@ def test_an_infeasible_report_without_bounds_is_a_solver_failure():
         hinf_synthesis(P, 1, 1, algorithm="lmi")
     assert "meets  (" not in str(err.value)
     assert hinf_synthesis(P, 1, 1).solver_info.name == "RICCATI"   # the default route solves it
+
+
+def test_a_request_made_again_within_a_remembered_block_reuses_its_controller(he1_augmented):
+    """The singular HE1 plant (several routes, a few dozen solves): asked again within the block
+    it costs no solve and returns the same verified controller; with a budget, or outside the
+    block, it is solved."""
+    from sea_impedance.synthesis import remembered
+    b, _ = he1_augmented
+    P = b.statespace()
+
+    def solve(**kw):
+        return hinf_synthesis(P, n_meas=b.n_meas, n_ctrl=b.n_ctrl, algorithm="auto",
+                              strategy="first", **kw)
+
+    with remembered():
+        first = solve()
+        with remembered():          # an inner block shares the outer one's memory
+            again = solve()
+        budgeted = solve(budget=Budget(solves=500))
+    outside = solve()
+    kept = next(r.route for r in first.trace if r.kept)
+    # algorithm="auto" on this singular plant is the LMI route's request: reused
+    assert [(r.route, r.solves, r.kept) for r in again.trace] == [(f"reused: {kept}", 0, True)]
+    assert any("solved earlier in this process" in note for note in again.notes)
+    check_hinf_result(b, again)
+    assert again.hinf_norm == first.hinf_norm and again.controller is first.controller
+    assert again.solver_info.stages == first.solver_info.stages
+    for res in (budgeted, outside):
+        assert sum(r.solves for r in res.trace) == sum(r.solves for r in first.trace) > 0
+        assert res.hinf_norm == pytest.approx(first.hinf_norm, rel=1e-9)

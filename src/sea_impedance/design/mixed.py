@@ -22,6 +22,7 @@ from ..synthesis import (
     hinf_synthesis,
     is_stable,
     mixed_synthesis,
+    remembered,
 )
 from .impedance_plant import GeneralizedPlant, build_impedance_plant
 from .value import ImpedanceDesign, from_synthesis
@@ -244,8 +245,9 @@ def design_impedance_controller(params: SEAParameters, target: ImpedanceTarget, 
     0.011
     """
     t0 = time.perf_counter()
-    design = _design(params, target, weights=weights, gamma_e=gamma_e, gamma_u=gamma_u,
-                     solver=solver, tolerance=tolerance, rate_hz=rate_hz)
+    with remembered():   # the error channel alone is solved once, not once per bound tried
+        design = _design(params, target, weights=weights, gamma_e=gamma_e, gamma_u=gamma_u,
+                         solver=solver, tolerance=tolerance, rate_hz=rate_hz)
     # The wall time of the whole design: the default bounds' searches and the loop-rate
     # refits included, not the last synthesis alone.
     return dataclasses.replace(design, provenance=dataclasses.replace(

@@ -6,6 +6,7 @@ from .closedloop import closed_loop
 from .norms import h2_norm, hinf_norm, is_stable, peak_frequency
 from .plant import GeneralizedPlant, PlantBlocks
 from .result import SolverInfo, StageInfo, SynthesisResult
+from .routes import remembered
 from .strategy import STRATEGIES, Budget, BudgetSpentError, RouteRecord, Strategy
 
 __all__ = [
@@ -22,6 +23,7 @@ __all__ = [
     "RouteRecord",
     "Strategy",
     "STRATEGIES",
+    "remembered",
     "closed_loop",
     "hinf_norm",
     "h2_norm",

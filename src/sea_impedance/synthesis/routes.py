@@ -14,9 +14,11 @@ budget. Every controller that leaves here passed the independent check
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 
 import control
@@ -28,10 +30,10 @@ from .pipeline import lmi_design, static_design, verified_result
 from .plant import GeneralizedPlant
 from .regularize import minimal_plant, regularized_plant, singular_structure
 from .result import StageInfo, SynthesisResult
-from .riccati import riccati_hinf
+from .riccati import regular, riccati_hinf
 from .strategy import STRATEGIES, BudgetSpentError, Ledger, RouteRecord, Strategy, confirmed
 
-__all__ = ["Ask", "design", "DESIGN_ERRORS", "confirmed"]
+__all__ = ["Ask", "design", "DESIGN_ERRORS", "confirmed", "remembered"]
 
 DESIGN_ERRORS = (SolverError, VerificationError)
 
@@ -193,6 +195,111 @@ def design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
     >>> [(r.route, r.outcome) for r in ask.ledger.records]
     [('Riccati gamma-iteration', 'verified')]
     """
+    solved = _SOLVED.get()
+    key = None if solved is None else _request_key(gp, ask)
+    if solved is None or key is None:
+        return _design(gp, ask)
+    if key in solved:
+        return _reused(gp, ask, *solved[key])
+    solves = ask.ledger.solves
+    res = _design(gp, ask)
+    route = next((rec.route for out, rec in ask.ledger.sources if out is res), "")
+    route = route.removeprefix(f"{ask.ledger.context}: ") if ask.ledger.context else route
+    solved[key] = (res, route, ask.ledger.solves - solves)
+    return res
+
+
+_SOLVED: ContextVar[dict[tuple, tuple[SynthesisResult, str, int]] | None] = ContextVar(
+    "sea_impedance_solved", default=None)
+
+
+@contextlib.contextmanager
+def remembered() -> Iterator[None]:
+    """Within the block, a synthesis request made again reuses the first one's controller.
+
+    A design that solves the same synthesis problem several times (the error
+    channel alone, solved to derive default bounds and again by the relaxed
+    problem of each bound tried) solves it once: the routes are deterministic in
+    the plant, the bounds, the solver options and the strategy, so the
+    controller found first is verified again on the request and recorded in its
+    trace as ``"reused: <route>"`` with no solve. Only requests without a budget
+    are remembered; what is remembered is forgotten at the end of the outermost
+    block (a block within another shares it; outside one, every request is
+    solved).
+
+    Yields
+    ------
+    None
+
+    Examples
+    --------
+    >>> import control
+    >>> from sea_impedance.synthesis import GeneralizedPlant, hinf_synthesis
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])   # [d, n, u] -> [x, u, y]
+    >>> gp = GeneralizedPlant.from_statespace(P, n_meas=1, n_ctrl=1)
+    >>> with remembered():
+    ...     first = hinf_synthesis(gp, algorithm="lmi")
+    ...     again = hinf_synthesis(gp, algorithm="lmi")
+    >>> [r.route for r in again.trace], again.hinf_norm == first.hinf_norm
+    (['reused: LMIs, plant as given'], True)
+    """
+    if _SOLVED.get() is not None:   # within an outer block: share what it remembers
+        yield
+        return
+    token = _SOLVED.set({})
+    try:
+        yield
+    finally:
+        _SOLVED.reset(token)
+
+
+def _request_key(gp: GeneralizedPlant, ask: Ask) -> tuple | None:
+    """What a request's result depends on, or None when it is not to be remembered.
+
+    The plant's matrices and partition, the bounds, the solver options and the
+    strategy: the routes are deterministic in these, so a request made again
+    (the error channel alone is solved by ``default_bounds`` and again by the
+    relaxed problems of each default-bound factor) gets the same controller. The
+    method is read only for the channels the plant has (H-infinity and mixed
+    synthesis of a plant without H2 channel are the same problem), and
+    ``algorithm="auto"`` is ``"lmi"`` on a singular plant (the Riccati route does
+    not apply to it). A request
+    with a budget is not remembered (its answer depends on when the budget ends).
+    """
+    budget = ask.ledger.budget
+    if budget.solves is not None or budget.seconds is not None:
+        return None
+    sys = gp.sys
+    matrices = tuple((M.shape, M.tobytes()) for M in
+                     (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D)))
+    method = "hinf" if not gp.n_z2 and ask.method == "mixed" else ask.method
+    algorithm = "lmi" if ask.algorithm == "auto" and not regular(gp.blocks()) else ask.algorithm
+    return (matrices, gp.n_w, gp.n_u, gp.n_zinf, gp.n_z2, gp.n_y, method, ask.gamma_inf,
+            ask.gamma_2, ask.solver, ask.tolerance, algorithm, ask.strategy.name)
+
+
+def _reused(gp: GeneralizedPlant, ask: Ask, earlier: SynthesisResult, route: str,
+            solves: int) -> SynthesisResult:
+    """The controller of an identical earlier request, verified again for this one and
+    recorded in its ledger (no solve is made)."""
+    def again() -> SynthesisResult:
+        return dataclasses.replace(verified_result(
+            gp, earlier.controller, method=ask.method, gamma_inf=ask.gamma_inf,
+            gamma_2=ask.gamma_2, cert_hinf=earlier.certified_hinf,
+            cert_h2=earlier.certified_h2, floor=earlier.hinf_floor,
+            solver=earlier.solver_info.name, status=earlier.solver_info.status,
+            stages=list(earlier.solver_info.stages), t_start=ask.t_start,
+            notes=earlier.notes + (f"the same request was solved earlier in this process "
+                                   f"({solves} LMI solve(s)); its controller is reused, "
+                                   "verified again",)), h2_minimized=earlier.h2_minimized)
+
+    return _route(ask, f"reused: {route or 'the earlier result'}", "an identical request was "
+                  "solved earlier in this process", again)[0]
+
+
+def _design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
+    """:func:`design` of a request not solved before."""
     reduced = minimal_plant(gp)
     notes: tuple[str, ...] = ()
     if reduced.nstates < gp.nstates:
