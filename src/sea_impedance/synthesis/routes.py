@@ -150,7 +150,9 @@ def design(gp: GeneralizedPlant, ask: Ask) -> SynthesisResult:
     infeasible, nor above; and once a controller passed, an infeasible report on
     every state leaves only the smallest ``eps`` to try. A reduced plant without
     states gets the static gain of
-    :func:`~sea_impedance.synthesis.pipeline.static_design`.
+    :func:`~sea_impedance.synthesis.pipeline.static_design`. Within a
+    :func:`remembered` block, a request made before is answered by its
+    controller, verified again.
 
     Parameters
     ----------
