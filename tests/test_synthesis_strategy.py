@@ -189,16 +189,25 @@ def test_contradicting_solves_leave_the_optimum_unconfirmed():
     """Skogestad's S/KS design with a weight pole at 1e-3 rad/s (``test_mixed_sensitivity.py``)
     on the LMI route: every minimization solve ends well, yet a re-solve from a feasible point
     comes back worse and a centering solve just above a certified bound is reported
-    infeasible; the plant as given stops 10 times above SLICOT's optimum. Those
-    contradictions leave it unconfirmed, and the regularized plants reach the optimum."""
+    infeasible; the plant as given stops above SLICOT's optimum (10 times above, until a
+    verified norm far below its certificate started the bisection down from it; 21 % above
+    since). Those contradictions leave it unconfirmed, and the regularized plants reach the
+    optimum."""
     import control
     from test_mixed_sensitivity import mixed_sensitivity
 
     P = mixed_sensitivity("skogestad", 1e-3, "S/KS")
     _, _, slicot, _ = control.hinfsyn(P, 1, 1)
     first = hinf_synthesis(P, 1, 1, algorithm="lmi", strategy="first")
-    assert first.hinf_norm > 5 * slicot                       # the miss is real ...
+    assert first.hinf_norm > 1.1 * slicot                     # the miss is real ...
     assert not confirmed(first)                               # ... and seen
+    # the minimization's certificates were ten times SLICOT's optimum; the verified norm far
+    # below them started the bisection that brought the plant as given this close
+    certified = min(s.value for s in first.solver_info.stages
+                    if s.kind in ("optimize", "refine") and s.value is not None)
+    assert certified > 5 * slicot
+    assert any(s.kind == "probe" for s in first.solver_info.stages)
+    assert first.hinf_norm < 1.3 * slicot
     res = hinf_synthesis(P, 1, 1, algorithm="lmi")
     assert any(r.route.startswith("LMIs, regularized") for r in res.trace)
     assert res.hinf_norm <= slicot * 1.005, (res.hinf_norm, slicot)

@@ -22,7 +22,7 @@ LMI optimization", IEEE TAC 42(7), 1997, Section IV.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import control
@@ -533,7 +533,8 @@ def _stage_refine(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
 
 
 def _stage_tighten(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
-                   found: list[_Candidate], tolerance: float) -> list[_Candidate]:
+                   found: list[_Candidate], tolerance: float,
+                   upper: float | None = None) -> list[_Candidate]:
     """Stage 2b: bisect the optimized bound with feasibility solves, when the optimum is unsure.
 
     On badly conditioned problems an interior-point minimization can stop well
@@ -542,12 +543,13 @@ def _stage_tighten(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
     for the best solution so far, often still succeed there. Each feasible
     solution lowers the bound; a reported infeasibility only raises the lower
     end of the search (it is never taken as proof). Stops when the bracket is
-    within ``tolerance``.
+    within ``tolerance``. ``upper``, when given, is a bound known to be feasible
+    below the best certified one (a verified controller's norm).
     """
     if goal.objective not in ("gamma", "nu"):
         return found
     best = min(found, key=goal.ranked)
-    upper = goal.value(best)
+    upper = goal.value(best) if upper is None else min(upper, goal.value(best))
     if not np.isfinite(upper) or upper <= 0:
         return found
     lower = lp.floor if goal.objective == "gamma" else 0.0
@@ -635,6 +637,46 @@ def _candidates(lp: LMIProblem, goal: _Goal, found: list[_Candidate], tolerance:
     yield from sorted(found, key=goal.ranked)
 
 
+#: A verified norm this far (relative) below its certificate shows that the minimization
+#: stopped above the LMI optimum (:func:`_below_its_certificate`).
+BELOW_CERTIFICATE = 0.02
+
+
+def _below_its_certificate(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
+                           found: list[_Candidate], tolerance: float, res: SynthesisResult,
+                           recovered: Callable[[list[_Candidate]], SynthesisResult | None]
+                           ) -> SynthesisResult:
+    """When the verified norm is well below the certified bound, bisect down from it.
+
+    The controller recovered is of the plant's order, so the LMIs are feasible
+    at every bound above its verified norm (bounded-real lemma, Scherer et al.
+    1997): a norm more than :data:`BELOW_CERTIFICATE` below the certificate
+    shows that the minimization stopped above the LMI optimum although it
+    reported success. The optimized bound is then bisected with feasibility
+    solves (stage 2b) from that norm down, and the better verified controller
+    is returned.
+    """
+    value, cert = ((res.hinf_norm, res.certified_hinf) if goal.objective == "gamma"
+                   else (res.h2_norm, res.certified_h2))
+    if cert is None or not np.isfinite(value) or value >= cert * (1.0 - BELOW_CERTIFICATE):
+        return res
+    before = len(found)
+    try:
+        found = _stage_tighten(lp, goal, gamma_2, found, tolerance, upper=value)
+    except BudgetSpentError:
+        return res
+    if len(found) == before:
+        return res
+    try:
+        lower = recovered(found[before:])
+    except BudgetSpentError:
+        return res
+    if lower is None:
+        return res
+    lower_value = lower.hinf_norm if goal.objective == "gamma" else lower.h2_norm
+    return lower if lower_value < value else res
+
+
 def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: str,
                gamma_inf: float | None, gamma_2: float | None, solver: str, tolerance: float,
                t_start: float, notes: tuple[str, ...] = (),
@@ -645,7 +687,8 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
     on ``design`` must bound the norms of ``verify`` (a reduction keeps them
     equal; a regularization only adds inputs and outputs, so it bounds them).
     ``tighten`` bisects the optimized bound with feasibility solves (stage 2b);
-    None does so when a solve so far broke down.
+    None does so when a solve so far broke down, or when the controller's
+    verified norm shows the minimization stopped above the optimum.
 
     What is optimized follows from the bounds: the H-infinity level when
     ``design`` has an H-infinity channel and ``gamma_inf`` is None, else the H2
@@ -673,7 +716,11 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
     notes : tuple of str, optional
         Notes carried into the result (default none).
     tighten : bool or None, optional
-        Run stage 2b always (True), never (False) or when unsure (None, default).
+        Run stage 2b always (True), never (False) or when unsure (None, default):
+        a solve broke down, the best solution is inaccurate, or the controller
+        recovered verifies more than :data:`BELOW_CERTIFICATE` below its
+        certified bound (the bisection then starts from its norm, and the better
+        controller is returned).
     ledger : Ledger or None, optional
         The synthesis's account, charged one solve before each (default None:
         no budget).
@@ -734,25 +781,38 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
         # unsure.
         unsure = (any(st.status not in ("optimal", "optimal_inaccurate") for st in lp.stages)
                   or min(found, key=goal.ranked).sol.status != "optimal")
-        if tighten or (tighten is None and unsure):
+        tightened = bool(tighten or (tighten is None and unsure))
+        if tightened:
             found = _stage_tighten(lp, goal, gamma_2, found, tolerance)
     except BudgetSpentError as exc:
         refused.append(exc)   # the solutions found so far are still tried
-    failures = []
-    for cand in _candidates(lp, goal, found, tolerance, refused):
-        try:
-            Ak, Bk, Ck, Dk = recover_controller(cand.data, cand.sol)
-            K = unscale_controller(Ak, Bk, Ck, Dk, cand.sc, lp.blk.Dyu)
-            K = control.ss(K.A, K.B, K.C, K.D, inputs=verify.measurement_names(),
-                           outputs=verify.control_names(), name="K")
-            return verified_result(verify, K, method=method, gamma_inf=gamma_inf,
-                                   gamma_2=gamma_2, cert_hinf=cand.cert_hinf,
-                                   cert_h2=cand.cert_h2, floor=lp.floor, solver=solver,
-                                   status=cand.sol.status, stages=lp.stages, t_start=t_start,
-                                   notes=notes + (f"controller recovered from the "
-                                                  f"{cand.purpose!r} LMI solution",))
-        except (VerificationError, SolverError, np.linalg.LinAlgError) as exc:
-            failures.append(f"{cand.purpose}: {exc}")
+        tightened = True
+    failures: list[str] = []
+
+    def recovered(found: list[_Candidate]) -> SynthesisResult | None:
+        for cand in _candidates(lp, goal, found, tolerance, refused):
+            try:
+                Ak, Bk, Ck, Dk = recover_controller(cand.data, cand.sol)
+                K = unscale_controller(Ak, Bk, Ck, Dk, cand.sc, lp.blk.Dyu)
+                K = control.ss(K.A, K.B, K.C, K.D, inputs=verify.measurement_names(),
+                               outputs=verify.control_names(), name="K")
+                return verified_result(verify, K, method=method, gamma_inf=gamma_inf,
+                                       gamma_2=gamma_2, cert_hinf=cand.cert_hinf,
+                                       cert_h2=cand.cert_h2, floor=lp.floor, solver=solver,
+                                       status=cand.sol.status, stages=lp.stages,
+                                       t_start=t_start,
+                                       notes=notes + (f"controller recovered from the "
+                                                      f"{cand.purpose!r} LMI solution",))
+            except (VerificationError, SolverError, np.linalg.LinAlgError) as exc:
+                failures.append(f"{cand.purpose}: {exc}")
+        return None
+
+    res = recovered(found)
+    if (res is not None and not tightened and tighten is None
+            and goal.objective in ("gamma", "nu")):
+        res = _below_its_certificate(lp, goal, gamma_2, found, tolerance, res, recovered)
+    if res is not None:
+        return res
     if refused:
         raise BudgetSpentError(
             f"{refused[0]}: no controller recovered from the LMI solutions found before passed "
