@@ -642,27 +642,39 @@ def _candidates(lp: LMIProblem, goal: _Goal, found: list[_Candidate], tolerance:
 BELOW_CERTIFICATE = 0.02
 
 
-def _below_its_certificate(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
-                           found: list[_Candidate], tolerance: float, res: SynthesisResult,
+def _below_its_certificate(lp: LMIProblem, design: GeneralizedPlant, goal: _Goal,
+                           gamma_2: float | None, found: list[_Candidate], tolerance: float,
+                           res: SynthesisResult,
                            recovered: Callable[[list[_Candidate]], SynthesisResult | None]
                            ) -> SynthesisResult:
     """When the verified norm is well below the certified bound, bisect down from it.
 
-    The controller recovered is of the plant's order, so the LMIs are feasible
-    at every bound above its verified norm (bounded-real lemma, Scherer et al.
-    1997): a norm more than :data:`BELOW_CERTIFICATE` below the certificate
-    shows that the minimization stopped above the LMI optimum although it
-    reported success. The optimized bound is then bisected with feasibility
-    solves (stage 2b) from that norm down, and the better verified controller
-    is returned.
+    For one channel alone (an H-infinity or an H2 problem), the controller
+    recovered is of the design plant's order, so the LMIs are feasible at every
+    bound above its norm on that plant (bounded-real lemma and its H2 analogue,
+    Scherer et al. 1997): a norm more than :data:`BELOW_CERTIFICATE` below the
+    certificate shows that the minimization stopped above the LMI optimum
+    although it reported success. The optimized bound is then bisected with
+    feasibility solves (stage 2b) from that norm down, and the better verified
+    controller is returned. (Not for the mixed problem: its common Lyapunov
+    matrix makes the certificate conservative, so a norm below it shows nothing.)
     """
+    if lp.hinf and lp.h2:
+        return res
     value, cert = ((res.hinf_norm, res.certified_hinf) if goal.objective == "gamma"
                    else (res.h2_norm, res.certified_h2))
     if cert is None or not np.isfinite(value) or value >= cert * (1.0 - BELOW_CERTIFICATE):
         return res
+    # On a regularized design plant the norm may be above the user's plant's (extra channels)
+    cl = closed_loop(design, res.controller)
+    if not is_stable(cl):
+        return res
+    on_design = peak_frequency(cl)[0] if goal.objective == "gamma" else h2_norm(cl)
+    if not np.isfinite(on_design) or on_design >= cert * (1.0 - BELOW_CERTIFICATE):
+        return res
     before = len(found)
     try:
-        found = _stage_tighten(lp, goal, gamma_2, found, tolerance, upper=value)
+        found = _stage_tighten(lp, goal, gamma_2, found, tolerance, upper=on_design)
     except BudgetSpentError:
         return res
     if len(found) == before:
@@ -810,7 +822,8 @@ def lmi_design(design: GeneralizedPlant, verify: GeneralizedPlant, *, method: st
     res = recovered(found)
     if (res is not None and not tightened and tighten is None
             and goal.objective in ("gamma", "nu")):
-        res = _below_its_certificate(lp, goal, gamma_2, found, tolerance, res, recovered)
+        res = _below_its_certificate(lp, design, goal, gamma_2, found, tolerance, res,
+                                     recovered)
     if res is not None:
         return res
     if refused:
