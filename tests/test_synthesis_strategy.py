@@ -255,3 +255,43 @@ def test_a_request_made_again_within_a_remembered_block_reuses_its_controller(he
     for res in (budgeted, outside):
         assert sum(r.solves for r in res.trace) == sum(r.solves for r in first.trace) > 0
         assert res.hinf_norm == pytest.approx(first.hinf_norm, rel=1e-9)
+
+
+def _industrial_damping_error_channel():
+    """The error channel alone of a damping target (0.5 K_s, b_f) on a 300 Nm/rad actuator:
+    singular (no D_zu), its plant as given unconfirmed (a re-solve came back worse)."""
+    from sea_impedance.synthesis import GeneralizedPlant
+    p = si.SEAParameters(K_s=300.0, J_A=0.05, b_f=0.5, K_pv=10.0, K_iv=200.0, r=0.01,
+                         K_g=50.0, velocity_limit=6.0)
+    gp = si.build_impedance_plant(p, si.ImpedanceTarget(K_d=0.5 * p.K_s, B_d=p.b_f))
+    rows = list(range(gp.n_zinf)) + list(range(gp.n_zinf + gp.n_z2, gp.sys.noutputs))
+    return GeneralizedPlant(gp.sys[rows, :], gp.n_w, gp.n_u, gp.n_zinf, 0, gp.n_y)
+
+
+@pytest.fixture(scope="module")
+def industrial_error_channel():
+    plant = _industrial_damping_error_channel()
+    return plant, hinf_synthesis(plant)
+
+
+def test_every_state_is_not_regularized_when_the_singular_directions_do_not_help(
+        industrial_error_channel):
+    """The singular directions regularized verify nothing below the plant as given's value
+    (its re-solve came back worse, so it is unconfirmed): every state is not regularized,
+    whose optimum is at least theirs, and the note says why."""
+    _, res = industrial_error_channel
+    routes = [r.route for r in res.trace]
+    assert any(r.startswith("LMIs, regularized") for r in routes)
+    assert not any("every state" in r for r in routes), routes
+    kept = next(r for r in res.trace if r.kept)
+    assert kept.route == "LMIs, plant as given"
+    assert any("every state was not regularized" in note for note in res.notes)
+
+
+@pytest.mark.slow
+def test_the_default_strategy_matches_the_exhaustive_ladder_there(industrial_error_channel):
+    """The exhaustive ladder, which regularizes every state too, keeps the same value."""
+    plant, res = industrial_error_channel
+    full = hinf_synthesis(plant, strategy="exhaustive")
+    assert any("every state" in r.route for r in full.trace)
+    assert res.hinf_norm <= full.hinf_norm * (1 + 2e-3), (res.hinf_norm, full.hinf_norm)

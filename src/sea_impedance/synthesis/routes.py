@@ -376,6 +376,7 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
     if reason is None:
         assert best is not None
         return best
+    given = best
     # The optimum of a regularized plant grows with eps, and with every state regularized
     # beside the singular directions: where the singular directions regularized are reported
     # infeasible, so is every state at that eps and above (those solves are not made).
@@ -433,6 +434,16 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
         reason = ask.strategy.regularizes(optimizing, best)
         if reason is None:
             return best
+        if not states and not ask.strategy.regularizes_every_state(
+                None if given is None else ask.value(given),
+                None if best is given else ask.value(best), ask.tolerance):
+            # (best is the plant as given's unless a singular direction's was noticeably lower)
+            kept = dataclasses.replace(best, notes=best.notes + (
+                "the regularizations in the singular directions verified nothing below the "
+                "plant as given's value, so every state was not regularized (its optimum is "
+                "at least theirs)",))
+            ask.ledger.adopt(kept, best)
+            return kept
     if best is not None:
         return best
     raise SolverError(

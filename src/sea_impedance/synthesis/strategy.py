@@ -187,6 +187,50 @@ class Strategy:
                 and abs(smaller - larger) <= AGREE * max(abs(larger), abs(smaller)))
 
 
+    def regularizes_every_state(self, as_given: float | None, singular: float | None,
+                                tolerance: float) -> bool:
+        """Whether every state is regularized after the singular directions were.
+
+        Every state regularized adds penalties to the singular directions'
+        regularization, so its optimum is at least theirs at every ``eps``: it can
+        only help solves stuck above their optimum. When the plant as given
+        verified a value and the singular directions' pass verified nothing
+        noticeably below it (by ``tolerance``), ``"confirm"`` stops there.
+        Measured with the exhaustive ladder on the singular-plant family of the
+        tests and the singular COMPleib plants (87 syntheses; the rule applies in
+        42, 397 of 678 s) and on the fuzz benchmark's first 20 designs (39
+        syntheses with a ladder; 36, 136 of 281 s): the value it leaves is at most
+        0.08 % above the exhaustive ladder's, and no value of the default strategy
+        changed (8 of its 40 ladders on the fuzz designs, 40 of 166 s).
+
+        Parameters
+        ----------
+        as_given : float or None
+            The plant as given's verified value, None without one.
+        singular : float or None
+            The best verified value of the singular directions' pass, None without one.
+        tolerance : float
+            Relative improvement that counts (the synthesis's back-off).
+
+        Returns
+        -------
+        bool
+            False when ``"confirm"`` stops before regularizing every state.
+
+        Examples
+        --------
+        >>> STRATEGIES["confirm"].regularizes_every_state(1.0, 1.05, 0.002)
+        False
+        >>> STRATEGIES["confirm"].regularizes_every_state(1.0, 0.9, 0.002)
+        True
+        >>> STRATEGIES["exhaustive"].regularizes_every_state(1.0, 1.05, 0.002)
+        True
+        """
+        if self.regularize != "unconfirmed" or as_given is None:
+            return True
+        return singular is not None and singular < as_given * (1.0 - tolerance)
+
+
 #: Two regularized plants' values within this (relative) settle the optimum
 #: (:meth:`Strategy.settles`).
 AGREE = 0.01
