@@ -266,8 +266,8 @@ def _request_key(gp: GeneralizedPlant, ask: Ask) -> tuple | None:
     method is read only for the channels the plant has (H-infinity and mixed
     synthesis of a plant without H2 channel are the same problem), and
     ``algorithm="auto"`` is ``"lmi"`` on a singular plant (the Riccati route does
-    not apply to it). A request
-    with a budget is not remembered (its answer depends on when the budget ends).
+    not apply to it). A request with a budget is not remembered (its answer
+    depends on when the budget ends).
     """
     budget = ask.ledger.budget
     if budget.solves is not None or budget.seconds is not None:
