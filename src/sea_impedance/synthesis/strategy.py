@@ -196,12 +196,15 @@ class Strategy:
         only help solves stuck above their optimum. When the plant as given
         verified a value and the singular directions' pass verified nothing
         noticeably below it (by ``tolerance``), ``"confirm"`` stops there.
-        Measured with the exhaustive ladder on the singular-plant family of the
-        tests and the singular COMPleib plants (87 syntheses; the rule applies in
-        42, 397 of 678 s) and on the fuzz benchmark's first 20 designs (39
-        syntheses with a ladder; 36, 136 of 281 s): the value it leaves is at most
-        0.08 % above the exhaustive ladder's, and no value of the default strategy
-        changed (8 of its 40 ladders on the fuzz designs, 40 of 166 s).
+        Measured by applying the rule to exhaustive ladders: on the singular-plant
+        family of the tests and seven singular COMPleib plants (87 syntheses; it
+        applies in 42, 397 of 678 s) the value it leaves is at most 0.08 % above
+        the exhaustive ladder's; on the fuzz benchmark's first 20 designs (39
+        syntheses with a ladder; 36, 136 of 281 s) at most 0.48 %, in a synthesis
+        where the default strategy stops at the plant as given anyway. Applied to
+        the default strategy's own traces of those designs it leaves every value
+        as it was (8 of 40 ladders, 40 of 166 s); after it, the family's 80 values
+        and COMPleib's 18 were unchanged.
 
         Parameters
         ----------
