@@ -295,3 +295,66 @@ def test_the_default_strategy_matches_the_exhaustive_ladder_there(industrial_err
     full = hinf_synthesis(plant, strategy="exhaustive")
     assert any("every state" in r.route for r in full.trace)
     assert res.hinf_norm <= full.hinf_norm * (1 + 2e-3), (res.hinf_norm, full.hinf_norm)
+
+
+def _heavy_stiffness_request():
+    """A heavy actuator's 0.6 K_s target with the default weights, its H2 norm minimized at
+    gamma_e 1.5 times the error channel's lowest H-infinity norm: the first mixed request of
+    its default design. One start of the plant as given reports an inaccurate optimum (a
+    breakdown), no two solves contradict each other."""
+    from sea_impedance.design.mixed import default_bounds
+    p = si.SEAParameters(K_s=50.0, J_A=0.5, b_f=1.0, K_pv=20.0, K_iv=200.0, r=0.02, K_g=80.0,
+                         velocity_limit=3.0)
+    target = si.ImpedanceTarget.stiffness(0.6, p)
+    weights = si.Weights.for_actuator(p, target)
+    plant = si.build_impedance_plant(p, target, weights)
+    return plant, 1.5 * default_bounds(p, target, weights).lowest_hinf
+
+
+@pytest.fixture(scope="module")
+def heavy_stiffness():
+    plant, gamma_e = _heavy_stiffness_request()
+    return plant, gamma_e, mixed_synthesis(plant, gamma_inf=gamma_e)
+
+
+def test_a_mixed_request_stops_at_its_verified_plant_as_given_unless_contradicted(
+        heavy_stiffness):
+    """Unconfirmed (a breakdown) but not contradicted: the mixed request is not regularized.
+    Its LMIs' shared Lyapunov matrix already makes their optimum an upper bound on the mixed
+    optimum, and regularizing moved it by less than a percent on recorded ladders
+    (:meth:`Strategy.regularizes`)."""
+    from sea_impedance.synthesis.strategy import contradicted
+    plant, gamma_e, res = heavy_stiffness
+    assert not confirmed(res) and not contradicted(res)
+    assert [r.route for r in res.trace] == ["LMIs, plant as given"]
+    assert res.hinf_norm <= gamma_e * (1 + 1e-6) and np.isfinite(res.h2_norm)
+    assert STRATEGIES["confirm"].regularizes(True, res) is not None      # the H-infinity rule
+    assert STRATEGIES["confirm"].regularizes(True, res, mixed=True) is None
+    assert STRATEGIES["exhaustive"].regularizes(True, res, mixed=True) is not None
+
+
+def test_a_contradicted_mixed_optimum_is_regularized():
+    """A centering solve reported infeasible just above a certified bound contradicts the
+    plant as given's mixed optimum (on a fuzz design it stood 23 % above the regularized
+    one): the ladder runs."""
+    from types import SimpleNamespace
+
+    from sea_impedance.synthesis import StageInfo
+
+    stages = (StageInfo("optimize", "optimal_inaccurate", 50, 0.0, 0.0, value=208.0),
+              StageInfo("center", "optimal", 29, 0.0, 0.0, kind="center"))
+    res = SimpleNamespace(solver_info=SimpleNamespace(status="optimal", stages=stages))
+    assert STRATEGIES["confirm"].regularizes(True, res, mixed=True) is None
+    stages = stages[:1] + (StageInfo("center", "infeasible_inaccurate", 29, 0.0, 0.0,
+                                     kind="center"),)
+    res = SimpleNamespace(solver_info=SimpleNamespace(status="optimal", stages=stages))
+    assert "contradicted" in STRATEGIES["confirm"].regularizes(True, res, mixed=True)
+
+
+@pytest.mark.slow
+def test_the_mixed_rule_leaves_the_exhaustive_ladder_value(heavy_stiffness):
+    """The exhaustive ladder on the heavy actuator's request finds nothing noticeably lower."""
+    plant, gamma_e, res = heavy_stiffness
+    full = mixed_synthesis(plant, gamma_inf=gamma_e, strategy="exhaustive")
+    assert len(full.trace) > 1
+    assert res.h2_norm <= full.h2_norm * (1 + 2e-3), (res.h2_norm, full.h2_norm)

@@ -372,7 +372,7 @@ def _lmi_route(gp: GeneralizedPlant, reduced: GeneralizedPlant, ask: Ask,
         raise
     except DESIGN_ERRORS as exc:
         failures.append(f"as given: {exc}")
-    reason = ask.strategy.regularizes(optimizing, best)
+    reason = ask.strategy.regularizes(optimizing, best, mixed=bool(gp.n_zinf and gp.n_z2))
     if reason is None:
         assert best is not None
         return best

@@ -28,7 +28,10 @@ incumbent gives (measured: Clarabel stops with a numerical error after 40-odd
 iterations on every such probe of the paper's three cases, whatever the
 scaling). Nor does a centering solve that breaks down (the controller is then
 recovered from the solutions found). :func:`confirmed` reads the solves by
-their :attr:`StageInfo.kind` and certified values, never by their labels.
+their :attr:`StageInfo.kind` and certified values, never by their labels. A
+mixed request (one Lyapunov matrix for both channels, whose optimum is itself
+an upper bound) is regularized only when its solves are :func:`contradicted`,
+not for a breakdown alone (:meth:`Strategy.regularizes`).
 
 References
 ----------
@@ -49,7 +52,7 @@ from .._validation import finite_float
 from ..errors import InvalidParameterError, SolverError
 
 __all__ = ["Strategy", "Budget", "RouteRecord", "Ledger", "BudgetSpentError", "STRATEGIES",
-           "strategy_named", "confirmed", "describe_trace"]
+           "strategy_named", "confirmed", "contradicted", "describe_trace"]
 
 _OK = ("optimal", "optimal_inaccurate")
 _INFEASIBLE = ("infeasible", "infeasible_inaccurate")
@@ -121,8 +124,24 @@ class Strategy:
     eps: tuple[float, ...]
     description: str
 
-    def regularizes(self, optimizing: bool, result: _Result | None) -> str | None:
+    def regularizes(self, optimizing: bool, result: _Result | None,
+                    mixed: bool = False) -> str | None:
         """Why the regularized plants are to be solved after the plant as given, or None.
+
+        A mixed request (an H-infinity and an H2 channel, one bound fixed and the
+        other optimized) that verified on the plant as given stops there under
+        ``"confirm"`` unless its solves are :func:`contradicted`; a breakdown alone
+        does not send it on. Its LMIs share one Lyapunov matrix between the
+        channels, so their optimum is already an upper bound on the mixed optimum,
+        and the regularized plants' values scatter around it. Measured against
+        exhaustive ladders on the fuzz benchmark's first 50 designs (36 mixed
+        requests verified on the plant as given, 32 of them unconfirmed by a
+        breakdown alone): stopping there leaves at most 0.47 % above the lowest
+        value of the ladder (whose sizes scatter by 2 % on that request) and
+        saves 97 s of ladder; on the paper's general case with its W_e rolled
+        off at 2, 3, 5 and 8 Hz, nothing (51 s saved). The contradicted requests
+        (4 of 36) still run the ladder: on one, the plant as given stood 23 %
+        above it.
 
         Parameters
         ----------
@@ -131,11 +150,19 @@ class Strategy:
             first verified controller).
         result : SynthesisResult or None
             The plant as given's verified result, None if it gave none.
+        mixed : bool, optional
+            Whether the request is mixed and ``result`` is the plant as given's
+            (default False).
 
         Returns
         -------
         str or None
             The reason, for the trace; None to stop at ``result``.
+
+        Examples
+        --------
+        >>> STRATEGIES["confirm"].regularizes(True, None)
+        'the plant as given gave no verified controller'
         """
         if result is None:
             return "the plant as given gave no verified controller"
@@ -143,6 +170,11 @@ class Strategy:
             return None
         if self.regularize == "always":
             return "the exhaustive strategy solves every regularization"
+        if mixed and self.regularize == "unconfirmed":
+            if contradicted(result):
+                return ("the plant as given's mixed optimum is contradicted (a centering solve "
+                        "infeasible just above its bound, or a re-solve came back worse)")
+            return None
         if self.regularize == "unconfirmed" and not confirmed(result):
             return ("the plant as given's optimum is not confirmed (an optimization solve "
                     "broke down, or the controller's own solve did not end optimal)")
@@ -564,16 +596,50 @@ def confirmed(res: _Result) -> bool:
     if res.solver_info.status not in _OK or any(
             stage.status not in _OK for stage in stages if stage.kind in ("optimize", "refine")):
         return False
+    return not contradicted(res)
+
+
+def contradicted(res: _Result) -> bool:
+    """Whether solves that ended well contradict each other (part of :func:`confirmed`).
+
+    Parameters
+    ----------
+    res : SynthesisResult
+        A verified result.
+
+    Returns
+    -------
+    bool
+        True when a centering solve (just above a certified bound) was reported
+        infeasible, or a re-solve came back more than 1 % above the best bound an
+        accurate (``"optimal"``) minimization certified before it. Breakdowns are
+        not read: a solve that fails says nothing against the others.
+
+    Examples
+    --------
+    >>> from sea_impedance.synthesis import StageInfo
+    >>> from types import SimpleNamespace
+    >>> def result(*stages):
+    ...     return SimpleNamespace(solver_info=SimpleNamespace(status="optimal", stages=stages))
+    >>> start = StageInfo("optimize", "optimal", 20, 0.0, 0.0, value=1.0)
+    >>> contradicted(result(start, StageInfo("refine", "solver_error", -1, 0.0, 0.0,
+    ...                                      kind="refine")))
+    False
+    >>> contradicted(result(start, StageInfo("refine", "optimal", 20, 0.0, 0.0, kind="refine",
+    ...                                      value=1.2)))
+    True
+    """
+    stages = res.solver_info.stages
     if any(stage.kind == "center" and stage.status in _INFEASIBLE for stage in stages):
-        return False   # infeasible just above a certified bound: the certificate is wrong
+        return True   # infeasible just above a certified bound: the certificate is wrong
     best = None     # the lowest bound an accurate minimization certified so far
     for stage in stages:
         if stage.kind in ("optimize", "refine") and stage.value is not None:
             if stage.kind == "refine" and best is not None and stage.value > best * (1 + _WORSE):
-                return False   # re-solved from a feasible point, it came back worse
+                return True   # re-solved from a feasible point, it came back worse
             if stage.status == "optimal":
                 best = stage.value if best is None else min(best, stage.value)
-    return True
+    return False
 
 
 def describe_trace(trace: tuple[RouteRecord, ...]) -> list[str]:
