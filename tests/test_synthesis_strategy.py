@@ -24,7 +24,8 @@ from test_singular_plants import MODE_RATES, augmented, regular_plants, transfor
 import sea_impedance as si
 from sea_impedance.errors import InvalidParameterError, SolverError
 from sea_impedance.synthesis import hinf_synthesis, mixed_synthesis
-from sea_impedance.synthesis.strategy import STRATEGIES, Budget, BudgetSpentError, confirmed
+from sea_impedance.synthesis.ledger import Budget, BudgetSpentError
+from sea_impedance.synthesis.strategy import STRATEGIES, confirmed
 
 
 @pytest.fixture(scope="module")

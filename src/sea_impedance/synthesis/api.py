@@ -40,11 +40,12 @@ from ..errors import (
     VerificationError,
 )
 from .assumptions import check_stabilizable_detectable
+from .ledger import Budget, BudgetSpentError, Ledger
 from .pipeline import LMIProblem, verified_result
 from .plant import GeneralizedPlant
 from .result import SynthesisResult
 from .routes import DESIGN_ERRORS, Ask, design
-from .strategy import Budget, BudgetSpentError, Ledger, strategy_named
+from .strategy import strategy_named
 
 __all__ = ["hinf_synthesis", "h2_synthesis", "mixed_synthesis"]
 
@@ -393,7 +394,7 @@ def hinf_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None 
         when no controller passed.
     budget : Budget, optional
         Most LMI solves and wall time of the call
-        (:class:`~sea_impedance.synthesis.strategy.Budget`); when spent, the best
+        (:class:`~sea_impedance.synthesis.ledger.Budget`); when spent, the best
         verified controller so far is returned (its ``trace`` says so) or
         ``BudgetSpentError`` is raised. None (default): no limit.
 
@@ -493,7 +494,7 @@ def h2_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None = 
         when no controller passed.
     budget : Budget, optional
         Most LMI solves and wall time of the call
-        (:class:`~sea_impedance.synthesis.strategy.Budget`); when spent, the best
+        (:class:`~sea_impedance.synthesis.ledger.Budget`); when spent, the best
         verified controller so far is returned (its ``trace`` says so) or
         ``BudgetSpentError`` is raised. None (default): no limit.
 
@@ -589,7 +590,7 @@ def mixed_synthesis(P: control.StateSpace | GeneralizedPlant, n_meas: int | None
         when no controller passed.
     budget : Budget, optional
         Most LMI solves and wall time of the call
-        (:class:`~sea_impedance.synthesis.strategy.Budget`); when spent, the best
+        (:class:`~sea_impedance.synthesis.ledger.Budget`); when spent, the best
         verified controller so far is returned (its ``trace`` says so) or
         ``BudgetSpentError`` is raised. None (default): no limit.
 

@@ -32,12 +32,12 @@ import numpy as np
 from ..errors import InfeasibleSpecificationError, SolverError, VerificationError
 from .assumptions import h2_feedthrough_parametrization, hinf_floor
 from .closedloop import closed_loop
+from .ledger import BudgetSpentError, Ledger
 from .lmi import LMIData, LMISolution, recover_controller, solve_lmi
 from .norms import h2_norm, is_stable, peak_frequency
 from .plant import GeneralizedPlant, PlantBlocks
 from .result import SolverInfo, StageInfo, SynthesisResult
 from .scaling import Scaling, initial_scaling, lqg_scaling, rebalanced, scaled_data, unscale_controller
-from .strategy import BudgetSpentError, Ledger
 
 __all__ = ["LMIProblem", "lmi_design", "static_design", "verified_result", "feedthrough_floor",
            "admissible_feedthroughs"]
@@ -271,7 +271,7 @@ class LMIProblem:
         The H-infinity floor over those feedthroughs (:func:`feedthrough_floor`),
         units of ``z_inf`` per unit of ``w``.
     ledger : Ledger or None
-        The synthesis's account (:class:`~sea_impedance.synthesis.strategy.Ledger`),
+        The synthesis's account (:class:`~sea_impedance.synthesis.ledger.Ledger`),
         charged one solve before each; None counts nothing.
 
     Raises

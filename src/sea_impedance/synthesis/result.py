@@ -9,7 +9,7 @@ import control
 import numpy as np
 
 from ..lti import poles
-from .strategy import RouteRecord, describe_trace
+from .ledger import RouteRecord, describe_trace
 
 __all__ = ["SynthesisResult", "SolverInfo", "StageInfo"]
 
@@ -156,7 +156,7 @@ class SynthesisResult:
     trace : tuple of RouteRecord
         Every route the synthesis ran, in order, with why it ran, its outcome,
         solves, solver statuses and time; the one the controller came from is
-        ``kept`` (:class:`~sea_impedance.synthesis.strategy.RouteRecord`). Empty
+        ``kept`` (:class:`~sea_impedance.synthesis.ledger.RouteRecord`). Empty
         when not recorded (a result built by hand or read from a file).
 
     Examples

@@ -26,12 +26,13 @@ import numpy as np
 
 from ..errors import InfeasibleSpecificationError, SolverError, VerificationError
 from .assumptions import hinf_floor
+from .ledger import BudgetSpentError, Ledger, RouteRecord
 from .pipeline import lmi_design, static_design, verified_result
 from .plant import GeneralizedPlant
 from .regularize import minimal_plant, regularized_plant, singular_structure
 from .result import StageInfo, SynthesisResult
 from .riccati import regular, riccati_hinf
-from .strategy import STRATEGIES, BudgetSpentError, Ledger, RouteRecord, Strategy, confirmed
+from .strategy import STRATEGIES, Strategy, confirmed
 
 __all__ = ["Ask", "design", "DESIGN_ERRORS", "confirmed", "remembered"]
 
