@@ -5,9 +5,9 @@ References
 - The HE1 plant of COMPleib (F. Leibfritz, 2004) with a slow mode driven by ``u`` and
   seen by ``y`` added, in transformed coordinates (``test_singular_plants.py``): its
   optimum is HE1's, 0.073624 (SB10AD regularized, ``tests/data/compleib-cases.json``).
-  On it no controller recovered from the plant as given passes the check, and the first
-  regularization that verifies stops 2 % above the optimum: the default strategy goes
-  on (the result is not confirmed) and ends within 1 %.
+  On it the plant as given, and the first regularization that verifies, stop 2-4 % above
+  the optimum (or no controller of the plant as given passes the check, as the solves
+  fall): the default strategy goes on (the result is not confirmed) and ends within 1 %.
 - The paper's 0.6 K_s case (Yu & Zou 2017, Table 1): the H2 norm minimized under its
   gamma_e.
 """
@@ -61,12 +61,14 @@ def test_the_trace_accounts_for_every_solve_and_marks_the_route_kept(by_strategy
     assert all(len(r.statuses) == r.solves for r in res.trace)
     assert kept.solves == len(res.solver_info.stages)
     assert [s.status for s in res.solver_info.stages] == list(kept.statuses)
-    # no controller of the plant as given passed, so the plant was regularized; the first
-    # regularization that verified was not confirmed, so the default went on (every state)
+    # the plant as given's optimum was not confirmed (or no controller of it passed), so the
+    # plant was regularized; the singular directions' regularizations were not confirmed
+    # either, so the default went on (every state)
     as_given = res.trace[0]
-    assert (as_given.route, as_given.outcome) == ("LMIs, plant as given", "not verified")
+    assert as_given.route == "LMIs, plant as given" and not as_given.kept
     assert all(r.route.startswith("LMIs, regularized") for r in res.trace[1:])
-    assert "gave no verified controller" in res.trace[1].why
+    assert ("not confirmed" in res.trace[1].why
+            or "gave no verified controller" in res.trace[1].why)
     assert "not confirmed" in res.trace[-1].why
     assert kept.route.startswith("LMIs, regularized")
     check_hinf_result(b, res)
@@ -159,6 +161,9 @@ def test_the_paper_case_is_confirmed_on_the_plant_as_given(paper_plant):
     assert confirmed(res)
     probes = [s for s in res.solver_info.stages if s.kind == "probe"]
     assert all(s.status != "optimal" for s in probes)   # the probes this test is about
+    # the first probe is the tolerance below the incumbent; after its breakdown one bisection
+    # step leaves the bracket within half the tolerance
+    assert len(probes) <= 2, [s.purpose for s in probes]
     assert res.hinf_norm <= gamma_e * (1 + 1e-6) and np.isfinite(res.h2_norm)
 
 

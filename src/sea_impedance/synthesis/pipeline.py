@@ -542,9 +542,13 @@ def _stage_tighten(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
     down. Feasibility problems at a fixed bound, solved in coordinates balanced
     for the best solution so far, often still succeed there. Each feasible
     solution lowers the bound; a reported infeasibility only raises the lower
-    end of the search (it is never taken as proof). Stops when the bracket is
-    within ``tolerance``. ``upper``, when given, is a bound known to be feasible
-    below the best certified one (a verified controller's norm).
+    end of the search (it is never taken as proof). The first probe is
+    ``tolerance`` below the incumbent; after a success the next is four times
+    as far below; then the bracket is bisected until it is within half the
+    ``tolerance``. At an optimal incumbent (the routine case) that is two
+    probes, both failing. ``upper``, when given, is a
+    bound known to be feasible below the best certified one (a verified
+    controller's norm).
     """
     if goal.objective not in ("gamma", "nu"):
         return found
@@ -554,10 +558,14 @@ def _stage_tighten(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
         return found
     lower = lp.floor if goal.objective == "gamma" else 0.0
     lower = max(lower, 0.5 * upper)
-    for step in range(12):
-        if upper - lower <= tolerance * upper:
+    start, failed = upper, False
+    for step in range(13):
+        if upper - lower <= 0.5 * tolerance * upper * (1 + 1e-9):
             break
-        trial = 0.5 * (lower + upper) if step else max(lower, upper * (1 - 4 * tolerance))
+        if step < 2 and not failed:   # just below the incumbent, then four times as far
+            trial = max(lower, start * (1 - (tolerance if step == 0 else 4 * tolerance)))
+        else:
+            trial = 0.5 * (lower + upper)
         g_fix, nu_fix = goal.gamma_inf, goal.nu
         if goal.objective == "gamma":
             g_fix = trial
@@ -575,7 +583,7 @@ def _stage_tighten(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
             found.append(cand)
             best, upper = cand, trial
         else:
-            lower = trial
+            lower, failed = trial, True
     return found
 
 
