@@ -20,7 +20,7 @@ from sea_impedance import ImpedanceTarget, SEAParameters, Weights
 from sea_impedance.design.baselines import cascade_pi
 from sea_impedance.design.tuning import tune_baseline
 from sea_impedance.loop import ModelGrid, closed_loop_physical
-from sea_impedance.loop.sampled import sampled_frequency_response
+from sea_impedance.loop.sampled import sampled_frequency_response, sampled_response_function
 from sea_impedance.lti import freqresp
 from sea_impedance.lti.discretize import discretize
 from sea_impedance.model.spec import ImpedanceSpec, ParameterUncertainty
@@ -62,6 +62,25 @@ def test_the_grid_is_the_sampled_data_loop_and_the_continuous_one(target, delay)
     # The delay matters at the top of the band, so the check above is not vacuous.
     assert np.max(np.abs(sampled.tau_L[0] - continuous.tau_L[0])) > 1e-3 * np.max(
         np.abs(continuous.tau_L[0]))
+
+
+def test_the_loop_assembled_once_answers_point_by_point_as_on_the_grid():
+    """The robust judge's refinement calls the assembled loop one frequency at a time: each
+    answer is the vectorized call's, and a frequency at or above Nyquist is refused."""
+    from sea_impedance.errors import InvalidParameterError
+    target = ImpedanceTarget(M_d=0.002, B_d=0.05, K_d=0.3 * P.K_s)
+    weights = Weights.paper(P, target)
+    dc = discretize(_controller(target), 1000.0)
+    f = np.array([0.1, 2.0, 37.0, 480.0])
+    whole = sampled_frequency_response(dc, f, params=P, target=target, weights=weights,
+                                       computation_delay=True)
+    respond = sampled_response_function(dc, params=P, target=target, weights=weights,
+                                        computation_delay=True)
+    for k, fk in enumerate(f):
+        assert_allclose(respond(fk)[0], whole[k], rtol=1e-10, atol=1e-12 * np.max(np.abs(whole[k])))
+    with pytest.raises(InvalidParameterError, match=r"below the Nyquist frequency 500 Hz, got "
+                                                    r"500\.0"):
+        respond(500.0)
 
 
 def test_the_design_models_are_the_nominal_the_vertices_and_interior_draws():

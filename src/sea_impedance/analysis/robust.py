@@ -43,6 +43,7 @@ from ..loop import (
 )
 from ..loop.sampled import (
     sampled_frequency_response,
+    sampled_response_function,
     sampled_sensitivity,
     sampled_spectral_radius,
 )
@@ -487,16 +488,17 @@ def _tone_check(design: DesignLike, params: SEAParameters, kind: str, spec: Impe
                           sampled_peak_velocity_rad_s=math.inf)
     lo, hi = spec.checked_passivity_band_hz
     grid = np.logspace(math.log10(lo), math.log10(hi), _GRID_POINTS)
+    # the loop assembled once: the refinement below evaluates it point by point
+    respond = sampled_response_function(dc, params=params, target=target, weights=weights,
+                                        computation_delay=delay)
 
     def margin_of(f: float | np.ndarray) -> np.ndarray:
         f = np.atleast_1d(f)
-        tau = sampled_frequency_response(dc, f, params=params, target=target, weights=weights,
-                                         computation_delay=delay)[:, 3]
+        tau = respond(f)[:, 3]
         return passivity_margin_deg(tau / (-2j * np.pi * f))
     margins = margin_of(grid)
     margin = _refined_extremum(lambda f: float(margin_of(f)[0]), grid, margins, largest=False)
-    at = sampled_frequency_response(dc, [spec.frequency_hz], params=params, target=target,
-                                    weights=weights, computation_delay=delay)[0]
+    at = respond([spec.frequency_hz])[0]
     at = at * spec.amplitude_rad
     peak_s = _sampled_peak(dc, params, delay)
     return ModelCheck(params=params, kind=kind, stable=m.stable,

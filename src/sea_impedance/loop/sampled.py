@@ -26,6 +26,7 @@ Yu and Zou (2017), Fig. 4 and eq. (9)-(10) (loop), Section 4.1 (hand motion
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import control
@@ -46,7 +47,8 @@ from .figures import sensitivity
 from .physical import PHYSICAL_OUTPUTS, DesignLike, LoopParts, physical_loop, resolve_design
 
 __all__ = ["SampledDataCheck", "sampled_data_check", "discrete_loop",
-           "sampled_frequency_response", "sampled_sensitivity", "sampled_spectral_radius",
+           "sampled_frequency_response", "sampled_response_function", "sampled_sensitivity",
+           "sampled_spectral_radius",
            "sampled_coupled_loop", "held_sea"]
 
 
@@ -599,28 +601,85 @@ def sampled_frequency_response(discrete: DiscreteController, frequency_hz: Array
     >>> H.shape, round(float(abs(H[0, 0])), 4)       # |e| per rad at 2 Hz, N·m/rad
     ((1, 4), 0.0053)
     """
+    return sampled_response_function(discrete, params=params, target=target, weights=weights,
+                                     computation_delay=computation_delay)(frequency_hz)
+
+
+def sampled_response_function(discrete: DiscreteController, *, params: SEAParameters,
+                              target: ImpedanceTarget, weights: Weights | None = None,
+                              computation_delay: bool = False
+                              ) -> Callable[[ArrayLike], np.ndarray]:
+    """:func:`sampled_frequency_response` with the loop assembled once, for many calls.
+
+    The sampled SEA, the desired-torque filter and the loop are built here; the
+    function returned only solves the loop at the frequencies it is given (a
+    search over frequency calls it point by point).
+
+    Parameters
+    ----------
+    discrete : DiscreteController
+        The discrete controller ``[tau_L, e] -> omega_d``.
+    params : SEAParameters
+        The actuator.
+    target : ImpedanceTarget
+        The desired impedance.
+    weights : Weights, optional
+        Supplies ``W_phi`` (required unless the target is a pure stiffness).
+    computation_delay : bool, optional
+        Apply each command one sample late; default False.
+
+    Returns
+    -------
+    callable
+        ``respond(frequency_hz)``, the array :func:`sampled_frequency_response`
+        returns (it raises the same error for a frequency that is not positive,
+        finite and below the Nyquist frequency).
+
+    Raises
+    ------
+    InvalidParameterError
+        If a part of the loop is missing or mistyped
+        (:func:`~sea_impedance.loop.resolve_design`).
+    DimensionError
+        If the controller does not map two inputs to one output.
+
+    Examples
+    --------
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> from sea_impedance.lti.discretize import discretize
+    >>> p = si.PAPER_PLATFORM
+    >>> target = si.ImpedanceTarget.stiffness(0.6, p)
+    >>> dc = discretize(cascade_pi(p, target, kp=200.0, ki=2000.0), 1000.0)
+    >>> respond = sampled_response_function(dc, params=p, target=target)
+    >>> round(float(abs(respond(2.0)[0, 0])), 4)     # as sampled_frequency_response gives
+    0.0053
+    """
     parts = resolve_design(discrete.source, params=params, target=target, weights=weights)
-    f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
-    nyquist = discrete.rate_hz / 2.0
-    if f.ndim != 1 or np.any(~np.isfinite(f)) or np.any(f <= 0) or np.any(f >= nyquist):
-        raise InvalidParameterError(
-            f"frequency_hz must be positive frequencies below the Nyquist frequency "
-            f"{nyquist:g} Hz, got {frequency_hz!r}.")
     A, Bv, Bphi, Ct, Dt, Cw = _sea_matrices(parts.params)
     Phi, Gv, _ = _sampled_sea(parts.params, discrete.dt, 1.0)
     ref = _discretize_filter(desired_torque_filter(parts.target, parts.W_phi), discrete)
     loop = _compose((Phi, Gv, np.zeros((3, 1)), Ct, Dt, Cw), ref, _controller_mats(discrete),
                     bool(computation_delay))
     N = loop.F.shape[0]
-    w = 2.0 * math.pi * f
-    z = np.exp(1j * w * discrete.dt)
-    eye3 = np.eye(3)
-    step = np.einsum("k,ij->kij", z, eye3) - Phi                       # (e^{jwT} I - Phi)
-    gx = np.linalg.solve(np.einsum("k,ij->kij", 1j * w, eye3) - A, step @ Bphi)[..., 0]
-    rhs = np.broadcast_to(loop.G[:, 0], (f.size, N)).astype(complex)
-    rhs[:, :3] += gx
-    X = np.linalg.solve(np.einsum("k,ij->kij", z, np.eye(N)) - loop.F, rhs[..., None])[..., 0]
-    return X @ loop.out_C.T + loop.out_D[:, 0]
+    nyquist = discrete.rate_hz / 2.0
+    eye3, eyeN = np.eye(3), np.eye(N)
+
+    def respond(frequency_hz: ArrayLike) -> np.ndarray:
+        f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+        if f.ndim != 1 or np.any(~np.isfinite(f)) or np.any(f <= 0) or np.any(f >= nyquist):
+            raise InvalidParameterError(
+                f"frequency_hz must be positive frequencies below the Nyquist frequency "
+                f"{nyquist:g} Hz, got {frequency_hz!r}.")
+        w = 2.0 * math.pi * f
+        z = np.exp(1j * w * discrete.dt)
+        step = np.einsum("k,ij->kij", z, eye3) - Phi                   # (e^{jwT} I - Phi)
+        gx = np.linalg.solve(np.einsum("k,ij->kij", 1j * w, eye3) - A, step @ Bphi)[..., 0]
+        rhs = np.broadcast_to(loop.G[:, 0], (f.size, N)).astype(complex)
+        rhs[:, :3] += gx
+        X = np.linalg.solve(np.einsum("k,ij->kij", z, eyeN) - loop.F, rhs[..., None])[..., 0]
+        return X @ loop.out_C.T + loop.out_D[:, 0]
+    return respond
 
 
 def sampled_spectral_radius(discrete: DiscreteController, *, params: SEAParameters,
