@@ -546,9 +546,8 @@ def _stage_tighten(lp: LMIProblem, goal: _Goal, gamma_2: float | None,
     ``tolerance`` below the incumbent; after a success the next is four times
     as far below; then the bracket is bisected until it is within half the
     ``tolerance``. At an optimal incumbent (the routine case) that is two
-    probes, both failing. ``upper``, when given, is a
-    bound known to be feasible below the best certified one (a verified
-    controller's norm).
+    probes, both failing. ``upper``, when given, is a bound known to be
+    feasible below the best certified one (a verified controller's norm).
     """
     if goal.objective not in ("gamma", "nu"):
         return found
