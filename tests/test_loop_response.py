@@ -20,7 +20,12 @@ from sea_impedance import ImpedanceTarget, SEAParameters, Weights
 from sea_impedance.design.baselines import cascade_pi
 from sea_impedance.design.tuning import tune_baseline
 from sea_impedance.loop import ModelGrid, closed_loop_physical
-from sea_impedance.loop.sampled import sampled_frequency_response, sampled_response_function
+from sea_impedance.loop.sampled import (
+    sampled_frequency_response,
+    sampled_response_function,
+    sampled_sensitivity,
+    sampled_sensitivity_function,
+)
 from sea_impedance.lti import freqresp
 from sea_impedance.lti.discretize import discretize
 from sea_impedance.model.spec import ImpedanceSpec, ParameterUncertainty
@@ -65,8 +70,9 @@ def test_the_grid_is_the_sampled_data_loop_and_the_continuous_one(target, delay)
 
 
 def test_the_loop_assembled_once_answers_point_by_point_as_on_the_grid():
-    """The robust judge's refinement calls the assembled loop one frequency at a time: each
-    answer is the vectorized call's, and a frequency at or above Nyquist is refused."""
+    """The robust judge's refinements call the assembled loop (and the sampled sensitivity) one
+    frequency at a time: each answer is the vectorized call's, and a frequency at or above
+    Nyquist is refused."""
     from sea_impedance.errors import InvalidParameterError
     target = ImpedanceTarget(M_d=0.002, B_d=0.05, K_d=0.3 * P.K_s)
     weights = Weights.paper(P, target)
@@ -81,6 +87,10 @@ def test_the_loop_assembled_once_answers_point_by_point_as_on_the_grid():
     with pytest.raises(InvalidParameterError, match=r"below the Nyquist frequency 500 Hz, got "
                                                     r"500\.0"):
         respond(500.0)
+    S_whole = sampled_sensitivity(dc, f, params=P, computation_delay=True)
+    S = sampled_sensitivity_function(dc, params=P, computation_delay=True)
+    for k, fk in enumerate(f):
+        assert_allclose(S(fk)[0], S_whole[k], rtol=1e-10)
 
 
 def test_the_design_models_are_the_nominal_the_vertices_and_interior_draws():

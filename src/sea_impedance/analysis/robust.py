@@ -44,7 +44,7 @@ from ..loop import (
 from ..loop.sampled import (
     sampled_frequency_response,
     sampled_response_function,
-    sampled_sensitivity,
+    sampled_sensitivity_function,
     sampled_spectral_radius,
 )
 from ..lti import freqresp
@@ -428,9 +428,10 @@ def _continuous_peak(K: Any, p: SEAParameters) -> float:
 
 def _sampled_peak(dc: Any, p: SEAParameters, delay: bool) -> float:
     grid = np.logspace(-3, math.log10(0.999 * dc.rate_hz / 2), _GRID_POINTS * 2)
+    S = sampled_sensitivity_function(dc, params=p, computation_delay=delay)   # built once
 
     def s_of(f: float | np.ndarray) -> np.ndarray:
-        return np.abs(sampled_sensitivity(dc, f, params=p, computation_delay=delay))
+        return np.abs(S(f))
     return _refined_extremum(lambda f: float(s_of(f)[0]), grid, s_of(grid), largest=True)
 
 

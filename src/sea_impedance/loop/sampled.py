@@ -48,7 +48,7 @@ from .physical import PHYSICAL_OUTPUTS, DesignLike, LoopParts, physical_loop, re
 
 __all__ = ["SampledDataCheck", "sampled_data_check", "discrete_loop",
            "sampled_frequency_response", "sampled_response_function", "sampled_sensitivity",
-           "sampled_spectral_radius",
+           "sampled_sensitivity_function", "sampled_spectral_radius",
            "sampled_coupled_loop", "held_sea"]
 
 
@@ -872,12 +872,61 @@ def sampled_sensitivity(discrete: DiscreteController, frequency_hz: ArrayLike, *
     """
     if not isinstance(params, SEAParameters):
         raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
-    f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+    return sampled_sensitivity_function(discrete, params=params,
+                                        computation_delay=computation_delay)(frequency_hz)
+
+
+def sampled_sensitivity_function(discrete: DiscreteController, *, params: SEAParameters,
+                                 computation_delay: bool = False
+                                 ) -> Callable[[ArrayLike], np.ndarray]:
+    """:func:`sampled_sensitivity` with the sampled SEA built once, for many calls.
+
+    Parameters
+    ----------
+    discrete : DiscreteController
+        The discrete controller ``[tau_L, e] -> omega_d``.
+    params : SEAParameters
+        The actuator.
+    computation_delay : bool, optional
+        One sample of delay ``z^-1`` in the loop; default False.
+
+    Returns
+    -------
+    callable
+        ``S(frequency_hz)``, the array :func:`sampled_sensitivity` returns.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``params`` is not an ``SEAParameters``.
+    DimensionError
+        If the controller does not map two inputs to one output.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sea_impedance as si
+    >>> from sea_impedance.design.baselines import cascade_pi
+    >>> from sea_impedance.lti.discretize import discretize
+    >>> p = si.PAPER_PLATFORM
+    >>> dc = discretize(cascade_pi(p, si.ImpedanceTarget.stiffness(0.6, p), kp=200.0,
+    ...                            ki=2000.0), 1000.0)
+    >>> S = sampled_sensitivity_function(dc, params=p)
+    >>> np.round(np.abs(S(2.0)), 3)            # as sampled_sensitivity gives at 2 Hz
+    array([1.243])
+    """
+    if not isinstance(params, SEAParameters):
+        raise InvalidParameterError(f"params must be SEAParameters, got {type(params).__name__}.")
     Phi, Gv, _ = _sampled_sea(params, discrete.dt, 1.0)
     _, _, _, Ct, _, _ = _sea_matrices(params)
-    Ad, Bd, Cd, Dd = _controller_mats(discrete)
-    z = np.exp(2j * math.pi * f * discrete.dt)
-    g1 = freqresp((Phi, Gv, Ct, np.zeros((1, 1))), z)[:, 0, 0]
-    K = freqresp((Ad, Bd, Cd, Dd), z)
-    loop = (K[:, 0, 1] - K[:, 0, 0]) * g1 / (z if computation_delay else 1.0)
-    return sensitivity(loop)
+    held = (Phi, Gv, Ct, np.zeros((1, 1)))
+    controller = _controller_mats(discrete)
+
+    def S(frequency_hz: ArrayLike) -> np.ndarray:
+        f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+        z = np.exp(2j * math.pi * f * discrete.dt)
+        g1 = freqresp(held, z)[:, 0, 0]
+        K = freqresp(controller, z)
+        loop = (K[:, 0, 1] - K[:, 0, 0]) * g1 / (z if computation_delay else 1.0)
+        return sensitivity(loop)
+    return S
