@@ -105,9 +105,31 @@ def _feedforward_kind(value: Any) -> str:
 
 
 def _ss(num: Any, den: Any) -> control.StateSpace:
-    """A SISO state space of ``num/den`` (polynomials, highest power first)."""
-    return control.ss(control.tf(np.atleast_1d(np.asarray(num, dtype=float)),
-                                 np.atleast_1d(np.asarray(den, dtype=float))))
+    """A SISO state space of ``num/den`` (polynomials, highest power first).
+
+    With slycot installed, the minimal realization python-control's conversion
+    makes then (SLICOT TD04AD on the monic denominator), without building the
+    transfer function: a tuner builds a controller per evaluation, and the
+    conversion was most of it. Without slycot (or for a static gain, an improper
+    ratio or a coefficient that is not finite), python-control's own conversion.
+    """
+    num_ = np.trim_zeros(np.atleast_1d(np.asarray(num, dtype=float)), "f")
+    den_ = np.trim_zeros(np.atleast_1d(np.asarray(den, dtype=float)), "f")
+    n = den_.size - 1
+    try:
+        from slycot import td04ad
+    except ImportError:
+        td04ad = None
+    if td04ad is None or n < 1 or num_.size > den_.size or not np.all(np.isfinite(num_)) \
+            or not np.all(np.isfinite(den_)):
+        return control.ss(control.tf(np.atleast_1d(np.asarray(num, dtype=float)),
+                                     np.atleast_1d(np.asarray(den, dtype=float))))
+    coeffs = np.zeros((1, 1, n + 1))
+    if num_.size:
+        coeffs[0, 0, n + 1 - num_.size:] = num_ / den_[0]
+    nr, A, B, C, D = td04ad("C", 1, 1, np.array([n]), (den_ / den_[0]).reshape(1, -1), coeffs,
+                            tol=0.0)
+    return control.ss(A[:nr, :nr], B[:nr, :1], C[:1, :nr], D[:1, :1])
 
 
 def _controller(blocks: list[tuple[control.StateSpace | None, list[float]]],
