@@ -129,7 +129,7 @@ def _ss(num: Any, den: Any) -> control.StateSpace:
         coeffs[0, 0, n + 1 - num_.size:] = num_ / den_[0]
     nr, A, B, C, D = td04ad("C", 1, 1, np.array([n]), (den_ / den_[0]).reshape(1, -1), coeffs,
                             tol=0.0)
-    return control.ss(A[:nr, :nr], B[:nr, :1], C[:1, :nr], D[:1, :1])
+    return control.ss(A[:nr, :nr], B[:nr, :1], C[:1, :nr], D[:1, :1], 0)
 
 
 def _controller(blocks: list[tuple[control.StateSpace | None, list[float]]],
