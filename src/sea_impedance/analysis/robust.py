@@ -42,7 +42,6 @@ from ..loop import (
     sensitivity,
 )
 from ..loop.sampled import (
-    sampled_frequency_response,
     sampled_response_function,
     sampled_sensitivity_function,
     sampled_spectral_radius,
@@ -438,7 +437,7 @@ def _sampled_peak(dc: Any, p: SEAParameters, delay: bool) -> float:
 def _check(design: DesignLike, params: SEAParameters, kind: str, spec: ImpedanceSpec,
            dc: Any) -> ModelCheck:
     """One model's check: the tone's figures, and the motion's (its lines) beside them."""
-    c = _tone_check(design, params, kind, spec, dc)
+    c, respond = _tone_check(design, params, kind, spec, dc)
     lines = spec.motion_spectrum()
     f = lines.frequencies_hz
     if not c.stable:
@@ -447,11 +446,8 @@ def _check(design: DesignLike, params: SEAParameters, kind: str, spec: Impedance
     G = freqresp(loop, 2j * np.pi * f)[:, :, 0]       # [tau_L, tau_d, e, omega_d, omega_A]
     out: dict[str, Any] = {"motion_error_Nm": float(lines.rms(G[:, 2])),
                            "motion_velocity_rad_s": float(lines.peak(G[:, 3]))}
-    if c.sampled_stable is True:
-        parts = resolve_design(design, params=params)
-        S = sampled_frequency_response(dc, f, params=params, target=parts.target,
-                                       weights=parts.weights,
-                                       computation_delay=spec.computation_delay)
+    if respond is not None:       # the sampled loop is stable, assembled once for both
+        S = respond(f)
         out |= {"sampled_motion_error_Nm": float(lines.rms(S[:, 0])),
                 "sampled_motion_velocity_rad_s": float(lines.peak(S[:, 1]))}
     elif c.sampled_stable is False:
@@ -460,7 +456,9 @@ def _check(design: DesignLike, params: SEAParameters, kind: str, spec: Impedance
 
 
 def _tone_check(design: DesignLike, params: SEAParameters, kind: str, spec: ImpedanceSpec,
-                dc: Any) -> ModelCheck:
+                dc: Any) -> tuple[ModelCheck, Callable[[Any], np.ndarray] | None]:
+    """The tone's figures, and the sampled loop assembled for more frequencies (None when
+    there is no rate or the sampled loop is unstable)."""
     m = design_metrics(design, params=params, amplitude_rad=spec.amplitude_rad,
                        frequency_hz=spec.frequency_hz, band_hz=spec.tracking_band_hz,
                        passivity_band_hz=spec.passivity_band_hz)
@@ -471,7 +469,7 @@ def _tone_check(design: DesignLike, params: SEAParameters, kind: str, spec: Impe
                           peak_velocity_rad_s=m.peak_velocity_rad_s,
                           passivity_margin_deg=m.passivity_margin_deg,
                           peak_sensitivity=_continuous_peak(resolve_design(design).controller,
-                                                            params) if m.stable else math.inf)
+                                                            params) if m.stable else math.inf), None
     parts = resolve_design(design, params=params)
     target, weights, delay = parts.target, parts.weights, spec.computation_delay
     radius = sampled_spectral_radius(dc, params=params, target=target, weights=weights,
@@ -486,7 +484,7 @@ def _tone_check(design: DesignLike, params: SEAParameters, kind: str, spec: Impe
                           peak_sensitivity=math.inf, sampled_stable=False,
                           sampled_passivity_margin_deg=-math.inf,
                           sampled_tracking_error_Nm=math.inf,
-                          sampled_peak_velocity_rad_s=math.inf)
+                          sampled_peak_velocity_rad_s=math.inf), None
     lo, hi = spec.checked_passivity_band_hz
     grid = np.logspace(math.log10(lo), math.log10(hi), _GRID_POINTS)
     # the loop assembled once: the refinement below evaluates it point by point
@@ -509,7 +507,7 @@ def _tone_check(design: DesignLike, params: SEAParameters, kind: str, spec: Impe
                       passivity_margin_deg=m.passivity_margin_deg, peak_sensitivity=peak_s,
                       sampled_stable=True, sampled_passivity_margin_deg=margin,
                       sampled_tracking_error_Nm=float(abs(at[0])),
-                      sampled_peak_velocity_rad_s=float(abs(at[1])))
+                      sampled_peak_velocity_rad_s=float(abs(at[1]))), respond
 
 
 def loop_rate_needed(design: DesignLike, spec: ImpedanceSpec | None = None, *,
